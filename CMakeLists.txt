@@ -1,0 +1,53 @@
+# SPDX-License-Identifier: AGPL-3.0-or-later
+cmake_minimum_required(VERSION 3.25)
+project(tetrender VERSION 0.1.0 LANGUAGES CXX)
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(TET_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(TET_BUILD_BENCH "Build the benchmarks" ON)
+option(TET_BUILD_FUZZERS "Build the libFuzzer targets (needs clang)" OFF)
+
+find_package(glm REQUIRED)
+find_package(TBB 2021 REQUIRED COMPONENTS tbb)
+find_package(CGAL 5.5 REQUIRED)
+find_package(embree 3.13 REQUIRED)
+find_package(TetGen REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(pugixml REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(OpenImageIO 2.4 REQUIRED)
+# OpenImageIO's exported target names /usr/include/opencv4 even when OpenCV is absent
+# (DEPENDENCIES.md, pitfall 1): drop include directories that do not exist.
+get_target_property(_oiio_inc OpenImageIO::OpenImageIO INTERFACE_INCLUDE_DIRECTORIES)
+set(_oiio_kept "")
+foreach(_dir IN LISTS _oiio_inc)
+  if(EXISTS "${_dir}")
+    list(APPEND _oiio_kept "${_dir}")
+  endif()
+endforeach()
+set_target_properties(OpenImageIO::OpenImageIO PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_oiio_kept}")
+
+# Compiler flags live in one INTERFACE target (STYLE.md).
+add_library(tet_flags INTERFACE)
+target_compile_features(tet_flags INTERFACE cxx_std_20)
+target_compile_options(tet_flags INTERFACE -Wall -Wextra -Wpedantic)
+target_include_directories(tet_flags INTERFACE "${CMAKE_CURRENT_SOURCE_DIR}")
+target_compile_definitions(tet_flags INTERFACE GLM_FORCE_CXX17)
+
+add_subdirectory(mesh)
+add_subdirectory(render)
+add_subdirectory(io)
+add_subdirectory(apps)
+
+if(TET_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(TET_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

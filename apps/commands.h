@@ -1,0 +1,24 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace tet {
+
+/// A subcommand of `tetrender`: takes its arguments (after the subcommand's name) and
+/// returns the process exit code. Throws on bad input; main() prints the one line.
+using Command = int (*)(const std::vector<std::string>& args);
+
+struct CommandEntry {
+  const char* name;
+  Command run;
+  const char* summary;
+};
+
+int renderCommand(const std::vector<std::string>& args);
+
+/// Every subcommand, in the order `tetrender --help` lists them.
+const std::vector<CommandEntry>& commands();
+
+}  // namespace tet

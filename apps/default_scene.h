@@ -1,0 +1,20 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+#pragma once
+
+#include "mesh/tet_mesh.h"
+#include "render/camera.h"
+#include "render/transfer_function.h"
+
+namespace tet {
+
+/// The scene `tetrender render` shows with no mesh: the fuel injection volume (64³ uint8,
+/// shipped in meshes/ and compiled into the binary), split alt5, with a transfer function
+/// that shows its structure and an oblique camera.
+TetMesh defaultSceneMesh();
+TransferFunction defaultSceneTransferFunction();
+/// Camera direction from the target towards the eye, and the up vector, of the default
+/// scene (the distance is chosen to fit the mesh, as for any mesh).
+glm::dvec3 defaultSceneViewDirection();
+glm::dvec3 defaultSceneUp();
+
+}  // namespace tet

@@ -1,0 +1,16 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace tet {
+
+/// Peak resident memory of this process in MiB.
+double peakRssMb();
+
+/// Writes `json` to `path` (pretty-printed) via a temporary file and a rename, so a
+/// failure never leaves a half-written file. Throws std::runtime_error on failure.
+void writeJsonFile(const std::string& path, const nlohmann::json& json);
+
+}  // namespace tet

@@ -1,0 +1,18 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+#include "io/mesh_reader.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <stdexcept>
+
+namespace tet {
+
+TetMesh readMesh(const std::string& path, const MeshReadOptions& options) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
+  if (!std::filesystem::exists(path)) throw std::runtime_error(path + ": no such file");
+  if (ext == ".raw") return readRawVolume(path, options.raw);
+  throw std::runtime_error(path + ": unknown mesh format '" + ext + "'");
+}
+
+}  // namespace tet

@@ -1,0 +1,21 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+#pragma once
+
+#include <string>
+
+#include "io/raw_volume.h"
+#include "mesh/tet_mesh.h"
+
+namespace tet {
+
+/// How to turn a file into a TetMesh.
+struct MeshReadOptions {
+  std::string field;     ///< point array used as the scalar; empty: the first
+  RawVolumeOptions raw;  ///< for .raw volumes
+};
+
+/// Reads any supported mesh file, chosen by extension. Throws std::runtime_error naming
+/// the file and what is wrong with it.
+TetMesh readMesh(const std::string& path, const MeshReadOptions& options);
+
+}  // namespace tet

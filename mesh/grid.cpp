@@ -1,0 +1,111 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+#include "mesh/grid.h"
+
+#include <sstream>
+#include <stdexcept>
+
+namespace tet {
+namespace {
+
+// Local corner label xyz (each digit 0 or 1) as an offset bit pattern: bit 0 = x.
+constexpr int corner(int x, int y, int z) { return x | (y << 1) | (z << 2); }
+
+// The seed paper's five tets (section 2.1): {000,001,011,101}, {000,011,010,110},
+// {000,100,110,101}, {000,110,011,101}, {111,101,110,011}; labels read as xyz.
+constexpr int kPaper5[5][4] = {
+    {corner(0, 0, 0), corner(0, 0, 1), corner(0, 1, 1), corner(1, 0, 1)},
+    {corner(0, 0, 0), corner(0, 1, 1), corner(0, 1, 0), corner(1, 1, 0)},
+    {corner(0, 0, 0), corner(1, 0, 0), corner(1, 1, 0), corner(1, 0, 1)},
+    {corner(0, 0, 0), corner(1, 1, 0), corner(0, 1, 1), corner(1, 0, 1)},
+    {corner(1, 1, 1), corner(1, 0, 1), corner(1, 1, 0), corner(0, 1, 1)},
+};
+
+// Kuhn's six tets: one monotone path 000 → 111 per permutation of the axes.
+constexpr int kKuhn6[6][4] = {
+    {corner(0, 0, 0), corner(1, 0, 0), corner(1, 1, 0), corner(1, 1, 1)},
+    {corner(0, 0, 0), corner(1, 0, 0), corner(1, 0, 1), corner(1, 1, 1)},
+    {corner(0, 0, 0), corner(0, 1, 0), corner(1, 1, 0), corner(1, 1, 1)},
+    {corner(0, 0, 0), corner(0, 1, 0), corner(0, 1, 1), corner(1, 1, 1)},
+    {corner(0, 0, 0), corner(0, 0, 1), corner(1, 0, 1), corner(1, 1, 1)},
+    {corner(0, 0, 0), corner(0, 0, 1), corner(0, 1, 1), corner(1, 1, 1)},
+};
+
+}  // namespace
+
+std::optional<GridSplit> parseGridSplit(std::string_view name) {
+  if (name == "paper5") return GridSplit::kPaper5;
+  if (name == "alt5") return GridSplit::kAlt5;
+  if (name == "kuhn6") return GridSplit::kKuhn6;
+  return std::nullopt;
+}
+
+const char* gridSplitName(GridSplit split) {
+  switch (split) {
+    case GridSplit::kPaper5:
+      return "paper5";
+    case GridSplit::kAlt5:
+      return "alt5";
+    case GridSplit::kKuhn6:
+      return "kuhn6";
+  }
+  return "?";
+}
+
+int tetsPerCell(GridSplit split) { return split == GridSplit::kKuhn6 ? 6 : 5; }
+
+std::vector<Tet> splitGrid(const GridDims& dims, GridSplit split) {
+  if (dims.pointCount() > uint64_t(UINT32_MAX)) {
+    std::ostringstream msg;
+    msg << "grid " << dims.nx << "x" << dims.ny << "x" << dims.nz << " has more than 2^32 points";
+    throw std::invalid_argument(msg.str());
+  }
+  std::vector<Tet> tets;
+  tets.reserve(dims.cellCount() * tetsPerCell(split));
+  if (dims.cellCount() == 0) return tets;
+  for (uint32_t k = 0; k + 1 < dims.nz; ++k) {
+    for (uint32_t j = 0; j + 1 < dims.ny; ++j) {
+      for (uint32_t i = 0; i + 1 < dims.nx; ++i) {
+        // alt5 mirrors odd cells (x → 1−x) so that neighbouring cells pick the same face
+        // diagonal (SPEC §2); paper5 does not, and so does not conform.
+        const bool mirror = split == GridSplit::kAlt5 && ((i + j + k) & 1u);
+        auto vertex = [&](int c) {
+          const uint32_t x = (c & 1) ^ (mirror ? 1 : 0);
+          return dims.index(i + x, j + ((c >> 1) & 1), k + ((c >> 2) & 1));
+        };
+        if (split == GridSplit::kKuhn6) {
+          for (const auto& t : kKuhn6)
+            tets.push_back({vertex(t[0]), vertex(t[1]), vertex(t[2]), vertex(t[3])});
+        } else {
+          for (const auto& t : kPaper5)
+            tets.push_back({vertex(t[0]), vertex(t[1]), vertex(t[2]), vertex(t[3])});
+        }
+      }
+    }
+  }
+  return tets;
+}
+
+std::vector<glm::dvec3> regularGridPoints(const GridDims& dims, const glm::dvec3& origin,
+                                          const glm::dvec3& spacing) {
+  std::vector<glm::dvec3> points;
+  points.reserve(dims.pointCount());
+  for (uint32_t k = 0; k < dims.nz; ++k)
+    for (uint32_t j = 0; j < dims.ny; ++j)
+      for (uint32_t i = 0; i < dims.nx; ++i)
+        points.push_back(origin + glm::dvec3(i, j, k) * spacing);
+  return points;
+}
+
+TetMesh gridToTetMesh(const GridDims& dims, std::vector<glm::dvec3> points,
+                      std::vector<double> scalars, GridSplit split, std::string scalarName) {
+  if (points.size() != dims.pointCount()) {
+    std::ostringstream msg;
+    msg << "grid " << dims.nx << "x" << dims.ny << "x" << dims.nz << " needs " << dims.pointCount()
+        << " points, got " << points.size();
+    throw std::invalid_argument(msg.str());
+  }
+  auto tets = splitGrid(dims, split);
+  return TetMesh(std::move(points), std::move(tets), std::move(scalars), std::move(scalarName));
+}
+
+}  // namespace tet

@@ -1,0 +1,83 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+#include "mesh/tet_mesh.h"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace tet {
+
+double orient3d(const glm::dvec3& p0, const glm::dvec3& p1, const glm::dvec3& p2,
+                const glm::dvec3& p3) {
+  return glm::dot(glm::cross(p1 - p0, p2 - p0), p3 - p0);
+}
+
+TetMesh::TetMesh(std::vector<glm::dvec3> positions, std::vector<Tet> tets,
+                 std::vector<double> scalars, std::string scalarName)
+    : m_positions(std::move(positions)),
+      m_tets(std::move(tets)),
+      m_scalars(std::move(scalars)),
+      m_scalarName(std::move(scalarName)) {
+  if (m_scalars.size() != m_positions.size()) {
+    std::ostringstream msg;
+    msg << "mesh has " << m_positions.size() << " vertices but " << m_scalars.size()
+        << " scalar values";
+    throw std::invalid_argument(msg.str());
+  }
+  for (size_t i = 0; i < m_positions.size(); ++i) {
+    const glm::dvec3& p = m_positions[i];
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) {
+      std::ostringstream msg;
+      msg << "vertex " << i << " has a non-finite coordinate (" << p.x << ", " << p.y << ", " << p.z
+          << ")";
+      throw std::invalid_argument(msg.str());
+    }
+    m_bounds.extend(p);
+  }
+  bool haveScalar = false;
+  for (double s : m_scalars) {
+    if (!std::isfinite(s)) {
+      ++m_nonFiniteScalarCount;
+      continue;
+    }
+    if (!haveScalar) {
+      m_scalarMin = m_scalarMax = s;
+      haveScalar = true;
+    }
+    m_scalarMin = std::min(m_scalarMin, s);
+    m_scalarMax = std::max(m_scalarMax, s);
+  }
+  const uint64_t n = m_positions.size();
+  for (size_t i = 0; i < m_tets.size(); ++i) {
+    Tet& t = m_tets[i];
+    for (int k = 0; k < 4; ++k) {
+      if (t[k] >= n) {
+        std::ostringstream msg;
+        msg << "tet " << i << " refers to vertex " << t[k] << ", but the mesh has " << n
+            << " vertices";
+        throw std::invalid_argument(msg.str());
+      }
+    }
+    const double o =
+        orient3d(m_positions[t[0]], m_positions[t[1]], m_positions[t[2]], m_positions[t[3]]);
+    if (o < 0.0) {
+      std::swap(t[2], t[3]);
+      ++m_reorientedCount;
+    } else if (o == 0.0) {
+      ++m_zeroVolumeCount;
+    }
+  }
+}
+
+double TetMesh::tetVolume(size_t tet) const {
+  const auto p = tetPoints(tet);
+  return std::abs(orient3d(p[0], p[1], p[2], p[3])) / 6.0;
+}
+
+double TetMesh::totalVolume() const {
+  double sum = 0.0;
+  for (size_t i = 0; i < m_tets.size(); ++i) sum += tetVolume(i);
+  return sum;
+}
+
+}  // namespace tet

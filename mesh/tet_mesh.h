@@ -1,0 +1,81 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <glm/glm.hpp>
+#include <string>
+#include <vector>
+
+#include "mesh/bounds.h"
+
+namespace tet {
+
+/// Four 0-based vertex indices of one tetrahedron.
+using Tet = std::array<uint32_t, 4>;
+
+/// orient3d of SPEC §1: positive when p3 lies on the side of plane (p0,p1,p2) that the
+/// right-hand rule about p0→p1→p2 points to. Equals six times the signed volume.
+/// Plain double arithmetic; the exact sign is the CGAL checks' business.
+double orient3d(const glm::dvec3& p0, const glm::dvec3& p1, const glm::dvec3& p2,
+                const glm::dvec3& p3);
+
+/// An unstructured tetrahedral mesh with one scalar per vertex (SPEC §1).
+///
+/// Flat parallel arrays: positions, tets and scalars; no per-tet objects. The constructor
+/// validates the input once (index range, finite coordinates, array sizes) and throws
+/// std::invalid_argument naming the index and value at fault. Every tet is normalised to
+/// positive orientation by swapping its last two vertices where needed; tets of zero
+/// volume are kept and counted, never rejected. Immutable afterwards.
+class TetMesh {
+ public:
+  TetMesh() = default;
+  TetMesh(std::vector<glm::dvec3> positions, std::vector<Tet> tets, std::vector<double> scalars,
+          std::string scalarName = "scalar");
+
+  size_t vertexCount() const { return m_positions.size(); }
+  size_t tetCount() const { return m_tets.size(); }
+  const std::vector<glm::dvec3>& positions() const { return m_positions; }
+  const std::vector<Tet>& tets() const { return m_tets; }
+  /// One value per vertex; may hold NaN or Inf (counted, see nonFiniteScalarCount()).
+  const std::vector<double>& scalars() const { return m_scalars; }
+  const std::string& scalarName() const { return m_scalarName; }
+
+  std::array<glm::dvec3, 4> tetPoints(size_t tet) const {
+    const Tet& t = m_tets[tet];
+    return {m_positions[t[0]], m_positions[t[1]], m_positions[t[2]], m_positions[t[3]]};
+  }
+  std::array<double, 4> tetScalars(size_t tet) const {
+    const Tet& t = m_tets[tet];
+    return {m_scalars[t[0]], m_scalars[t[1]], m_scalars[t[2]], m_scalars[t[3]]};
+  }
+  /// Volume of one tet (>= 0 after normalisation), world units cubed.
+  double tetVolume(size_t tet) const;
+  /// Sum of all tet volumes.
+  double totalVolume() const;
+
+  const Bounds& bounds() const { return m_bounds; }
+  /// Smallest and largest finite scalar; {0, 0} when there is none.
+  double scalarMin() const { return m_scalarMin; }
+  double scalarMax() const { return m_scalarMax; }
+
+  /// Tets whose orient3d evaluated to exactly zero in double.
+  size_t zeroVolumeCount() const { return m_zeroVolumeCount; }
+  /// Tets that arrived with negative orientation and were reoriented.
+  size_t reorientedCount() const { return m_reorientedCount; }
+  size_t nonFiniteScalarCount() const { return m_nonFiniteScalarCount; }
+
+ private:
+  std::vector<glm::dvec3> m_positions;
+  std::vector<Tet> m_tets;
+  std::vector<double> m_scalars;
+  std::string m_scalarName;
+  Bounds m_bounds;
+  double m_scalarMin = 0.0;
+  double m_scalarMax = 0.0;
+  size_t m_zeroVolumeCount = 0;
+  size_t m_reorientedCount = 0;
+  size_t m_nonFiniteScalarCount = 0;
+};
+
+}  // namespace tet

@@ -1,0 +1,14 @@
+# SPDX-License-Identifier: AGPL-3.0-or-later
+# tet_render: cameras, transfer functions, backends, integrators, compositing.
+# Knows nothing of file formats.
+add_library(tet_render
+  camera.cpp
+  transfer_function.cpp
+  ray_tet.cpp
+  footprint.cpp
+  integrator.cpp
+  segment_source.cpp
+  projection_source.cpp
+  renderer.cpp
+)
+target_link_libraries(tet_render PUBLIC tet_mesh TBB::tbb)

@@ -1,0 +1,69 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+#include "render/integrator.h"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace tet {
+
+std::optional<IntegratorKind> parseIntegratorKind(std::string_view name) {
+  if (name == "samples") return IntegratorKind::kSamples;
+  if (name == "exact") return IntegratorKind::kExact;
+  if (name == "preintegrated") return IntegratorKind::kPreintegrated;
+  return std::nullopt;
+}
+
+const char* integratorName(IntegratorKind kind) {
+  switch (kind) {
+    case IntegratorKind::kSamples:
+      return "samples";
+    case IntegratorKind::kExact:
+      return "exact";
+    case IntegratorKind::kPreintegrated:
+      return "preintegrated";
+  }
+  return "?";
+}
+
+SamplingIntegrator::SamplingIntegrator(const TransferFunction& tf, double unitDistance, int samples)
+    : m_tf(&tf), m_invUnit(1.0 / unitDistance), m_samples(samples) {
+  if (!(unitDistance > 0.0) || !std::isfinite(unitDistance)) {
+    std::ostringstream msg;
+    msg << "unit distance " << unitDistance << " must be positive";
+    throw std::invalid_argument(msg.str());
+  }
+  if (samples < 1 || samples > 1 << 20) {
+    std::ostringstream msg;
+    msg << "samples per tetrahedron " << samples << " is out of range (1..1048576)";
+    throw std::invalid_argument(msg.str());
+  }
+}
+
+SegmentRadiance SamplingIntegrator::integrate(const Segment& seg) const {
+  const double piece = seg.length() / m_samples;
+  SegmentRadiance out;
+  if (!(piece > 0.0)) return out;
+  for (int k = 0; k < m_samples; ++k) {
+    const double s = seg.sEnter + (seg.sExit - seg.sEnter) * (double(k) / m_samples);
+    const double alpha = m_tf->opacity(s);
+    if (alpha <= 0.0) continue;
+    const double opacity = -std::expm1(-alpha * m_invUnit * piece);
+    out.color += out.transmittance * opacity * m_tf->color(s);
+    out.transmittance *= 1.0 - opacity;
+  }
+  return out;
+}
+
+Integrator makeIntegrator(const IntegratorSettings& settings, const TransferFunction& tf) {
+  switch (settings.kind) {
+    case IntegratorKind::kSamples:
+      return SamplingIntegrator(tf, settings.unitDistance, settings.samples);
+    default:
+      break;
+  }
+  throw std::invalid_argument(std::string("integrator '") + integratorName(settings.kind) +
+                              "' is not available in this build");
+}
+
+}  // namespace tet

@@ -1,0 +1,56 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+#pragma once
+
+#include <glm/glm.hpp>
+#include <optional>
+#include <string_view>
+#include <variant>
+
+#include "render/segment.h"
+#include "render/transfer_function.h"
+
+namespace tet {
+
+/// What one crossing contributes: premultiplied colour and transmittance (SPEC §5). The
+/// compositor applies it front to back: C += T·color; T *= transmittance (seed paper
+/// eq. 4–5 with R_color premultiplied and R_opacity = 1 − transmittance).
+struct SegmentRadiance {
+  glm::dvec3 color{0.0};
+  double transmittance = 1.0;
+};
+
+enum class IntegratorKind { kSamples, kExact, kPreintegrated };
+std::optional<IntegratorKind> parseIntegratorKind(std::string_view name);
+const char* integratorName(IntegratorKind kind);
+
+/// Choice and parameters of an integrator.
+struct IntegratorSettings {
+  IntegratorKind kind = IntegratorKind::kSamples;
+  int samples = 8;            ///< `samples`: samples per tetrahedron crossing
+  double unitDistance = 1.0;  ///< SPEC §5: σ = α / unitDistance, world length
+};
+
+/// The seed paper's integrator (§2.4.1): the crossing is cut into N equal pieces; each
+/// piece takes the colour and extinction of its entry point ("each segment is assumed to
+/// have a uniform color, which is the color of p_entry") and is integrated exactly as a
+/// homogeneous slab, 1 − exp(−σΔ). First-order accurate in 1/N.
+class SamplingIntegrator {
+ public:
+  SamplingIntegrator(const TransferFunction& tf, double unitDistance, int samples);
+  SegmentRadiance integrate(const Segment& seg) const;
+
+ private:
+  const TransferFunction* m_tf;
+  double m_invUnit;
+  int m_samples;
+};
+
+/// One integrator of any kind, chosen at run time. The renderer dispatches on it once per
+/// image (std::visit outside the pixel loop), never per sample.
+using Integrator = std::variant<SamplingIntegrator>;
+
+/// Builds the integrator (tables included: that is "prepare" time). Throws
+/// std::invalid_argument on bad settings. `tf` must outlive the result.
+Integrator makeIntegrator(const IntegratorSettings& settings, const TransferFunction& tf);
+
+}  // namespace tet

@@ -1,0 +1,50 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "render/camera.h"
+#include "render/image.h"
+#include "render/integrator.h"
+#include "render/segment_source.h"
+
+namespace tet {
+
+/// Settings of the compositing loop.
+struct RenderSettings {
+  /// Early ray termination once T < termination (SPEC §5); 0 turns it off.
+  double termination = 1.0 / 512.0;
+  /// Called after each finished tile with (tiles done, tiles in all), from whichever worker
+  /// finished it; may be empty. Must be thread-safe.
+  std::function<void(size_t, size_t)> progress;
+};
+
+/// What a trace did.
+struct TraceStats {
+  uint64_t rays = 0;
+  uint64_t segments = 0;    ///< crossings found by the backend
+  uint64_t integrated = 0;  ///< crossings integrated before early termination stopped a ray
+  double traceSeconds = 0.0;
+};
+
+/// Traces every pixel: gathers its crossings from `source`, sorts them front to back
+/// (seed paper §2.5), integrates each and composites (§2.6) until T < termination.
+/// Image tiles of 16×16 pixels are handed out by one oneTBB parallel_for; each pixel is
+/// computed by one thread from the same inputs, so the image does not depend on the
+/// thread count.
+Image render(const Camera& camera, const SegmentSource& source, const Integrator& integrator,
+             const RenderSettings& settings, TraceStats* stats = nullptr);
+
+/// One pixel traced in full, for debugging (--pixel) and for cross-checking backends.
+struct PixelTrace {
+  std::vector<Segment> segments;          ///< sorted front to back, all of them
+  std::vector<SegmentRadiance> radiance;  ///< per segment, as integrated
+  glm::dvec3 color{0.0};                  ///< C, premultiplied
+  double transmittance = 1.0;             ///< T(∞), after early termination
+};
+PixelTrace tracePixel(const SegmentSource& source, const Integrator& integrator,
+                      const RenderSettings& settings, int x, int y);
+
+}  // namespace tet

@@ -1,0 +1,92 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string_view>
+#include <vector>
+
+#include "mesh/tet_mesh.h"
+#include "render/camera.h"
+#include "render/segment.h"
+#include "render/transfer_function.h"
+
+namespace tet {
+
+/// A rectangle of pixels [x0, x1) × [y0, y1).
+struct TileRect {
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+  int width() const { return x1 - x0; }
+  int height() const { return y1 - y0; }
+  int pixelCount() const { return width() * height(); }
+};
+
+/// What building a backend cost and what it left out ("model only what a scene needs").
+struct SourceStats {
+  uint64_t tetsTotal = 0;             ///< tets in the mesh
+  uint64_t tetsCulledOpacity = 0;     ///< invisible under the transfer function (or NaN scalar)
+  uint64_t tetsCulledDegenerate = 0;  ///< zero volume: they occupy no space
+  uint64_t tetsCulledView = 0;        ///< behind the camera or off-screen
+  uint64_t tetsKept = 0;              ///< entered the backend's structure
+  double buildSeconds = 0.0;          ///< time to build the structure (included in "prepare")
+  uint64_t memoryBytes = 0;           ///< size of the structure
+};
+
+/// Finds every tetrahedron a pixel's ray crosses. Implementations: projected footprint
+/// lists (the seed paper), an Embree BVH, a neighbour walk. A source is built for one
+/// mesh, camera and transfer function, and is then immutable and safe to query from many
+/// threads at once. Polymorphism at tile granularity: one virtual call per tile.
+class SegmentSource {
+ public:
+  virtual ~SegmentSource() = default;
+  virtual const char* name() const = 0;
+  /// Fills out[(y − y0)·width + (x − x0)] with the crossings of pixel (x, y)'s ray, in no
+  /// particular order. `out` holds tile.pixelCount() vectors; each is cleared first.
+  virtual void tileSegments(const TileRect& tile, std::vector<std::vector<Segment>>& out) const = 0;
+  virtual const SourceStats& stats() const = 0;
+};
+
+/// A source that answers ray by ray; tileSegments() loops over the tile's pixel rays.
+class RaySegmentSource : public SegmentSource {
+ public:
+  explicit RaySegmentSource(const Camera& camera) : m_camera(camera) {}
+  /// Appends every crossing of `ray` to `out` (unsorted). Never throws or allocates once
+  /// `out` has grown to its working size.
+  virtual void raySegments(const Ray& ray, std::vector<Segment>& out) const = 0;
+  void tileSegments(const TileRect& tile, std::vector<std::vector<Segment>>& out) const override;
+
+ protected:
+  const Camera& camera() const { return m_camera; }
+
+ private:
+  Camera m_camera;
+};
+
+enum class BackendKind { kProjection, kBvh, kWalk };
+std::optional<BackendKind> parseBackendKind(std::string_view name);
+const char* backendName(BackendKind kind);
+
+/// Options common to every backend.
+struct SourceOptions {
+  /// Leave out tets that contribute nothing: invisible under the transfer function over
+  /// their scalar range, of zero volume, or outside the view. Never changes the image.
+  bool cull = true;
+};
+
+/// Builds the named backend for one view. Throws std::invalid_argument when the backend is
+/// not available. The mesh and transfer function must outlive the source.
+std::unique_ptr<SegmentSource> makeSegmentSource(BackendKind kind, const TetMesh& mesh,
+                                                 const Camera& camera, const TransferFunction& tf,
+                                                 const SourceOptions& options = {});
+
+/// The tets that can contribute under `tf`: positive volume, finite scalars, and a
+/// positive opacity somewhere over their scalar range. With `cull` false, every tet.
+/// Counts what it left out into `stats`.
+std::vector<uint32_t> contributingTets(const TetMesh& mesh, const TransferFunction& tf, bool cull,
+                                       SourceStats& stats);
+
+/// The crossing record for tet `tet` on `ray`, if the ray crosses it with positive length.
+std::optional<Segment> crossTet(const TetMesh& mesh, uint32_t tet, const Ray& ray);
+
+}  // namespace tet

@@ -1,0 +1,49 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+#pragma once
+
+#include <glm/glm.hpp>
+#include <vector>
+
+namespace tet {
+
+/// A colour knot of a transfer function: scalar value and linear RGB in [0,1].
+struct ColorKnot {
+  double s = 0.0;
+  glm::dvec3 rgb{0.0};
+};
+
+/// An opacity knot: scalar value and opacity α in [0,1].
+struct OpacityKnot {
+  double s = 0.0;
+  double alpha = 0.0;
+};
+
+/// Piecewise-linear colour c(s) and opacity α(s), each over its own knot list, clamped to
+/// the end values outside the knots (SPEC §4). Knots must be non-decreasing in s; two
+/// knots at the same s make a step (the value above the step holds at the knot itself).
+/// Validated in the constructor (throws std::invalid_argument); immutable afterwards.
+class TransferFunction {
+ public:
+  TransferFunction(std::vector<ColorKnot> color, std::vector<OpacityKnot> opacity);
+
+  /// A ramp over [s0, s1]: ParaView's "Cool to Warm" colours, opacity 0 → 1.
+  static TransferFunction ramp(double s0, double s1);
+
+  glm::dvec3 color(double s) const;
+  double opacity(double s) const;
+  /// The largest opacity over [min(s0,s1), max(s0,s1)]: zero means a tet whose scalar
+  /// stays in that range is invisible.
+  double maxOpacity(double s0, double s1) const;
+
+  const std::vector<ColorKnot>& colorKnots() const { return m_color; }
+  const std::vector<OpacityKnot>& opacityKnots() const { return m_opacity; }
+  /// Every distinct knot value of both lists, sorted: where c and α may change slope.
+  const std::vector<double>& breakpoints() const { return m_breakpoints; }
+
+ private:
+  std::vector<ColorKnot> m_color;
+  std::vector<OpacityKnot> m_opacity;
+  std::vector<double> m_breakpoints;
+};
+
+}  // namespace tet
