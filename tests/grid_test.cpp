@@ -1,0 +1,106 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+#include "mesh/grid.h"
+
+#include <algorithm>
+#include <map>
+
+#include <gtest/gtest.h>
+
+namespace tet {
+namespace {
+
+using Face = std::array<uint32_t, 3>;
+
+// How many tets hold each face (vertex indices sorted).
+std::map<Face, int> faceUse(const std::vector<Tet>& tets) {
+  std::map<Face, int> use;
+  for (const Tet& t : tets) {
+    for (int skip = 0; skip < 4; ++skip) {
+      Face f{};
+      for (int k = 0, n = 0; k < 4; ++k)
+        if (k != skip) f[n++] = t[k];
+      std::sort(f.begin(), f.end());
+      ++use[f];
+    }
+  }
+  return use;
+}
+
+// A face lies on the grid's boundary when all three vertices share an extreme coordinate.
+bool onBoundary(const Face& f, const GridDims& d) {
+  auto ijk = [&](uint32_t v) {
+    return std::array<uint32_t, 3>{v % d.nx, (v / d.nx) % d.ny, v / (d.nx * d.ny)};
+  };
+  const auto a = ijk(f[0]), b = ijk(f[1]), c = ijk(f[2]);
+  const uint32_t n[3] = {d.nx - 1, d.ny - 1, d.nz - 1};
+  for (int axis = 0; axis < 3; ++axis) {
+    for (uint32_t side : {0u, n[axis]})
+      if (a[axis] == side && b[axis] == side && c[axis] == side) return true;
+  }
+  return false;
+}
+
+// Interior faces held by only one tet: a face of one tet that is not a face of its
+// neighbour across the cell wall.
+int unmatchedInteriorFaces(const GridDims& d, GridSplit split) {
+  int unmatched = 0;
+  for (const auto& [face, count] : faceUse(splitGrid(d, split))) {
+    EXPECT_LE(count, 2);
+    if (count == 1 && !onBoundary(face, d)) ++unmatched;
+  }
+  return unmatched;
+}
+
+class GridSplitTest : public ::testing::TestWithParam<GridSplit> {};
+
+TEST_P(GridSplitTest, TotalVolumeEqualsGridVolume) {
+  const GridDims d{4, 5, 3};
+  const auto mesh = gridToTetMesh(d, regularGridPoints(d, {1, 2, 3}, {0.5, 2.0, 1.5}),
+                                  std::vector<double>(d.pointCount(), 0.0), GetParam());
+  EXPECT_NEAR(mesh.totalVolume(), (3 * 0.5) * (4 * 2.0) * (2 * 1.5), 1e-12);
+  EXPECT_EQ(mesh.tetCount(), d.cellCount() * tetsPerCell(GetParam()));
+  EXPECT_EQ(mesh.zeroVolumeCount(), 0u);
+  for (size_t i = 0; i < mesh.tetCount(); ++i) {
+    const auto p = mesh.tetPoints(i);
+    ASSERT_GT(orient3d(p[0], p[1], p[2], p[3]), 0.0) << "tet " << i;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(AllSplits, GridSplitTest,
+                         ::testing::Values(GridSplit::kPaper5, GridSplit::kAlt5,
+                                           GridSplit::kKuhn6),
+                         [](const auto& info) { return std::string(gridSplitName(info.param)); });
+
+TEST(GridSplit, Alt5AndKuhn6Conform) {
+  const GridDims d{4, 4, 4};
+  EXPECT_EQ(unmatchedInteriorFaces(d, GridSplit::kAlt5), 0);
+  EXPECT_EQ(unmatchedInteriorFaces(d, GridSplit::kKuhn6), 0);
+}
+
+TEST(GridSplit, Paper5DoesNotConformOnA3x3x3CellGrid) {
+  // Independent count: in a 3×3×3-cell grid there are 3·(2·3·3) = 54 interior cell walls.
+  // paper5 puts the same split in every cell, so on each wall the two cells' diagonals
+  // cross (the split's face diagonals all meet at 000 on one side and at 111 on the
+  // other side's opposite face): each wall carries 2 unmatched triangles from each cell.
+  const GridDims d{4, 4, 4};
+  EXPECT_EQ(unmatchedInteriorFaces(d, GridSplit::kPaper5), 54 * 4);
+}
+
+TEST(GridSplit, Paper5MatchesThePaperInCellZero) {
+  const GridDims d{2, 2, 2};
+  const auto tets = splitGrid(d, GridSplit::kPaper5);
+  ASSERT_EQ(tets.size(), 5u);
+  // {000,001,011,101} with labels xyz: 001 is z=1 → index 4; 011 → 6; 101 → 5.
+  EXPECT_EQ(tets[0], (Tet{0, 4, 6, 5}));
+  EXPECT_EQ(tets[4], (Tet{7, 5, 3, 6}));
+}
+
+TEST(GridSplit, ParsesNames) {
+  EXPECT_EQ(parseGridSplit("alt5"), GridSplit::kAlt5);
+  EXPECT_EQ(parseGridSplit("kuhn6"), GridSplit::kKuhn6);
+  EXPECT_EQ(parseGridSplit("paper5"), GridSplit::kPaper5);
+  EXPECT_FALSE(parseGridSplit("six"));
+}
+
+}  // namespace
+}  // namespace tet
