@@ -28,6 +28,7 @@ std::vector<cli::OptionSpec> sceneOptionSpecs() {
       {"backend", "NAME", "how rays find their tetrahedra: projection | bvh | walk", "projection"},
       {"integrator", "NAME", "samples | exact | preintegrated", "samples"},
       {"samples", "N", "samples per tetrahedron for the samples integrator", "8"},
+      {"table-size", "N", "preintegrated: scalar nodes per pre-integration table axis", "128"},
       {"termination", "EPS", "early ray termination once transmittance < EPS (0 = off)",
        "0.001953125 (1/512)"},
       {"no-cull", "", "keep tetrahedra that cannot contribute (for checking culling)", ""},
@@ -130,6 +131,7 @@ Scene loadScene(const cli::Args& args) {
     scene.integrator.kind = *kind;
   }
   scene.integrator.samples = args.getInt("samples", 1, 1 << 20).value_or(8);
+  scene.integrator.tableSize = args.getInt("table-size", 2, 4096).value_or(128);
   const double diag = scene.mesh.bounds().diagonal();
   scene.integrator.unitDistance = diag > 0.0 ? diag / 100.0 : 1.0;
   if (auto u = args.getDouble("unit-distance")) {

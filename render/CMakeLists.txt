@@ -7,6 +7,9 @@ add_library(tet_render
   ray_tet.cpp
   footprint.cpp
   integrator.cpp
+  special_functions.cpp
+  exact_integrator.cpp
+  preintegrated_integrator.cpp
   segment_source.cpp
   projection_source.cpp
   renderer.cpp

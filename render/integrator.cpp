@@ -59,6 +59,10 @@ Integrator makeIntegrator(const IntegratorSettings& settings, const TransferFunc
   switch (settings.kind) {
     case IntegratorKind::kSamples:
       return SamplingIntegrator(tf, settings.unitDistance, settings.samples);
+    case IntegratorKind::kExact:
+      return ExactIntegrator(tf, settings.unitDistance);
+    case IntegratorKind::kPreintegrated:
+      return PreintegratedIntegrator(tf, settings.unitDistance, settings.tableSize);
     default:
       break;
   }

@@ -6,18 +6,13 @@
 #include <string_view>
 #include <variant>
 
+#include "render/exact_integrator.h"
+#include "render/preintegrated_integrator.h"
 #include "render/segment.h"
+#include "render/segment_radiance.h"
 #include "render/transfer_function.h"
 
 namespace tet {
-
-/// What one crossing contributes: premultiplied colour and transmittance (SPEC §5). The
-/// compositor applies it front to back: C += T·color; T *= transmittance (seed paper
-/// eq. 4–5 with R_color premultiplied and R_opacity = 1 − transmittance).
-struct SegmentRadiance {
-  glm::dvec3 color{0.0};
-  double transmittance = 1.0;
-};
 
 enum class IntegratorKind { kSamples, kExact, kPreintegrated };
 std::optional<IntegratorKind> parseIntegratorKind(std::string_view name);
@@ -28,6 +23,7 @@ struct IntegratorSettings {
   IntegratorKind kind = IntegratorKind::kSamples;
   int samples = 8;            ///< `samples`: samples per tetrahedron crossing
   double unitDistance = 1.0;  ///< SPEC §5: σ = α / unitDistance, world length
+  int tableSize = 128;        ///< `preintegrated`: scalar nodes per table axis
 };
 
 /// The seed paper's integrator (§2.4.1): the crossing is cut into N equal pieces; each
@@ -47,7 +43,7 @@ class SamplingIntegrator {
 
 /// One integrator of any kind, chosen at run time. The renderer dispatches on it once per
 /// image (std::visit outside the pixel loop), never per sample.
-using Integrator = std::variant<SamplingIntegrator>;
+using Integrator = std::variant<SamplingIntegrator, ExactIntegrator, PreintegratedIntegrator>;
 
 /// Builds the integrator (tables included: that is "prepare" time). Throws
 /// std::invalid_argument on bad settings. `tf` must outlive the result.

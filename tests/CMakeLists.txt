@@ -16,3 +16,5 @@ function(tet_test name)
 endfunction()
 
 tet_test(grid_test tet_mesh)
+tet_test(special_functions_test tet_render)
+tet_test(exact_integrator_test tet_render)

@@ -1,0 +1,193 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+#include "render/exact_integrator.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "render/special_functions.h"
+
+namespace tet {
+namespace {
+
+constexpr double kSqrtPi = 1.7724538509055160273;
+// Below this total optical depth the weights come from the power series (no cancellation);
+// above it from the closed forms, whose subtractions then lose at most a factor ~5.
+constexpr double kSeriesDepth = 0.5;
+constexpr int kSeriesTerms = 28;
+
+// Rational constants of the series, indexed by the power m of u.
+struct SeriesConstants {
+  std::array<double, kSeriesTerms + 1> inv1{}, frontA{}, frontB{}, backA{}, backB{};
+  SeriesConstants() {
+    for (int m = 0; m <= kSeriesTerms; ++m) {
+      inv1[m] = 1.0 / (m + 1);
+      frontA[m] = 1.0 / ((m + 1.0) * (m + 2.0));
+      frontB[m] = 2.0 / ((m + 2.0) * (m + 3.0));
+      backA[m] = 1.0 / (m + 2.0);
+      backB[m] = 2.0 / (m + 3.0);
+    }
+  }
+};
+const SeriesConstants kSeries;
+
+// exp(−τ(u)) = Σ q(m)·uᵐ with τ(u) = τf·u + b·u², from f' = −τ'·f:
+// (m+1)·q(m+1) = −(τf·q(m) + 2b·q(m−1)). Then (τ' = τf + 2b·u)
+//   front = Σ q(m)·[τf/((m+1)(m+2)) + 2b/((m+2)(m+3))]   (∫ (1−u)·τ'·f)
+//   back  = Σ q(m)·[τf/(m+2) + 2b/(m+3)]                 (∫ u·τ'·f)
+// Each bracket is >= 0 (2b >= −τf), so the leading term carries the sign and the sums
+// are accurate relative to themselves.
+PieceWeights seriesWeights(double tauFront, double tauBack, double depth) {
+  const double b = 0.5 * (tauBack - tauFront);
+  double qPrev = 0.0, q = 1.0;
+  double front = 0.0, back = 0.0;
+  for (int m = 0; m <= kSeriesTerms; ++m) {
+    front += q * (tauFront * kSeries.frontA[m] + b * kSeries.frontB[m]);
+    back += q * (tauFront * kSeries.backA[m] + b * kSeries.backB[m]);
+    const double qNext = -(tauFront * q + 2.0 * b * qPrev) * kSeries.inv1[m];
+    if (std::abs(q) + std::abs(qNext) < 1e-18) break;
+    qPrev = q;
+    q = qNext;
+  }
+  return {front, back, std::exp(-depth)};
+}
+
+}  // namespace
+
+PieceWeights integrateLinearPiece(double tauFront, double tauBack) {
+  const double depth = 0.5 * (tauFront + tauBack);  // τ(1), exactly: σ linear in t
+  if (!(depth > 0.0)) return {};
+  if (depth <= kSeriesDepth) return seriesWeights(tauFront, tauBack, depth);
+  const double t = std::exp(-depth);
+  const double b = 0.5 * (tauBack - tauFront);
+  double j;  // J = ∫₀¹ exp(−τ(u)) du
+  if (std::abs(b) <= 1e-12 * depth) {
+    // Constant extinction to 1e-12 relative: J's change with b is <= |b|/S² · S/(1 − e^−S).
+    j = -std::expm1(-depth) / depth;
+  } else if (b > 0.0) {
+    // Completing the square, v = (τf + 2b·u)/(2√b): J = √π/(2√b)·[erfcx(vf) − T·erfcx(vb)]
+    // (Williams & Max 1992, eq. 8 in erfcx form; both arguments >= 0).
+    const double r = std::sqrt(b);
+    j = kSqrtPi / (2.0 * r) * (erfcx(tauFront / (2.0 * r)) - t * erfcx(tauBack / (2.0 * r)));
+  } else {
+    // Extinction falling: J = [D(τf/(2√−b)) − T·D(τb/(2√−b))]/√−b with Dawson's D
+    // (Moreland & Angel 2004).
+    const double r = std::sqrt(-b);
+    j = (dawson(tauFront / (2.0 * r)) - t * dawson(tauBack / (2.0 * r))) / r;
+  }
+  // C = cf·(1 − J) + cb·(J − T): integration by parts of ∫ c·τ'·exp(−τ) du.
+  return {std::max(0.0, 1.0 - j), std::max(0.0, j - t), t};
+}
+
+ExactIntegrator::ExactIntegrator(const TransferFunction& tf, double unitDistance) {
+  if (!(unitDistance > 0.0) || !std::isfinite(unitDistance)) {
+    std::ostringstream msg;
+    msg << "unit distance " << unitDistance << " must be positive";
+    throw std::invalid_argument(msg.str());
+  }
+  const double invUnit = 1.0 / unitDistance;
+  m_breaks = tf.breakpoints();
+  const auto& ck = tf.colorKnots();
+  const auto& ok = tf.opacityKnots();
+  m_intervals.resize(m_breaks.size() + 1);
+  for (size_t k = 0; k < m_intervals.size(); ++k) {
+    Interval& in = m_intervals[k];
+    in.s0 = k == 0 ? m_breaks.front() : m_breaks[k - 1];
+    // The knot segment of each list that covers the open interval above s0: the last knot
+    // at or below s0 and the next one (no knot lies strictly inside the interval).
+    const bool below = k == 0;
+    auto linear = [&](const auto& knots, auto value, auto& v0, auto& slope) {
+      using Knot = std::decay_t<decltype(knots[0])>;
+      if (below || in.s0 < knots.front().s) {
+        v0 = knots.front().*value;
+        slope = {};
+        return;
+      }
+      auto hi = std::upper_bound(knots.begin(), knots.end(), in.s0,
+                                 [](double v, const Knot& kn) { return v < kn.s; });
+      if (hi == knots.end()) {
+        v0 = knots.back().*value;
+        slope = {};
+        return;
+      }
+      const auto lo = hi - 1;
+      slope = ((*hi).*value - (*lo).*value) / (hi->s - lo->s);
+      v0 = (*lo).*value + (in.s0 - lo->s) * slope;
+    };
+    linear(ck, &ColorKnot::rgb, in.color0, in.colorSlope);
+    linear(ok, &OpacityKnot::alpha, in.sigma0, in.sigmaSlope);
+    in.sigma0 *= invUnit;
+    in.sigmaSlope *= invUnit;
+  }
+}
+
+size_t ExactIntegrator::intervalAbove(double s) const {
+  return size_t(std::upper_bound(m_breaks.begin(), m_breaks.end(), s) - m_breaks.begin());
+}
+
+size_t ExactIntegrator::intervalBelow(double s) const {
+  return size_t(std::lower_bound(m_breaks.begin(), m_breaks.end(), s) - m_breaks.begin());
+}
+
+template <class F>
+void ExactIntegrator::forEachPiece(const Segment& seg, F&& f) const {
+  const double length = seg.length();
+  const double sEnter = seg.sEnter, sExit = seg.sExit;
+  if (!(length > 0.0) || !std::isfinite(sEnter) || !std::isfinite(sExit)) return;
+  if (sExit == sEnter) {
+    f(m_intervals[intervalAbove(sEnter)], sEnter, sEnter, length);
+    return;
+  }
+  // Walk the knot intervals the scalar passes, in the ray's direction; t is linear in s,
+  // so only the first interval needs a search.
+  const double tPerS = length / (sExit - sEnter);
+  double s = sEnter, t = 0.0;
+  if (sExit > sEnter) {
+    for (size_t k = intervalAbove(sEnter);; ++k) {
+      const bool last = k >= m_breaks.size() || !(m_breaks[k] < sExit);
+      const double sNext = last ? sExit : m_breaks[k];
+      const double tNext = last ? length : (sNext - sEnter) * tPerS;
+      f(m_intervals[k], s, sNext, tNext - t);
+      if (last) break;
+      s = sNext, t = tNext;
+    }
+  } else {
+    for (size_t k = intervalBelow(sEnter);; --k) {
+      const bool last = k == 0 || !(m_breaks[k - 1] > sExit);
+      const double sNext = last ? sExit : m_breaks[k - 1];
+      const double tNext = last ? length : (sNext - sEnter) * tPerS;
+      f(m_intervals[k], s, sNext, tNext - t);
+      if (last) break;
+      s = sNext, t = tNext;
+    }
+  }
+}
+
+SegmentRadiance ExactIntegrator::integrate(const Segment& seg) const {
+  SegmentRadiance out;
+  forEachPiece(seg, [&](const Interval& in, double sa, double sb, double pieceLength) {
+    const double sigmaA = std::max(0.0, in.sigma0 + (sa - in.s0) * in.sigmaSlope);
+    const double sigmaB = std::max(0.0, in.sigma0 + (sb - in.s0) * in.sigmaSlope);
+    if (sigmaA == 0.0 && sigmaB == 0.0) return;  // transparent: T = 1, C = 0
+    const PieceWeights w = integrateLinearPiece(sigmaA * pieceLength, sigmaB * pieceLength);
+    const glm::dvec3 ca = in.color0 + (sa - in.s0) * in.colorSlope;
+    const glm::dvec3 cb = in.color0 + (sb - in.s0) * in.colorSlope;
+    out.color += out.transmittance * (w.front * ca + w.back * cb);
+    out.transmittance *= w.transmittance;
+  });
+  return out;
+}
+
+double ExactIntegrator::opticalDepth(const Segment& seg) const {
+  double depth = 0.0;
+  forEachPiece(seg, [&](const Interval& in, double sa, double sb, double pieceLength) {
+    const double sigmaA = std::max(0.0, in.sigma0 + (sa - in.s0) * in.sigmaSlope);
+    const double sigmaB = std::max(0.0, in.sigma0 + (sb - in.s0) * in.sigmaSlope);
+    depth += 0.5 * (sigmaA + sigmaB) * pieceLength;
+  });
+  return depth;
+}
+
+}  // namespace tet

@@ -1,0 +1,168 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+#include "render/preintegrated_integrator.h"
+
+#include <oneapi/tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace tet {
+namespace {
+
+constexpr int kLevels = PreintegratedIntegrator::kLengthLevels;
+
+// Length of level x = L/(L + u): the ends stand for the thin and the thick limits.
+double levelLength(double x, double unit) {
+  if (x <= 0.0) return 1e-6 * unit;
+  if (x >= 1.0) return 1e6 * unit;
+  return unit * x / (1.0 - x);
+}
+
+}  // namespace
+
+PreintegratedIntegrator::PreintegratedIntegrator(const TransferFunction& tf, double unitDistance,
+                                                 int tableSize)
+    : m_exact(tf, unitDistance), m_size(tableSize), m_unit(unitDistance) {
+  if (tableSize < 2 || tableSize > 4096) {
+    std::ostringstream msg;
+    msg << "pre-integration table size " << tableSize << " is out of range (2..4096)";
+    throw std::invalid_argument(msg.str());
+  }
+  const auto& breaks = tf.breakpoints();
+  m_sMin = breaks.front();
+  m_sMax = breaks.back() > m_sMin ? breaks.back() : m_sMin + 1.0;
+  m_step = (m_sMax - m_sMin) / (m_size - 1);
+  m_invStep = 1.0 / m_step;
+  const double below = m_sMin - 1.0, above = m_sMax + 1.0;  // outside the knots: constant
+  m_colorBelow = tf.color(below), m_colorAbove = tf.color(above);
+  m_sigmaBelow = tf.opacity(below) / unitDistance, m_sigmaAbove = tf.opacity(above) / unitDistance;
+
+  const size_t n = size_t(m_size);
+  m_meanSigma.assign(n * n, 0.0);
+  m_ratio.assign(n * n * kLevels * 3, 0.0f);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n), [&](auto range) {
+    for (size_t i = range.begin(); i != range.end(); ++i) {
+      for (size_t j = 0; j < n; ++j) {
+        // Node scalars are clamped: rounding must not step outside the knot range.
+        const double sf = std::min(scalarAt(int(i)), m_sMax);
+        const double sb = std::min(scalarAt(int(j)), m_sMax);
+        const double mean = m_exact.opticalDepth(Segment{0, 0.0, 1.0, sf, sb});
+        m_meanSigma[i * n + j] = mean;
+        for (int m = 0; m < kLevels; ++m) {
+          const double length = levelLength(double(m) / (kLevels - 1), m_unit);
+          const SegmentRadiance r = m_exact.integrate(Segment{0, 0.0, length, sf, sb});
+          const double opacity = -std::expm1(-mean * length);
+          float* out = &m_ratio[((i * n + j) * kLevels + m) * 3];
+          for (int c = 0; c < 3; ++c) out[c] = opacity > 0.0 ? float(r.color[c] / opacity) : 0.0f;
+        }
+      }
+    }
+  });
+}
+
+SegmentRadiance PreintegratedIntegrator::lookup(double sFront, double sBack, double length) const {
+  const double fi = (sFront - m_sMin) * m_invStep, fj = (sBack - m_sMin) * m_invStep;
+  const int i = std::clamp(int(fi), 0, m_size - 2), j = std::clamp(int(fj), 0, m_size - 2);
+  const double a = std::clamp(fi - i, 0.0, 1.0), b = std::clamp(fj - j, 0.0, 1.0);
+  const size_t n = size_t(m_size);
+  const size_t i0j0 = size_t(i) * n + j, i1j0 = i0j0 + n;
+  const double* ms = m_meanSigma.data();
+  const double mean = (1 - a) * ((1 - b) * ms[i0j0] + b * ms[i0j0 + 1]) +
+                      a * ((1 - b) * ms[i1j0] + b * ms[i1j0 + 1]);
+  const double tau = length * mean;
+  SegmentRadiance out;
+  out.transmittance = std::exp(-tau);
+  const double opacity = -std::expm1(-tau);
+  if (!(opacity > 0.0)) return out;
+  const double fm = length / (length + m_unit) * (kLevels - 1);
+  const int m = std::min(int(fm), kLevels - 2);
+  const double c = fm - m;
+  // Trilinear interpolation of R over (s_f, s_b, x).
+  const double w[8] = {
+      (1 - a) * (1 - b) * (1 - c), (1 - a) * (1 - b) * c, (1 - a) * b * (1 - c), (1 - a) * b * c,
+      a * (1 - b) * (1 - c),       a * (1 - b) * c,       a * b * (1 - c),       a * b * c};
+  const size_t base[4] = {i0j0, i0j0 + 1, i1j0, i1j0 + 1};
+  glm::dvec3 ratio(0.0);
+  for (int k = 0; k < 4; ++k) {
+    const float* r0 = &m_ratio[(base[k] * kLevels + m) * 3];
+    const double w0 = w[2 * k], w1 = w[2 * k + 1];
+    ratio += glm::dvec3(w0 * r0[0] + w1 * r0[3], w0 * r0[1] + w1 * r0[4], w0 * r0[2] + w1 * r0[5]);
+  }
+  out.color = ratio * opacity;
+  return out;
+}
+
+SegmentRadiance PreintegratedIntegrator::integrate(const Segment& seg) const {
+  const double length = seg.length();
+  const double sEnter = seg.sEnter, sExit = seg.sExit;
+  if (!(length > 0.0) || !std::isfinite(sEnter) || !std::isfinite(sExit)) return {};
+  const bool inside = [&] {
+    return sEnter >= m_sMin && sEnter <= m_sMax && sExit >= m_sMin && sExit <= m_sMax;
+  }();
+  if (inside) return lookup(sEnter, sExit, length);
+  // Cut the crossing where the scalar leaves the knot range; outside it the transfer
+  // function is constant and the piece is a homogeneous slab, c·(1 − e^{−σL}).
+  double cuts[4] = {0.0, 1.0, 1.0, 1.0};
+  int count = 1;
+  if (sExit != sEnter) {
+    for (double edge : {m_sMin, m_sMax}) {
+      const double u = (edge - sEnter) / (sExit - sEnter);
+      if (u > 0.0 && u < 1.0) cuts[count++] = u;
+    }
+  }
+  if (count == 3 && cuts[2] < cuts[1]) std::swap(cuts[1], cuts[2]);
+  cuts[count++] = 1.0;
+  SegmentRadiance out;
+  for (int k = 0; k + 1 < count; ++k) {
+    const double u0 = cuts[k], u1 = cuts[k + 1];
+    const double pieceLength = (u1 - u0) * length;
+    if (!(pieceLength > 0.0)) continue;
+    const double sa = sEnter + u0 * (sExit - sEnter), sb = sEnter + u1 * (sExit - sEnter);
+    const double mid = 0.5 * (sa + sb);
+    SegmentRadiance r;
+    if (mid < m_sMin || mid > m_sMax) {
+      const bool lo = mid < m_sMin;
+      const double tau = (lo ? m_sigmaBelow : m_sigmaAbove) * pieceLength;
+      r.transmittance = std::exp(-tau);
+      r.color = -std::expm1(-tau) * (lo ? m_colorBelow : m_colorAbove);
+    } else {
+      r = lookup(std::clamp(sa, m_sMin, m_sMax), std::clamp(sb, m_sMin, m_sMax), pieceLength);
+    }
+    out.color += out.transmittance * r.color;
+    out.transmittance *= r.transmittance;
+  }
+  return out;
+}
+
+PreintegrationError PreintegratedIntegrator::errorBound() const {
+  const size_t cells = size_t(m_size - 1);
+  std::vector<PreintegrationError> perRow(cells);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, cells), [&](auto range) {
+    for (size_t i = range.begin(); i != range.end(); ++i) {
+      PreintegrationError e;
+      for (size_t j = 0; j < cells; ++j) {
+        const double sf = scalarAt(int(i)) + 0.5 * m_step, sb = scalarAt(int(j)) + 0.5 * m_step;
+        for (int m = 0; m + 1 < kLevels; ++m) {
+          const double length = levelLength((m + 0.5) / (kLevels - 1), m_unit);
+          const Segment seg{0, 0.0, length, sf, sb};
+          const SegmentRadiance want = m_exact.integrate(seg), got = lookup(sf, sb, length);
+          for (int c = 0; c < 3; ++c)
+            e.color = std::max(e.color, std::abs(got.color[c] - want.color[c]));
+          e.transmittance =
+              std::max(e.transmittance, std::abs(got.transmittance - want.transmittance));
+        }
+      }
+      perRow[i] = e;
+    }
+  });
+  PreintegrationError bound;
+  for (const auto& e : perRow) {
+    bound.color = std::max(bound.color, 2.0 * e.color);
+    bound.transmittance = std::max(bound.transmittance, 2.0 * e.transmittance);
+  }
+  return bound;
+}
+
+}  // namespace tet

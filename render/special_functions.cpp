@@ -1,0 +1,103 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+#include "render/special_functions.h"
+
+#include <array>
+#include <cmath>
+
+namespace tet {
+namespace {
+
+constexpr double kSqrtPi = 1.7724538509055160273;
+constexpr int kNodesPerUnit = 32;
+constexpr double kDawsonTableEnd = 12.0;
+constexpr int kDawsonNodes = int(kDawsonTableEnd) * kNodesPerUnit + 1;
+
+// Asymptotic series Σ (−1)ⁿ·(2n−1)!!/(2x²)ⁿ (sign = −1, erfcx) or Σ (2n−1)!!/(2x²)ⁿ
+// (sign = +1, Dawson), summed until the terms stop mattering; valid for x >= 10.
+double asymptoticSum(double x, double sign) {
+  const double inv = 1.0 / (2.0 * x * x);
+  double term = 1.0, sum = 1.0;
+  for (int n = 1; n < 40; ++n) {
+    term *= sign * (2 * n - 1) * inv;
+    sum += term;
+    if (std::abs(term) < 1e-17) break;
+  }
+  return sum;
+}
+
+// D at x = i/32, i = 0 … 384: Taylor steps of the ODE D' = 1 − 2xD in long double, 40
+// terms per step (the step 1/32 is far inside the radius where the terms fall below
+// long double's epsilon).
+struct DawsonTable {
+  std::array<double, kDawsonNodes> value{};
+  DawsonTable() {
+    const long double h = 1.0L / kNodesPerUnit;
+    long double y = 0.0L;
+    value[0] = 0.0;
+    for (int i = 1; i < kDawsonNodes; ++i) {
+      const long double x0 = (long double)(i - 1) / kNodesPerUnit;
+      // Taylor coefficients at x0: a1 = 1 − 2x0·a0, a(k+1) = −2(x0·a(k) + a(k−1))/(k+1).
+      long double prev = y, cur = 1.0L - 2.0L * x0 * y, sum = y + cur * h, hk = h;
+      for (int k = 1; k < 40; ++k) {
+        const long double next = -2.0L * (x0 * cur + prev) / (k + 1);
+        hk *= h;
+        sum += next * hk;
+        prev = cur;
+        cur = next;
+      }
+      y = sum;
+      value[i] = double(y);
+    }
+  }
+};
+
+const DawsonTable& dawsonTable() {
+  static const DawsonTable table;
+  return table;
+}
+
+}  // namespace
+
+double erfcx(double x) {
+  if (x < 26.0) {
+    // exp(x²) with x² = hi + lo exactly: exp(hi + lo) = exp(hi)·(1 + lo) to an ulp.
+    const double hi = x * x;
+    const double lo = std::fma(x, x, -hi);
+    return std::exp(hi) * std::erfc(x) * (1.0 + lo);
+  }
+  return asymptoticSum(x, -1.0) / (x * kSqrtPi);
+}
+
+double dawson(double x) {
+  if (x < 0.0) return -dawson(-x);
+  if (x < 0.5) {
+    // D(x) = Σ (−1)ⁿ·2ⁿ·x^(2n+1)/(2n+1)!!: at x < 0.5 the terms fall by 2x²/(2n+3) < 1/6.
+    const double x2 = x * x;
+    double term = x, sum = x;
+    for (int n = 1; n < 24; ++n) {
+      term *= -2.0 * x2 / (2 * n + 1);
+      sum += term;
+      if (std::abs(term) < 1e-17 * sum) break;
+    }
+    return sum;
+  }
+  if (x < kDawsonTableEnd) {
+    const int i = int(x * kNodesPerUnit + 0.5);
+    const double x0 = double(i) / kNodesPerUnit;
+    const double h = x - x0;  // |h| <= 1/64
+    double prev = dawsonTable().value[i];
+    double cur = 1.0 - 2.0 * x0 * prev;
+    double sum = prev + cur * h, hk = h;
+    for (int k = 1; k < 16; ++k) {
+      const double next = -2.0 * (x0 * cur + prev) / (k + 1);
+      hk *= h;
+      sum += next * hk;
+      prev = cur;
+      cur = next;
+    }
+    return sum;
+  }
+  return asymptoticSum(x, 1.0) / (2.0 * x);
+}
+
+}  // namespace tet

@@ -1,0 +1,246 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+#include "render/exact_integrator.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+namespace tet {
+namespace {
+
+// The SPEC §5 integral by a midpoint Riemann sum in long double: n steps, colour and
+// extinction taken at each step's midpoint from TransferFunction's own lookups.
+SegmentRadiance riemann(const TransferFunction& tf, double unit, const Segment& seg,
+                        int n = 100000) {
+  const long double length = seg.length(), h = length / n;
+  long double c[3] = {0, 0, 0}, t = 1.0L;
+  for (int k = 0; k < n; ++k) {
+    const long double u = (k + 0.5L) / n;
+    const double s = double(seg.sEnter + u * (seg.sExit - seg.sEnter));
+    const long double sigma = tf.opacity(s) / (long double)unit;
+    const long double step = std::exp(-sigma * h);
+    const glm::dvec3 col = tf.color(s);
+    for (int i = 0; i < 3; ++i) c[i] += t * (1.0L - step) * col[i];
+    t *= step;
+  }
+  return {glm::dvec3(double(c[0]), double(c[1]), double(c[2])), double(t)};
+}
+
+TransferFunction constantTf(glm::dvec3 color, double alpha) {
+  return TransferFunction({{0.0, color}, {1.0, color}}, {{0.0, alpha}, {1.0, alpha}});
+}
+
+TEST(ExactIntegrator, ConstantColourAndExtinctionGiveTheSlabFormula) {
+  const glm::dvec3 color(0.2, 0.5, 0.9);
+  const ExactIntegrator exact(constantTf(color, 0.5), 2.0);  // σ = 0.25
+  for (double length : {1e-12, 1e-6, 0.01, 1.0, 2.0, 3.7, 100.0, 4e4}) {
+    const SegmentRadiance r = exact.integrate({0, 0.0, length, 0.3, 0.6});
+    const double opacity = -std::expm1(-0.25 * length);
+    EXPECT_NEAR(r.transmittance, std::exp(-0.25 * length), 1e-15);
+    for (int c = 0; c < 3; ++c)
+      EXPECT_NEAR(r.color[c], color[c] * opacity, 1e-14 * color[c] * opacity) << length;
+  }
+}
+
+TEST(ExactIntegrator, LinearExtinctionGivesTheMeanDepthTransmittance) {
+  const TransferFunction tf({{0.0, {1, 1, 1}}, {1.0, {1, 1, 1}}}, {{0.0, 0.0}, {1.0, 1.0}});
+  const ExactIntegrator exact(tf, 0.5);
+  for (auto [s0, s1, length] : {std::tuple{0.1, 0.9, 1.0},
+                                {0.9, 0.1, 1.0},
+                                {0.0, 1.0, 30.0},
+                                {0.5, 0.5 + 1e-13, 2.0},
+                                {0.8, 0.3, 1e-9}}) {
+    const SegmentRadiance r = exact.integrate({0, 0.0, length, s0, s1});
+    const double depth = (s0 + s1) / 0.5 * length / 2.0;
+    EXPECT_NEAR(r.transmittance, std::exp(-depth), 1e-15);
+    // White light: C = 1 − T exactly.
+    EXPECT_NEAR(r.color.g, -std::expm1(-depth), 1e-14);
+  }
+}
+
+// A transfer function with several knots, a step (duplicate colour knot) and a zero run.
+TransferFunction knottedTf() {
+  return TransferFunction(
+      {{0.0, {0.1, 0.2, 0.9}}, {0.3, {0.9, 0.1, 0.1}}, {0.3, {0.2, 0.9, 0.3}}, {1.0, {1, 1, 0}}},
+      {{0.0, 0.0}, {0.2, 0.0}, {0.5, 0.8}, {0.7, 0.3}, {0.7, 0.6}, {1.0, 0.1}});
+}
+
+TEST(ExactIntegrator, CrossingOverSeveralKnotsEqualsItsPiecesComposited) {
+  const TransferFunction tf = knottedTf();
+  const ExactIntegrator exact(tf, 0.3);
+  const Segment whole{0, 2.0, 4.0, -0.1, 1.1};
+  // Cut at knots (0.3, 0.7) and at points between knots: the composite must not change.
+  for (double cut : {0.3, 0.7, 0.45, 0.05, 0.999}) {
+    const double u = (cut - whole.sEnter) / (whole.sExit - whole.sEnter);
+    const double tCut = whole.tEnter + u * whole.length();
+    const SegmentRadiance a = exact.integrate({0, whole.tEnter, tCut, whole.sEnter, cut});
+    const SegmentRadiance b = exact.integrate({0, tCut, whole.tExit, cut, whole.sExit});
+    const SegmentRadiance r = exact.integrate(whole);
+    EXPECT_NEAR(r.transmittance, a.transmittance * b.transmittance, 1e-14) << cut;
+    for (int c = 0; c < 3; ++c)
+      EXPECT_NEAR(r.color[c], a.color[c] + a.transmittance * b.color[c], 1e-14) << cut;
+  }
+}
+
+TEST(ExactIntegrator, AgreesWithLongDoubleRiemannSumOnRandomCases) {
+  std::mt19937_64 rng(20261212);
+  std::uniform_real_distribution<double> unit01(0.0, 1.0);
+  for (int trial = 0; trial < 40; ++trial) {
+    std::vector<ColorKnot> ck;
+    std::vector<OpacityKnot> ok;
+    const int nc = 2 + int(rng() % 5), no = 2 + int(rng() % 5);
+    double s = 0.0;
+    for (int k = 0; k < nc; ++k) {
+      if (k > 0 && rng() % 4 != 0) s += unit01(rng);  // one in four: a step
+      ck.push_back({s, {unit01(rng), unit01(rng), unit01(rng)}});
+    }
+    s = 0.0;
+    for (int k = 0; k < no; ++k) {
+      if (k > 0 && rng() % 4 != 0) s += unit01(rng);
+      ok.push_back({s, rng() % 5 == 0 ? 0.0 : unit01(rng)});
+    }
+    const TransferFunction tf(ck, ok);
+    const double unitDistance = 0.05 + 2.0 * unit01(rng);
+    const ExactIntegrator exact(tf, unitDistance);
+    const double hi = std::max(ck.back().s, ok.back().s) + 0.3;
+    const Segment seg{0, 1.0, 1.0 + 4.0 * unit01(rng), -0.3 + (hi + 0.3) * unit01(rng),
+                      -0.3 + (hi + 0.3) * unit01(rng)};
+    const SegmentRadiance want = riemann(tf, unitDistance, seg), got = exact.integrate(seg);
+    EXPECT_NEAR(got.transmittance, want.transmittance, 1e-5) << trial;
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(got.color[c], want.color[c], 1e-5) << trial;
+  }
+}
+
+TEST(ExactIntegrator, StepInTheTransferFunctionUsesOneSidedLimits) {
+  // Colour jumps from red to green at 0.5; opacity constant.
+  const TransferFunction tf(
+      {{0.0, {1, 0, 0}}, {0.5, {1, 0, 0}}, {0.5, {0, 1, 0}}, {1.0, {0, 1, 0}}},
+      {{0.0, 0.4}, {1.0, 0.4}});
+  const ExactIntegrator exact(tf, 1.0);
+  const double sigma = 0.4, half = 1.5;
+  const SegmentRadiance r = exact.integrate({0, 0.0, 2 * half, 0.2, 0.8});
+  const double o = -std::expm1(-sigma * half), t = std::exp(-sigma * half);
+  EXPECT_NEAR(r.color.r, o, 1e-15);  // the red front half, unattenuated
+  EXPECT_NEAR(r.color.g, t * o, 1e-15);
+  // Backwards: green first.
+  const SegmentRadiance back = exact.integrate({0, 0.0, 2 * half, 0.8, 0.2});
+  EXPECT_NEAR(back.color.g, o, 1e-15);
+  EXPECT_NEAR(back.color.r, t * o, 1e-15);
+  // Starting exactly on the step: each direction sees its own side only.
+  const SegmentRadiance up = exact.integrate({0, 0.0, 1.0, 0.5, 0.9});
+  EXPECT_EQ(up.color.r, 0.0);
+  const SegmentRadiance down = exact.integrate({0, 0.0, 1.0, 0.5, 0.1});
+  EXPECT_EQ(down.color.g, 0.0);
+  // Constant scalar on the knot: the value above the step, as TransferFunction::color.
+  const SegmentRadiance on = exact.integrate({0, 0.0, 1.0, 0.5, 0.5});
+  EXPECT_EQ(on.color.r, 0.0);
+  EXPECT_NEAR(on.color.g, -std::expm1(-sigma), 1e-15);
+}
+
+TEST(ExactIntegrator, OpacityStepOnKnotMatchesTransferFunctionLookup) {
+  const TransferFunction tf({{0.0, {1, 1, 1}}, {1.0, {1, 1, 1}}},
+                            {{0.0, 0.1}, {0.4, 0.1}, {0.4, 0.9}, {1.0, 0.9}});
+  const ExactIntegrator exact(tf, 1.0);
+  EXPECT_NEAR(exact.integrate({0, 0.0, 1.0, 0.4, 0.4}).transmittance, std::exp(-tf.opacity(0.4)),
+              1e-15);
+  EXPECT_NEAR(exact.integrate({0, 0.0, 2.0, 0.3, 0.5}).transmittance, std::exp(-(0.1 + 0.9)),
+              1e-15);
+}
+
+TEST(ExactIntegrator, ZeroLengthAndNonFiniteCrossingsContributeNothing) {
+  const ExactIntegrator exact(knottedTf(), 0.1);
+  for (const Segment& seg : {Segment{0, 1.0, 1.0, 0.1, 0.9}, Segment{0, 2.0, 1.0, 0.5, 0.5},
+                             Segment{0, 0.0, 1.0, NAN, 0.5}, Segment{0, 0.0, 1.0, 0.5, INFINITY}}) {
+    const SegmentRadiance r = exact.integrate(seg);
+    EXPECT_EQ(r.transmittance, 1.0);
+    EXPECT_EQ(r.color, glm::dvec3(0.0));
+  }
+  // Knots crossed within a few ulp of each other: pieces of (nearly) zero length.
+  const TransferFunction tight(
+      {{0.0, {1, 0, 0}}, {0.5, {0, 1, 0}}, {std::nextafter(0.5, 1.0), {0, 0, 1}}, {1.0, {1, 1, 1}}},
+      {{0.0, 0.5}, {1.0, 0.5}});
+  const SegmentRadiance r = ExactIntegrator(tight, 1.0).integrate({0, 0.0, 1.0, 0.0, 1.0});
+  EXPECT_TRUE(std::isfinite(r.color.r) && std::isfinite(r.color.b));
+  EXPECT_NEAR(r.transmittance, std::exp(-0.5), 1e-15);
+}
+
+// Weights of a piece by the midpoint rule in long double on a grid fine in optical depth
+// (each step <= 1e-3 deep, at least 4000 steps), stopping once T < 1e-30: reference for
+// depths from 1e-12 to 1e4.
+PieceWeights referenceWeights(double tauFront, double tauBack) {
+  const long double tf = tauFront, tb = tauBack;
+  const long double maxRate = std::max(tf, tb);
+  const long double h = std::min(1.0L / 4000, 1e-3L / std::max(maxRate, 1e-30L));
+  long double front = 0, back = 0, t = 1.0L;
+  for (long double u = 0; u < 1.0L && t > 1e-30L; u += h) {
+    const long double step = std::min(h, 1.0L - u), um = u + 0.5L * step;
+    const long double depth = (tf + (tb - tf) * um) * step;
+    const long double o = -std::expm1(-depth);
+    front += t * o * (1 - um), back += t * o * um;
+    t *= std::exp(-depth);
+  }
+  return {double(front), double(back), double(t)};
+}
+
+TEST(ExactIntegrator, PieceIsStableFromTinyToHugeOpticalDepths) {
+  for (double depth = 1e-12; depth <= 1e4; depth *= 10.0) {
+    for (double ratio : {0.0, 0.3, 1.0 - 1e-15, 1.0, 1.0 + 1e-15, 1.7, 1e3}) {
+      for (bool flip : {false, true}) {
+        // τf + τb = 2·depth with τb/τf = ratio (or flipped).
+        double tf = 2.0 * depth / (1.0 + ratio), tb = tf * ratio;
+        if (flip) std::swap(tf, tb);
+        const PieceWeights got = integrateLinearPiece(tf, tb);
+        ASSERT_TRUE(std::isfinite(got.front) && std::isfinite(got.back));
+        const PieceWeights want = referenceWeights(tf, tb);
+        // Absolute 1e-6 (SPEC §5) and, for thin pieces, relative 1e-5 of the weights.
+        const double scale = std::min(1.0, 2.0 * depth);
+        EXPECT_NEAR(got.front, want.front, 1e-6 * scale) << tf << " " << tb;
+        EXPECT_NEAR(got.back, want.back, 1e-6 * scale) << tf << " " << tb;
+        const double t = std::exp(-0.5 * (tf + tb));
+        EXPECT_NEAR(got.transmittance, t, 1e-15 * t);
+      }
+    }
+  }
+}
+
+TEST(ExactIntegrator, ThinPieceWeightsHaveTheirFirstOrderLimit) {
+  // τ → 0: front = τf/3 + τb/6, back = τf/6 + τb/3, relative error O(τ).
+  for (auto [tf, tb] : {std::pair{1e-12, 3e-12}, {4e-10, 0.0}, {0.0, 2e-11}}) {
+    const PieceWeights w = integrateLinearPiece(tf, tb);
+    EXPECT_NEAR(w.front, tf / 3 + tb / 6, 1e-9 * (tf / 3 + tb / 6));
+    EXPECT_NEAR(w.back, tf / 6 + tb / 3, 1e-9 * (tf / 6 + tb / 3));
+  }
+}
+
+TEST(ExactIntegrator, SeriesAndClosedFormsAgreeWhereTheyMeet) {
+  // The switch at total depth 1/2, for rising, falling and constant extinction.
+  for (double r : {0.0, 0.5, 1.0, 2.0, 1e6}) {
+    const double below = 2.0 * std::nextafter(0.5, 0.0), above = 2.0 * std::nextafter(0.5, 1.0);
+    const PieceWeights a = integrateLinearPiece(below / (1 + r), below * r / (1 + r));
+    const PieceWeights b = integrateLinearPiece(above / (1 + r), above * r / (1 + r));
+    EXPECT_NEAR(a.front, b.front, 1e-14) << r;
+    EXPECT_NEAR(a.back, b.back, 1e-14) << r;
+  }
+}
+
+TEST(ExactIntegrator, NearlyEqualExtinctionMatchesTheConstantForm) {
+  for (double tau : {1e-6, 0.3, 0.7, 1.0, 10.0, 1e3}) {
+    // In long double, so that 1 − J and J − T keep their digits for small τ.
+    const long double lt = tau, lj = -std::expm1(-lt) / lt;
+    const double j1 = double(1.0L - lj), jt = double(lj - std::exp(-lt));
+    for (double rel : {1e-15, -1e-15, 1e-11, -1e-11}) {
+      const PieceWeights w = integrateLinearPiece(tau, tau * (1 + rel));
+      EXPECT_NEAR(w.front, j1, 1e-10 * j1) << tau << " " << rel;
+      EXPECT_NEAR(w.back, jt, 1e-10 * jt) << tau << " " << rel;
+    }
+  }
+}
+
+TEST(ExactIntegrator, RejectsNonPositiveUnitDistance) {
+  EXPECT_THROW(ExactIntegrator(knottedTf(), 0.0), std::invalid_argument);
+  EXPECT_THROW(ExactIntegrator(knottedTf(), -1.0), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace tet

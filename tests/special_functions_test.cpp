@@ -1,0 +1,65 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+#include "render/special_functions.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace tet {
+namespace {
+
+// D(x) = ∫₀ˣ exp(t² − x²) dt = ∫₀ˣ exp(−v·(2x − v)) dv (v = x − t) by composite Simpson
+// in long double, over the part of v where the integrand exceeds e^−60: an independent path.
+long double dawsonBySimpson(long double x) {
+  const long double vMax = std::min(x, x - std::sqrt(std::max(0.0L, x * x - 60.0L)));
+  const int n = 200000;
+  const long double h = vMax / n;
+  long double sum = 0.0L;
+  for (int k = 0; k <= n; ++k) {
+    const long double v = k * h;
+    const long double w = (k == 0 || k == n) ? 1.0L : (k % 2 ? 4.0L : 2.0L);
+    sum += w * std::exp(-v * (2.0L * x - v));
+  }
+  return sum * h / 3.0L;
+}
+
+TEST(Dawson, MatchesTabulatedValues) {
+  // Abramowitz & Stegun table 7.5; the maximum of D is 0.5410442246 at x = 0.9241388730.
+  EXPECT_NEAR(dawson(1.0), 0.5380795069127684, 1e-15);
+  EXPECT_NEAR(dawson(0.9241388730), 0.5410442246, 1e-10);
+  EXPECT_EQ(dawson(0.0), 0.0);
+  EXPECT_DOUBLE_EQ(dawson(-1.3), -dawson(1.3));
+}
+
+TEST(Dawson, AgreesWithQuadratureAcrossEveryBranch) {
+  for (double x :
+       {0.01, 0.3, 0.4999, 0.5, 0.77, 1.5, 2.0, 3.3, 5.0, 7.25, 9.99, 11.99, 12.0, 15.0, 40.0}) {
+    const double want = double(dawsonBySimpson(x));
+    EXPECT_NEAR(dawson(x), want, 2e-15 * want) << "x = " << x;
+  }
+}
+
+TEST(Dawson, HasItsAsymptoticTailForHugeArguments) {
+  // D(x)·2x = 1 + 1/(2x²) + 3/(4x⁴) + …
+  for (double x : {1e5, 1e8, 1e150})
+    EXPECT_NEAR(dawson(x) * 2.0 * x, 1.0 + 0.5 / (x * x), 1e-15) << x;
+}
+
+TEST(Erfcx, AgreesWithLongDoubleProductBelowOverflow) {
+  for (double x : {0.0, 1e-9, 0.5, 1.0, 3.0, 10.0, 25.9, 26.0, 50.0, 100.0}) {
+    const long double lx = x;
+    const double want = double(std::exp(lx * lx) * std::erfc(lx));
+    EXPECT_NEAR(erfcx(x), want, 4e-15 * want) << "x = " << x;
+  }
+}
+
+TEST(Erfcx, HasItsAsymptoticTailForHugeArguments) {
+  const double sqrtPi = std::sqrt(M_PI);
+  // erfcx(x)·x√π = 1 − 1/(2x²) + 3/(4x⁴) − …
+  for (double x : {1e4, 1e10, 1e150})
+    EXPECT_NEAR(erfcx(x) * x * sqrtPi, 1.0 - 0.5 / (x * x), 1e-15) << x;
+}
+
+}  // namespace
+}  // namespace tet
