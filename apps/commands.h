@@ -17,6 +17,7 @@ struct CommandEntry {
 };
 
 int renderCommand(const std::vector<std::string>& args);
+int benchCommand(const std::vector<std::string>& args);
 
 /// Every subcommand, in the order `tetrender --help` lists them.
 const std::vector<CommandEntry>& commands();

@@ -13,6 +13,7 @@ namespace tet {
 const std::vector<CommandEntry>& commands() {
   static const std::vector<CommandEntry> kCommands = {
       {"render", renderCommand, "ray-cast a tetrahedral mesh to an image"},
+      {"bench", benchCommand, "speed against error of every integrator on one scene"},
   };
   return kCommands;
 }

@@ -18,38 +18,44 @@ constexpr double kSqrtPi = 1.7724538509055160273;
 constexpr double kSeriesDepth = 0.5;
 constexpr int kSeriesTerms = 28;
 
-// Rational constants of the series, indexed by the power m of u.
+// 1/(m+1)!, m/(m+1)! and 1/m!, indexed by the power m of u.
 struct SeriesConstants {
-  std::array<double, kSeriesTerms + 1> inv1{}, frontA{}, frontB{}, backA{}, backB{};
+  std::array<double, kSeriesTerms + 2> front{}, back{}, invFactorial{};
   SeriesConstants() {
-    for (int m = 0; m <= kSeriesTerms; ++m) {
-      inv1[m] = 1.0 / (m + 1);
-      frontA[m] = 1.0 / ((m + 1.0) * (m + 2.0));
-      frontB[m] = 2.0 / ((m + 2.0) * (m + 3.0));
-      backA[m] = 1.0 / (m + 2.0);
-      backB[m] = 2.0 / (m + 3.0);
+    double f = 1.0;  // m!
+    for (int m = 0; m < kSeriesTerms + 2; ++m) {
+      if (m > 0) f *= m;
+      invFactorial[m] = 1.0 / f;
+      front[m] = 1.0 / (f * (m + 1));
+      back[m] = m / (f * (m + 1));
     }
   }
 };
 const SeriesConstants kSeries;
 
 // exp(−τ(u)) = Σ q(m)·uᵐ with τ(u) = τf·u + b·u², from f' = −τ'·f:
-// (m+1)·q(m+1) = −(τf·q(m) + 2b·q(m−1)). Then (τ' = τf + 2b·u)
-//   front = Σ q(m)·[τf/((m+1)(m+2)) + 2b/((m+2)(m+3))]   (∫ (1−u)·τ'·f)
-//   back  = Σ q(m)·[τf/(m+2) + 2b/(m+3)]                 (∫ u·τ'·f)
-// Each bracket is >= 0 (2b >= −τf), so the leading term carries the sign and the sums
-// are accurate relative to themselves.
+// (m+1)·q(m+1) = −(τf·q(m) + 2b·q(m−1)), q(0) = 1. Then, with J = Σ q(m)/(m+1) and
+// T = Σ q(m), the weights are
+//   front = 1 − J = −Σ_{m>=1} q(m)/(m+1),   back = J − T = −Σ_{m>=1} q(m)·m/(m+1),
+// sums without the leading 1, so nothing cancels: their first-order terms τf/3 + τb/6 and
+// τf/6 + τb/3 are >= S/3 and the rest is O(S²) with S <= 1/2. The recurrence runs on
+// p(m) = m!·q(m), p(m+1) = −(τf·p(m) + 2b·m·p(m−1)), which keeps the division out of its
+// dependency chain. Summed until the terms fall below 1e-16·S.
 PieceWeights seriesWeights(double tauFront, double tauBack, double depth) {
-  const double b = 0.5 * (tauBack - tauFront);
-  double qPrev = 0.0, q = 1.0;
-  double front = 0.0, back = 0.0;
-  for (int m = 0; m <= kSeriesTerms; ++m) {
-    front += q * (tauFront * kSeries.frontA[m] + b * kSeries.frontB[m]);
-    back += q * (tauFront * kSeries.backA[m] + b * kSeries.backB[m]);
-    const double qNext = -(tauFront * q + 2.0 * b * qPrev) * kSeries.inv1[m];
-    if (std::abs(q) + std::abs(qNext) < 1e-18) break;
-    qPrev = q;
-    q = qNext;
+  const double twoB = tauBack - tauFront;
+  const double tolerance = 1e-16 * depth;
+  double pPrev = 1.0, p = -tauFront;  // p(0), p(1)
+  double front = 0.0, back = 0.0, twoBm = twoB;
+  for (int m = 1; m <= kSeriesTerms; ++m) {
+    front -= p * kSeries.front[m];
+    back -= p * kSeries.back[m];
+    const double pNext = -tauFront * p - twoBm * pPrev;
+    if (std::abs(p) * kSeries.invFactorial[m] + std::abs(pNext) * kSeries.invFactorial[m + 1] <
+        tolerance)
+      break;
+    pPrev = p;
+    p = pNext;
+    twoBm += twoB;
   }
   return {front, back, std::exp(-depth)};
 }

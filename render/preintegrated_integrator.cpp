@@ -13,11 +13,17 @@ namespace {
 
 constexpr int kLevels = PreintegratedIntegrator::kLengthLevels;
 
-// Length of level x = L/(L + u): the ends stand for the thin and the thick limits.
-double levelLength(double x, double unit) {
-  if (x <= 0.0) return 1e-6 * unit;
-  if (x >= 1.0) return 1e6 * unit;
-  return unit * x / (1.0 - x);
+// The length coordinate v = 1 − 1/√(1 + L/u) ∈ [0, 1) and its inverse. The ends stand for
+// the thin limit and the thick one (approached like 1/L when the front is opaque, like
+// 1/√L when the extinction rises from zero at the front: both smooth in v).
+double lengthCoordinate(double length, double unit) {
+  return 1.0 - 1.0 / std::sqrt(1.0 + length / unit);
+}
+double levelLength(double v, double unit) {
+  if (v <= 0.0) return 1e-6 * unit;
+  if (v >= 1.0) return 1e6 * unit;
+  const double w = 1.0 / (1.0 - v);
+  return unit * (w * w - 1.0);
 }
 
 }  // namespace
@@ -76,7 +82,7 @@ SegmentRadiance PreintegratedIntegrator::lookup(double sFront, double sBack, dou
   out.transmittance = std::exp(-tau);
   const double opacity = -std::expm1(-tau);
   if (!(opacity > 0.0)) return out;
-  const double fm = length / (length + m_unit) * (kLevels - 1);
+  const double fm = lengthCoordinate(length, m_unit) * (kLevels - 1);
   const int m = std::min(int(fm), kLevels - 2);
   const double c = fm - m;
   // Trilinear interpolation of R over (s_f, s_b, x).
@@ -136,7 +142,10 @@ SegmentRadiance PreintegratedIntegrator::integrate(const Segment& seg) const {
   return out;
 }
 
-PreintegrationError PreintegratedIntegrator::errorBound() const {
+PreintegrationError PreintegratedIntegrator::errorBound(double maxLength) const {
+  // Length cells up to the one holding maxLength.
+  const int levelCells = std::clamp(
+      int(std::ceil(lengthCoordinate(maxLength, m_unit) * (kLevels - 1))), 1, kLevels - 1);
   const size_t cells = size_t(m_size - 1);
   std::vector<PreintegrationError> perRow(cells);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, cells), [&](auto range) {
@@ -144,7 +153,7 @@ PreintegrationError PreintegratedIntegrator::errorBound() const {
       PreintegrationError e;
       for (size_t j = 0; j < cells; ++j) {
         const double sf = scalarAt(int(i)) + 0.5 * m_step, sb = scalarAt(int(j)) + 0.5 * m_step;
-        for (int m = 0; m + 1 < kLevels; ++m) {
+        for (int m = 0; m < levelCells; ++m) {
           const double length = levelLength((m + 0.5) / (kLevels - 1), m_unit);
           const Segment seg{0, 0.0, length, sf, sb};
           const SegmentRadiance want = m_exact.integrate(seg), got = lookup(sf, sb, length);

@@ -25,21 +25,25 @@ struct PreintegrationError {
 /// entry and exit scalars, so a 2D table holds the mean extinction τ̄(s_f, s_b) and
 /// T = exp(−L·τ̄) (exact but for the bilinear interpolation in s_f, s_b). The colour is
 /// stored as R = C/(1 − T), the opacity-weighted mean colour of the crossing, in a 3D table
-/// over (s_f, s_b, x) with x = L/(L + u) ∈ [0, 1) (u the unit distance) at kLengthLevels
-/// evenly spaced x: R moves smoothly from the thin limit ∫cσ/∫σ (x = 0) to the front
-/// colour (x → 1), and x covers every length without a clamp. C = R·(1 − T).
+/// over (s_f, s_b, v) with v = 1 − 1/√(1 + L/u) ∈ [0, 1) (u the unit distance) at
+/// kLengthLevels evenly spaced v: R moves smoothly from the thin limit ∫cσ/∫σ (v = 0) to
+/// the thick limit (v → 1), which it approaches like 1/L or 1/√L — both smooth in v — and
+/// v covers every length without a clamp. C = R·(1 − T).
 ///
 /// Scalars outside the transfer function's knots see a constant colour and extinction:
 /// those parts of a crossing are integrated in closed form, the table covers the knot
 /// range with `tableSize` evenly spaced scalar nodes.
 ///
-/// Error bound. The stated bound is errorBound(): twice the largest error over the centres
-/// of every table cell (where multilinear interpolation errs most in a smooth cell),
-/// measured against ExactIntegrator on crossings of every length level. The tests check
-/// that random crossings stay inside it.
+/// Error bound. The stated bound is errorBound(maxLength): twice the largest error over
+/// the centres of every table cell (where multilinear interpolation errs most in a smooth
+/// cell) up to the length cell holding maxLength, measured against ExactIntegrator. It
+/// holds for crossings up to maxLength (a mesh's longest tet edge bounds its crossings);
+/// the tests check random crossings against it. The error is first order in the scalar
+/// spacing where a knot of the transfer function falls inside a cell, second order
+/// elsewhere.
 class PreintegratedIntegrator {
  public:
-  static constexpr int kLengthLevels = 16;
+  static constexpr int kLengthLevels = 24;
 
   /// Builds the tables (this is the integrator's "prepare" time). Throws
   /// std::invalid_argument unless 2 <= tableSize <= 4096 and unitDistance > 0.
@@ -47,8 +51,9 @@ class PreintegratedIntegrator {
   SegmentRadiance integrate(const Segment& seg) const;
 
   int tableSize() const { return m_size; }
-  /// The bound described above; costs about as much as building the tables.
-  PreintegrationError errorBound() const;
+  /// The bound described above for crossings up to maxLength (world units); costs about
+  /// as much as building the tables.
+  PreintegrationError errorBound(double maxLength) const;
 
  private:
   SegmentRadiance lookup(double sFront, double sBack, double length) const;

@@ -1,0 +1,279 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+// `tetrender bench`: speed against error of every integrator on one scene (SPEC §7).
+#include <oneapi/tbb/global_control.h>
+#include <oneapi/tbb/info.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "apps/commands.h"
+#include "apps/scene.h"
+#include "apps/svg_plot.h"
+#include "io/image_io.h"
+#include "render/image_metrics.h"
+
+namespace tet {
+namespace {
+
+std::vector<cli::OptionSpec> benchOptionSpecs() {
+  auto specs = sceneOptionSpecs();
+  specs.push_back(
+      {"runs", "K", "timed runs per setting, after one warm-up; medians reported", "3"});
+  specs.push_back({"samples-list", "N,N,…", "samples per tetrahedron to try", "1,2,4,8,16,32,64"});
+  specs.push_back({"table-sizes", "N,N,…", "pre-integration table sizes to try", "32,64,128,256"});
+  specs.push_back({"csv", "FILE", "write the table as CSV", ""});
+  specs.push_back({"plot", "FILE.svg", "draw trace time against error (log–log) as SVG", ""});
+  specs.push_back({"out-dir", "DIR", "write every image there as PNG", ""});
+  specs.push_back({"quiet", "", "print nothing but errors", ""});
+  specs.push_back({"help", "", "show this help", ""});
+  return specs;
+}
+
+std::vector<int> parseIntList(const cli::Args& args, const std::string& name,
+                              const std::string& fallback, int lo, int hi) {
+  const std::string text = args.get(name).value_or(fallback);
+  std::vector<int> out;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    const auto v = cli::parseDouble(item);
+    if (!v || *v != std::floor(*v) || *v < lo || *v > hi)
+      throw std::runtime_error("--" + name + ": '" + item + "' is not a whole number in " +
+                               std::to_string(lo) + ".." + std::to_string(hi));
+    out.push_back(int(*v));
+  }
+  if (out.empty()) throw std::runtime_error("--" + name + ": empty list");
+  return out;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+struct BenchRow {
+  std::string integrator;
+  int setting = 0;  // samples N or table size; 0 for exact
+  double prepareSeconds = 0.0, traceSeconds = 0.0;
+  ImageError error;
+  double crossingBound = -1.0;  // preintegrated: stated per-crossing colour bound, linear
+  uint64_t integrated = 0;
+  Image image;
+  std::string label() const {
+    if (integrator == "samples") return "N=" + std::to_string(setting);
+    if (integrator == "preintegrated") return "table " + std::to_string(setting);
+    return "";
+  }
+};
+
+// One setting: a warm-up render, then `runs` timed builds of the integrator ("prepare")
+// and renders ("trace"); the last image is kept.
+BenchRow measure(const Scene& scene, const Camera& camera, const SegmentSource& source,
+                 IntegratorSettings settings, int runs, double maxCrossing) {
+  BenchRow row;
+  row.integrator = integratorName(settings.kind);
+  row.setting = settings.kind == IntegratorKind::kSamples         ? settings.samples
+                : settings.kind == IntegratorKind::kPreintegrated ? settings.tableSize
+                                                                  : 0;
+  {
+    const Integrator warm = makeIntegrator(settings, scene.tf);
+    render(camera, source, warm, scene.render);
+  }
+  std::vector<double> prepare, trace;
+  for (int k = 0; k < runs; ++k) {
+    const auto start = std::chrono::steady_clock::now();
+    const Integrator integrator = makeIntegrator(settings, scene.tf);
+    prepare.push_back(
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    TraceStats stats;
+    row.image = render(camera, source, integrator, scene.render, &stats);
+    trace.push_back(stats.traceSeconds);
+    row.integrated = stats.integrated;
+  }
+  row.prepareSeconds = median(prepare);
+  row.traceSeconds = median(trace);
+  if (settings.kind == IntegratorKind::kPreintegrated) {
+    row.crossingBound = PreintegratedIntegrator(scene.tf, settings.unitDistance, settings.tableSize)
+                            .errorBound(maxCrossing)
+                            .color;
+  }
+  return row;
+}
+
+// No crossing of a tet is longer than its longest edge.
+double longestEdge(const TetMesh& mesh) {
+  double longest = 0.0;
+  for (size_t t = 0; t < mesh.tetCount(); ++t) {
+    const auto p = mesh.tetPoints(t);
+    for (int a = 0; a < 4; ++a)
+      for (int b = a + 1; b < 4; ++b) longest = std::max(longest, glm::length(p[a] - p[b]));
+  }
+  return longest;
+}
+
+void writeTextFile(const std::string& path, const std::string& text) {
+  const std::filesystem::path target(path);
+  const std::filesystem::path tmp =
+      (target.has_parent_path() ? target.parent_path() : std::filesystem::path(".")) /
+      (".tmp-" + std::to_string(::getpid()) + "-" + target.filename().string());
+  {
+    std::ofstream out(tmp);
+    out << text;
+    if (!out) throw std::runtime_error(path + ": cannot write");
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, target, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    throw std::runtime_error(path + ": cannot write");
+  }
+}
+
+void checkFolder(const std::string& option, const std::string& path) {
+  const std::filesystem::path p(path);
+  const auto folder = p.has_parent_path() ? p.parent_path() : std::filesystem::path(".");
+  if (!std::filesystem::is_directory(folder))
+    throw std::runtime_error("--" + option + ": folder '" + folder.string() + "' does not exist");
+}
+
+std::string csvText(const std::vector<BenchRow>& rows) {
+  std::ostringstream csv;
+  csv << "integrator,setting,prepare_s,trace_s,rmse_levels,max_levels,crossing_bound_levels,"
+         "segments_integrated\n";
+  char buf[256];
+  for (const BenchRow& r : rows) {
+    std::snprintf(buf, sizeof buf, "%s,%d,%.6f,%.6f,%.6g,%.6g,%s,%llu\n", r.integrator.c_str(),
+                  r.setting, r.prepareSeconds, r.traceSeconds, r.error.rmseLevels(),
+                  r.error.maxLevels(),
+                  r.crossingBound < 0 ? "" : std::to_string(255.0 * r.crossingBound).c_str(),
+                  (unsigned long long)r.integrated);
+    csv << buf;
+  }
+  return csv.str();
+}
+
+std::string plotSvg(const Scene& scene, const Camera& camera, const std::vector<BenchRow>& rows) {
+  LogLogPlot plot;
+  plot.title = "Speed against error: " + scene.meshLabel + ", " + std::to_string(camera.width()) +
+               "x" + std::to_string(camera.height());
+  plot.xLabel = "trace time (s, median)";
+  plot.yLabel = "RMSE against exact (8-bit levels)";
+  PlotSeries samples{"samples (N per tet)", "#d62728", {}, {}, {}};
+  PlotSeries pre{"preintegrated (table size)", "#1f77b4", {}, {}, {}};
+  for (const BenchRow& r : rows) {
+    PlotSeries* s = r.integrator == "samples"         ? &samples
+                    : r.integrator == "preintegrated" ? &pre
+                                                      : nullptr;
+    if (!s) {
+      plot.floorMarks.push_back({r.traceSeconds, "exact (error 0)"});
+      continue;
+    }
+    s->x.push_back(r.traceSeconds);
+    s->y.push_back(r.error.rmseLevels());
+    s->labels.push_back(r.label());
+  }
+  plot.series = {samples, pre};
+  plot.yLines.push_back({1.0, "one 8-bit level"});
+  return renderSvg(plot);
+}
+
+}  // namespace
+
+int benchCommand(const std::vector<std::string>& words) {
+  const auto specs = benchOptionSpecs();
+  const cli::Args args(words, specs, 1);
+  if (args.has("help")) {
+    std::cout << cli::helpText(
+        "tetrender bench [MESH] [render options] [--runs K] [--csv FILE] [--plot FILE.svg]",
+        "Renders one scene (MESH, or the default scene) with every integrator: exact (the\n"
+        "reference), samples for each N of --samples-list, preintegrated for each size of\n"
+        "--table-sizes. Per setting: one warm-up, then K timed runs; prints the median\n"
+        "prepare time (building the integrator: tables) and trace time, and the error of the\n"
+        "image against the exact image (SPEC §7: RMSE over RGB and max, in 8-bit levels).\n"
+        "The backend is built once and shared (its build time is printed). --integrator,\n"
+        "--samples and --table-size are ignored: bench sweeps them.",
+        specs);
+    return 0;
+  }
+  const int runs = args.getInt("runs", 1, 1000).value_or(3);
+  const auto samplesList = parseIntList(args, "samples-list", "1,2,4,8,16,32,64", 1, 1 << 20);
+  const auto tableSizes = parseIntList(args, "table-sizes", "32,64,128,256", 2, 4096);
+  const auto csvPath = args.get("csv");
+  const auto plotPath = args.get("plot");
+  const auto outDir = args.get("out-dir");
+  const bool quiet = args.has("quiet");
+  if (csvPath) checkFolder("csv", *csvPath);
+  if (plotPath) {
+    checkFolder("plot", *plotPath);
+    if (std::filesystem::path(*plotPath).extension() != ".svg")
+      throw std::runtime_error("--plot: '" + *plotPath + "' must end in .svg");
+  }
+  if (outDir && !std::filesystem::is_directory(*outDir))
+    throw std::runtime_error("--out-dir: '" + *outDir + "' is not a folder");
+
+  Scene scene = loadScene(args);
+  const int threads = scene.threads > 0 ? scene.threads : tbb::info::default_concurrency();
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(threads));
+  const Camera camera(scene.camera);
+  const auto source = makeSegmentSource(scene.backend, scene.mesh, camera, scene.tf, scene.source);
+  if (!quiet) {
+    std::printf(
+        "bench: %s, %zu tets (%llu kept), %dx%d, backend %s (built in %.3f s), "
+        "%d threads, %d runs per setting, unit distance %.6g\n",
+        scene.meshLabel.c_str(), scene.mesh.tetCount(),
+        (unsigned long long)source->stats().tetsKept, camera.width(), camera.height(),
+        source->name(), source->stats().buildSeconds, threads, runs, scene.integrator.unitDistance);
+  }
+
+  const double maxCrossing = longestEdge(scene.mesh);
+  std::vector<BenchRow> rows;
+  IntegratorSettings settings = scene.integrator;
+  settings.kind = IntegratorKind::kExact;
+  rows.push_back(measure(scene, camera, *source, settings, runs, maxCrossing));
+  settings.kind = IntegratorKind::kSamples;
+  for (int n : samplesList) {
+    settings.samples = n;
+    rows.push_back(measure(scene, camera, *source, settings, runs, maxCrossing));
+  }
+  settings.kind = IntegratorKind::kPreintegrated;
+  for (int t : tableSizes) {
+    settings.tableSize = t;
+    rows.push_back(measure(scene, camera, *source, settings, runs, maxCrossing));
+  }
+  const Image& reference = rows.front().image;
+  for (BenchRow& r : rows) r.error = imageError(r.image, reference, scene.background);
+
+  if (!quiet) {
+    std::printf("%-14s %-11s %10s %10s %12s %11s %14s\n", "integrator", "setting", "prepare_s",
+                "trace_s", "rmse_levels", "max_levels", "bound_levels");
+    for (const BenchRow& r : rows) {
+      char bound[32] = "";
+      if (r.crossingBound >= 0) std::snprintf(bound, sizeof bound, "%.4g", 255.0 * r.crossingBound);
+      std::printf("%-14s %-11s %10.4f %10.4f %12.4g %11.4g %14s\n", r.integrator.c_str(),
+                  r.label().c_str(), r.prepareSeconds, r.traceSeconds, r.error.rmseLevels(),
+                  r.error.maxLevels(), bound);
+    }
+    std::printf(
+        "bound_levels: preintegrated's stated per-crossing colour error bound, 8-bit "
+        "levels\n");
+  }
+  if (csvPath) writeTextFile(*csvPath, csvText(rows));
+  if (plotPath) writeTextFile(*plotPath, plotSvg(scene, camera, rows));
+  if (outDir) {
+    for (const BenchRow& r : rows) {
+      std::string name = r.integrator + (r.setting ? "_" + std::to_string(r.setting) : "");
+      writeImage((std::filesystem::path(*outDir) / (name + ".png")).string(), r.image,
+                 scene.background, false);
+    }
+  }
+  return 0;
+}
+
+}  // namespace tet
