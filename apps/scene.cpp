@@ -26,7 +26,7 @@ std::vector<cli::OptionSpec> sceneOptionSpecs() {
        "bounding-box diagonal / 100"},
       {"background", "R,G,B", "background colour, linear", "0,0,0"},
       {"backend", "NAME", "how rays find their tetrahedra: projection | bvh | walk", "projection"},
-      {"integrator", "NAME", "samples | exact | preintegrated", "samples"},
+      {"integrator", "NAME", "samples | exact | preintegrated", "exact"},
       {"samples", "N", "samples per tetrahedron for the samples integrator", "8"},
       {"table-size", "N", "preintegrated: scalar nodes per pre-integration table axis", "128"},
       {"termination", "EPS", "early ray termination once transmittance < EPS (0 = off)",

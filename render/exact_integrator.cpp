@@ -43,19 +43,23 @@ const SeriesConstants kSeries;
 // dependency chain. Summed until the terms fall below 1e-16·S.
 PieceWeights seriesWeights(double tauFront, double tauBack, double depth) {
   const double twoB = tauBack - tauFront;
+  const double tauFront2 = tauFront * tauFront;
   const double tolerance = 1e-16 * depth;
-  double pPrev = 1.0, p = -tauFront;  // p(0), p(1)
-  double front = 0.0, back = 0.0, twoBm = twoB;
-  for (int m = 1; m <= kSeriesTerms; ++m) {
-    front -= p * kSeries.front[m];
-    back -= p * kSeries.back[m];
-    const double pNext = -tauFront * p - twoBm * pPrev;
-    if (std::abs(p) * kSeries.invFactorial[m] + std::abs(pNext) * kSeries.invFactorial[m + 1] <
+  double pPrev = 1.0, p = -tauFront;  // p(m−1), p(m) at m = 1
+  double front = 0.0, back = 0.0;
+  // Two steps at a time, both from (p(m), p(m−1)), so that the dependency chain is one
+  // multiply-add per two terms: p(m+2) = (τf² − 2b·(m+1))·p(m) + 2b·m·τf·p(m−1).
+  for (int m = 1; m <= kSeriesTerms; m += 2) {
+    const double twoBm = twoB * m;
+    const double p1 = -tauFront * p - twoBm * pPrev;
+    const double p2 = (tauFront2 - twoBm - twoB) * p + twoBm * tauFront * pPrev;
+    front -= p * kSeries.front[m] + p1 * kSeries.front[m + 1];
+    back -= p * kSeries.back[m] + p1 * kSeries.back[m + 1];
+    if (std::abs(p1) * kSeries.invFactorial[m + 1] + std::abs(p2) * kSeries.invFactorial[m + 2] <
         tolerance)
       break;
-    pPrev = p;
-    p = pNext;
-    twoBm += twoB;
+    pPrev = p1;
+    p = p2;
   }
   return {front, back, std::exp(-depth)};
 }

@@ -20,7 +20,8 @@ const char* integratorName(IntegratorKind kind);
 
 /// Choice and parameters of an integrator.
 struct IntegratorSettings {
-  IntegratorKind kind = IntegratorKind::kSamples;
+  /// The default is the reference integrator (`exact`).
+  IntegratorKind kind = IntegratorKind::kExact;
   int samples = 8;            ///< `samples`: samples per tetrahedron crossing
   double unitDistance = 1.0;  ///< SPEC §5: σ = α / unitDistance, world length
   int tableSize = 128;        ///< `preintegrated`: scalar nodes per table axis
