@@ -73,38 +73,50 @@ struct BenchRow {
   }
 };
 
-// One setting: a warm-up render, then `runs` timed builds of the integrator ("prepare")
-// and renders ("trace"); the last image is kept.
-BenchRow measure(const Scene& scene, const Camera& camera, const SegmentSource& source,
-                 IntegratorSettings settings, int runs, double maxCrossing) {
-  BenchRow row;
-  row.integrator = integratorName(settings.kind);
-  row.setting = settings.kind == IntegratorKind::kSamples         ? settings.samples
-                : settings.kind == IntegratorKind::kPreintegrated ? settings.tableSize
-                                                                  : 0;
-  {
-    const Integrator warm = makeIntegrator(settings, scene.tf);
+// Every setting: one warm-up render each, then `runs` passes over all settings, each
+// timing a build of the integrator ("prepare") and a render ("trace"). Interleaving the
+// settings (and reversing the order on odd passes) spreads any load from other processes
+// over all of them alike instead of over whichever setting ran at the time. The last
+// image of each setting is kept.
+std::vector<BenchRow> measureAll(const Scene& scene, const Camera& camera,
+                                 const SegmentSource& source,
+                                 const std::vector<IntegratorSettings>& settings, int runs,
+                                 double maxCrossing) {
+  std::vector<BenchRow> rows(settings.size());
+  std::vector<std::vector<double>> prepare(settings.size()), trace(settings.size());
+  for (size_t i = 0; i < settings.size(); ++i) {
+    const IntegratorSettings& s = settings[i];
+    rows[i].integrator = integratorName(s.kind);
+    rows[i].setting = s.kind == IntegratorKind::kSamples         ? s.samples
+                      : s.kind == IntegratorKind::kPreintegrated ? s.tableSize
+                                                                 : 0;
+    const Integrator warm = makeIntegrator(s, scene.tf);
     render(camera, source, warm, scene.render);
   }
-  std::vector<double> prepare, trace;
   for (int k = 0; k < runs; ++k) {
-    const auto start = std::chrono::steady_clock::now();
-    const Integrator integrator = makeIntegrator(settings, scene.tf);
-    prepare.push_back(
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-    TraceStats stats;
-    row.image = render(camera, source, integrator, scene.render, &stats);
-    trace.push_back(stats.traceSeconds);
-    row.integrated = stats.integrated;
+    for (size_t n = 0; n < settings.size(); ++n) {
+      const size_t i = k % 2 ? settings.size() - 1 - n : n;
+      const auto start = std::chrono::steady_clock::now();
+      const Integrator integrator = makeIntegrator(settings[i], scene.tf);
+      prepare[i].push_back(
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+      TraceStats stats;
+      rows[i].image = render(camera, source, integrator, scene.render, &stats);
+      trace[i].push_back(stats.traceSeconds);
+      rows[i].integrated = stats.integrated;
+    }
   }
-  row.prepareSeconds = median(prepare);
-  row.traceSeconds = median(trace);
-  if (settings.kind == IntegratorKind::kPreintegrated) {
-    row.crossingBound = PreintegratedIntegrator(scene.tf, settings.unitDistance, settings.tableSize)
-                            .errorBound(maxCrossing)
-                            .color;
+  for (size_t i = 0; i < settings.size(); ++i) {
+    rows[i].prepareSeconds = median(prepare[i]);
+    rows[i].traceSeconds = median(trace[i]);
+    if (settings[i].kind == IntegratorKind::kPreintegrated) {
+      rows[i].crossingBound =
+          PreintegratedIntegrator(scene.tf, settings[i].unitDistance, settings[i].tableSize)
+              .errorBound(maxCrossing)
+              .color;
+    }
   }
-  return row;
+  return rows;
 }
 
 // No crossing of a tet is longer than its longest edge.
@@ -194,7 +206,8 @@ int benchCommand(const std::vector<std::string>& words) {
         "tetrender bench [MESH] [render options] [--runs K] [--csv FILE] [--plot FILE.svg]",
         "Renders one scene (MESH, or the default scene) with every integrator: exact (the\n"
         "reference), samples for each N of --samples-list, preintegrated for each size of\n"
-        "--table-sizes. Per setting: one warm-up, then K timed runs; prints the median\n"
+        "--table-sizes. One warm-up per setting, then K passes over all settings\n"
+        "(interleaved, so that load from other processes hits all alike); prints the median\n"
         "prepare time (building the integrator: tables) and trace time, and the error of the\n"
         "image against the exact image (SPEC §7: RMSE over RGB and max, in 8-bit levels).\n"
         "The backend is built once and shared (its build time is printed). --integrator,\n"
@@ -233,20 +246,21 @@ int benchCommand(const std::vector<std::string>& words) {
   }
 
   const double maxCrossing = longestEdge(scene.mesh);
-  std::vector<BenchRow> rows;
-  IntegratorSettings settings = scene.integrator;
-  settings.kind = IntegratorKind::kExact;
-  rows.push_back(measure(scene, camera, *source, settings, runs, maxCrossing));
-  settings.kind = IntegratorKind::kSamples;
+  std::vector<IntegratorSettings> settings;
+  IntegratorSettings base = scene.integrator;
+  base.kind = IntegratorKind::kExact;
+  settings.push_back(base);
+  base.kind = IntegratorKind::kSamples;
   for (int n : samplesList) {
-    settings.samples = n;
-    rows.push_back(measure(scene, camera, *source, settings, runs, maxCrossing));
+    base.samples = n;
+    settings.push_back(base);
   }
-  settings.kind = IntegratorKind::kPreintegrated;
+  base.kind = IntegratorKind::kPreintegrated;
   for (int t : tableSizes) {
-    settings.tableSize = t;
-    rows.push_back(measure(scene, camera, *source, settings, runs, maxCrossing));
+    base.tableSize = t;
+    settings.push_back(base);
   }
+  std::vector<BenchRow> rows = measureAll(scene, camera, *source, settings, runs, maxCrossing);
   const Image& reference = rows.front().image;
   for (BenchRow& r : rows) r.error = imageError(r.image, reference, scene.background);
 
