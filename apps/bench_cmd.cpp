@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "apps/commands.h"
+#include "apps/progress.h"
 #include "apps/scene.h"
 #include "apps/svg_plot.h"
 #include "io/image_io.h"
@@ -81,9 +82,11 @@ struct BenchRow {
 std::vector<BenchRow> measureAll(const Scene& scene, const Camera& camera,
                                  const SegmentSource& source,
                                  const std::vector<IntegratorSettings>& settings, int runs,
-                                 double maxCrossing) {
+                                 double maxCrossing, ProgressBar& bar) {
   std::vector<BenchRow> rows(settings.size());
   std::vector<std::vector<double>> prepare(settings.size()), trace(settings.size());
+  const size_t total = settings.size() * size_t(runs + 1);
+  size_t done = 0;
   for (size_t i = 0; i < settings.size(); ++i) {
     const IntegratorSettings& s = settings[i];
     rows[i].integrator = integratorName(s.kind);
@@ -92,6 +95,7 @@ std::vector<BenchRow> measureAll(const Scene& scene, const Camera& camera,
                                                                  : 0;
     const Integrator warm = makeIntegrator(s, scene.tf);
     render(camera, source, warm, scene.render);
+    bar.update(++done, total);
   }
   for (int k = 0; k < runs; ++k) {
     for (size_t n = 0; n < settings.size(); ++n) {
@@ -104,6 +108,7 @@ std::vector<BenchRow> measureAll(const Scene& scene, const Camera& camera,
       rows[i].image = render(camera, source, integrator, scene.render, &stats);
       trace[i].push_back(stats.traceSeconds);
       rows[i].integrated = stats.integrated;
+      bar.update(++done, total);
     }
   }
   for (size_t i = 0; i < settings.size(); ++i) {
@@ -260,7 +265,11 @@ int benchCommand(const std::vector<std::string>& words) {
     base.tableSize = t;
     settings.push_back(base);
   }
-  std::vector<BenchRow> rows = measureAll(scene, camera, *source, settings, runs, maxCrossing);
+  std::vector<BenchRow> rows;
+  {
+    ProgressBar bar("bench", !quiet);
+    rows = measureAll(scene, camera, *source, settings, runs, maxCrossing, bar);
+  }
   const Image& reference = rows.front().image;
   for (BenchRow& r : rows) r.error = imageError(r.image, reference, scene.background);
 
@@ -276,7 +285,8 @@ int benchCommand(const std::vector<std::string>& words) {
     }
     std::printf(
         "bound_levels: preintegrated's stated per-crossing colour error bound, 8-bit "
-        "levels\n");
+        "levels, for crossings up to the longest tet edge (%.4g)\n",
+        maxCrossing);
   }
   if (csvPath) writeTextFile(*csvPath, csvText(rows));
   if (plotPath) writeTextFile(*plotPath, plotSvg(scene, camera, rows));
