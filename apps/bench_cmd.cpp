@@ -222,7 +222,8 @@ int benchCommand(const std::vector<std::string>& words) {
   }
   const int runs = args.getInt("runs", 1, 1000).value_or(3);
   const auto samplesList = parseIntList(args, "samples-list", "1,2,4,8,16,32,64", 1, 1 << 20);
-  const auto tableSizes = parseIntList(args, "table-sizes", "32,64,128,256", 2, 4096);
+  const auto tableSizes =
+      parseIntList(args, "table-sizes", "32,64,128,256", 2, PreintegratedIntegrator::kMaxTableSize);
   const auto csvPath = args.get("csv");
   const auto plotPath = args.get("plot");
   const auto outDir = args.get("out-dir");

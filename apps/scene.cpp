@@ -131,7 +131,8 @@ Scene loadScene(const cli::Args& args) {
     scene.integrator.kind = *kind;
   }
   scene.integrator.samples = args.getInt("samples", 1, 1 << 20).value_or(8);
-  scene.integrator.tableSize = args.getInt("table-size", 2, 4096).value_or(128);
+  scene.integrator.tableSize =
+      args.getInt("table-size", 2, PreintegratedIntegrator::kMaxTableSize).value_or(128);
   const double diag = scene.mesh.bounds().diagonal();
   scene.integrator.unitDistance = diag > 0.0 ? diag / 100.0 : 1.0;
   if (auto u = args.getDouble("unit-distance")) {

@@ -31,9 +31,10 @@ double levelLength(double v, double unit) {
 PreintegratedIntegrator::PreintegratedIntegrator(const TransferFunction& tf, double unitDistance,
                                                  int tableSize)
     : m_exact(tf, unitDistance), m_size(tableSize), m_unit(unitDistance) {
-  if (tableSize < 2 || tableSize > 4096) {
+  if (tableSize < 2 || tableSize > kMaxTableSize) {
     std::ostringstream msg;
-    msg << "pre-integration table size " << tableSize << " is out of range (2..4096)";
+    msg << "pre-integration table size " << tableSize << " is out of range (2.." << kMaxTableSize
+        << ")";
     throw std::invalid_argument(msg.str());
   }
   const auto& breaks = tf.breakpoints();

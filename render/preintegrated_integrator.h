@@ -44,9 +44,11 @@ struct PreintegrationError {
 class PreintegratedIntegrator {
  public:
   static constexpr int kLengthLevels = 24;
+  /// Largest table size: 512² × 24 colour entries (75 MB) take about a second to build.
+  static constexpr int kMaxTableSize = 512;
 
   /// Builds the tables (this is the integrator's "prepare" time). Throws
-  /// std::invalid_argument unless 2 <= tableSize <= 4096 and unitDistance > 0.
+  /// std::invalid_argument unless 2 <= tableSize <= kMaxTableSize and unitDistance > 0.
   PreintegratedIntegrator(const TransferFunction& tf, double unitDistance, int tableSize);
   SegmentRadiance integrate(const Segment& seg) const;
 

@@ -87,7 +87,9 @@ TEST(PreintegratedIntegrator, PartsOutsideTheKnotRangeAreIntegratedExactly) {
 
 TEST(PreintegratedIntegrator, RejectsBadTableSizes) {
   EXPECT_THROW(PreintegratedIntegrator(knottedTf(), 1.0, 1), std::invalid_argument);
-  EXPECT_THROW(PreintegratedIntegrator(knottedTf(), 1.0, 5000), std::invalid_argument);
+  EXPECT_THROW(
+      PreintegratedIntegrator(knottedTf(), 1.0, PreintegratedIntegrator::kMaxTableSize + 1),
+      std::invalid_argument);
   EXPECT_THROW(PreintegratedIntegrator(knottedTf(), 0.0, 64), std::invalid_argument);
 }
 
