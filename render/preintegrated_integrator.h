@@ -44,7 +44,7 @@ struct PreintegrationError {
 class PreintegratedIntegrator {
  public:
   static constexpr int kLengthLevels = 24;
-  /// Largest table size: 512² × 24 colour entries (75 MB) take about a second to build.
+  /// Largest table size: 512² × 24 colour entries (75 MB), a few seconds to build.
   static constexpr int kMaxTableSize = 512;
 
   /// Builds the tables (this is the integrator's "prepare" time). Throws
