@@ -17,6 +17,7 @@ struct CommandEntry {
 };
 
 int renderCommand(const std::vector<std::string>& args);
+/// `tetrender bench`: speed against error of every integrator on one scene (SPEC §7).
 int benchCommand(const std::vector<std::string>& args);
 
 /// Every subcommand, in the order `tetrender --help` lists them.

@@ -41,6 +41,8 @@ class ExactIntegrator {
  public:
   /// Throws std::invalid_argument unless unitDistance is positive and finite.
   ExactIntegrator(const TransferFunction& tf, double unitDistance);
+  /// Colour and transmittance of one crossing; zero length or a non-finite scalar gives
+  /// {0, 1}. Neither throws nor allocates.
   SegmentRadiance integrate(const Segment& seg) const;
   /// ∫ σ dt over the crossing, exactly (trapezoids on the knot pieces): the optical depth,
   /// without the rounding of −log(T).

@@ -50,8 +50,11 @@ class PreintegratedIntegrator {
   /// Builds the tables (this is the integrator's "prepare" time). Throws
   /// std::invalid_argument unless 2 <= tableSize <= kMaxTableSize and unitDistance > 0.
   PreintegratedIntegrator(const TransferFunction& tf, double unitDistance, int tableSize);
+  /// Colour and transmittance of one crossing from the tables; zero length or a
+  /// non-finite scalar gives {0, 1}. Neither throws nor allocates.
   SegmentRadiance integrate(const Segment& seg) const;
 
+  /// Scalar nodes per table axis.
   int tableSize() const { return m_size; }
   /// The bound described above for crossings up to maxLength (world units); costs about
   /// as much as building the tables.
