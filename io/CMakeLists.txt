@@ -6,6 +6,8 @@ add_library(tet_io
   transfer_function_json.cpp
   image_io.cpp
   mesh_reader.cpp
+  mesh_writer.cpp
+  point_fields.cpp
 )
 target_link_libraries(tet_io PUBLIC tet_mesh tet_render PRIVATE nlohmann_json::nlohmann_json
   OpenImageIO::OpenImageIO)
