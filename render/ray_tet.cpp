@@ -6,6 +6,24 @@
 #include <limits>
 
 namespace tet {
+namespace {
+
+// Sign (as ±1, or 0 when undecidable) of dot(n, ε·v1 + ε²·v2) for infinitesimal ε, where
+// v1, v2 span the plane perpendicular to `dir`: a fixed, generic displacement of the ray.
+double perturbedSide(const glm::dvec3& dir, const glm::dvec3& n) {
+  // A direction unlikely to lie in any mesh face plane (irrational-looking components).
+  const glm::dvec3 generic(0.5772156649015329, 0.6180339887498949, 0.5345224838248488);
+  glm::dvec3 v1 = glm::cross(dir, generic);
+  if (glm::dot(v1, v1) < 1e-12) v1 = glm::cross(dir, glm::dvec3(generic.z, -generic.x, generic.y));
+  const glm::dvec3 v2 = glm::cross(dir, v1);
+  const double d1 = glm::dot(n, v1);
+  if (d1 != 0.0) return d1 > 0.0 ? 1.0 : -1.0;
+  const double d2 = glm::dot(n, v2);
+  if (d2 != 0.0) return d2 > 0.0 ? 1.0 : -1.0;
+  return 0.0;
+}
+
+}  // namespace
 
 std::optional<TetCrossing> intersectTet(const Ray& ray, const std::array<glm::dvec3, 4>& p,
                                         const std::array<uint32_t, 4>& ids) {
@@ -35,9 +53,14 @@ std::optional<TetCrossing> intersectTet(const Ray& ray, const std::array<glm::dv
     const double inside = height > 0.0 ? dist : -dist;
     const double inRate = height > 0.0 ? rate : -rate;
     if (inRate == 0.0) {
-      // Parallel to the face. On the plane itself, only the tet on the side the canonical
-      // normal points to keeps the ray, so a ray in a shared face counts once.
-      if (inside < 0.0 || (inside == 0.0 && height < 0.0)) return std::nullopt;
+      // Parallel to the face. Exactly on its plane (a ray along a shared face or edge of
+      // an axis-aligned grid), decide as if the ray were displaced by an infinitesimal
+      // ε·v1 + ε²·v2 (simulation of simplicity): the displacement depends on the ray
+      // alone and the plane is canonical, so every tet around the face or edge decides
+      // consistently and exactly one of them keeps the ray.
+      const double side =
+          inside != 0.0 ? inside : perturbedSide(ray.dir, n) * (height > 0 ? 1 : -1);
+      if (!(side > 0.0)) return std::nullopt;
       continue;
     }
     // The same expression, with the same operands, in both tets sharing this face.

@@ -1,0 +1,148 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+// The tetrender executable on bad input: one line on stderr naming the problem, a non-zero
+// exit, and no output file.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace tet {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RunResult {
+  int exitCode = -1;
+  std::string out;
+  std::string err;
+};
+
+class CliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    m_dir = fs::temp_directory_path() /
+            ("tetrender_cli_" + std::to_string(::getpid()) + "_" +
+             ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(m_dir);
+  }
+  void TearDown() override { fs::remove_all(m_dir); }
+
+  std::string path(const std::string& name) const { return (m_dir / name).string(); }
+
+  void write(const std::string& name, const std::string& text) const {
+    std::ofstream(path(name), std::ios::binary) << text;
+  }
+
+  RunResult run(const std::string& args) const {
+    const std::string cmd = "cd '" + m_dir.string() + "' && '" TET_BINARY "' " + args + " >'" +
+                            path("stdout.txt") + "' 2>'" + path("stderr.txt") + "'";
+    const int status = std::system(cmd.c_str());
+    RunResult r;
+    r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    std::ifstream o(path("stdout.txt")), e(path("stderr.txt"));
+    std::stringstream so, se;
+    so << o.rdbuf();
+    se << e.rdbuf();
+    r.out = so.str();
+    r.err = se.str();
+    return r;
+  }
+
+  // A bad run: non-zero exit, exactly one line on stderr containing `needle`, no image.
+  void expectCleanFailure(const std::string& args, const std::string& needle) const {
+    const RunResult r = run(args + " --out out.png");
+    EXPECT_NE(r.exitCode, 0) << args;
+    EXPECT_NE(r.err.find(needle), std::string::npos) << "stderr: " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "stderr: " << r.err;
+    EXPECT_FALSE(fs::exists(path("out.png"))) << args;
+  }
+
+  fs::path m_dir;
+};
+
+TEST_F(CliTest, DefaultSceneRendersAndSaysWhere) {
+  const RunResult r = run("render --size 64x48 --out small.png --stats stats.json");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.out.find("small.png"), std::string::npos);
+  EXPECT_NE(r.out.find("1250235 tets"), std::string::npos) << r.out;
+  EXPECT_TRUE(fs::exists(path("small.png")));
+  std::ifstream stats(path("stats.json"));
+  std::stringstream text;
+  text << stats.rdbuf();
+  for (const char* key :
+       {"\"vertices\"", "\"tets\"", "\"width\"", "\"height\"", "\"backend\"", "\"integrator\"",
+        "\"samples\"", "\"threads\"", "\"load_s\"", "\"prepare_s\"", "\"trace_s\"", "\"rays\"",
+        "\"segments\"", "\"peak_rss_mb\""})
+    EXPECT_NE(text.str().find(key), std::string::npos) << key;
+}
+
+TEST_F(CliTest, MissingMeshFile) { expectCleanFailure("render nowhere.raw", "nowhere.raw"); }
+
+TEST_F(CliTest, RawFileSizeDisagreesWithDims) {
+  write("vol_4x4x4_uint8.raw", std::string(63, '\1'));
+  expectCleanFailure("render vol_4x4x4_uint8.raw", "63 bytes");
+  write("plain.raw", std::string(64, '\1'));
+  expectCleanFailure("render plain.raw --dims 4x4x4 --type uint16", "needs 128");
+  expectCleanFailure("render plain.raw", "--dims");
+}
+
+TEST_F(CliTest, MalformedTransferFunction) {
+  write("broken.json", "{\"RGBPoints\": [0, 1, 1, 1,");
+  expectCleanFailure("render --tf broken.json", "broken.json");
+  write("short.json", "{\"RGBPoints\": [0, 1, 1]}");
+  expectCleanFailure("render --tf short.json", "multiple of 4");
+  write("nonmono.json", "[{\"RGBPoints\": [0, 1, 1, 1, 5, 0, 0, 0, 3, 1, 0, 0]}]");
+  expectCleanFailure("render --tf nonmono.json", "knot 2");
+  write("midpoint.json", "{\"RGBPoints\": [0,1,1,1], \"Points\": [0, 0, 0.3, 0.0]}");
+  expectCleanFailure("render --tf midpoint.json", "midpoint");
+  expectCleanFailure("render --tf absent.json", "absent.json");
+}
+
+TEST_F(CliTest, UnknownFlagAndNonNumericValues) {
+  expectCleanFailure("render --colour red", "--colour");
+  expectCleanFailure("render --fov wide", "--fov");
+  expectCleanFailure("render --eye 1,2", "--eye");
+  expectCleanFailure("render --size 100", "--size");
+  expectCleanFailure("render --samples 0", "--samples");
+  expectCleanFailure("render --backend magic", "--backend");
+  expectCleanFailure("bogus", "bogus");
+}
+
+TEST_F(CliTest, UnwritableOutputIsRefusedBeforeRendering) {
+  const RunResult r = run("render --out missing_dir/x.png");
+  EXPECT_NE(r.exitCode, 0);
+  EXPECT_NE(r.err.find("missing_dir"), std::string::npos) << r.err;
+  const RunResult ext = run("render --out picture.nosuchformat");
+  EXPECT_NE(ext.exitCode, 0);
+}
+
+TEST_F(CliTest, NegativeVectorValuesTakeEitherForm) {
+  const RunResult spaced = run("render --size 8x8 --eye -60,-50,-40 --target 32,32,32 --out a.png");
+  EXPECT_EQ(spaced.exitCode, 0) << spaced.err;
+  const RunResult joined = run("render --size 8x8 --eye=-60,-50,-40 --target=32,32,32 --out b.png");
+  EXPECT_EQ(joined.exitCode, 0) << joined.err;
+}
+
+TEST_F(CliTest, FailedRunLeavesAnExistingImageAlone) {
+  write("keep.png", "precious");
+  const RunResult r = run("render --tf absent.json --out keep.png");
+  EXPECT_NE(r.exitCode, 0);
+  std::ifstream in(path("keep.png"));
+  std::string text;
+  in >> text;
+  EXPECT_EQ(text, "precious");
+}
+
+TEST_F(CliTest, PixelTraceListsCrossings) {
+  const RunResult r = run("render --size 64x64 --pixel 32,32");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.out.find("crossings"), std::string::npos);
+  EXPECT_FALSE(fs::exists(path("tetrender.png")));
+}
+
+}  // namespace
+}  // namespace tet
