@@ -28,17 +28,27 @@ TetMesh defaultSceneMesh() {
 }
 
 TransferFunction defaultSceneTransferFunction() {
-  // 99.5% of the fuel volume is exactly 0 (air); the injected fuel spans 10..255. Air is
-  // transparent, thin fuel a faint blue haze, dense fuel opaque yellow to red.
+  // 97.5% of the fuel volume is exactly 0 (air); the injected fuel spans 1..255. Air is
+  // transparent, thin fuel a blue haze, the dense jet green to yellow to red.
   return TransferFunction({{0.0, {0.05, 0.15, 0.6}},
-                           {40.0, {0.1, 0.5, 0.9}},
-                           {110.0, {0.2, 0.85, 0.4}},
-                           {180.0, {1.0, 0.85, 0.1}},
-                           {255.0, {0.9, 0.15, 0.05}}},
-                          {{0.0, 0.0}, {8.0, 0.0}, {40.0, 0.08}, {110.0, 0.3}, {255.0, 0.9}});
+                           {30.0, {0.1, 0.45, 0.95}},
+                           {80.0, {0.15, 0.85, 0.55}},
+                           {150.0, {1.0, 0.85, 0.1}},
+                           {255.0, {0.95, 0.2, 0.05}}},
+                          {{0.0, 0.0}, {6.0, 0.0}, {30.0, 0.25}, {80.0, 0.5}, {255.0, 1.0}});
 }
 
-glm::dvec3 defaultSceneViewDirection() { return glm::normalize(glm::dvec3(0.9, -1.0, 0.7)); }
-glm::dvec3 defaultSceneUp() { return {0.0, 0.0, 1.0}; }
+CameraSpec defaultSceneCamera(int width, int height, double fovDeg) {
+  CameraSpec spec;
+  // Oblique, from above, framing the jet and its spray (the fuel fills the middle of the
+  // 64³ box).
+  spec.eye = {100.0, -40.0, 90.0};
+  spec.target = {32.0, 32.0, 28.0};
+  spec.up = {0.0, 0.0, 1.0};
+  spec.fovDeg = fovDeg;
+  spec.width = width;
+  spec.height = height;
+  return spec;
+}
 
 }  // namespace tet

@@ -12,9 +12,7 @@ namespace tet {
 /// that shows its structure and an oblique camera.
 TetMesh defaultSceneMesh();
 TransferFunction defaultSceneTransferFunction();
-/// Camera direction from the target towards the eye, and the up vector, of the default
-/// scene (the distance is chosen to fit the mesh, as for any mesh).
-glm::dvec3 defaultSceneViewDirection();
-glm::dvec3 defaultSceneUp();
+/// The default scene's camera: oblique, from above, framing the jet.
+CameraSpec defaultSceneCamera(int width, int height, double fovDeg);
 
 }  // namespace tet

@@ -8,8 +8,13 @@ namespace tet {
 ProgressBar::ProgressBar(std::string label, bool enabled)
     : m_label(std::move(label)), m_enabled(enabled), m_start(std::chrono::steady_clock::now()) {}
 
-ProgressBar::~ProgressBar() {
+ProgressBar::~ProgressBar() { finish(); }
+
+void ProgressBar::finish() {
+  std::lock_guard lock(m_mutex);
   if (m_shown) std::fprintf(stderr, "\r\033[K");
+  m_shown = false;
+  m_enabled = false;
 }
 
 void ProgressBar::update(size_t done, size_t total) {

@@ -13,6 +13,8 @@ class ProgressBar {
  public:
   explicit ProgressBar(std::string label, bool enabled = true);
   ~ProgressBar();
+  /// Clears the bar from the terminal (if it was shown); later updates draw nothing.
+  void finish();
   void update(size_t done, size_t total);
 
  private:

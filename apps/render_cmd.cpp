@@ -97,6 +97,7 @@ int renderCommand(const std::vector<std::string>& words) {
   TraceStats trace;
   const Image image = render(camera, *source, integrator, scene.render, &trace);
   scene.render.progress = nullptr;
+  bar.finish();
 
   writeImage(out, image, scene.background, args.has("alpha"));
   if (auto statsPath = args.get("stats")) {

@@ -96,17 +96,20 @@ Scene loadScene(const cli::Args& args) {
   int width = 512, height = 512;
   if (auto size = args.getSize("size")) std::tie(width, height) = *size;
   const double fov = args.getDouble("fov").value_or(30.0);
-  const glm::dvec3 up =
-      args.getVec3("up").value_or(isDefault ? defaultSceneUp() : glm::dvec3(0.0, 1.0, 0.0));
-  const glm::dvec3 direction = isDefault ? defaultSceneViewDirection() : glm::dvec3(0, 0, 1);
-  scene.camera = fitCamera(scene.mesh.bounds(), direction, up, fov, width, height);
+  const glm::dvec3 up = args.getVec3("up").value_or(glm::dvec3(0.0, 1.0, 0.0));
+  // ParaView's default view: down −Z with +Y up, the whole bounding box in view.
+  scene.camera = isDefault
+                     ? defaultSceneCamera(width, height, fov)
+                     : fitCamera(scene.mesh.bounds(), glm::dvec3(0, 0, 1), up, fov, width, height);
+  if (isDefault && args.has("up")) scene.camera.up = up;
+  const glm::dvec3 defaultTarget = scene.camera.target;
   const auto eye = args.getVec3("eye");
   const auto target = args.getVec3("target");
   if (target) scene.camera.target = *target;
   if (eye) {
     scene.camera.eye = *eye;
   } else if (target) {
-    scene.camera.eye = *target + (scene.camera.eye - scene.mesh.bounds().center());
+    scene.camera.eye = *target + (scene.camera.eye - defaultTarget);
   }
   if (auto h = args.getDouble("ortho-height")) {
     scene.camera.orthographic = true;
