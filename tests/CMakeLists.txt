@@ -16,3 +16,4 @@ function(tet_test name)
 endfunction()
 
 tet_test(grid_test tet_mesh)
+tet_test(exact_intersection_test tet_render)
