@@ -9,6 +9,9 @@ add_library(tet_render
   integrator.cpp
   segment_source.cpp
   projection_source.cpp
+  embree_source.cpp
   renderer.cpp
 )
 target_link_libraries(tet_render PUBLIC tet_mesh TBB::tbb)
+# Embree stays behind embree_source.cpp: linked privately, its headers nowhere else.
+target_link_libraries(tet_render PRIVATE embree)

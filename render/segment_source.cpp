@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "render/embree_source.h"
 #include "render/projection_source.h"
 #include "render/ray_tet.h"
 
@@ -45,6 +46,8 @@ std::unique_ptr<SegmentSource> makeSegmentSource(BackendKind kind, const TetMesh
   switch (kind) {
     case BackendKind::kProjection:
       return std::make_unique<ProjectionSource>(mesh, camera, tf, options);
+    case BackendKind::kBvh:
+      return std::make_unique<EmbreeSource>(mesh, camera, tf, options);
     default:
       break;
   }

@@ -1,0 +1,251 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+// The one translation unit that includes Embree (STYLE.md: heavy dependencies behind one file).
+#include "render/embree_source.h"
+
+#include <embree3/rtcore.h>
+#include <oneapi/tbb/parallel_for.h>
+#include <pmmintrin.h>
+#include <xmmintrin.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+
+namespace tet {
+namespace {
+
+// Records Embree's first error message; checked after every building call.
+struct ErrorSink {
+  std::mutex mutex;
+  std::string message;
+};
+
+void onEmbreeError(void* user, RTCError code, const char* text) {
+  auto* sink = static_cast<ErrorSink*>(user);
+  std::lock_guard<std::mutex> lock(sink->mutex);
+  if (sink->message.empty())
+    sink->message = "Embree error " + std::to_string(int(code)) + ": " + (text ? text : "");
+}
+
+bool onEmbreeMemory(void* user, ssize_t bytes, bool /*post*/) {
+  static_cast<std::atomic<int64_t>*>(user)->fetch_add(int64_t(bytes));
+  return true;  // never refuse an allocation
+}
+
+// FTZ/DAZ as Embree asks, only around its traversal: the double-precision crossing
+// arithmetic outside must stay identical to the projection backend's.
+class FlushDenormals {
+ public:
+  FlushDenormals() : m_saved(_mm_getcsr()) { _mm_setcsr(m_saved | 0x8040); }
+  ~FlushDenormals() { _mm_setcsr(m_saved); }
+
+ private:
+  unsigned int m_saved;
+};
+
+// The intersect context Embree hands back to the callback, extended with where to record
+// candidates (the documented way to pass per-query data through rtcIntersect1).
+struct GatherContext {
+  RTCIntersectContext base;
+  std::vector<uint32_t>* candidates;
+};
+
+float floatBelow(double x) {
+  float f = float(x);
+  return double(f) > x ? std::nextafter(f, -std::numeric_limits<float>::infinity()) : f;
+}
+float floatAbove(double x) {
+  float f = float(x);
+  return double(f) < x ? std::nextafter(f, std::numeric_limits<float>::infinity()) : f;
+}
+
+// What the bounds callback reads during the build.
+struct BoxInput {
+  const TetMesh* mesh = nullptr;
+  const std::vector<uint32_t>* kept = nullptr;
+  double padding = 0.0;
+};
+
+}  // namespace
+
+struct EmbreeSource::Embree {
+  ErrorSink errors;
+  std::atomic<int64_t> bytes{0};
+  RTCDevice device = nullptr;
+  RTCScene scene = nullptr;
+  BoxInput boxes;
+
+  Embree() {
+    device = rtcNewDevice(nullptr);
+    if (!device)
+      throw std::runtime_error("Embree: cannot create a device (error " +
+                               std::to_string(int(rtcGetDeviceError(nullptr))) + ")");
+    rtcSetDeviceErrorFunction(device, onEmbreeError, &errors);
+    rtcSetDeviceMemoryMonitorFunction(device, onEmbreeMemory, &bytes);
+  }
+  ~Embree() {
+    if (scene) rtcReleaseScene(scene);
+    rtcReleaseDevice(device);
+  }
+  Embree(const Embree&) = delete;
+  Embree& operator=(const Embree&) = delete;
+
+  void check(const char* what) {
+    std::lock_guard<std::mutex> lock(errors.mutex);
+    if (!errors.message.empty())
+      throw std::runtime_error(std::string("bvh backend, ") + what + ": " + errors.message);
+  }
+};
+
+namespace {
+
+void tetBounds(const RTCBoundsFunctionArguments* args) {
+  const auto* e = static_cast<const BoxInput*>(args->geometryUserPtr);
+  const auto p = e->mesh->tetPoints((*e->kept)[args->primID]);
+  glm::dvec3 lo = p[0], hi = p[0];
+  for (int i = 1; i < 4; ++i) lo = glm::min(lo, p[i]), hi = glm::max(hi, p[i]);
+  RTCBounds* b = args->bounds_o;
+  b->lower_x = floatBelow(lo.x - e->padding);
+  b->lower_y = floatBelow(lo.y - e->padding);
+  b->lower_z = floatBelow(lo.z - e->padding);
+  b->upper_x = floatAbove(hi.x + e->padding);
+  b->upper_y = floatAbove(hi.y + e->padding);
+  b->upper_z = floatAbove(hi.z + e->padding);
+}
+
+// Embree reports a primitive whose box the ray meets: record it, commit nothing, so the ray
+// keeps its full length and traversal goes on to every other box (DEPENDENCIES.md pitfall 4).
+void recordCandidate(const RTCIntersectFunctionNArguments* args) {
+  if (!args->valid[0]) return;
+  reinterpret_cast<GatherContext*>(args->context)->candidates->push_back(args->primID);
+}
+
+}  // namespace
+
+bool tetOutsideView(const Camera& camera, const std::array<glm::dvec3, 4>& p) {
+  // Camera coordinates: a = along m_Right, b = along m_Up (scaled so the image spans
+  // [−1, 1] at unit depth, or always for orthographic), d = depth along forward.
+  const glm::dvec3 right = camera.right() / glm::dot(camera.right(), camera.right());
+  const glm::dvec3 up = camera.up() / glm::dot(camera.up(), camera.up());
+  bool allBehind = true;
+  bool out[4] = {true, true, true, true};  // a > d, a < −d, b > d, b < −d
+  for (const glm::dvec3& x : p) {
+    const glm::dvec3 v = x - camera.eye();
+    const double d = glm::dot(v, camera.forward());
+    const double a = glm::dot(v, right), b = glm::dot(v, up);
+    const double s = camera.orthographic() ? 1.0 : d;
+    const double margin = 1e-9 * (std::abs(a) + std::abs(b) + std::abs(s));
+    allBehind = allBehind && d <= 0.0;
+    out[0] = out[0] && a - s > margin;
+    out[1] = out[1] && a + s < -margin;
+    out[2] = out[2] && b - s > margin;
+    out[3] = out[3] && b + s < -margin;
+  }
+  return allBehind || out[0] || out[1] || out[2] || out[3];
+}
+
+EmbreeSource::EmbreeSource(const TetMesh& mesh, const Camera& camera, const TransferFunction& tf,
+                           const SourceOptions& options)
+    : RaySegmentSource(camera), m_mesh(mesh) {
+  const auto start = std::chrono::steady_clock::now();
+  const auto candidates = contributingTets(mesh, tf, options.cull, m_stats);
+  std::vector<uint8_t> inView(candidates.size(), 1);
+  if (options.cull) {
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, candidates.size(), 4096), [&](auto r) {
+      for (size_t n = r.begin(); n != r.end(); ++n)
+        inView[n] = !tetOutsideView(camera, mesh.tetPoints(candidates[n]));
+    });
+  }
+  m_kept.reserve(candidates.size());
+  for (size_t n = 0; n < candidates.size(); ++n) {
+    if (inView[n])
+      m_kept.push_back(candidates[n]);
+    else
+      ++m_stats.tetsCulledView;
+  }
+  m_stats.tetsKept = m_kept.size();
+
+  // How far Embree's float ray may stray from the double pixel ray within the scene: the
+  // origin and direction are each rounded to float (relative 2^-24 per component), so at
+  // parameter t the point moves by at most 2^-24·(|origin|∞ + t) per axis; doubled for
+  // Embree's own rounding in traversal and the box conversion.
+  const Bounds& bounds = mesh.bounds();
+  double reach = 0.0, origin = 0.0;
+  if (!bounds.empty()) {
+    for (int c = 0; c < 8; ++c) {
+      const glm::dvec3 corner((c & 1) ? bounds.hi.x : bounds.lo.x,
+                              (c & 2) ? bounds.hi.y : bounds.lo.y,
+                              (c & 4) ? bounds.hi.z : bounds.lo.z);
+      reach = std::max(reach, glm::length(corner - camera.eye()));
+    }
+  }
+  for (int c = 0; c < 4; ++c) {
+    const Ray r = camera.rayThrough((c & 1) ? camera.width() : 0, (c & 2) ? camera.height() : 0);
+    origin = std::max({origin, std::abs(r.origin.x), std::abs(r.origin.y), std::abs(r.origin.z)});
+  }
+  m_padding = 4.0 * std::ldexp(origin + 2.0 * reach, -24);
+
+  m_embree = std::make_unique<Embree>();
+  Embree& e = *m_embree;
+  e.check("creating the device");
+  e.boxes = BoxInput{&mesh, &m_kept, m_padding};
+  e.scene = rtcNewScene(e.device);
+  rtcSetSceneFlags(e.scene, RTC_SCENE_FLAG_ROBUST);
+  rtcSetSceneBuildQuality(e.scene, RTC_BUILD_QUALITY_MEDIUM);
+  if (!m_kept.empty()) {
+    RTCGeometry geometry = rtcNewGeometry(e.device, RTC_GEOMETRY_TYPE_USER);
+    rtcSetGeometryUserPrimitiveCount(geometry, unsigned(m_kept.size()));
+    rtcSetGeometryUserData(geometry, &e.boxes);
+    rtcSetGeometryBoundsFunction(geometry, tetBounds, &e.boxes);
+    rtcSetGeometryIntersectFunction(geometry, recordCandidate);
+    rtcCommitGeometry(geometry);
+    rtcAttachGeometry(e.scene, geometry);
+    rtcReleaseGeometry(geometry);
+  }
+  {
+    FlushDenormals ftz;
+    rtcCommitScene(e.scene);
+  }
+  e.check("building the BVH");
+  m_stats.memoryBytes =
+      uint64_t(std::max<int64_t>(0, e.bytes.load())) + m_kept.capacity() * sizeof(uint32_t);
+  m_stats.buildSeconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+EmbreeSource::~EmbreeSource() = default;
+
+void EmbreeSource::raySegments(const Ray& ray, std::vector<Segment>& out) const {
+  if (m_kept.empty()) return;
+  // Per-thread scratch, grown once to the largest candidate count and then reused.
+  thread_local std::vector<uint32_t> candidates;
+  candidates.clear();
+  GatherContext context;
+  rtcInitIntersectContext(&context.base);
+  context.candidates = &candidates;
+  RTCRayHit query{};
+  query.ray.org_x = float(ray.origin.x);
+  query.ray.org_y = float(ray.origin.y);
+  query.ray.org_z = float(ray.origin.z);
+  query.ray.dir_x = float(ray.dir.x);
+  query.ray.dir_y = float(ray.dir.y);
+  query.ray.dir_z = float(ray.dir.z);
+  query.ray.tnear = 0.0f;
+  query.ray.tfar = std::numeric_limits<float>::infinity();
+  query.ray.mask = 0xFFFFFFFFu;
+  query.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  {
+    FlushDenormals ftz;
+    rtcIntersect1(m_embree->scene, &context.base, &query);
+  }
+  for (const uint32_t prim : candidates) {
+    if (auto seg = crossTet(m_mesh, m_kept[prim], ray)) out.push_back(*seg);
+  }
+}
+
+}  // namespace tet
