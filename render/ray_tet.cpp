@@ -35,9 +35,18 @@ std::optional<TetCrossing> intersectTet(const Ray& ray, const std::array<glm::dv
     const double inside = height > 0.0 ? dist : -dist;
     const double inRate = height > 0.0 ? rate : -rate;
     if (inRate == 0.0) {
-      // Parallel to the face. On the plane itself, only the tet on the side the canonical
-      // normal points to keeps the ray, so a ray in a shared face counts once.
-      if (inside < 0.0 || (inside == 0.0 && height < 0.0)) return std::nullopt;
+      // Parallel to the face. On the plane itself the ray is treated as if its origin were
+      // moved by ε·x + ε²·y + ε³·z (symbolic perturbation, ε → 0): it is inside when the
+      // first non-zero component of the inward normal is positive. Both tets of a face see
+      // the same canonical normal with opposite signs, so exactly one keeps the ray; and
+      // since one perturbation serves every plane, a ray along an edge shared by several
+      // tets lands in exactly one of them (the wedge the perturbed ray lies in).
+      if (inside < 0.0) return std::nullopt;
+      if (inside == 0.0) {
+        const glm::dvec3 inward = height > 0.0 ? n : -n;
+        const double first = inward.x != 0.0 ? inward.x : inward.y != 0.0 ? inward.y : inward.z;
+        if (!(first > 0.0)) return std::nullopt;
+      }
       continue;
     }
     // The same expression, with the same operands, in both tets sharing this face.

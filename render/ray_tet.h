@@ -25,8 +25,9 @@ struct TetCrossing {
 /// by their global index `ids`, so two tets sharing a face compute the very same plane and
 /// the same crossing parameter, bit for bit — the exit of one is the entry of the next, and
 /// no ray slips between them (the seed paper's footnote). A ray lying exactly in a shared
-/// face plane is given to exactly one of the two tets (the one on the side the canonical
-/// normal points away from). A crossing of zero length is no crossing; a zero-volume tet
+/// face plane, or along a shared edge, is given to exactly one of the tets around it: the one
+/// its origin would enter if moved by ε·x + ε²·y + ε³·z (symbolic perturbation, the same
+/// for every plane). A crossing of zero length is no crossing; a zero-volume tet
 /// never yields one, and nothing here produces NaN or Inf for finite input.
 std::optional<TetCrossing> intersectTet(const Ray& ray, const std::array<glm::dvec3, 4>& p,
                                         const std::array<uint32_t, 4>& ids);

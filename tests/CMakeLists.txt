@@ -17,3 +17,4 @@ endfunction()
 
 tet_test(grid_test tet_mesh)
 tet_test(exact_intersection_test tet_render)
+tet_test(embree_source_test tet_render)
