@@ -17,6 +17,8 @@ struct CommandEntry {
 };
 
 int renderCommand(const std::vector<std::string>& args);
+/// `tetrender compare`: every backend on one view, crossing sets settled by exact geometry.
+int compareCommand(const std::vector<std::string>& args);
 
 /// Every subcommand, in the order `tetrender --help` lists them.
 const std::vector<CommandEntry>& commands();

@@ -13,6 +13,7 @@ namespace tet {
 const std::vector<CommandEntry>& commands() {
   static const std::vector<CommandEntry> kCommands = {
       {"render", renderCommand, "ray-cast a tetrahedral mesh to an image"},
+      {"compare", compareCommand, "every backend on one view, disagreements settled exactly"},
   };
   return kCommands;
 }
