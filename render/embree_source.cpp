@@ -184,10 +184,13 @@ EmbreeSource::EmbreeSource(const TetMesh& mesh, const Camera& camera, const Tran
       reach = std::max(reach, glm::length(corner - camera.eye()));
     }
   }
+  double shift = 0.0;  // orthographic: how far a ray's origin lies from the eye
   for (int c = 0; c < 4; ++c) {
     const Ray r = camera.rayThrough((c & 1) ? camera.width() : 0, (c & 2) ? camera.height() : 0);
     origin = std::max({origin, std::abs(r.origin.x), std::abs(r.origin.y), std::abs(r.origin.z)});
+    shift = std::max(shift, glm::length(r.origin - camera.eye()));
   }
+  reach += shift;  // t from any ray origin to any point of the mesh
   m_padding = 4.0 * std::ldexp(origin + 2.0 * reach, -24);
 
   m_embree = std::make_unique<Embree>();
@@ -243,6 +246,10 @@ void EmbreeSource::raySegments(const Ray& ray, std::vector<Segment>& out) const 
     FlushDenormals ftz;
     rtcIntersect1(m_embree->scene, &context.base, &query);
   }
+  // A primitive is reported once per BVH leaf that references it: once with this build
+  // quality (no spatial splits), but sorting also makes the order independent of traversal.
+  std::sort(candidates.begin(), candidates.end());
+  candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
   for (const uint32_t prim : candidates) {
     if (auto seg = crossTet(m_mesh, m_kept[prim], ray)) out.push_back(*seg);
   }
