@@ -165,9 +165,10 @@ TEST_P(SegmentSourceTest, FindsExactlyTheCrossingsOfTheExactReference) {
             }
           }
           for (const auto& [tet, e] : exact) {
-            if (e.crosses() && e.tLength > 1e-9 * scale)
+            if (e.crosses() && e.tLength > 1e-9 * scale) {
               EXPECT_TRUE(byTet.count(tet)) << mc.name << " pixel " << x << "," << y
                                             << ": missed tet " << tet << " of length " << e.tLength;
+            }
             if (e.crosses()) ++crossings;
           }
           ++rays;
@@ -234,7 +235,9 @@ TEST_P(SegmentSourceTest, RaysThroughSharedVerticesAndEdgesAreCountedOnce) {
     double exactTotal = 0.0;
     for (const auto& [tet, e] : exactContacts(mesh, ray))
       if (e.crosses()) exactTotal += e.tLength;
-    if (c.split == GridSplit::kAlt5) EXPECT_NEAR(exactTotal, c.chord, 1e-12) << c.what;
+    if (c.split == GridSplit::kAlt5) {
+      EXPECT_NEAR(exactTotal, c.chord, 1e-12) << c.what;
+    }
   }
 }
 
