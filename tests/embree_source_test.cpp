@@ -219,7 +219,6 @@ TEST_P(SegmentSourceTest, RaysThroughSharedVerticesAndEdgesAreCountedOnce) {
     spec.eye = c.eye;
     spec.target = c.target;
     spec.up = {0, 0, 1};
-    if (c.eye.z == c.target.z) spec.up = {0, 0, 1};
     spec.width = spec.height = 1;
     const Camera camera(spec);
     const Ray ray = camera.pixelRay(0, 0);
