@@ -7,6 +7,8 @@ add_library(tet_app STATIC
   progress.cpp
   run_stats.cpp
   render_cmd.cpp
+  backend_compare.cpp
+  compare_cmd.cpp
   bench_cmd.cpp
   svg_plot.cpp
 )

@@ -17,6 +17,8 @@ struct CommandEntry {
 };
 
 int renderCommand(const std::vector<std::string>& args);
+/// `tetrender compare`: every backend on one view, crossing sets settled by exact geometry.
+int compareCommand(const std::vector<std::string>& args);
 /// `tetrender bench`: speed against error of every integrator on one scene (SPEC §7).
 int benchCommand(const std::vector<std::string>& args);
 
