@@ -5,3 +5,5 @@ add_library(tet_mesh
   grid.cpp
 )
 target_link_libraries(tet_mesh PUBLIC tet_flags glm::glm)
+target_sources(tet_mesh PRIVATE neighbours.cpp mesh_check.cpp cgal_checks.cpp)
+target_link_libraries(tet_mesh PRIVATE TBB::tbb CGAL::CGAL)

@@ -105,6 +105,14 @@ TetMesh gridToTetMesh(const GridDims& dims, std::vector<glm::dvec3> points,
     throw std::invalid_argument(msg.str());
   }
   auto tets = splitGrid(dims, split);
+  // The split's vertex order is ours, not the file's: orient every tet positively in index
+  // space (i,j,k), where the split's signs are fixed. A folded or left-handed curvilinear
+  // grid still yields negative tets in world space, which TetMesh records as read.
+  auto ijk = [&](uint32_t v) {
+    return glm::dvec3(v % dims.nx, (v / dims.nx) % dims.ny, v / (uint64_t(dims.nx) * dims.ny));
+  };
+  for (Tet& t : tets)
+    if (orient3d(ijk(t[0]), ijk(t[1]), ijk(t[2]), ijk(t[3])) < 0.0) std::swap(t[2], t[3]);
   return TetMesh(std::move(points), std::move(tets), std::move(scalars), std::move(scalarName));
 }
 

@@ -63,6 +63,7 @@ TetMesh::TetMesh(std::vector<glm::dvec3> positions, std::vector<Tet> tets,
     if (o < 0.0) {
       std::swap(t[2], t[3]);
       ++m_reorientedCount;
+      m_reorientedTets.push_back(uint32_t(i));
     } else if (o == 0.0) {
       ++m_zeroVolumeCount;
     }

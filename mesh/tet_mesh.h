@@ -63,6 +63,10 @@ class TetMesh {
   size_t zeroVolumeCount() const { return m_zeroVolumeCount; }
   /// Tets that arrived with negative orientation and were reoriented.
   size_t reorientedCount() const { return m_reorientedCount; }
+  /// Indices of the tets the constructor reoriented (their last two vertices were swapped),
+  /// ascending. With it the file's own orientation can be recovered (`tetrender check`
+  /// reports inverted tets as they were read) while rendering only sees positive tets.
+  const std::vector<uint32_t>& reorientedTets() const { return m_reorientedTets; }
   size_t nonFiniteScalarCount() const { return m_nonFiniteScalarCount; }
 
  private:
@@ -76,6 +80,7 @@ class TetMesh {
   size_t m_zeroVolumeCount = 0;
   size_t m_reorientedCount = 0;
   size_t m_nonFiniteScalarCount = 0;
+  std::vector<uint32_t> m_reorientedTets;
 };
 
 }  // namespace tet

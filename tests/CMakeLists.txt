@@ -16,3 +16,5 @@ function(tet_test name)
 endfunction()
 
 tet_test(grid_test tet_mesh)
+tet_test(neighbours_test tet_mesh TBB::tbb)
+tet_test(mesh_check_test tet_mesh)
