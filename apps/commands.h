@@ -17,6 +17,8 @@ struct CommandEntry {
 };
 
 int renderCommand(const std::vector<std::string>& args);
+/// `tetrender check`: exit 0 when the mesh is valid, 1 when not, 2 when unreadable.
+int checkCommand(const std::vector<std::string>& args);
 
 /// Every subcommand, in the order `tetrender --help` lists them.
 const std::vector<CommandEntry>& commands();

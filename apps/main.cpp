@@ -13,6 +13,7 @@ namespace tet {
 const std::vector<CommandEntry>& commands() {
   static const std::vector<CommandEntry> kCommands = {
       {"render", renderCommand, "ray-cast a tetrahedral mesh to an image"},
+      {"check", checkCommand, "check a mesh: orientation, quality, topology (exit 0 valid)"},
   };
   return kCommands;
 }

@@ -74,14 +74,15 @@ std::vector<uint32_t> exactRepresentatives(const std::vector<glm::dvec3>& p) {
   return rep;
 }
 
-// A grid hash of the vertices with cells no smaller than the tolerance: every pair closer
-// than the tolerance lies in the same or in adjacent cells.
+// A grid hash of the vertices: sorted by cell, so that the vertices near a point are found
+// by binary search in the few cells around it.
 class VertexGrid {
  public:
   VertexGrid(const std::vector<glm::dvec3>& p, const Bounds& bounds, double tolerance)
-      : m_p(p), m_lo(bounds.lo) {
+      : m_lo(bounds.lo) {
     // Cells of at least 1e-15 × the diagonal keep the integer cell coordinates in range.
-    m_cell = std::max(tolerance, 1e-15 * std::max(bounds.diagonal(), 1e-300));
+    m_tolerance = tolerance;
+    m_cell = std::max(8.0 * tolerance, 1e-15 * std::max(bounds.diagonal(), 1e-300));
     m_entries.resize(p.size());
     tbb::parallel_for(size_t(0), p.size(), [&](size_t v) {
       const auto c = cellOf(p[v]);
@@ -90,16 +91,17 @@ class VertexGrid {
     tbb::parallel_sort(m_entries.begin(), m_entries.end());
   }
 
-  /// Calls f(u) for every vertex u in the 27 cells around p.
+  /// Calls f(u) for every vertex u in the cells that the box p ± tolerance overlaps
+  /// (usually one: cells are eight tolerances wide).
   template <typename F>
   void forNear(const glm::dvec3& p, F&& f) const {
-    const auto c = cellOf(p);
-    for (int64_t dz = -1; dz <= 1; ++dz)
-      for (int64_t dy = -1; dy <= 1; ++dy)
-        for (int64_t dx = -1; dx <= 1; ++dx) {
-          const Entry lo{c[0] + dx, c[1] + dy, c[2] + dz, 0};
+    const auto a = cellOf(p - glm::dvec3(m_tolerance)), b = cellOf(p + glm::dvec3(m_tolerance));
+    for (int64_t z = a[2]; z <= b[2]; ++z)
+      for (int64_t y = a[1]; y <= b[1]; ++y)
+        for (int64_t x = a[0]; x <= b[0]; ++x) {
+          const Entry lo{x, y, z, 0};
           auto it = std::lower_bound(m_entries.begin(), m_entries.end(), lo);
-          for (; it != m_entries.end() && it->x == lo.x && it->y == lo.y && it->z == lo.z; ++it)
+          for (; it != m_entries.end() && it->x == x && it->y == y && it->z == z; ++it)
             f(it->index);
         }
   }
@@ -116,8 +118,8 @@ class VertexGrid {
     const glm::dvec3 q = (p - m_lo) / m_cell;
     return {int64_t(std::floor(q.x)), int64_t(std::floor(q.y)), int64_t(std::floor(q.z))};
   }
-  const std::vector<glm::dvec3>& m_p;
   glm::dvec3 m_lo;
+  double m_tolerance = 0.0;
   double m_cell = 1.0;
   std::vector<Entry> m_entries;
 };
@@ -157,7 +159,7 @@ struct QualityAccumulator {
     s.minVolume = std::min(s.minVolume, volume);
     s.maxVolume = std::max(s.maxVolume, volume);
     s.totalVolume += volume;
-    switch (classifyShape(p)) {
+    switch (classifyShape(p, angles)) {
       case TetShape::kNeedle:
         ++s.needles;
         break;
@@ -394,13 +396,16 @@ double radiusEdgeRatio(const std::array<glm::dvec3, 4>& p) {
 }
 
 TetShape classifyShape(const std::array<glm::dvec3, 4>& p) {
+  return classifyShape(p, dihedralAnglesDeg(p));
+}
+
+TetShape classifyShape(const std::array<glm::dvec3, 4>& p, const std::array<double, 6>& angles) {
   std::array<double, 6> length{};
   double longest = 0.0;
   for (int e = 0; e < 6; ++e) {
     length[e] = glm::length(p[kEdges[e][1]] - p[kEdges[e][0]]);
     longest = std::max(longest, length[e]);
   }
-  const auto angles = dihedralAnglesDeg(p);
   const double minAngle = *std::min_element(angles.begin(), angles.end());
   const double maxAngle = *std::max_element(angles.begin(), angles.end());
   DisjointSets clusters(4);

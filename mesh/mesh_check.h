@@ -39,6 +39,8 @@ std::array<double, 6> dihedralAnglesDeg(const std::array<glm::dvec3, 4>& p);
 double radiusEdgeRatio(const std::array<glm::dvec3, 4>& p);
 /// The class of a non-degenerate tet (see TetShape).
 TetShape classifyShape(const std::array<glm::dvec3, 4>& p);
+/// The same with the angles of dihedralAnglesDeg(p) already at hand.
+TetShape classifyShape(const std::array<glm::dvec3, 4>& p, const std::array<double, 6>& angles);
 
 /// How checkMesh works.
 struct CheckOptions {

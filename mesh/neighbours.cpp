@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
@@ -39,27 +40,34 @@ FaceNeighbours::FaceNeighbours(const std::vector<Tet>& tets, size_t vertexCount)
     msg << "face neighbours: " << tets.size() << " tets, at most " << kMaxTets << " supported";
     throw std::invalid_argument(msg.str());
   }
-  for (size_t i = 0; i < tets.size(); ++i) {
-    for (int k = 0; k < 4; ++k) {
-      if (tets[i][k] >= vertexCount) {
-        std::ostringstream msg;
-        msg << "face neighbours: tet " << i << " refers to vertex " << tets[i][k]
-            << ", but there are " << vertexCount << " vertices";
-        throw std::invalid_argument(msg.str());
+  auto throwOutOfRange = [&] {
+    for (size_t i = 0; i < tets.size(); ++i) {
+      for (int k = 0; k < 4; ++k) {
+        if (tets[i][k] >= vertexCount) {
+          std::ostringstream msg;
+          msg << "face neighbours: tet " << i << " refers to vertex " << tets[i][k]
+              << ", but there are " << vertexCount << " vertices";
+          throw std::invalid_argument(msg.str());
+        }
       }
     }
-  }
+  };
   const size_t n = tets.size();
-  m_codes.assign(n, {kBoundary, kBoundary, kBoundary, kBoundary});
   if (n == 0) return;
+  m_codes.resize(n);  // every face is written by the pairing below
 
   // Counting sort of the 4n faces by their smallest vertex: offsets[v] .. offsets[v+1] is
   // the bucket of faces whose smallest vertex is v.
   std::vector<uint32_t> cursor(vertexCount + 1, 0);
   const auto tetRange = tbb::blocked_range<size_t>(0, n, 1 << 14);
+  std::atomic<bool> outOfRange = false;
   tbb::parallel_for(tetRange, [&](const tbb::blocked_range<size_t>& r) {
     for (size_t t = r.begin(); t != r.end(); ++t) {
       const Tet& v = tets[t];
+      if (std::max(std::max(v[0], v[1]), std::max(v[2], v[3])) >= vertexCount) {
+        outOfRange.store(true, std::memory_order_relaxed);
+        continue;
+      }
       // Smallest vertex of the face opposite k: the smallest of the other three.
       for (int k = 0; k < 4; ++k) {
         uint32_t lo = 0xFFFFFFFFu;
@@ -69,12 +77,14 @@ FaceNeighbours::FaceNeighbours(const std::vector<Tet>& tets, size_t vertexCount)
       }
     }
   });
+  if (outOfRange) throwOutOfRange();
   std::vector<uint64_t> offsets(vertexCount + 1, 0);
   for (size_t v = 0; v < vertexCount; ++v) {
     offsets[v + 1] = offsets[v] + cursor[v];
     cursor[v] = 0;
   }
-  std::vector<uint32_t> bucket(4 * n);
+  // Not zero-filled: every slot is written once below (pages are touched in parallel).
+  const std::unique_ptr<uint32_t[]> bucket(new uint32_t[4 * n]);
   tbb::parallel_for(tetRange, [&](const tbb::blocked_range<size_t>& r) {
     for (size_t t = r.begin(); t != r.end(); ++t) {
       const Tet& v = tets[t];
@@ -112,6 +122,8 @@ FaceNeighbours::FaceNeighbours(const std::vector<Tet>& tets, size_t vertexCount)
             while (j < scratch.size() && scratch[j].first == scratch[i].first) ++j;
             const size_t run = j - i;
             if (run == 1) {
+              const uint32_t a = scratch[i].second;
+              m_codes[a >> 2][a & 3u] = kBoundary;
               ++acc.boundary;
             } else if (run == 2) {
               const uint32_t a = scratch[i].second, b = scratch[i + 1].second;
