@@ -2,6 +2,7 @@
 #include "mesh/mesh_check.h"
 
 #include <oneapi/tbb/blocked_range.h>
+#include <oneapi/tbb/enumerable_thread_specific.h>
 #include <oneapi/tbb/parallel_for.h>
 #include <oneapi/tbb/parallel_reduce.h>
 #include <oneapi/tbb/parallel_sort.h>
@@ -224,7 +225,7 @@ void checkBoundarySurface(const std::vector<FaceVertices>& faces,
   for (const FaceVertices& f : faces)
     edges.insert(edges.end(), {edgeKey(f[0], f[1]), edgeKey(f[1], f[2]), edgeKey(f[0], f[2])});
   tbb::parallel_sort(edges.begin(), edges.end());
-  std::sort(excludedEdges.begin(), excludedEdges.end());
+  tbb::parallel_sort(excludedEdges.begin(), excludedEdges.end());
   for (size_t i = 0; i < edges.size();) {
     size_t j = i + 1;
     while (j < edges.size() && edges[j] == edges[i]) ++j;
@@ -241,7 +242,7 @@ void checkBoundarySurface(const std::vector<FaceVertices>& faces,
     }
     i = j;
   }
-  std::sort(excludedVertices.begin(), excludedVertices.end());
+  tbb::parallel_sort(excludedVertices.begin(), excludedVertices.end());
 
   // (vertex, the face's other two vertices) for every corner of every boundary face.
   struct Corner {
@@ -311,7 +312,7 @@ std::vector<uint8_t> checkNonConforming(const std::vector<BoundaryTriangle>& fac
   }
   const double diag = glm::length(hi - lo);
   if (!(diag > 0.0)) return flagged;
-  double cell = 2.0 * extentSum / double(faces.size());
+  double cell = extentSum / double(faces.size());
   cell = std::max(cell, diag / double(1 << 20));
   auto cellOf = [&](const glm::dvec3& p) {
     const glm::dvec3 q = (p - lo) / cell;
@@ -323,6 +324,14 @@ std::vector<uint8_t> checkNonConforming(const std::vector<BoundaryTriangle>& fac
     bool operator<(const Entry& o) const { return std::tie(c, face) < std::tie(o.c, o.face); }
   };
   std::vector<Entry> entries;
+  {
+    size_t total = 0;
+    for (const auto& f : faces) {
+      const auto a = cellOf(f.lo), b = cellOf(f.hi);
+      total += size_t(b[0] - a[0] + 1) * size_t(b[1] - a[1] + 1) * size_t(b[2] - a[2] + 1);
+    }
+    entries.reserve(total);
+  }
   for (uint32_t i = 0; i < faces.size(); ++i) {
     const auto a = cellOf(faces[i].lo), b = cellOf(faces[i].hi);
     for (int32_t z = a[2]; z <= b[2]; ++z)
@@ -330,25 +339,44 @@ std::vector<uint8_t> checkNonConforming(const std::vector<BoundaryTriangle>& fac
         for (int32_t x = a[0]; x <= b[0]; ++x) entries.push_back({{x, y, z}, i});
   }
   tbb::parallel_sort(entries.begin(), entries.end());
-  for (size_t i = 0; i < entries.size();) {
-    size_t j = i + 1;
-    while (j < entries.size() && entries[j].c == entries[i].c) ++j;
-    for (size_t a = i; a < j; ++a) {
-      const BoundaryTriangle& fa = faces[entries[a].face];
-      for (size_t b = a + 1; b < j; ++b) {
-        const BoundaryTriangle& fb = faces[entries[b].face];
-        if (fa.tet == fb.tet) continue;
-        const glm::dvec3 ilo = glm::max(fa.lo, fb.lo), ihi = glm::min(fa.hi, fb.hi);
-        if (ilo.x > ihi.x || ilo.y > ihi.y || ilo.z > ihi.z) continue;
-        if (cellOf(ilo) != entries[i].c) continue;  // tested in another cell
-        if (exact::coplanarTrianglesOverlap(fa.p, fb.p)) {
-          flagged[entries[a].face] = 1;
-          flagged[entries[b].face] = 1;
-          components.unite(fa.topoTet, fb.topoTet);
-        }
-      }
+  std::vector<size_t> groups;  // start of each cell's run, and the end
+  for (size_t i = 0; i < entries.size(); ++i)
+    if (i == 0 || entries[i].c != entries[i - 1].c) groups.push_back(i);
+  groups.push_back(entries.size());
+
+  tbb::enumerable_thread_specific<std::vector<std::pair<uint32_t, uint32_t>>> overlaps;
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, groups.size() - 1, 64),
+                    [&](const tbb::blocked_range<size_t>& range) {
+                      auto& found = overlaps.local();
+                      for (size_t g = range.begin(); g != range.end(); ++g) {
+                        const size_t i = groups[g], j = groups[g + 1];
+                        for (size_t a = i; a < j; ++a) {
+                          const BoundaryTriangle& fa = faces[entries[a].face];
+                          for (size_t b = a + 1; b < j; ++b) {
+                            const BoundaryTriangle& fb = faces[entries[b].face];
+                            if (fa.tet == fb.tet) continue;
+                            // Triangles that overlap with positive area in one plane share a region
+                            // whose bounding box is thick in at least two axes; touching along an
+                            // edge or at a point, or lying in different planes of a box, gives a
+                            // thinner box.
+                            const glm::dvec3 ilo = glm::max(fa.lo, fb.lo),
+                                             ihi = glm::min(fa.hi, fb.hi);
+                            if (ilo.x > ihi.x || ilo.y > ihi.y || ilo.z > ihi.z) continue;
+                            if (int(ilo.x < ihi.x) + int(ilo.y < ihi.y) + int(ilo.z < ihi.z) < 2)
+                              continue;
+                            if (cellOf(ilo) != entries[i].c) continue;  // tested in another cell
+                            if (exact::coplanarTrianglesOverlap(fa.p, fb.p))
+                              found.emplace_back(entries[a].face, entries[b].face);
+                          }
+                        }
+                      }
+                    });
+  for (const auto& found : overlaps) {
+    for (const auto& [a, b] : found) {
+      flagged[a] = 1;
+      flagged[b] = 1;
+      components.unite(faces[a].topoTet, faces[b].topoTet);
     }
-    i = j;
   }
   std::vector<uint64_t> codes;
   for (size_t i = 0; i < faces.size(); ++i)
@@ -561,6 +589,8 @@ MeshReport checkMesh(const TetMesh& mesh, const CheckOptions& options) {
   std::vector<std::pair<FaceVertices, uint32_t>> crowded;  // faces of non-manifold faces
   std::vector<FaceVertices> boundary;
   std::vector<BoundaryTriangle> triangles;
+  boundary.reserve(neighbours.boundaryFaceCount());
+  triangles.reserve(neighbours.boundaryFaceCount());
   for (uint32_t t = 0; t < topo.size(); ++t) {
     for (int f = 0; f < 4; ++f) {
       const uint32_t c = neighbours.code(t, f);
