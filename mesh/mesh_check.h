@@ -55,6 +55,7 @@ struct CheckOptions {
 struct DefectList {
   size_t count = 0;
   std::vector<uint64_t> examples;
+  /// Counts one more and keeps its index while fewer than maxExamples are kept.
   void add(uint64_t index, size_t maxExamples) {
     ++count;
     if (examples.size() < maxExamples) examples.push_back(index);
@@ -75,8 +76,8 @@ struct QualityStats {
 /// Everything `tetrender check` finds. Counts are exact; each defect is counted once, in
 /// the most specific place (see checkMesh).
 struct MeshReport {
-  size_t vertexCount = 0, tetCount = 0;
-  double tolerance = 0.0;  ///< the near-duplicate distance used
+  size_t vertexCount = 0, tetCount = 0;  ///< of the mesh checked
+  double tolerance = 0.0;                ///< the near-duplicate distance used
 
   // Orientation, exact, in the orientation the tets had when read.
   size_t positiveTets = 0;
@@ -96,7 +97,7 @@ struct MeshReport {
   /// plane: a face of one tet that is not a face of its neighbour (hanging faces, crossing
   /// diagonals). Examples: packed 4·tet + face.
   DefectList nonConformingFaces;
-  size_t boundaryFaces = 0, interiorFaces = 0;
+  size_t boundaryFaces = 0, interiorFaces = 0;  ///< faces held by one tet / by two tets
   size_t openBoundaryEdges = 0;            ///< boundary edges in an odd number of boundary faces
   size_t nonManifoldBoundaryEdges = 0;     ///< boundary edges in 4, 6, … boundary faces
   size_t nonManifoldBoundaryVertices = 0;  ///< boundary faces around it form > 1 fan
@@ -107,12 +108,15 @@ struct MeshReport {
 
   double seconds = 0.0;  ///< wall time of the check
 
+  /// No boundary edge lies in an odd number of boundary faces.
   bool boundaryClosed() const { return openBoundaryEdges == 0; }
+  /// No non-manifold boundary edge and no pinched boundary vertex.
   bool boundaryManifold() const {
     return nonManifoldBoundaryEdges == 0 && nonManifoldBoundaryVertices == 0;
   }
   /// Defects that make the mesh invalid (quality classes are not defects).
   size_t defectCount() const;
+  /// No defect at all.
   bool valid() const { return defectCount() == 0; }
 };
 
@@ -134,8 +138,8 @@ struct FixSummary {
 
 /// A repaired copy and what changed.
 struct FixResult {
-  TetMesh mesh;
-  FixSummary summary;
+  TetMesh mesh;        ///< the repaired mesh, every tet positive
+  FixSummary summary;  ///< what changed
 };
 
 /// Repairs what can be repaired: merges duplicate vertices (exact, and within the

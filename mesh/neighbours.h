@@ -47,12 +47,15 @@ class FaceNeighbours {
   /// Largest tet count the packed codes can address.
   static constexpr size_t kMaxTets = (size_t(1) << 30) - 1;
 
+  /// No tets.
   FaceNeighbours() = default;
   /// Throws std::invalid_argument when a tet refers to a vertex >= vertexCount or there
   /// are more than kMaxTets tets.
   FaceNeighbours(const std::vector<Tet>& tets, size_t vertexCount);
+  /// The neighbours of a mesh's tets.
   explicit FaceNeighbours(const TetMesh& mesh) : FaceNeighbours(mesh.tets(), mesh.vertexCount()) {}
 
+  /// Tets the structure was built from.
   size_t tetCount() const { return m_codes.size(); }
   /// The packed code of face `face` of `tet`: 4·neighbour + neighbour's face, kBoundary or
   /// kNonManifold.
