@@ -2,4 +2,4 @@
 find_package(benchmark REQUIRED)
 
 add_executable(neighbours_bench neighbours_bench.cpp)
-target_link_libraries(neighbours_bench PRIVATE tet_mesh benchmark::benchmark)
+target_link_libraries(neighbours_bench PRIVATE tet_mesh benchmark::benchmark TBB::tbb)

@@ -3,10 +3,12 @@
 //   ./build/bench/neighbours_bench --benchmark_repetitions=5
 // (the default scene's mesh is the 64³ alt5 grid; its check time is BM_CheckMesh/64).
 #include <benchmark/benchmark.h>
+#include <oneapi/tbb/global_control.h>
 #include <sys/resource.h>
 
 #include <map>
 #include <memory>
+#include <optional>
 
 #include "mesh/grid.h"
 #include "mesh/mesh_check.h"
@@ -35,8 +37,12 @@ double peakRssMb() {
   return double(usage.ru_maxrss) / 1024.0;
 }
 
+// Args: grid points per axis, worker threads (0: all cores).
 void BM_FaceNeighbours(benchmark::State& state) {
   const tet::TetMesh& mesh = gridMesh(uint32_t(state.range(0)));
+  std::optional<tbb::global_control> limit;
+  if (state.range(1) > 0)
+    limit.emplace(tbb::global_control::max_allowed_parallelism, size_t(state.range(1)));
   for (auto _ : state) {
     tet::FaceNeighbours nb(mesh);
     benchmark::DoNotOptimize(nb.codes().data());
@@ -47,7 +53,13 @@ void BM_FaceNeighbours(benchmark::State& state) {
   state.counters["peak_rss_mb"] = peakRssMb();
 }
 // 128³ points: 127³ cells × 5 = 10,241,915 tets.
-BENCHMARK(BM_FaceNeighbours)->Arg(64)->Arg(128)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_FaceNeighbours)
+    ->Args({64, 0})
+    ->Args({64, 1})
+    ->Args({128, 0})
+    ->Args({128, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 void BM_CheckMesh(benchmark::State& state) {
   const tet::TetMesh& mesh = gridMesh(uint32_t(state.range(0)));

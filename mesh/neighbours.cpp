@@ -24,6 +24,22 @@ FaceVertices sortedFace(const Tet& t, int face) {
   return f;
 }
 
+// The smallest vertex of a tet is the smallest vertex of the three faces that hold it; the
+// fourth face, opposite it, has the second smallest (equal if the tet repeats a vertex).
+struct MinVertices {
+  uint32_t lowest, second;
+  int lowestSlot;
+};
+MinVertices minVertices(const Tet& v) {
+  int k = 0;
+  for (int j = 1; j < 4; ++j)
+    if (v[j] < v[k]) k = j;
+  uint32_t second = 0xFFFFFFFFu;
+  for (int j = 0; j < 4; ++j)
+    if (j != k) second = std::min(second, v[j]);
+  return {v[k], second, k};
+}
+
 struct BucketCounts {
   size_t boundary = 0;
   size_t interior = 0;
@@ -57,7 +73,7 @@ FaceNeighbours::FaceNeighbours(const std::vector<Tet>& tets, size_t vertexCount)
   m_codes.resize(n);  // every face is written by the pairing below
 
   // Counting sort of the 4n faces by their smallest vertex: offsets[v] .. offsets[v+1] is
-  // the bucket of faces whose smallest vertex is v.
+  // the bucket of faces whose smallest vertex is v. Two atomic increments per tet.
   std::vector<uint32_t> cursor(vertexCount + 1, 0);
   const auto tetRange = tbb::blocked_range<size_t>(0, n, 1 << 14);
   std::atomic<bool> outOfRange = false;
@@ -68,13 +84,9 @@ FaceNeighbours::FaceNeighbours(const std::vector<Tet>& tets, size_t vertexCount)
         outOfRange.store(true, std::memory_order_relaxed);
         continue;
       }
-      // Smallest vertex of the face opposite k: the smallest of the other three.
-      for (int k = 0; k < 4; ++k) {
-        uint32_t lo = 0xFFFFFFFFu;
-        for (int j = 0; j < 4; ++j)
-          if (j != k) lo = std::min(lo, v[j]);
-        std::atomic_ref<uint32_t>(cursor[lo]).fetch_add(1, std::memory_order_relaxed);
-      }
+      const MinVertices m = minVertices(v);
+      std::atomic_ref<uint32_t>(cursor[m.lowest]).fetch_add(3, std::memory_order_relaxed);
+      std::atomic_ref<uint32_t>(cursor[m.second]).fetch_add(1, std::memory_order_relaxed);
     }
   });
   if (outOfRange) throwOutOfRange();
@@ -88,14 +100,15 @@ FaceNeighbours::FaceNeighbours(const std::vector<Tet>& tets, size_t vertexCount)
   tbb::parallel_for(tetRange, [&](const tbb::blocked_range<size_t>& r) {
     for (size_t t = r.begin(); t != r.end(); ++t) {
       const Tet& v = tets[t];
-      for (int k = 0; k < 4; ++k) {
-        uint32_t lo = 0xFFFFFFFFu;
-        for (int j = 0; j < 4; ++j)
-          if (j != k) lo = std::min(lo, v[j]);
-        const uint32_t slot =
-            std::atomic_ref<uint32_t>(cursor[lo]).fetch_add(1, std::memory_order_relaxed);
-        bucket[offsets[lo] + slot] = uint32_t(4 * t + k);
-      }
+      const MinVertices m = minVertices(v);
+      uint64_t slot =
+          offsets[m.lowest] +
+          std::atomic_ref<uint32_t>(cursor[m.lowest]).fetch_add(3, std::memory_order_relaxed);
+      for (int k = 0; k < 4; ++k)
+        if (k != m.lowestSlot) bucket[slot++] = uint32_t(4 * t + k);
+      slot = offsets[m.second] +
+             std::atomic_ref<uint32_t>(cursor[m.second]).fetch_add(1, std::memory_order_relaxed);
+      bucket[slot] = uint32_t(4 * t + m.lowestSlot);
     }
   });
 
