@@ -37,7 +37,8 @@ struct NonManifoldFace {
 /// result does not depend on the thread count. Stored flat, 16 bytes per tet: one packed
 /// code `4·tet + face` per face, so that a walk reads the next tet and its entry face from
 /// one word. Faces held by more than two tets are not paired: they get kNonManifold and are
-/// listed in nonManifoldFaces(). Immutable.
+/// listed in nonManifoldFaces(). A tet that names a vertex twice has two equal faces, which
+/// are paired with each other (checkMesh leaves such tets out). Immutable.
 class FaceNeighbours {
  public:
   /// Code of a face that no other tet holds.
