@@ -14,6 +14,7 @@ const std::vector<CommandEntry>& commands() {
   static const std::vector<CommandEntry> kCommands = {
       {"render", renderCommand, "ray-cast a tetrahedral mesh to an image"},
       {"compare", compareCommand, "every backend on one view, disagreements settled exactly"},
+      {"check", checkCommand, "check a mesh: orientation, quality, topology (exit 0 valid)"},
   };
   return kCommands;
 }
