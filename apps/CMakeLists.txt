@@ -9,6 +9,7 @@ add_library(tet_app STATIC
   render_cmd.cpp
   backend_compare.cpp
   compare_cmd.cpp
+  check_cmd.cpp
   bench_cmd.cpp
   svg_plot.cpp
 )

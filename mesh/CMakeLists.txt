@@ -3,8 +3,10 @@
 add_library(tet_mesh
   tet_mesh.cpp
   grid.cpp
+  neighbours.cpp
+  mesh_check.cpp
+  # The two translation units of the project that include CGAL (compile cost: one each).
+  cgal_checks.cpp
+  exact_intersection.cpp
 )
-target_link_libraries(tet_mesh PUBLIC tet_flags glm::glm)
-# The exact ray–tet intersection is the one translation unit of tet_mesh that includes CGAL.
-target_sources(tet_mesh PRIVATE exact_intersection.cpp)
-target_link_libraries(tet_mesh PRIVATE CGAL::CGAL)
+target_link_libraries(tet_mesh PUBLIC tet_flags glm::glm PRIVATE TBB::tbb CGAL::CGAL)
