@@ -7,6 +7,7 @@ add_library(tet_app STATIC
   progress.cpp
   run_stats.cpp
   render_cmd.cpp
+  mesh_cmd.cpp
 )
 set_source_files_properties(default_scene.cpp PROPERTIES OBJECT_DEPENDS
   "${PROJECT_SOURCE_DIR}/meshes/fuel_64x64x64_uint8.raw")

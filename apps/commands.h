@@ -17,6 +17,8 @@ struct CommandEntry {
 };
 
 int renderCommand(const std::vector<std::string>& args);
+/// `tetrender mesh`: tetrahedralise a surface with TetGen (apps/mesh_cmd.cpp).
+int meshCommand(const std::vector<std::string>& args);
 
 /// Every subcommand, in the order `tetrender --help` lists them.
 const std::vector<CommandEntry>& commands();

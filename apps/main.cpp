@@ -13,6 +13,7 @@ namespace tet {
 const std::vector<CommandEntry>& commands() {
   static const std::vector<CommandEntry> kCommands = {
       {"render", renderCommand, "ray-cast a tetrahedral mesh to an image"},
+      {"mesh", meshCommand, "tetrahedralise a closed surface with TetGen, with a field"},
   };
   return kCommands;
 }

@@ -8,6 +8,10 @@ add_library(tet_io
   mesh_reader.cpp
   mesh_writer.cpp
   point_fields.cpp
+  text_reader.cpp
+  tetgen_files.cpp
+  surface_files.cpp
+  surface_mesh.cpp
 )
 target_link_libraries(tet_io PUBLIC tet_mesh tet_render PRIVATE nlohmann_json::nlohmann_json
   OpenImageIO::OpenImageIO)

@@ -5,6 +5,10 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "io/surface_files.h"
+#include "io/surface_mesh.h"
+#include "io/tetgen_files.h"
+
 namespace tet {
 
 TetMesh readMesh(const std::string& path, const MeshReadOptions& options) {
@@ -12,6 +16,8 @@ TetMesh readMesh(const std::string& path, const MeshReadOptions& options) {
   std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
   if (!std::filesystem::exists(path)) throw std::runtime_error(path + ": no such file");
   if (ext == ".raw") return readRawVolume(path, options.raw);
+  if (ext == ".node") return readTetGenMesh(path, options.field);
+  if (surfaceFormatOf(path)) return meshSurfaceFile(path, options.field, options.tetgen).mesh;
   throw std::runtime_error(path + ": unknown mesh format '" + ext + "'");
 }
 

@@ -1,0 +1,229 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+#include "io/tetgen_files.h"
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+namespace tet {
+namespace {
+
+constexpr int64_t kMaxCount = 0xFFFFFFFEll;  // indices are uint32_t
+
+std::string fieldName(int k) { return "attribute" + std::to_string(k); }
+
+// Converts a node number in a record to a 0-based index, or fails naming the line.
+uint32_t nodeIndex(const TextReader& r, size_t token, const TetGenFiles& files,
+                   const std::string& what) {
+  const int64_t n = r.integer(token, what, std::numeric_limits<int64_t>::min(),
+                              std::numeric_limits<int64_t>::max());
+  const int64_t i = n - files.firstIndex;
+  if (i < 0 || i >= int64_t(files.points.size())) {
+    std::ostringstream msg;
+    msg << what << " " << n << " is out of range: there are " << files.points.size()
+        << " nodes numbered from " << files.firstIndex;
+    r.fail(msg.str());
+  }
+  return uint32_t(i);
+}
+
+void requireEnd(TextReader& r, int64_t count, const std::string& what) {
+  if (r.nextLine()) {
+    std::ostringstream msg;
+    msg << "more " << what << " than the header's " << count;
+    r.fail(msg.str());
+  }
+}
+
+void readEle(TextReader& r, TetGenFiles& out) {
+  r.requireLine("the .ele header '<#tets> <nodes per tet> <#attributes>'");
+  const int64_t count = r.integer(0, "tetrahedron count", 0, kMaxCount);
+  const int64_t corners = r.tokenCount() > 1 ? r.integer(1, "nodes per tetrahedron", 4, 10) : 4;
+  if (corners != 4 && corners != 10) r.fail("nodes per tetrahedron must be 4 or 10");
+  const int64_t attributes = r.tokenCount() > 2 ? r.integer(2, "attribute count", 0, 1000) : 0;
+  const size_t tokens = size_t(1 + corners + attributes);
+  checkCountFits(uint64_t(count), 2 * tokens, r.bytesLeft(), "tetrahedra", r.source());
+  out.tets.resize(size_t(count));
+  for (int64_t t = 0; t < count; ++t) {
+    r.requireLine("tetrahedron " + std::to_string(t));
+    r.requireTokens(tokens, "a tetrahedron");
+    for (int k = 0; k < 4; ++k) out.tets[t][k] = nodeIndex(r, 1 + k, out, "node");
+  }
+  requireEnd(r, count, "tetrahedra");
+}
+
+void readFace(TextReader& r, TetGenFiles& out) {
+  r.requireLine("the .face header '<#faces> <boundary markers 0|1>'");
+  const int64_t count = r.integer(0, "face count", 0, kMaxCount);
+  const int64_t markers = r.tokenCount() > 1 ? r.integer(1, "boundary marker flag", 0, 1) : 0;
+  const size_t tokens = size_t(4 + markers);
+  checkCountFits(uint64_t(count), 2 * tokens, r.bytesLeft(), "faces", r.source());
+  out.faces.resize(size_t(count));
+  for (int64_t f = 0; f < count; ++f) {
+    r.requireLine("face " + std::to_string(f));
+    r.requireTokens(tokens, "a face");
+    for (int k = 0; k < 3; ++k) out.faces[f][k] = nodeIndex(r, 1 + k, out, "node");
+  }
+  requireEnd(r, count, "faces");
+}
+
+std::filesystem::path temporaryBeside(const std::filesystem::path& target) {
+  return target.parent_path() /
+         (".tmp-" + std::to_string(::getpid()) + "-" + target.filename().string());
+}
+
+void commit(const std::filesystem::path& tmp, const std::filesystem::path& target) {
+  std::error_code ec;
+  std::filesystem::rename(tmp, target, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    throw std::runtime_error(target.string() + ": cannot replace: " + ec.message());
+  }
+}
+
+}  // namespace
+
+void readNodeSection(TextReader& r, TetGenFiles& out) {
+  r.requireLine("the node header '<#points> <dimension> <#attributes> <boundary markers 0|1>'");
+  const int64_t count = r.integer(0, "point count", 0, kMaxCount);
+  const int64_t dim = r.tokenCount() > 1 ? r.integer(1, "dimension", 0, 3) : 3;
+  if (count > 0 && dim != 3) r.fail("dimension " + std::to_string(dim) + " (only 3 is supported)");
+  const int64_t attributes = r.tokenCount() > 2 ? r.integer(2, "attribute count", 0, 1000) : 0;
+  const int64_t markers = r.tokenCount() > 3 ? r.integer(3, "boundary marker flag", 0, 1) : 0;
+  if (count == 0) return;
+  const size_t tokens = size_t(4 + attributes + markers);
+  checkCountFits(uint64_t(count), 2 * tokens, r.bytesLeft(), "points", r.source());
+  out.points.resize(size_t(count));
+  std::vector<PointField> fields(size_t(attributes + markers));
+  for (int64_t a = 0; a < attributes; ++a) fields[a].name = fieldName(int(a));
+  if (markers) fields.back().name = "boundary_marker";
+  for (auto& f : fields) f.values.resize(size_t(count));
+  for (int64_t i = 0; i < count; ++i) {
+    r.requireLine("point " + std::to_string(i));
+    r.requireTokens(tokens, "a point");
+    const int64_t number = r.integer(0, "point number", std::numeric_limits<int64_t>::min(),
+                                     std::numeric_limits<int64_t>::max());
+    if (i == 0) {
+      // TetGen's rule: the first point's number decides the base of every index.
+      out.firstIndex = number == 0 ? 0 : 1;
+    }
+    if (number != out.firstIndex + i) {
+      std::ostringstream msg;
+      msg << "point number " << number << ", expected " << out.firstIndex + i
+          << " (numbers run consecutively from the first)";
+      r.fail(msg.str());
+    }
+    out.points[i] = {r.number(1, "x"), r.number(2, "y"), r.number(3, "z")};
+    for (int64_t a = 0; a < attributes; ++a)
+      fields[a].values[i] = r.number(4 + a, fieldName(int(a)), false);
+    if (markers)
+      fields.back().values[i] =
+          double(r.integer(4 + attributes, "boundary marker", std::numeric_limits<int>::min(),
+                           std::numeric_limits<int>::max()));
+  }
+  out.fields = std::move(fields);
+}
+
+TetGenFiles parseTetGen(std::string_view node, std::string_view ele, std::string_view face,
+                        const std::string& nodeName, const std::string& eleName,
+                        const std::string& faceName) {
+  TetGenFiles out;
+  {
+    TextReader r(node, nodeName);
+    readNodeSection(r, out);
+    if (out.points.empty()) r.fail("no points (a .node file needs at least one)");
+    requireEnd(r, int64_t(out.points.size()), "points");
+  }
+  {
+    TextReader r(ele, eleName);
+    readEle(r, out);
+  }
+  if (!face.empty()) {
+    TextReader r(face, faceName);
+    readFace(r, out);
+  }
+  return out;
+}
+
+TetGenFiles readTetGenFiles(const std::string& nodePath) {
+  std::filesystem::path ele = nodePath, face = nodePath;
+  ele.replace_extension(".ele");
+  face.replace_extension(".face");
+  if (!std::filesystem::exists(ele))
+    throw std::runtime_error(nodePath + ": no " + ele.filename().string() + " beside it");
+  const std::string nodeText = readFileBytes(nodePath);
+  const std::string eleText = readFileBytes(ele.string());
+  const std::string faceText =
+      std::filesystem::exists(face) ? readFileBytes(face.string()) : std::string();
+  return parseTetGen(nodeText, eleText, faceText, nodePath, ele.string(), face.string());
+}
+
+TetMesh tetGenToMesh(TetGenFiles files, const std::string& field, const std::string& source) {
+  std::string chosen;
+  auto scalars = selectField(files.fields, field, files.points.size(), source, &chosen);
+  try {
+    return TetMesh(std::move(files.points), std::move(files.tets), std::move(scalars), chosen);
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(source + ": " + e.what());
+  }
+}
+
+TetMesh readTetGenMesh(const std::string& nodePath, const std::string& field) {
+  return tetGenToMesh(readTetGenFiles(nodePath), field, nodePath);
+}
+
+void writeTetGen(const std::string& path, const TetMesh& mesh,
+                 const std::vector<PointField>& extraFields) {
+  const std::filesystem::path nodePath = path;
+  std::filesystem::path elePath = nodePath;
+  elePath.replace_extension(".ele");
+  for (const auto& f : extraFields) {
+    if (f.components != 1 || f.values.size() != mesh.vertexCount())
+      throw std::runtime_error(path + ": field '" + f.name +
+                               "' does not have one value per vertex");
+  }
+  const auto nodeTmp = temporaryBeside(nodePath);
+  const auto eleTmp = temporaryBeside(elePath);
+  try {
+    {
+      std::ofstream out(nodeTmp);
+      if (!out) throw std::runtime_error(nodePath.string() + ": cannot write");
+      out.precision(17);
+      out << "# written by tetrender; attributes:";
+      out << " 0 = " << mesh.scalarName();
+      for (size_t k = 0; k < extraFields.size(); ++k)
+        out << ", " << k + 1 << " = " << extraFields[k].name;
+      out << "\n" << mesh.vertexCount() << " 3 " << 1 + extraFields.size() << " 0\n";
+      for (size_t i = 0; i < mesh.vertexCount(); ++i) {
+        const auto& p = mesh.positions()[i];
+        out << i << " " << p.x << " " << p.y << " " << p.z << " " << mesh.scalars()[i];
+        for (const auto& f : extraFields) out << " " << f.values[i];
+        out << "\n";
+      }
+      if (!out) throw std::runtime_error(nodePath.string() + ": write failed");
+    }
+    {
+      std::ofstream out(eleTmp);
+      if (!out) throw std::runtime_error(elePath.string() + ": cannot write");
+      out << mesh.tetCount() << " 4 0\n";
+      for (size_t i = 0; i < mesh.tetCount(); ++i) {
+        const Tet& t = mesh.tets()[i];
+        out << i << " " << t[0] << " " << t[1] << " " << t[2] << " " << t[3] << "\n";
+      }
+      if (!out) throw std::runtime_error(elePath.string() + ": write failed");
+    }
+  } catch (...) {
+    std::error_code ec;
+    std::filesystem::remove(nodeTmp, ec);
+    std::filesystem::remove(eleTmp, ec);
+    throw;
+  }
+  commit(nodeTmp, nodePath);
+  commit(eleTmp, elePath);
+}
+
+}  // namespace tet

@@ -1,0 +1,66 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace tet {
+
+/// Reads a line-oriented text format (TetGen, OFF, ASCII STL and PLY) held in memory:
+/// skips blank lines and `#` comments, splits each line into tokens at whitespace and
+/// commas, and names `source:line` in every error. Never allocates more than one line.
+class TextReader {
+ public:
+  /// `text` must outlive the reader; `source` names it in error messages.
+  TextReader(std::string_view text, std::string source, bool hashComments = true);
+
+  /// Moves to the next line with at least one token; false at the end of the text.
+  bool nextLine();
+  /// Like nextLine(), but throws "unexpected end of file, expected `what`" at the end.
+  void requireLine(const std::string& what);
+
+  size_t lineNumber() const { return m_line; }
+  const std::vector<std::string_view>& tokens() const { return m_tokens; }
+  size_t tokenCount() const { return m_tokens.size(); }
+  /// The whole current line, comment stripped.
+  std::string_view line() const { return m_lineText; }
+  /// Bytes not yet read (after the current line).
+  size_t bytesLeft() const { return m_text.size() - m_pos; }
+  /// Offset of the first byte after the current line.
+  size_t offset() const { return m_pos; }
+  const std::string& source() const { return m_source; }
+
+  /// Token `i` as a number; throws naming `what` and the text when it is missing or
+  /// malformed. `finite` rejects NaN and Inf.
+  double number(size_t i, const std::string& what, bool finite = true) const;
+  /// Token `i` as an integer in [lo, hi].
+  int64_t integer(size_t i, const std::string& what, int64_t lo, int64_t hi) const;
+  /// Throws unless the line has at least `n` tokens.
+  void requireTokens(size_t n, const std::string& what) const;
+
+  /// Throws std::runtime_error "source:line: what".
+  [[noreturn]] void fail(const std::string& what) const;
+
+ private:
+  std::string_view m_text;
+  std::string m_source;
+  bool m_hashComments;
+  size_t m_pos = 0;
+  size_t m_line = 0;
+  size_t m_nextLine = 1;
+  std::string_view m_lineText;
+  std::vector<std::string_view> m_tokens;
+};
+
+/// Throws "source: header says COUNT WHAT, but the file has only BYTES bytes left" when
+/// `count` records of at least `minBytes` bytes each cannot fit in `bytesLeft`: checked
+/// before anything is allocated, so a lying header costs nothing.
+void checkCountFits(uint64_t count, uint64_t minBytes, uint64_t bytesLeft, const std::string& what,
+                    const std::string& source);
+
+/// The whole file as bytes; throws std::runtime_error "path: cannot read".
+std::string readFileBytes(const std::string& path);
+
+}  // namespace tet
