@@ -63,8 +63,7 @@ Surface parseOff(std::string_view text, const std::string& source) {
   const int64_t nv = r.integer(first, "vertex count", 0, kMaxCount);
   const int64_t nf = r.integer(first + 1, "face count", 0, kMaxCount);
   // "0 0 0\n" and "3 0 1 2\n": the smallest records.
-  checkCountFits(uint64_t(nv) * 6 + uint64_t(nf) * 8, 1, r.bytesLeft(),
-                 "bytes of vertices and faces", source);
+  r.checkCountFits(uint64_t(nv) * 6 + uint64_t(nf) * 8, 1, "bytes of vertices and faces");
   Surface s;
   s.points.resize(size_t(nv));
   for (int64_t i = 0; i < nv; ++i) {
@@ -196,7 +195,10 @@ Surface parseStl(std::string_view bytes, const std::string& source) {
   // Binary files may also start with "solid": a NUL byte, or a size that matches the
   // binary triangle count, gives them away.
   bool binary = !saysSolid;
-  if (saysSolid) {
+  if (saysSolid && bytes.find("facet") == std::string_view::npos &&
+      bytes.find("endsolid") == std::string_view::npos)
+    binary = true;
+  if (saysSolid && !binary) {
     if (bytes.size() >= 84) {
       const auto* b = reinterpret_cast<const unsigned char*>(bytes.data());
       const uint64_t n =
@@ -329,8 +331,10 @@ class PlyCursor {
     return 0.0;
   }
 
+  /// Bytes from the next value on (ascii: from the start of the current line).
   size_t bytesLeft() const {
-    return m_format == PlyFormat::kAscii ? m_text.bytesLeft() : m_body.size() - m_pos;
+    if (m_format != PlyFormat::kAscii) return m_body.size() - m_pos;
+    return m_token < m_text.tokenCount() ? m_body.size() - m_text.lineStart() : m_text.bytesLeft();
   }
   [[noreturn]] void fail(const std::string& what) const {
     if (m_format == PlyFormat::kAscii) {
@@ -531,7 +535,7 @@ Surface parsePlc(std::string_view text, const std::string& source, bool smesh,
   r.requireLine("the facet header '<#facets> <boundary markers 0|1>'");
   const int64_t nf = r.integer(0, "facet count", 0, kMaxCount);
   const bool markers = r.tokenCount() > 1 && r.integer(1, "boundary marker flag", 0, 1) == 1;
-  checkCountFits(uint64_t(nf), smesh ? 8 : 10, r.bytesLeft(), "facets", source);
+  r.checkCountFits(uint64_t(nf), smesh ? 8 : 10, "facets");
   s.facets.resize(size_t(nf));
   for (int64_t f = 0; f < nf; ++f) {
     SurfaceFacet& facet = s.facets[f];
@@ -547,7 +551,7 @@ Surface parsePlc(std::string_view text, const std::string& source, bool smesh,
     const int64_t nh = r.tokenCount() > 1 ? r.integer(1, "hole count", 0, kMaxCount) : 0;
     if (markers && r.tokenCount() > 2)
       facet.marker = int(r.integer(2, "boundary marker", INT32_MIN, INT32_MAX));
-    checkCountFits(uint64_t(np) + uint64_t(nh), 4, r.bytesLeft(), "polygons and holes", source);
+    r.checkCountFits(uint64_t(np) + uint64_t(nh), 4, "polygons and holes");
     for (int64_t p = 0; p < np; ++p) {
       r.requireLine("polygon " + std::to_string(p) + " of facet " + std::to_string(f));
       facet.polygons.push_back(readPolygon(r, 0, nodes));
@@ -560,14 +564,14 @@ Surface parsePlc(std::string_view text, const std::string& source, bool smesh,
   // Volume holes and regions: optional at the end of the file, as TetGen reads them.
   if (r.nextLine()) {
     const int64_t nh = r.integer(0, "hole count", 0, kMaxCount);
-    checkCountFits(uint64_t(nh), 8, r.bytesLeft(), "holes", source);
+    r.checkCountFits(uint64_t(nh), 8, "holes");
     for (int64_t h = 0; h < nh; ++h) {
       r.requireLine("hole " + std::to_string(h));
       s.holes.push_back(readPoint(r, "hole"));
     }
     if (r.nextLine()) {
       const int64_t nr = r.integer(0, "region count", 0, kMaxCount);
-      checkCountFits(uint64_t(nr), 10, r.bytesLeft(), "regions", source);
+      r.checkCountFits(uint64_t(nr), 10, "regions");
       for (int64_t i = 0; i < nr; ++i) {
         r.requireLine("region " + std::to_string(i));
         r.requireTokens(5, "a region '<#> <x> <y> <z> <attribute> [max volume]'");

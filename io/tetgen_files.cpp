@@ -46,7 +46,7 @@ void readEle(TextReader& r, TetGenFiles& out) {
   if (corners != 4 && corners != 10) r.fail("nodes per tetrahedron must be 4 or 10");
   const int64_t attributes = r.tokenCount() > 2 ? r.integer(2, "attribute count", 0, 1000) : 0;
   const size_t tokens = size_t(1 + corners + attributes);
-  checkCountFits(uint64_t(count), 2 * tokens, r.bytesLeft(), "tetrahedra", r.source());
+  r.checkCountFits(uint64_t(count), 2 * tokens, "tetrahedra");
   out.tets.resize(size_t(count));
   for (int64_t t = 0; t < count; ++t) {
     r.requireLine("tetrahedron " + std::to_string(t));
@@ -61,7 +61,7 @@ void readFace(TextReader& r, TetGenFiles& out) {
   const int64_t count = r.integer(0, "face count", 0, kMaxCount);
   const int64_t markers = r.tokenCount() > 1 ? r.integer(1, "boundary marker flag", 0, 1) : 0;
   const size_t tokens = size_t(4 + markers);
-  checkCountFits(uint64_t(count), 2 * tokens, r.bytesLeft(), "faces", r.source());
+  r.checkCountFits(uint64_t(count), 2 * tokens, "faces");
   out.faces.resize(size_t(count));
   for (int64_t f = 0; f < count; ++f) {
     r.requireLine("face " + std::to_string(f));
@@ -96,7 +96,7 @@ void readNodeSection(TextReader& r, TetGenFiles& out) {
   const int64_t markers = r.tokenCount() > 3 ? r.integer(3, "boundary marker flag", 0, 1) : 0;
   if (count == 0) return;
   const size_t tokens = size_t(4 + attributes + markers);
-  checkCountFits(uint64_t(count), 2 * tokens, r.bytesLeft(), "points", r.source());
+  r.checkCountFits(uint64_t(count), 2 * tokens, "points");
   out.points.resize(size_t(count));
   std::vector<PointField> fields(size_t(attributes + markers));
   for (int64_t a = 0; a < attributes; ++a) fields[a].name = fieldName(int(a));

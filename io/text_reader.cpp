@@ -19,6 +19,7 @@ bool TextReader::nextLine() {
     size_t end = m_text.find('\n', m_pos);
     if (end == std::string_view::npos) end = m_text.size();
     std::string_view line = m_text.substr(m_pos, end - m_pos);
+    m_lineStart = m_pos;
     m_pos = end < m_text.size() ? end + 1 : end;
     m_line = m_nextLine++;
     if (m_hashComments) {
@@ -42,7 +43,7 @@ bool TextReader::nextLine() {
   }
   m_tokens.clear();
   m_lineText = {};
-  m_line = m_nextLine;
+  m_line = m_nextLine > 1 ? m_nextLine - 1 : 1;  // the last line of the text
   return false;
 }
 
@@ -105,6 +106,10 @@ void checkCountFits(uint64_t count, uint64_t minBytes, uint64_t bytesLeft, const
         << " bytes each), but the file has only " << bytesLeft << " bytes left";
     throw std::runtime_error(msg.str());
   }
+}
+
+void TextReader::checkCountFits(uint64_t count, uint64_t minBytes, const std::string& what) const {
+  tet::checkCountFits(count, minBytes, bytesLeft(), what, m_source + ":" + std::to_string(m_line));
 }
 
 std::string readFileBytes(const std::string& path) {

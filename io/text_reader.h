@@ -28,6 +28,8 @@ class TextReader {
   std::string_view line() const { return m_lineText; }
   /// Bytes not yet read (after the current line).
   size_t bytesLeft() const { return m_text.size() - m_pos; }
+  /// Offset of the first byte of the current line.
+  size_t lineStart() const { return m_lineStart; }
   /// Offset of the first byte after the current line.
   size_t offset() const { return m_pos; }
   const std::string& source() const { return m_source; }
@@ -40,6 +42,9 @@ class TextReader {
   /// Throws unless the line has at least `n` tokens.
   void requireTokens(size_t n, const std::string& what) const;
 
+  /// checkCountFits() against the bytes after the current line, naming this line.
+  void checkCountFits(uint64_t count, uint64_t minBytes, const std::string& what) const;
+
   /// Throws std::runtime_error "source:line: what".
   [[noreturn]] void fail(const std::string& what) const;
 
@@ -48,6 +53,7 @@ class TextReader {
   std::string m_source;
   bool m_hashComments;
   size_t m_pos = 0;
+  size_t m_lineStart = 0;
   size_t m_line = 0;
   size_t m_nextLine = 1;
   std::string_view m_lineText;

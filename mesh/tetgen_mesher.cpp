@@ -9,6 +9,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <iomanip>
 #include <limits>
 #include <new>
 #include <optional>
@@ -200,8 +201,7 @@ void checkClosed(const Surface& surface, const std::string& source) {
 std::string tetgenSwitches(const TetGenOptions& options, const Surface& surface) {
   // p: a PLC; z: number from 0; Q: quiet.
   std::ostringstream s;
-  s.precision(17);
-  s << (options.verbose ? "pz" : "pzQ");
+  s << std::setprecision(12) << (options.verbose ? "pz" : "pzQ");
   if (options.quality > 0.0) {
     s << "q" << options.quality;
     if (options.minDihedral > 0.0) s << "/" << options.minDihedral;

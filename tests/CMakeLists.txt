@@ -16,3 +16,8 @@ function(tet_test name)
 endfunction()
 
 tet_test(grid_test tet_mesh)
+tet_test(tetgen_files_test tet_io)
+tet_test(surface_files_test tet_io)
+tet_test(tetgen_mesher_test tet_io)
+tet_test(fields_test tet_io)
+tet_test(mesh_cmd_test tet_io)
