@@ -4,11 +4,14 @@
 // TetGen::tetgen target, so TetGen's failures arrive as `throw int`, never as exit().
 #include "mesh/tetgen_mesher.h"
 
+#include <sys/wait.h>
 #include <tetgen.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <iomanip>
 #include <limits>
 #include <new>
@@ -173,6 +176,49 @@ void fillInput(const Surface& surface, tetgenio& in) {
   }
 }
 
+// TetGen assumes every facet is planar and crashes on some that are not: check first,
+// relative to the size of the whole surface (TetGen's own tolerance, -T, is 1e-8).
+void checkPlanar(const Surface& surface, const std::string& source) {
+  const double tolerance = 1e-8 * std::max(surface.bounds().diagonal(), 1e-300);
+  const auto& p = surface.points;
+  for (size_t f = 0; f < surface.facets.size(); ++f) {
+    const SurfaceFacet& facet = surface.facets[f];
+    // Newell's normal of the largest polygon, through its centroid.
+    glm::dvec3 normal(0.0), centre(0.0);
+    size_t best = 0;
+    for (const auto& poly : facet.polygons) {
+      if (poly.size() < 3) continue;
+      glm::dvec3 n(0.0), c(0.0);
+      for (size_t k = 0; k < poly.size(); ++k) {
+        const glm::dvec3& a = p[poly[k]];
+        const glm::dvec3& b = p[poly[(k + 1) % poly.size()]];
+        n += glm::dvec3((a.y - b.y) * (a.z + b.z), (a.z - b.z) * (a.x + b.x),
+                        (a.x - b.x) * (a.y + b.y));
+        c += a;
+      }
+      if (glm::length(n) > glm::length(normal)) {
+        normal = n;
+        centre = c / double(poly.size());
+        best = poly.size();
+      }
+    }
+    const double len = glm::length(normal);
+    if (best == 0 || !(len > 0.0)) continue;  // segments only, or a degenerate polygon
+    normal /= len;
+    for (const auto& poly : facet.polygons) {
+      for (uint32_t v : poly) {
+        const double d = std::abs(glm::dot(p[v] - centre, normal));
+        if (d > tolerance) {
+          std::ostringstream msg;
+          msg << source << ": facet " << f << " is not planar: point " << v << " lies " << d
+              << " off the plane of its polygons (TetGen needs planar facets)";
+          throw std::runtime_error(msg.str());
+        }
+      }
+    }
+  }
+}
+
 void checkClosed(const Surface& surface, const std::string& source) {
   if (!surface.isTriangleSurface()) return;  // PLC facets may meet in T-junctions
   const auto bad = nonManifoldEdges(surface.triangles());
@@ -194,6 +240,219 @@ void checkClosed(const Surface& surface, const std::string& source) {
         << e[2] << " triangles (" << bad.size() << " such edges)";
   }
   throw std::runtime_error(msg.str());
+}
+
+// What one TetGen run produced, as plain arrays (so it can cross a pipe).
+struct RunOutcome {
+  int code = 0;          // TetGen's `throw int`; 0: none
+  int intersecting = 0;  // facets the -d check found crossing others
+  glm::dvec3 intersectAt{0.0};
+  std::vector<double> points;  // xyz
+  std::vector<int> tets;       // 4 per tet, 0-based
+  std::vector<int> faces;      // 3 per boundary face
+  std::string printed;         // what TetGen wrote to stdout
+};
+
+RunOutcome runTetGen(const Surface& surface, const std::string& switchText, bool verbose) {
+  RunOutcome o;
+  tetgenio in;
+  fillInput(surface, in);
+  auto run = [&](const std::string& text, tetgenio& result) {
+    std::vector<char> sw(text.begin(), text.end());
+    sw.push_back('\0');
+    std::optional<StdoutCapture> capture;
+    if (!verbose) capture.emplace();
+    try {
+      tetrahedralize(sw.data(), &in, &result);
+    } catch (int c) {
+      o.code = c;
+    } catch (const std::bad_alloc&) {
+      o.code = 1;
+    }
+    if (capture) o.printed = capture->finish();
+  };
+  // TetGen 1.5.0 may crash (not throw) on self-intersecting facets during the boundary
+  // recovery, so look for intersections first with its -d diagnosis, which returns the
+  // offending faces instead of a mesh.
+  {
+    tetgenio check;
+    run("pzQd", check);
+    if (o.code != 0) return o;
+    if (check.numberoftrifaces > 0 && check.trifacelist && check.pointlist) {
+      o.intersecting = check.numberoftrifaces;
+      for (int k = 0; k < 3; ++k) {
+        const int v = check.trifacelist[k] - check.firstnumber;
+        if (v < 0 || v >= check.numberofpoints) continue;
+        for (int a = 0; a < 3; ++a) o.intersectAt[a] += check.pointlist[3 * v + a] / 3.0;
+      }
+      return o;
+    }
+  }
+  tetgenio out;
+  run(switchText, out);
+  if (o.code != 0) return o;
+  if (out.pointlist && out.numberofpoints > 0)
+    o.points.assign(out.pointlist, out.pointlist + 3 * size_t(out.numberofpoints));
+  if (out.tetrahedronlist && out.numberoftetrahedra > 0 && out.numberofcorners >= 4) {
+    o.tets.resize(4 * size_t(out.numberoftetrahedra));
+    for (size_t t = 0; t < size_t(out.numberoftetrahedra); ++t)
+      for (int k = 0; k < 4; ++k)
+        o.tets[4 * t + k] =
+            out.tetrahedronlist[size_t(out.numberofcorners) * t + k] - out.firstnumber;
+  }
+  if (out.trifacelist && out.numberoftrifaces > 0) {
+    o.faces.assign(out.trifacelist, out.trifacelist + 3 * size_t(out.numberoftrifaces));
+    for (int& v : o.faces) v -= out.firstnumber;
+  }
+  return o;
+}
+
+// ---- running TetGen in a child process ----------------------------------------------------
+
+template <class T>
+void putPod(std::string& buf, const T& v) {
+  buf.append(reinterpret_cast<const char*>(&v), sizeof(T));
+}
+template <class T>
+void putArray(std::string& buf, const std::vector<T>& v) {
+  putPod<uint64_t>(buf, v.size());
+  buf.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+}
+
+class Unpacker {
+ public:
+  explicit Unpacker(const std::string& buf) : m_buf(buf) {}
+  template <class T>
+  T pod() {
+    T v{};
+    if (m_pos + sizeof(T) > m_buf.size()) throw std::runtime_error("short");
+    std::memcpy(&v, m_buf.data() + m_pos, sizeof(T));
+    m_pos += sizeof(T);
+    return v;
+  }
+  template <class T>
+  std::vector<T> array() {
+    const uint64_t n = pod<uint64_t>();
+    if (n > (m_buf.size() - m_pos) / sizeof(T)) throw std::runtime_error("short");
+    std::vector<T> v(n);
+    std::memcpy(v.data(), m_buf.data() + m_pos, n * sizeof(T));
+    m_pos += n * sizeof(T);
+    return v;
+  }
+
+ private:
+  const std::string& m_buf;
+  size_t m_pos = 0;
+};
+
+std::string pack(const RunOutcome& o) {
+  std::string buf;
+  putPod(buf, o.code);
+  putPod(buf, o.intersecting);
+  putPod(buf, o.intersectAt.x);
+  putPod(buf, o.intersectAt.y);
+  putPod(buf, o.intersectAt.z);
+  putArray(buf, o.points);
+  putArray(buf, o.tets);
+  putArray(buf, o.faces);
+  putArray(buf, std::vector<char>(o.printed.begin(), o.printed.end()));
+  return buf;
+}
+
+RunOutcome unpack(const std::string& buf) {
+  Unpacker u(buf);
+  RunOutcome o;
+  o.code = u.pod<int>();
+  o.intersecting = u.pod<int>();
+  o.intersectAt.x = u.pod<double>();
+  o.intersectAt.y = u.pod<double>();
+  o.intersectAt.z = u.pod<double>();
+  o.points = u.array<double>();
+  o.tets = u.array<int>();
+  o.faces = u.array<int>();
+  const auto printed = u.array<char>();
+  o.printed.assign(printed.begin(), printed.end());
+  return o;
+}
+
+// TetGen 1.5.0 can crash on inputs its checks miss. Run it in a forked child, so that a
+// crash becomes an error message instead of taking the caller down; the result comes back
+// through a pipe. Falls back to running in-process when fork() is not possible.
+RunOutcome runIsolated(const Surface& surface, const std::string& switchText, bool verbose,
+                       const std::string& source) {
+  int fds[2];
+  if (::pipe(fds) != 0) return runTetGen(surface, switchText, verbose);
+  std::fflush(stdout);
+  std::fflush(stderr);
+  // The child's stderr (where TetGen's failed assertions go) lands here, for the message.
+  std::FILE* errors = std::tmpfile();
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    ::close(fds[0]);
+    ::close(fds[1]);
+    if (errors) std::fclose(errors);
+    return runTetGen(surface, switchText, verbose);
+  }
+  if (pid == 0) {
+    ::close(fds[0]);
+    if (errors && !verbose) ::dup2(::fileno(errors), 2);
+    RunOutcome o;
+    try {
+      o = runTetGen(surface, switchText, verbose);
+    } catch (...) {
+      o = RunOutcome{};
+      o.code = 2;
+    }
+    const std::string buf = pack(o);
+    size_t done = 0;
+    while (done < buf.size()) {
+      const ssize_t n = ::write(fds[1], buf.data() + done, buf.size() - done);
+      if (n <= 0) ::_exit(3);
+      done += size_t(n);
+    }
+    ::close(fds[1]);
+    ::_exit(0);
+  }
+  ::close(fds[1]);
+  std::string buf;
+  char chunk[1 << 16];
+  for (;;) {
+    const ssize_t n = ::read(fds[0], chunk, sizeof chunk);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    buf.append(chunk, size_t(n));
+  }
+  ::close(fds[0]);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  std::string stderrText;
+  if (errors) {
+    std::rewind(errors);
+    char line[1024];
+    while (std::fgets(line, sizeof line, errors) && stderrText.size() < (1u << 16))
+      stderrText += line;
+    std::fclose(errors);
+  }
+  if (WIFSIGNALED(status)) {
+    const int sig = WTERMSIG(status);
+    std::string msg = source + ": TetGen crashed (signal " + std::to_string(sig) + ", " +
+                      (::strsignal(sig) ? ::strsignal(sig) : "?") +
+                      ") on this input: it is probably degenerate or self-intersecting in a "
+                      "way TetGen's checks miss";
+    if (const size_t a = stderrText.find("Assertion"); a != std::string::npos) {
+      std::string assertion = stderrText.substr(a, stderrText.find('\n', a) - a);
+      msg += " (" + assertion + ")";
+    }
+    throw std::runtime_error(msg);
+  }
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    throw std::runtime_error(source + ": TetGen's worker process failed");
+  try {
+    return unpack(buf);
+  } catch (const std::runtime_error&) {
+    throw std::runtime_error(source + ": TetGen's worker process returned a short result");
+  }
 }
 
 }  // namespace
@@ -238,6 +497,7 @@ TetGenResult tetrahedralizeSurface(const Surface& surface, const TetGenOptions& 
     throw std::runtime_error("--max-volume: " + formatNumber(options.maxVolume) +
                              " must be positive");
   checkClosed(surface, source);
+  checkPlanar(surface, source);
   const Bounds box = surface.bounds();
   if (!(box.extent().x > 0 && box.extent().y > 0 && box.extent().z > 0))
     throw std::runtime_error(source +
@@ -248,79 +508,50 @@ TetGenResult tetrahedralizeSurface(const Surface& surface, const TetGenOptions& 
   result.report.switches = tetgenSwitches(options, surface);
   result.report.inputPoints = surface.points.size();
   result.report.inputFacets = surface.facets.size();
-  tetgenio in, out;
-  fillInput(surface, in);
-  std::vector<char> switches(result.report.switches.begin(), result.report.switches.end());
-  switches.push_back('\0');
 
   const auto start = std::chrono::steady_clock::now();
-  int code = 0;
-  bool outOfMemory = false;
-  std::string printed;
-  auto run = [&](char* sw, tetgenio& result) {
-    std::optional<StdoutCapture> capture;
-    if (!options.verbose) capture.emplace();
-    try {
-      tetrahedralize(sw, &in, &result);
-    } catch (int c) {
-      code = c;
-    } catch (const std::bad_alloc&) {
-      outOfMemory = true;
-    }
-    if (capture) printed = capture->finish();
-  };
-  // TetGen 1.5.0 may crash (not throw) on self-intersecting facets during the boundary
-  // recovery, so look for intersections first with its -d diagnosis, which returns the
-  // offending faces instead of a mesh.
-  {
-    std::string diagnose = "pzQd";
-    std::vector<char> sw(diagnose.begin(), diagnose.end());
-    sw.push_back('\0');
-    tetgenio check;
-    run(sw.data(), check);
-    if (code == 0 && !outOfMemory && check.numberoftrifaces > 0 && check.trifacelist &&
-        check.pointlist) {
-      const int* f = check.trifacelist;
-      glm::dvec3 c(0.0);
-      for (int k = 0; k < 3; ++k)
-        for (int a = 0; a < 3; ++a) c[a] += check.pointlist[3 * (f[k] - check.firstnumber) + a] / 3;
-      std::ostringstream msg;
-      msg << source << ": the surface intersects itself: " << check.numberoftrifaces
-          << " facets cross others (one of them near " << c.x << ", " << c.y << ", " << c.z << ")";
-      throw std::runtime_error(msg.str());
-    }
-  }
-  if (code == 0 && !outOfMemory) run(switches.data(), out);
+  const RunOutcome out = options.isolate
+                             ? runIsolated(surface, result.report.switches, options.verbose, source)
+                             : runTetGen(surface, result.report.switches, options.verbose);
   result.report.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (outOfMemory) code = 1;
-  if (code != 0) {
-    std::string msg = source + ": " + reasonOf(code);
-    const std::string detail = tetgenDetail(printed);
+  if (out.intersecting > 0) {
+    std::ostringstream msg;
+    msg << source << ": the surface intersects itself: " << out.intersecting
+        << " facets cross others (one of them near " << out.intersectAt.x << ", "
+        << out.intersectAt.y << ", " << out.intersectAt.z << ")";
+    throw std::runtime_error(msg.str());
+  }
+  if (out.code != 0) {
+    std::string msg = source + ": " + reasonOf(out.code);
+    const std::string detail = tetgenDetail(out.printed);
     if (!detail.empty()) msg += " — TetGen: " + detail;
     throw std::runtime_error(msg);
   }
-  if (out.numberoftetrahedra <= 0 || out.numberofpoints <= 0) {
+  if (out.tets.empty() || out.points.empty()) {
     throw std::runtime_error(source +
                              ": TetGen produced no tetrahedra: the surface encloses no "
                              "volume (is it open, or carved away entirely by its holes?)");
   }
-  if (out.numberofcorners < 4 || out.firstnumber != 0 || out.pointlist == nullptr ||
-      out.tetrahedronlist == nullptr)
-    throw std::runtime_error(source + ": TetGen returned an unexpected mesh layout");
+  const size_t pointCount = out.points.size() / 3;
+  for (int v : out.tets)
+    if (v < 0 || size_t(v) >= pointCount)
+      throw std::runtime_error(source + ": TetGen returned a tet with vertex " + std::to_string(v) +
+                               " of " + std::to_string(pointCount));
+  for (int v : out.faces)
+    if (v < 0 || size_t(v) >= pointCount)
+      throw std::runtime_error(source + ": TetGen returned a face with vertex " +
+                               std::to_string(v) + " of " + std::to_string(pointCount));
 
-  std::vector<glm::dvec3> points(size_t(out.numberofpoints));
+  std::vector<glm::dvec3> points(pointCount);
   for (size_t i = 0; i < points.size(); ++i)
-    points[i] = {out.pointlist[3 * i], out.pointlist[3 * i + 1], out.pointlist[3 * i + 2]};
-  std::vector<Tet> tets(size_t(out.numberoftetrahedra));
-  const int nc = out.numberofcorners;
+    points[i] = {out.points[3 * i], out.points[3 * i + 1], out.points[3 * i + 2]};
+  std::vector<Tet> tets(out.tets.size() / 4);
   for (size_t t = 0; t < tets.size(); ++t)
-    for (int k = 0; k < 4; ++k) tets[t][k] = uint32_t(out.tetrahedronlist[nc * t + k]);
-  if (out.trifacelist != nullptr) {
-    result.boundary.resize(size_t(out.numberoftrifaces));
-    for (size_t f = 0; f < result.boundary.size(); ++f)
-      for (int k = 0; k < 3; ++k) result.boundary[f][k] = uint32_t(out.trifacelist[3 * f + k]);
-  }
+    for (int k = 0; k < 4; ++k) tets[t][k] = uint32_t(out.tets[4 * t + k]);
+  result.boundary.resize(out.faces.size() / 3);
+  for (size_t f = 0; f < result.boundary.size(); ++f)
+    for (int k = 0; k < 3; ++k) result.boundary[f][k] = uint32_t(out.faces[3 * f + k]);
   result.report.steinerPoints =
       points.size() > surface.points.size() ? points.size() - surface.points.size() : 0;
   std::vector<double> zero(points.size(), 0.0);

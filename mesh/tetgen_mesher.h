@@ -23,6 +23,9 @@ struct TetGenOptions {
   /// Region volume bounds and attributes from the PLC (`-a` without a number, `-A`) are
   /// applied whenever the surface has regions.
   bool verbose = false;  ///< drop `-Q` and let TetGen print its statistics to stdout
+  /// Run TetGen in a forked child process, so that a crash inside TetGen becomes an error
+  /// (TetGen 1.5.0 segfaults on some inputs its own checks miss) instead of killing us.
+  bool isolate = true;
 };
 
 /// What TetGen did.

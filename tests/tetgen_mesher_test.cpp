@@ -199,6 +199,29 @@ TEST(TetGenMesher, OpenSurfaceGivesAClearError) {
   EXPECT_NE(w.find("TetGen produced no tetrahedra"), std::string::npos) << w;
 }
 
+TEST(TetGenMesher, NonPlanarFacetGivesAClearError) {
+  Surface wedge = readSurface(kData + "wedge-1.smesh");
+  wedge.points[3].z += 0.01;  // corner of the bottom quad (facet 0) lifted off its plane
+  const std::string e = mesherError(wedge);
+  EXPECT_NE(e.find("test surface: facet 0 is not planar: point"), std::string::npos) << e;
+}
+
+TEST(TetGenMesher, CrashInsideTetGenBecomesAnError) {
+  // Found by perturbing wedge-1.smesh: three corners of a quad coincide. TetGen 1.5.0
+  // dies with SIGSEGV on it; the forked worker turns that into an error.
+  Surface s;
+  const double t = 0.017452406437283512;
+  s.points = {{0, 1, 0}, {0, 1, 0}, {1, 1, t}, {0, 1, 0}, {1, 0, t}, {1, 1, t}};
+  for (const std::vector<uint32_t>& poly : std::vector<std::vector<uint32_t>>{
+           {0, 2, 3, 1}, {0, 4, 5, 1}, {0, 2, 4}, {1, 3, 5}, {2, 3, 5, 4}}) {
+    SurfaceFacet f;
+    f.polygons.push_back(poly);
+    s.facets.push_back(f);
+  }
+  const std::string e = mesherError(s);
+  EXPECT_NE(e.find("test surface: TetGen crashed (signal"), std::string::npos) << e;
+}
+
 TEST(TetGenMesher, DegenerateInputsGiveClearErrors) {
   Surface flat;
   flat.points = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
