@@ -13,7 +13,8 @@ namespace tet {
 
 std::vector<cli::OptionSpec> sceneOptionSpecs() {
   return {
-      {"field", "NAME", "point array used as the scalar", "the first"},
+      {"field", "NAME", "point array used as the scalar (a surface: its analytic field)",
+       "the first (a surface: boundary-distance)"},
       {"tf", "FILE.json", "transfer function, ParaView preset JSON (SPEC §4)",
        "Cool to Warm, opacity ramp over the scalar range"},
       {"eye", "X,Y,Z", "camera position", "fits the whole mesh in view"},
