@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 // `tetrender mesh`: tetrahedralise a closed surface with TetGen, give it a field, write it.
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 
 #include "apps/cli.h"
@@ -78,6 +79,10 @@ int meshCommand(const std::vector<std::string>& words) {
   if (args.has("volume") && args.has("field"))
     throw std::runtime_error("mesh: give --field or --volume, not both");
   const TetGenOptions options = tetgenOptions(args);
+  // Fail before the (possibly long) meshing when the output cannot be written.
+  const std::filesystem::path outDir = std::filesystem::path(*out).parent_path();
+  if (!outDir.empty() && !std::filesystem::is_directory(outDir))
+    throw std::runtime_error(*out + ": folder '" + outDir.string() + "' does not exist");
 
   std::optional<RegularVolume> volume;
   if (auto raw = args.get("volume")) {

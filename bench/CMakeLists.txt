@@ -1,1 +1,6 @@
 
+# SPDX-License-Identifier: AGPL-3.0-or-later
+find_package(benchmark REQUIRED)
+add_executable(tetgen_bench tetgen_bench.cpp)
+target_link_libraries(tetgen_bench PRIVATE tet_io benchmark::benchmark)
+target_compile_definitions(tetgen_bench PRIVATE TET_MESHES_DIR="${PROJECT_SOURCE_DIR}/meshes")
