@@ -21,7 +21,9 @@ class TextReader {
   /// Like nextLine(), but throws "unexpected end of file, expected `what`" at the end.
   void requireLine(const std::string& what);
 
+  /// 1-based number of the current line (at the end: the last line).
   size_t lineNumber() const { return m_line; }
+  /// The current line's tokens, views into the text.
   const std::vector<std::string_view>& tokens() const { return m_tokens; }
   size_t tokenCount() const { return m_tokens.size(); }
   /// The whole current line, comment stripped.
@@ -32,6 +34,7 @@ class TextReader {
   size_t lineStart() const { return m_lineStart; }
   /// Offset of the first byte after the current line.
   size_t offset() const { return m_pos; }
+  /// The name used in error messages.
   const std::string& source() const { return m_source; }
 
   /// Token `i` as a number; throws naming `what` and the text when it is missing or

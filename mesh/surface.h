@@ -41,6 +41,7 @@ struct Surface {
   /// Throws std::invalid_argument naming `source` and the facet, polygon or point at
   /// fault: indices out of range, empty polygons, non-finite coordinates, no facets.
   void validate(const std::string& source) const;
+  /// Box around the points.
   Bounds bounds() const;
   /// True when every facet is one polygon of three distinct vertices and has no holes.
   bool isTriangleSurface() const;
