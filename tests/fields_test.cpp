@@ -82,7 +82,7 @@ TEST(AnalyticField, BoundaryDistanceInABoxIsTheDistanceToTheNearestSide) {
 }
 
 TEST(AnalyticField, BoundaryDistanceOnATetGenSphereMatchesBruteForce) {
-  const Surface sphere = readSurface(TET_SHARED_DATA_DIR "/surfaces/sphere.off");
+  const Surface sphere = readSurface(TET_MESHES_DIR "/sphere.off");
   TetGenOptions o;
   o.maxVolume = 0.002;
   o.keepBoundary = true;

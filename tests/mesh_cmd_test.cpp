@@ -14,7 +14,7 @@ namespace tet {
 namespace {
 
 namespace fs = std::filesystem;
-const std::string kData = TET_SHARED_DATA_DIR "/surfaces/";
+const std::string kData = TET_MESHES_DIR "/";
 
 fs::path scratchDir(const std::string& name) {
   const fs::path dir = fs::temp_directory_path() / ("tetrender_mesh_cmd_" + name);

@@ -11,7 +11,7 @@
 namespace tet {
 namespace {
 
-const std::string kData = TET_SHARED_DATA_DIR "/surfaces/";
+const std::string kData = TET_MESHES_DIR "/";
 
 using Tri = std::array<uint32_t, 3>;
 

@@ -12,7 +12,7 @@
 namespace tet {
 namespace {
 
-const std::string kData = TET_SHARED_DATA_DIR "/surfaces/";
+const std::string kData = TET_MESHES_DIR "/";
 using Tri = std::array<uint32_t, 3>;
 
 // Volume enclosed by outward-oriented triangles, by the divergence theorem:
