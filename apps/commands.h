@@ -21,6 +21,8 @@ int renderCommand(const std::vector<std::string>& args);
 int compareCommand(const std::vector<std::string>& args);
 /// `tetrender check`: exit 0 when the mesh is valid, 1 when not, 2 when unreadable.
 int checkCommand(const std::vector<std::string>& args);
+/// `tetrender mesh`: tetrahedralise a surface with TetGen (apps/mesh_cmd.cpp).
+int meshCommand(const std::vector<std::string>& args);
 
 /// Every subcommand, in the order `tetrender --help` lists them.
 const std::vector<CommandEntry>& commands();

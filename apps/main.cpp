@@ -15,6 +15,7 @@ const std::vector<CommandEntry>& commands() {
       {"render", renderCommand, "ray-cast a tetrahedral mesh to an image"},
       {"compare", compareCommand, "every backend on one view, disagreements settled exactly"},
       {"check", checkCommand, "check a mesh: orientation, quality, topology (exit 0 valid)"},
+      {"mesh", meshCommand, "tetrahedralise a closed surface with TetGen, with a field"},
   };
   return kCommands;
 }

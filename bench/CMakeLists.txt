@@ -3,3 +3,6 @@ find_package(benchmark REQUIRED)
 
 add_executable(neighbours_bench neighbours_bench.cpp)
 target_link_libraries(neighbours_bench PRIVATE tet_mesh benchmark::benchmark TBB::tbb)
+add_executable(tetgen_bench tetgen_bench.cpp)
+target_link_libraries(tetgen_bench PRIVATE tet_io benchmark::benchmark)
+target_compile_definitions(tetgen_bench PRIVATE TET_MESHES_DIR="${PROJECT_SOURCE_DIR}/meshes")
