@@ -10,6 +10,7 @@ add_library(tet_app STATIC
   backend_compare.cpp
   compare_cmd.cpp
   check_cmd.cpp
+  mesh_cmd.cpp
   bench_cmd.cpp
   svg_plot.cpp
 )
