@@ -56,14 +56,47 @@ const DawsonTable& dawsonTable() {
   return table;
 }
 
+constexpr double kErfcxTableEnd = 26.0;
+constexpr int kErfcxNodes = int(kErfcxTableEnd) * kNodesPerUnit + 1;
+
+// erfcx at x = i/32, i = 0 … 832, from long double exp(x²)·erfc(x) (64-bit mantissa: the
+// product is good to a few double ulp even at x = 26, where exp(x²) ~ 1e293).
+struct ErfcxTable {
+  std::array<double, kErfcxNodes> value{};
+  ErfcxTable() {
+    for (int i = 0; i < kErfcxNodes; ++i) {
+      const long double x = (long double)i / kNodesPerUnit;
+      value[i] = double(std::exp(x * x) * std::erfc(x));
+    }
+  }
+};
+
+const ErfcxTable& erfcxTable() {
+  static const ErfcxTable table;
+  return table;
+}
+
 }  // namespace
 
 double erfcx(double x) {
-  if (x < 26.0) {
-    // exp(x²) with x² = hi + lo exactly: exp(hi + lo) = exp(hi)·(1 + lo) to an ulp.
-    const double hi = x * x;
-    const double lo = std::fma(x, x, -hi);
-    return std::exp(hi) * std::erfc(x) * (1.0 + lo);
+  if (x < kErfcxTableEnd) {
+    // Taylor expansion about the nearest node, coefficients from the ODE
+    // y' = 2xy − 2/√π: a1 = 2x0·a0 − 2/√π, a(k+1) = 2(x0·a(k) + a(k−1))/(k+1). erfcx is
+    // smooth on the scale of max(1, x0), so with |h| <= 1/64 ten terms reach 1e-17.
+    const int i = int(x * kNodesPerUnit + 0.5);
+    const double x0 = double(i) / kNodesPerUnit;
+    const double h = x - x0;
+    double prev = erfcxTable().value[i];
+    double cur = 2.0 * x0 * prev - 2.0 / kSqrtPi;
+    double sum = prev + cur * h, hk = h;
+    for (int k = 1; k < 10; ++k) {
+      const double next = 2.0 * (x0 * cur + prev) / (k + 1);
+      hk *= h;
+      sum += next * hk;
+      prev = cur;
+      cur = next;
+    }
+    return sum;
   }
   return asymptoticSum(x, -1.0) / (x * kSqrtPi);
 }
@@ -88,7 +121,7 @@ double dawson(double x) {
     double prev = dawsonTable().value[i];
     double cur = 1.0 - 2.0 * x0 * prev;
     double sum = prev + cur * h, hk = h;
-    for (int k = 1; k < 16; ++k) {
+    for (int k = 1; k < 10; ++k) {  // as for erfcx: ten terms reach 1e-17 at |h| <= 1/64
       const double next = -2.0 * (x0 * cur + prev) / (k + 1);
       hk *= h;
       sum += next * hk;

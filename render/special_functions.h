@@ -4,9 +4,9 @@
 namespace tet {
 
 /// The scaled complementary error function erfcx(x) = exp(x²)·erfc(x), for x >= 0, to a
-/// few ulp. exp(x²)·std::erfc below x = 26 (x² split exactly with an FMA so that the
-/// exponential's argument carries no rounding error), the asymptotic series above.
-/// Finite for every finite x >= 0; erfcx(x) ~ 1/(x√π) for large x.
+/// few ulp. Below x = 26: Taylor expansion about tabulated nodes (spacing 1/32, built once
+/// from long double exp(x²)·erfc(x)), coefficients from the ODE y' = 2xy − 2/√π; above:
+/// the asymptotic series. Finite for every finite x >= 0; erfcx(x) ~ 1/(x√π) for large x.
 double erfcx(double x);
 
 /// Dawson's integral D(x) = exp(−x²)·∫₀ˣ exp(t²) dt, to about 1e-15 relative. Odd in x.

@@ -40,6 +40,15 @@ TEST(Dawson, AgreesWithQuadratureAcrossEveryBranch) {
   }
 }
 
+TEST(Dawson, AgreesWithQuadratureBetweenTheNodes) {
+  // 40 points off the nodes (spacing 1/32) over the whole Taylor range [0.5, 12).
+  for (int k = 0; k < 40; ++k) {
+    const double x = 0.5 + 11.5 * (k + 0.29) / 40;
+    const double want = double(dawsonBySimpson(x));
+    EXPECT_NEAR(dawson(x), want, 2e-15 * want) << "x = " << x;
+  }
+}
+
 TEST(Dawson, HasItsAsymptoticTailForHugeArguments) {
   // D(x)·2x = 1 + 1/(2x²) + 3/(4x⁴) + …
   for (double x : {1e5, 1e8, 1e150})
@@ -47,10 +56,21 @@ TEST(Dawson, HasItsAsymptoticTailForHugeArguments) {
 }
 
 TEST(Erfcx, AgreesWithLongDoubleProductBelowOverflow) {
-  for (double x : {0.0, 1e-9, 0.5, 1.0, 3.0, 10.0, 25.9, 26.0, 50.0, 100.0}) {
+  for (double x : {0.0, 1e-9, 0.01, 0.5, 0.77, 1.0, 1.0155, 3.0, 7.3, 10.0, 17.49, 25.9, 25.99,
+                   26.0, 50.0, 100.0}) {
     const long double lx = x;
     const double want = double(std::exp(lx * lx) * std::erfc(lx));
     EXPECT_NEAR(erfcx(x), want, 4e-15 * want) << "x = " << x;
+  }
+}
+
+TEST(Erfcx, AgreesWithLongDoubleProductBetweenEveryNode) {
+  // 2 000 points between the tabulated nodes, spread over the whole Taylor range.
+  for (int k = 0; k < 2000; ++k) {
+    const double x = 26.0 * (k + 0.37) / 2000;
+    const long double lx = x;
+    const double want = double(std::exp(lx * lx) * std::erfc(lx));
+    ASSERT_NEAR(erfcx(x), want, 4e-15 * want) << "x = " << x;
   }
 }
 
