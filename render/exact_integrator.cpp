@@ -61,7 +61,9 @@ PieceWeights seriesWeights(double tauFront, double tauBack, double depth) {
     pPrev = p1;
     p = p2;
   }
-  return {front, back, std::exp(-depth)};
+  // T = 1 − (front + back): both sums are accurate and T >= e^−1/2 here, so this costs
+  // no exponential and loses nothing.
+  return {front, back, 1.0 - (front + back)};
 }
 
 }  // namespace

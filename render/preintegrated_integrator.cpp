@@ -80,8 +80,16 @@ SegmentRadiance PreintegratedIntegrator::lookup(double sFront, double sBack, dou
                       a * ((1 - b) * ms[i1j0] + b * ms[i1j0 + 1]);
   const double tau = length * mean;
   SegmentRadiance out;
-  out.transmittance = std::exp(-tau);
-  const double opacity = -std::expm1(-tau);
+  // One libm call at most: below τ = 1/64 the opacity 1 − e^−τ by its series (relative
+  // error < 1e-11), above it 1 − T (relative error < 1e-14).
+  double opacity;
+  if (tau < 1.0 / 64) {
+    opacity = tau * (1.0 - tau * (0.5 - tau * (1.0 / 6 - tau * (1.0 / 24 - tau / 120))));
+    out.transmittance = 1.0 - opacity;
+  } else {
+    out.transmittance = std::exp(-tau);
+    opacity = 1.0 - out.transmittance;
+  }
   if (!(opacity > 0.0)) return out;
   const double fm = lengthCoordinate(length, m_unit) * (kLevels - 1);
   const int m = std::min(int(fm), kLevels - 2);
