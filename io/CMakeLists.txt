@@ -8,6 +8,9 @@ add_library(tet_io
   mesh_reader.cpp
   mesh_writer.cpp
   point_fields.cpp
+  vtk_dataset.cpp
+  vtk_legacy.cpp
+  vtk_xml.cpp
 )
 target_link_libraries(tet_io PUBLIC tet_mesh tet_render PRIVATE nlohmann_json::nlohmann_json
-  OpenImageIO::OpenImageIO)
+  OpenImageIO::OpenImageIO pugixml::pugixml ZLIB::ZLIB)

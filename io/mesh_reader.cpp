@@ -5,6 +5,9 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "io/vtk_legacy.h"
+#include "io/vtk_xml.h"
+
 namespace tet {
 
 TetMesh readMesh(const std::string& path, const MeshReadOptions& options) {
@@ -12,6 +15,8 @@ TetMesh readMesh(const std::string& path, const MeshReadOptions& options) {
   std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
   if (!std::filesystem::exists(path)) throw std::runtime_error(path + ": no such file");
   if (ext == ".raw") return readRawVolume(path, options.raw);
+  if (ext == ".vtk") return readVtkLegacy(path, options.field, options.raw.split);
+  if (ext == ".vtu" || ext == ".vts") return readVtkXml(path, options.field, options.raw.split);
   throw std::runtime_error(path + ": unknown mesh format '" + ext + "'");
 }
 

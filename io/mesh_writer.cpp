@@ -9,6 +9,8 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "io/vtk_legacy.h"
+
 namespace tet {
 namespace {
 
@@ -66,7 +68,18 @@ void writeMesh(const std::string& path, const TetMesh& mesh) {
   if (!dir.empty() && !std::filesystem::is_directory(dir))
     throw std::runtime_error(path + ": folder '" + dir.string() + "' does not exist");
   if (ext == ".node") return writeTetGen(path, mesh);
-  throw std::runtime_error(path + ": cannot write meshes as '" + ext + "' (use .node)");
+  if (ext == ".vtk") {
+    const auto tmp = temporaryBeside(path);
+    try {
+      writeVtkLegacy(tmp.string(), mesh);
+    } catch (...) {
+      std::error_code ec;
+      std::filesystem::remove(tmp, ec);
+      throw;
+    }
+    return commit(tmp, path);
+  }
+  throw std::runtime_error(path + ": cannot write meshes as '" + ext + "' (use .node or .vtk)");
 }
 
 }  // namespace tet

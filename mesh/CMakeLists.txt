@@ -3,5 +3,6 @@
 add_library(tet_mesh
   tet_mesh.cpp
   grid.cpp
+  cell_split.cpp
 )
 target_link_libraries(tet_mesh PUBLIC tet_flags glm::glm)
