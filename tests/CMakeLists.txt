@@ -16,3 +16,5 @@ function(tet_test name)
 endfunction()
 
 tet_test(grid_test tet_mesh)
+tet_test(cell_split_test tet_mesh)
+tet_test(vtk_legacy_test tet_io)

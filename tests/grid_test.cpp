@@ -1,10 +1,10 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 #include "mesh/grid.h"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <map>
-
-#include <gtest/gtest.h>
 
 namespace tet {
 namespace {
@@ -67,8 +67,7 @@ TEST_P(GridSplitTest, TotalVolumeEqualsGridVolume) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllSplits, GridSplitTest,
-                         ::testing::Values(GridSplit::kPaper5, GridSplit::kAlt5,
-                                           GridSplit::kKuhn6),
+                         ::testing::Values(GridSplit::kPaper5, GridSplit::kAlt5, GridSplit::kKuhn6),
                          [](const auto& info) { return std::string(gridSplitName(info.param)); });
 
 TEST(GridSplit, Alt5AndKuhn6Conform) {
