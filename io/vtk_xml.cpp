@@ -138,7 +138,8 @@ class ByteStream {
       const int d = base64Digit(c);
       if (d < 0) {
         std::ostringstream msg;
-        msg << "character " << (std::isprint(c) ? std::string(1, char(c)) : "0x" + hex(c))
+        msg << "character "
+            << (std::isprint(c) ? "'" + std::string(1, char(c)) + "'" : "0x" + hex(c))
             << " is not base64";
         fail(msg.str());
       }
@@ -476,7 +477,8 @@ VtkDataset readUnstructured(const pugi::xml_node& grid, const FileContext& ctx) 
       }
       const int64_t type = cellTypes[c];
       ids.assign(connectivity.begin() + begin, connectivity.begin() + end);
-      const std::string at = ctx.source + ": Piece " + std::to_string(pieceIndex);
+      const std::string at = ctx.source + ": byte " + std::to_string(nodeOffset(conn)) +
+                             ": Piece " + std::to_string(pieceIndex);
       const size_t before = out.tets.size();
       appendVtkCell(type < INT32_MIN || type > INT32_MAX ? -1 : int(type), ids, nPoints, c, at,
                     out.tets);
