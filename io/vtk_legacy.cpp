@@ -367,6 +367,8 @@ struct Reader {
       if (dims->pointCount() > UINT32_MAX) in.fail("DIMENSIONS: over 2^32 points");
       if (pointCount && *pointCount != dims->pointCount())
         in.fail("DIMENSIONS disagree with POINTS");
+      if (section == Section::kPoint && sectionCount != dims->pointCount())
+        in.fail("DIMENSIONS disagree with POINT_DATA " + std::to_string(sectionCount));
       pointCount = dims->pointCount();
     } else if (equalsNoCase(word, "ORIGIN")) {
       for (int c = 0; c < 3; ++c) origin[c] = in.real("origin");
@@ -532,6 +534,9 @@ VtkDataset parseVtkLegacy(const unsigned char* data, size_t size, const std::str
     // The grid's points are implicit: insist on point data, or a bare header could ask
     // for 2^32 points from a few bytes.
     if (out.fields.empty()) in.fail("STRUCTURED_POINTS without a POINT_DATA array", in.position());
+    for (const auto& f : out.fields)
+      if (f.values.size() != r.dims->pointCount() * size_t(f.components))
+        in.fail("point array '" + f.name + "' does not match DIMENSIONS", in.position());
     for (int c = 0; c < 3; ++c)
       if (!std::isfinite(r.origin[c]) || !std::isfinite(r.spacing[c]))
         in.fail("ORIGIN and SPACING must be finite", in.position());

@@ -98,6 +98,7 @@ class ByteStream {
   }
 
   void read(unsigned char* out, size_t n) {
+    if (n == 0) return;  // `out` may be an empty vector's null data()
     if (!m_base64) {
       if (n > m_size - m_pos) {
         std::ostringstream msg;

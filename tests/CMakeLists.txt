@@ -19,3 +19,11 @@ tet_test(grid_test tet_mesh)
 tet_test(cell_split_test tet_mesh)
 tet_test(vtk_legacy_test tet_io)
 tet_test(vtk_xml_test tet_io ZLIB::ZLIB)
+
+# Every libFuzzer target for a short, bounded time (scripts/fuzz.sh builds them with
+# clang++-14 in build-fuzz/); only where clang++-14 is installed.
+find_program(TET_CLANGXX14 clang++-14)
+if(TET_CLANGXX14)
+  add_test(NAME fuzz_readers_briefly COMMAND bash "${PROJECT_SOURCE_DIR}/scripts/fuzz.sh" 10)
+  set_tests_properties(fuzz_readers_briefly PROPERTIES TIMEOUT 400 LABELS fuzz)
+endif()

@@ -289,6 +289,10 @@ TEST(VtkLegacy, BadInputGivesOneLineErrors) {
        "# vtk DataFile Version 3.0\nt\nASCII\nDATASET STRUCTURED_GRID\nDIMENSIONS 0 1 1\n",
        "out of 1..2^20"},
       {"empty", "", "not a VTK legacy file"},
+      {"dimensions after data",
+       "# vtk DataFile Version 3.0\nt\nASCII\nDATASET STRUCTURED_POINTS\nPOINT_DATA 1\nSCALARS "
+       "s float\nLOOKUP_TABLE default\n1\nDIMENSIONS 1000 1000 1000\n",
+       "DIMENSIONS disagree with POINT_DATA 1"},
   };
   for (const auto& c : cases) {
     const std::string message = errorOf(c.bytes);

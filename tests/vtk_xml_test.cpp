@@ -419,7 +419,9 @@ TEST(VtkXml, BluntFinGivesTheExpectedTetsAndVolume) {
       for (int b = a + 1; b < 4; ++b) coincident = coincident || p[a] == p[b];
     positive += o > 0.0;
     collapsed += coincident;
-    if (o == 0.0) EXPECT_TRUE(coincident) << "tet " << t << " is flat but not collapsed";
+    if (o == 0.0) {
+      EXPECT_TRUE(coincident) << "tet " << t << " is flat but not collapsed";
+    }
   }
   EXPECT_EQ(positive + collapsed, mesh.tetCount());
   EXPECT_EQ(collapsed, 77u);
