@@ -268,6 +268,7 @@ struct Reader {
   bool haveCellTypes = false;
   Section section = Section::kNone;
   uint64_t sectionCount = 0;
+  uint64_t lastComponents = 1;  // of the array read last, for METADATA COMPONENT_NAMES
   std::vector<PointField> fields;
 
   // One data array of `tuples` × `components`; kept when it belongs to POINT_DATA.
@@ -278,6 +279,7 @@ struct Reader {
       in.fail(std::string(what) + " '" + name + "': " + std::to_string(components) + " components");
     if (tuples > UINT64_MAX / components) in.fail(std::string(what) + ": size overflows");
     const uint64_t count = tuples * components;
+    lastComponents = components;
     in.requireRoom(count, type, what);
     std::vector<double> values;
     in.values(count, type, values, what);
@@ -324,7 +326,9 @@ struct Reader {
         }
       }
       pointCount = n;
+      lastComponents = 3;
     } else if (equalsNoCase(word, "CELLS")) {
+      lastComponents = 1;
       const uint64_t n = in.count("cell count");
       const uint64_t size = in.count("cell list size");
       if (equalsNoCase(in.peek(), "OFFSETS")) {
@@ -434,9 +438,25 @@ struct Reader {
         dataArray(std::move(name), components, tuples, type, "FIELD array");
       }
     } else if (equalsNoCase(word, "METADATA")) {
-      // Version 5 metadata (component names, information keys) ends at an empty line.
+      // Version 5 metadata of the array just read: COMPONENT_NAMES (one line per
+      // component, empty for an unnamed one) and INFORMATION n (two lines per key).
       in.line();
-      while (in.remaining() > 0 && !in.line().empty()) {
+      while (true) {
+        const std::string_view next = in.peek();
+        if (equalsNoCase(next, "COMPONENT_NAMES")) {
+          in.token("COMPONENT_NAMES");
+          in.line();
+          for (uint64_t c = 0; c < lastComponents; ++c) in.line();
+        } else if (equalsNoCase(next, "INFORMATION")) {
+          in.token("INFORMATION");
+          const uint64_t keys = in.count("information key count");
+          if (keys > in.remaining() / 4)
+            in.fail("INFORMATION " + std::to_string(keys) + " is more than the file holds");
+          in.line();
+          for (uint64_t k = 0; k < 2 * keys; ++k) in.line();
+        } else {
+          break;
+        }
       }
     } else {
       in.fail("unknown keyword '" + std::string(word) + "'");

@@ -19,6 +19,8 @@ tet_test(grid_test tet_mesh)
 tet_test(cell_split_test tet_mesh)
 tet_test(vtk_legacy_test tet_io)
 tet_test(vtk_xml_test tet_io ZLIB::ZLIB)
+tet_test(vtk_crosscheck_test tet_io)
+target_compile_definitions(vtk_crosscheck_test PRIVATE TET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # Every libFuzzer target for a short, bounded time (scripts/fuzz.sh builds them with
 # clang++-14 in build-fuzz/); only where clang++-14 is installed.

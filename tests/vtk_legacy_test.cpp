@@ -164,7 +164,14 @@ TEST(VtkLegacy, Version5OffsetsAndConnectivity) {
   s += "CELLS 3 16\nOFFSETS vtktypeint64\n0 8 16\nCONNECTIVITY vtktypeint64\n"
        "0 1 4 3 6 7 10 9\n1 2 5 4 7 8 11 10\nCELL_TYPES 2\n12\n12\n";
   s += "METADATA\nINFORMATION 0\n\n";
+  s += "POINT_DATA 12\nVECTORS v float\n";
+  for (int i = 0; i < 12; ++i) s += "1 2 " + std::to_string(i) + "\n";
+  // As VTK 9 writes it: an unnamed component is an empty line.
+  s += "METADATA\nCOMPONENT_NAMES\nL%20X\n\nL%20Z\nINFORMATION 1\nNAME L2_NORM_RANGE LOCATION "
+       "vtkDataArray\nDATA 2 0 6.25\n\nSCALARS after float\nLOOKUP_TABLE default\n";
+  for (int i = 0; i < 12; ++i) s += std::to_string(i) + " ";
   expectConformingTwoHex(read(writeFile("v5.vtk", s)));
+  EXPECT_EQ(read(writeFile("v5.vtk", s), "after").scalars()[11], 11.0);
 }
 
 TEST(VtkLegacy, VoxelWedgeAndPyramidVolumes) {

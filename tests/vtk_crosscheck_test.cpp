@@ -1,0 +1,142 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+// The VTK readers against files written by VTK itself (Debian's python3-vtk9 running
+// tests/write_with_vtk.py), not only by this project's own test encoder.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+
+#include "io/mesh_reader.h"
+
+namespace tet {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kBluntFin = std::string(TET_SHARED_DATA_DIR) + "/grids/bluntfin.vts";
+
+class VtkCrossCheck : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    s_dir = fs::temp_directory_path() / ("tet_vtk_cross_" + std::to_string(::getpid()));
+    const std::string probe = "/usr/bin/python3 -c 'import vtk' 2>/dev/null";
+    if (std::system(probe.c_str()) != 0) return;  // no VTK: every test skips
+    const std::string command = "/usr/bin/python3 " + std::string(TET_SOURCE_DIR) +
+                                "/tests/write_with_vtk.py " + kBluntFin + " " + s_dir.string();
+    s_ready = std::system(command.c_str()) == 0;
+  }
+  static void TearDownTestSuite() {
+    std::error_code ec;
+    fs::remove_all(s_dir, ec);
+  }
+  void SetUp() override {
+    if (!s_ready) GTEST_SKIP() << "python3-vtk9 is not installed (scripts/install-deps.sh)";
+  }
+  static TetMesh read(const std::string& name, const std::string& field = "") {
+    MeshReadOptions options;
+    options.field = field;
+    return readMesh((s_dir / name).string(), options);
+  }
+  static std::vector<std::string> xmlModes() {
+    std::vector<std::string> modes{"ascii-u32"};
+    for (const char* m : {"binary", "appended-raw", "appended-base64"})
+      for (const char* z : {"", "-zlib"})
+        for (const char* h : {"-u32", "-u64"}) modes.push_back(std::string(m) + z + h);
+    return modes;
+  }
+  static inline fs::path s_dir;
+  static inline bool s_ready = false;
+};
+
+void expectNear(const TetMesh& a, const TetMesh& b, double relative) {
+  ASSERT_EQ(a.vertexCount(), b.vertexCount());
+  EXPECT_EQ(a.tets(), b.tets());
+  const double scale = std::max(1.0, b.bounds().diagonal());
+  for (size_t i = 0; i < a.vertexCount(); ++i) {
+    ASSERT_LE(glm::length(a.positions()[i] - b.positions()[i]), relative * scale) << i;
+    ASSERT_NEAR(a.scalars()[i], b.scalars()[i], relative * std::abs(b.scalars()[i]) + 1e-30) << i;
+  }
+}
+
+// Every interior face in exactly two tets, none in more.
+void expectConforming(const TetMesh& mesh) {
+  std::map<std::array<uint32_t, 3>, int> use;
+  for (const Tet& t : mesh.tets())
+    for (int skip = 0; skip < 4; ++skip) {
+      std::array<uint32_t, 3> f{};
+      for (int k = 0, n = 0; k < 4; ++k)
+        if (k != skip) f[n++] = t[k];
+      std::sort(f.begin(), f.end());
+      ++use[f];
+    }
+  size_t over = 0;
+  for (const auto& [face, n] : use) over += n > 2;
+  EXPECT_EQ(over, 0u);
+}
+
+TEST_F(VtkCrossCheck, StructuredGridInEveryVtkEncodingEqualsTheOriginal) {
+  MeshReadOptions options;
+  options.field = "Density";
+  const TetMesh original = readMesh(kBluntFin, options);
+  for (const auto& mode : xmlModes()) {
+    SCOPED_TRACE(mode);
+    const TetMesh mesh = read("bluntfin_" + mode + ".vts", "Density");
+    EXPECT_EQ(mesh.positions(), original.positions());
+    EXPECT_EQ(mesh.tets(), original.tets());
+    EXPECT_EQ(mesh.scalars(), original.scalars());
+  }
+  const TetMesh binary = read("grid_binary.vtk", "Density");
+  EXPECT_EQ(binary.positions(), original.positions());
+  EXPECT_EQ(binary.scalars(), original.scalars());
+  expectNear(read("grid_ascii.vtk", "Density"), original, 1e-5);
+  // Momentum is VECTORS in legacy files and a 3-component DataArray in XML.
+  EXPECT_EQ(read("grid_binary.vtk", "Momentum:1").scalars(),
+            read("bluntfin_appended-raw-zlib-u64.vts", "Momentum:1").scalars());
+  EXPECT_EQ(read("grid_binary.vtk", "StagnationEnergy").scalars(),
+            read("bluntfin_binary-zlib-u32.vts", "StagnationEnergy").scalars());
+}
+
+TEST_F(VtkCrossCheck, HexahedraSplitConformingWithTheGridsVolume) {
+  MeshReadOptions options;
+  const double gridVolume = readMesh(kBluntFin, options).totalVolume();
+  const TetMesh reference = read("hexes_binary.vtk");
+  EXPECT_EQ(reference.vertexCount(), 40960u);
+  EXPECT_EQ(reference.tetCount(), 39u * 31 * 31 * 6);
+  // Same cells as alt5's, cut along other boundary diagonals: the volumes differ only by
+  // the non-planarity of boundary faces (below 5e-9 here, see vtk_xml_test).
+  EXPECT_NEAR(reference.totalVolume(), gridVolume, 1e-8 * gridVolume);
+  expectConforming(reference);
+  for (const auto& mode : xmlModes()) {
+    SCOPED_TRACE(mode);
+    const TetMesh mesh = read("hexes_" + mode + ".vtu");
+    EXPECT_EQ(mesh.positions(), reference.positions());
+    EXPECT_EQ(mesh.tets(), reference.tets());
+    EXPECT_EQ(mesh.scalars(), reference.scalars());
+  }
+  expectNear(read("hexes_ascii.vtk"), reference, 1e-5);
+}
+
+TEST_F(VtkCrossCheck, ImageAsStructuredPointsAndAsVoxels) {
+  const TetMesh points = read("wavelet_binary.vtk");
+  EXPECT_EQ(points.vertexCount(), 21u * 21 * 21);
+  EXPECT_EQ(points.tetCount(), 20u * 20 * 20 * 5);
+  EXPECT_NEAR(points.totalVolume(), (20 * 0.5) * (20 * 0.25) * (20 * 2.0), 1e-9 * 2000.0);
+  EXPECT_EQ(points.positions().front(), glm::dvec3(1 - 10 * 0.5, 2 - 10 * 0.25, 3 - 10 * 2.0));
+  expectNear(read("wavelet_ascii.vtk"), points, 1e-5);
+  for (const auto& mode : xmlModes()) {
+    SCOPED_TRACE(mode);
+    const TetMesh voxels = read("voxels_" + mode + ".vtu");
+    EXPECT_EQ(voxels.positions(), points.positions());
+    EXPECT_EQ(voxels.scalars(), points.scalars());
+    EXPECT_EQ(voxels.tetCount(), 20u * 20 * 20 * 6);
+    EXPECT_NEAR(voxels.totalVolume(), 2000.0, 1e-9 * 2000.0);
+    EXPECT_EQ(voxels.zeroVolumeCount(), 0u);
+    if (mode == "binary-u32") expectConforming(voxels);
+  }
+}
+
+}  // namespace
+}  // namespace tet

@@ -1,0 +1,101 @@
+#!/usr/bin/python3
+# SPDX-License-Identifier: AGPL-3.0-or-later
+"""Writes test files with VTK itself (Debian's python3-vtk9), so that tetrender's readers
+are checked against the files real VTK/ParaView write, not only against our own encoder.
+
+usage: write_with_vtk.py BLUNTFIN.vts OUTDIR
+Writes into OUTDIR:
+  bluntfin_<mode>.vts      the grid re-written in every XML encoding VTK offers
+  hexes_<mode>.vtu         the same grid as an unstructured grid of hexahedra (type 12)
+  hexes_{ascii,binary}.vtk legacy unstructured (VTK 9 writes version 5.1 OFFSETS/CONNECTIVITY)
+  grid_{ascii,binary}.vtk  legacy STRUCTURED_GRID
+  wavelet_{ascii,binary}.vtk  legacy STRUCTURED_POINTS (vtkRTAnalyticSource, 21^3)
+  voxels_<mode>.vtu        the wavelet as an unstructured grid of voxels (type 11)
+"""
+import os
+import sys
+
+import vtk
+
+
+def xml_modes():
+    for mode in ("ascii", "binary", "appended-raw", "appended-base64"):
+        for zlib in (False, True):
+            for header64 in (False, True):
+                if mode == "ascii" and (zlib or header64):
+                    continue
+                yield mode, zlib, header64
+
+
+def configure(writer, mode, zlib, header64, pieces=1):
+    if mode == "ascii":
+        writer.SetDataModeToAscii()
+    elif mode == "binary":
+        writer.SetDataModeToBinary()
+    else:
+        writer.SetDataModeToAppended()
+        writer.SetEncodeAppendedData(mode == "appended-base64")
+    if zlib:
+        writer.SetCompressorTypeToZLib()
+        writer.SetBlockSize(4096)  # several blocks per array
+    else:
+        writer.SetCompressorTypeToNone()
+    writer.SetHeaderTypeToUInt64() if header64 else writer.SetHeaderTypeToUInt32()
+    writer.SetNumberOfPieces(pieces)
+
+
+def name(mode, zlib, header64):
+    return mode + ("-zlib" if zlib else "") + ("-u64" if header64 else "-u32")
+
+
+def main():
+    source, out = sys.argv[1], sys.argv[2]
+    os.makedirs(out, exist_ok=True)
+    reader = vtk.vtkXMLStructuredGridReader()
+    reader.SetFileName(source)
+    reader.Update()
+    grid = reader.GetOutput()
+
+    hexes = vtk.vtkAppendFilter()
+    hexes.AddInputData(grid)
+    hexes.Update()
+
+    wavelet = vtk.vtkRTAnalyticSource()
+    wavelet.SetWholeExtent(-10, 10, -10, 10, -10, 10)
+    wavelet.Update()
+    image = wavelet.GetOutput()
+    image.SetSpacing(0.5, 0.25, 2.0)
+    image.SetOrigin(1.0, 2.0, 3.0)
+    voxels = vtk.vtkAppendFilter()
+    voxels.AddInputData(image)
+    voxels.Update()
+
+    for mode, zlib, header64 in xml_modes():
+        tag = name(mode, zlib, header64)
+        w = vtk.vtkXMLStructuredGridWriter()
+        configure(w, mode, zlib, header64, pieces=1 if mode == "ascii" else 3)
+        w.SetInputData(grid)
+        w.SetFileName(os.path.join(out, "bluntfin_%s.vts" % tag))
+        w.Write()
+        for data, stem in ((hexes.GetOutput(), "hexes"), (voxels.GetOutput(), "voxels")):
+            w = vtk.vtkXMLUnstructuredGridWriter()
+            configure(w, mode, zlib, header64)
+            w.SetInputData(data)
+            w.SetFileName(os.path.join(out, "%s_%s.vtu" % (stem, tag)))
+            w.Write()
+
+    for binary in (False, True):
+        kind = "binary" if binary else "ascii"
+        for writer, data, stem in (
+            (vtk.vtkUnstructuredGridWriter(), hexes.GetOutput(), "hexes"),
+            (vtk.vtkStructuredGridWriter(), grid, "grid"),
+            (vtk.vtkStructuredPointsWriter(), image, "wavelet"),
+        ):
+            writer.SetInputData(data)
+            writer.SetFileTypeToBinary() if binary else writer.SetFileTypeToASCII()
+            writer.SetFileName(os.path.join(out, "%s_%s.vtk" % (stem, kind)))
+            writer.Write()
+
+
+if __name__ == "__main__":
+    main()
