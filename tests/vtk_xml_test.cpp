@@ -26,6 +26,17 @@ fs::path tempDir() {
   return dir;
 }
 
+// Removes the temporary folder once every test of the binary has run.
+class TempDirCleanup : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(tempDir(), ec);
+  }
+};
+[[maybe_unused]] const auto* const kCleanup =
+    ::testing::AddGlobalTestEnvironment(new TempDirCleanup);
+
 fs::path writeFile(const std::string& name, const std::string& bytes) {
   const fs::path path = tempDir() / name;
   std::ofstream(path, std::ios::binary) << bytes;
