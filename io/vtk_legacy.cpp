@@ -134,11 +134,11 @@ class Cursor {
     return value;
   }
 
-  // Before `count` values of `type` are read: do the bytes left hold them? Checked before
-  // anything is allocated, so a lying header cannot ask for gigabytes.
-  void requireRoom(uint64_t count, const ValueType& type, const char* what) {
+  // Before `count` values of `type` are read: moves to the data (BINARY data starts right
+  // after the line break that ends its keyword line) and checks that the bytes left can
+  // hold them, before anything is allocated, so a lying header cannot ask for gigabytes.
+  void startData(uint64_t count, const ValueType& type, const char* what) {
     if (binary) {
-      // BINARY data starts right after the line break that ends its keyword line.
       line();
       if (count > remaining() / type.size) {
         std::ostringstream msg;
@@ -154,7 +154,7 @@ class Cursor {
     }
   }
 
-  // `count` values as doubles (after requireRoom).
+  // `count` values as doubles (after startData).
   void values(uint64_t count, const ValueType& type, std::vector<double>& out, const char* what) {
     out.reserve(out.size() + count);
     if (binary) {
@@ -174,7 +174,7 @@ class Cursor {
     }
   }
 
-  // `count` integers (cell connectivity, offsets, types), after requireRoom.
+  // `count` integers (cell connectivity, offsets, types), after startData.
   void integers(uint64_t count, const ValueType& type, std::vector<int64_t>& out,
                 const char* what) {
     out.reserve(out.size() + count);
@@ -280,7 +280,7 @@ struct Reader {
     if (tuples > UINT64_MAX / components) in.fail(std::string(what) + ": size overflows");
     const uint64_t count = tuples * components;
     lastComponents = components;
-    in.requireRoom(count, type, what);
+    in.startData(count, type, what);
     std::vector<double> values;
     in.values(count, type, values, what);
     if (section == Section::kPoint)
@@ -313,7 +313,7 @@ struct Reader {
       }
       if (n > UINT32_MAX) in.fail("POINTS " + std::to_string(n) + ": over 2^32 points");
       const ValueType type = valueType(in);
-      in.requireRoom(3 * n, type, "POINTS");
+      in.startData(3 * n, type, "POINTS");
       const size_t start = in.position();
       in.values(3 * n, type, points, "POINTS");
       for (uint64_t i = 0; i < n; ++i) {
@@ -336,16 +336,16 @@ struct Reader {
         modernCells = true;
         in.token("OFFSETS");
         const ValueType offType = valueType(in);
-        in.requireRoom(n, offType, "OFFSETS");
+        in.startData(n, offType, "OFFSETS");
         in.integers(n, offType, offsets, "OFFSETS");
         if (!equalsNoCase(in.token("CONNECTIVITY"), "CONNECTIVITY"))
           in.fail("expected CONNECTIVITY after OFFSETS");
         const ValueType conType = valueType(in);
-        in.requireRoom(size, conType, "CONNECTIVITY");
+        in.startData(size, conType, "CONNECTIVITY");
         in.integers(size, conType, connectivity, "CONNECTIVITY");
         cellCount = n == 0 ? 0 : n - 1;
       } else {
-        in.requireRoom(size, ValueType{4, Kind::kSigned}, "CELLS");
+        in.startData(size, ValueType{4, Kind::kSigned}, "CELLS");
         in.integers(size, ValueType{4, Kind::kSigned}, cellIds, "CELLS");
         cellCount = n;
       }
@@ -357,7 +357,7 @@ struct Reader {
         msg << "CELL_TYPES " << n << " disagrees with the " << cellCount << " CELLS";
         in.fail(msg.str());
       }
-      in.requireRoom(n, ValueType{4, Kind::kSigned}, "CELL_TYPES");
+      in.startData(n, ValueType{4, Kind::kSigned}, "CELL_TYPES");
       in.integers(n, ValueType{4, Kind::kSigned}, cellTypes, "CELL_TYPES");
       haveCellTypes = true;
     } else if (equalsNoCase(word, "DIMENSIONS")) {

@@ -186,13 +186,14 @@ struct FileContext {
   size_t appendedSize = 0;
   size_t appendedOffset = 0;  // in the file
   bool appendedBase64 = false;
-  const unsigned char* file = nullptr;
 };
 
+std::string arrayLabel(const pugi::xml_node& array) {
+  return std::string("DataArray '") + array.attribute("Name").value() + "'";
+}
+
 std::string where(const FileContext& ctx, const pugi::xml_node& array) {
-  std::ostringstream msg;
-  msg << ctx.source << ": DataArray '" << array.attribute("Name").value() << "'";
-  return msg.str();
+  return ctx.source + ": " + arrayLabel(array);
 }
 
 size_t nodeOffset(const pugi::xml_node& node) {
@@ -315,10 +316,9 @@ std::vector<T> readArray(const pugi::xml_node& array, const FileContext& ctx,
   const std::string at = where(ctx, array);
   const std::string typeName = array.attribute("type").value();
   const auto type = parseValueType(typeName);
-  if (!type)
-    failAt(ctx, array, at.substr(ctx.source.size() + 2) + ": unknown type '" + typeName + "'");
+  if (!type) failAt(ctx, array, arrayLabel(array) + ": unknown type '" + typeName + "'");
   if (std::is_integral_v<T> && type->kind == Kind::kFloat)
-    failAt(ctx, array, at.substr(ctx.source.size() + 2) + " must hold integers, not " + typeName);
+    failAt(ctx, array, arrayLabel(array) + " must hold integers, not " + typeName);
   const std::string format = array.attribute("format").value();
   std::vector<T> values;
   if (format == "ascii") {
@@ -327,7 +327,7 @@ std::vector<T> readArray(const pugi::xml_node& array, const FileContext& ctx,
     if (expected && *expected > text.size() / 2 + 1) {
       std::ostringstream msg;
       msg << "expects " << *expected << " values, but its text has " << text.size() << " bytes";
-      failAt(ctx, array, at.substr(ctx.source.size() + 2) + " " + msg.str());
+      failAt(ctx, array, arrayLabel(array) + " " + msg.str());
     }
     if (expected) values.reserve(*expected);
     size_t p = 0;
@@ -362,8 +362,8 @@ std::vector<T> readArray(const pugi::xml_node& array, const FileContext& ctx,
       const uint64_t off = attributeCount(ctx, array, "offset");
       if (off > ctx.appendedSize) {
         std::ostringstream msg;
-        msg << at.substr(ctx.source.size() + 2) << ": offset " << off << " is past the "
-            << ctx.appendedSize << " bytes of appended data";
+        msg << arrayLabel(array) << ": offset " << off << " is past the " << ctx.appendedSize
+            << " bytes of appended data";
         failAt(ctx, array, msg.str());
       }
       data = ctx.appended + off;
@@ -384,12 +384,11 @@ std::vector<T> readArray(const pugi::xml_node& array, const FileContext& ctx,
     for (size_t i = 0; i < values.size(); ++i)
       values[i] = decodeValue<T>(bytes.data() + i * type->size, *type, ctx.bigEndian);
   } else {
-    failAt(ctx, array, at.substr(ctx.source.size() + 2) + ": unknown format '" + format + "'");
+    failAt(ctx, array, arrayLabel(array) + ": unknown format '" + format + "'");
   }
   if (expected && values.size() != *expected) {
     std::ostringstream msg;
-    msg << at.substr(ctx.source.size() + 2) << " has " << values.size() << " values, expected "
-        << *expected;
+    msg << arrayLabel(array) << " has " << values.size() << " values, expected " << *expected;
     failAt(ctx, array, msg.str());
   }
   return values;
@@ -595,7 +594,6 @@ VtkDataset readStructured(const pugi::xml_node& grid, const FileContext& ctx) {
 VtkDataset parseVtkXml(const unsigned char* data, size_t size, const std::string& source) {
   FileContext ctx;
   ctx.source = source;
-  ctx.file = data;
   // Raw appended bytes are not XML: cut them off before parsing, close the document
   // behind them, and keep a view of them for the arrays.
   const std::string_view all(reinterpret_cast<const char*>(data), size);
