@@ -5,11 +5,14 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
+#include <sstream>
 
 #include "io/mesh_reader.h"
+#include "io/mesh_writer.h"
 
 namespace tet {
 namespace {
@@ -136,6 +139,39 @@ TEST_F(VtkCrossCheck, ImageAsStructuredPointsAndAsVoxels) {
     EXPECT_EQ(voxels.zeroVolumeCount(), 0u);
     if (mode == "binary-u32") expectConforming(voxels);
   }
+}
+
+TEST_F(VtkCrossCheck, VtkReadsTheFilesWeWrite) {
+  MeshReadOptions options;
+  options.field = "Momentum:mag";
+  const TetMesh mesh = readMesh(kBluntFin, options);
+  const std::string path = (s_dir / "ours.vtk").string();
+  writeMesh(path, mesh);
+  const std::string command = "/usr/bin/python3 " + std::string(TET_SOURCE_DIR) +
+                              "/tests/write_with_vtk.py --summary " + path;
+  FILE* pipe = ::popen(command.c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  char line[512] = {};
+  const bool got = std::fgets(line, sizeof line, pipe) != nullptr;
+  ::pclose(pipe);
+  ASSERT_TRUE(got);
+  std::istringstream in(line);
+  size_t points = 0, cells = 0, tetra = 0;
+  std::string name;
+  double scalarSum = 0, coordinateSum = 0;
+  in >> points >> cells >> tetra >> name >> scalarSum >> coordinateSum;
+  EXPECT_EQ(points, mesh.vertexCount());
+  EXPECT_EQ(cells, mesh.tetCount());
+  EXPECT_EQ(tetra, mesh.tetCount());
+  EXPECT_EQ(name, "Momentum:mag");
+  double expectScalars = 0, expectCoordinates = 0;
+  for (size_t i = 0; i < mesh.vertexCount(); ++i) {
+    expectScalars += mesh.scalars()[i];
+    const auto& p = mesh.positions()[i];
+    expectCoordinates += p.x + p.y + p.z;
+  }
+  EXPECT_NEAR(scalarSum, expectScalars, 1e-9 * std::abs(expectScalars));
+  EXPECT_NEAR(coordinateSum, expectCoordinates, 1e-9 * std::abs(expectCoordinates));
 }
 
 }  // namespace

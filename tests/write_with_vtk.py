@@ -4,6 +4,8 @@
 are checked against the files real VTK/ParaView write, not only against our own encoder.
 
 usage: write_with_vtk.py BLUNTFIN.vts OUTDIR
+       write_with_vtk.py --summary FILE.vtk   (prints what VTK reads from a legacy file:
+           points cells tetra-cells scalar-name sum-of-scalars sum-of-coordinates)
 Writes into OUTDIR:
   bluntfin_<mode>.vts      the grid re-written in every XML encoding VTK offers
   hexes_<mode>.vtu         the same grid as an unstructured grid of hexahedra (type 12)
@@ -48,7 +50,23 @@ def name(mode, zlib, header64):
     return mode + ("-zlib" if zlib else "") + ("-u64" if header64 else "-u32")
 
 
+def summary(path):
+    reader = vtk.vtkUnstructuredGridReader()
+    reader.SetFileName(path)
+    reader.Update()
+    grid = reader.GetOutput()
+    scalars = grid.GetPointData().GetScalars()
+    tetra = sum(1 for c in range(grid.GetNumberOfCells()) if grid.GetCellType(c) == vtk.VTK_TETRA)
+    total = sum(scalars.GetValue(i) for i in range(scalars.GetNumberOfTuples()))
+    coords = sum(sum(grid.GetPoint(i)) for i in range(grid.GetNumberOfPoints()))
+    print(grid.GetNumberOfPoints(), grid.GetNumberOfCells(), tetra, scalars.GetName(),
+          repr(total), repr(coords))
+
+
 def main():
+    if sys.argv[1] == "--summary":
+        summary(sys.argv[2])
+        return
     source, out = sys.argv[1], sys.argv[2]
     os.makedirs(out, exist_ok=True)
     reader = vtk.vtkXMLStructuredGridReader()
