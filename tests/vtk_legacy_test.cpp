@@ -107,6 +107,19 @@ std::string twoHexAscii() {
   return s;
 }
 
+// A triangle on the surface of the box [0,2]×[0,1]×[0,1]: its three vertices share a
+// coordinate at the box's extreme.
+bool onBoxSurface(const TetMesh& mesh, const std::array<uint32_t, 3>& f) {
+  const glm::dvec3 hi(2, 1, 1);
+  for (int axis = 0; axis < 3; ++axis)
+    for (double side : {0.0, hi[axis]}) {
+      bool all = true;
+      for (uint32_t v : f) all = all && mesh.positions()[v][axis] == side;
+      if (all) return true;
+    }
+  return false;
+}
+
 void expectConformingTwoHex(const TetMesh& mesh) {
   EXPECT_EQ(mesh.vertexCount(), 12u);
   EXPECT_EQ(mesh.tetCount(), 12u);
@@ -115,6 +128,8 @@ void expectConformingTwoHex(const TetMesh& mesh) {
   int boundary = 0, interior = 0;
   for (const auto& [face, n] : faceUse(mesh.tets())) {
     EXPECT_LE(n, 2);
+    // Used once: must be on the surface; twice: must be inside.
+    EXPECT_EQ(n == 1, onBoxSurface(mesh, face));
     (n == 1 ? boundary : interior) += 1;
   }
   EXPECT_EQ(boundary, 20);  // 10 boundary quads, 2 triangles each

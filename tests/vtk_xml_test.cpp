@@ -242,6 +242,19 @@ std::map<Face, int> faceUse(const std::vector<Tet>& tets) {
   return use;
 }
 
+// A triangle on the surface of the box [0,2]×[0,1]×[0,1]: its three vertices share a
+// coordinate at the box's extreme.
+bool onBoxSurface(const TetMesh& mesh, const std::array<uint32_t, 3>& f) {
+  const glm::dvec3 hi(2, 1, 1);
+  for (int axis = 0; axis < 3; ++axis)
+    for (double side : {0.0, hi[axis]}) {
+      bool all = true;
+      for (uint32_t v : f) all = all && mesh.positions()[v][axis] == side;
+      if (all) return true;
+    }
+  return false;
+}
+
 TEST(VtkXml, TwoHexahedraSplitIntoAConformingMesh) {
   const TetMesh mesh = read(writeFile("two_hex.vtu", twoHexVtu(Encoding{})));
   EXPECT_EQ(mesh.vertexCount(), 12u);
@@ -250,6 +263,7 @@ TEST(VtkXml, TwoHexahedraSplitIntoAConformingMesh) {
   int boundary = 0;
   for (const auto& [face, n] : faceUse(mesh.tets())) {
     EXPECT_LE(n, 2);
+    EXPECT_EQ(n == 1, onBoxSurface(mesh, face));  // once on the surface, twice inside
     boundary += n == 1;
   }
   EXPECT_EQ(boundary, 20);
