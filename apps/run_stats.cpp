@@ -2,11 +2,12 @@
 #include "apps/run_stats.h"
 
 #include <sys/resource.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
+
+#include "io/atomic_file.h"
 
 namespace tet {
 
@@ -18,20 +19,14 @@ double peakRssMb() {
 
 void writeJsonFile(const std::string& path, const nlohmann::json& json) {
   const std::filesystem::path target(path);
-  const std::filesystem::path tmp = target.parent_path() / (".tmp-" + std::to_string(::getpid()) +
-                                                            "-" + target.filename().string());
+  const std::filesystem::path tmp = temporaryBeside(target);
   {
     std::ofstream out(tmp);
     if (!out) throw std::runtime_error(path + ": cannot write");
     out << json.dump(2) << "\n";
     if (!out) throw std::runtime_error(path + ": write failed");
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, target, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw std::runtime_error(path + ": cannot replace: " + ec.message());
-  }
+  commitTemporary(tmp, target);
 }
 
 }  // namespace tet

@@ -7,11 +7,15 @@ add_library(tet_io
   image_io.cpp
   mesh_reader.cpp
   mesh_writer.cpp
+  atomic_file.cpp
   point_fields.cpp
   text_reader.cpp
   tetgen_files.cpp
   surface_files.cpp
   surface_mesh.cpp
+  vtk_dataset.cpp
+  vtk_legacy.cpp
+  vtk_xml.cpp
 )
 target_link_libraries(tet_io PUBLIC tet_mesh tet_render PRIVATE nlohmann_json::nlohmann_json
-  OpenImageIO::OpenImageIO)
+  OpenImageIO::OpenImageIO pugixml::pugixml ZLIB::ZLIB)

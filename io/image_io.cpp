@@ -2,11 +2,12 @@
 #include "io/image_io.h"
 
 #include <OpenImageIO/imageio.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <filesystem>
 #include <stdexcept>
+
+#include "io/atomic_file.h"
 
 namespace tet {
 namespace {
@@ -41,8 +42,7 @@ void writeImage(const std::string& path, const Image& image, const glm::dvec3& b
 
   // Same folder, so the rename is atomic; keep the extension, OIIO picks the format by it.
   const std::filesystem::path target(path);
-  const std::filesystem::path tmp = target.parent_path() / (".tmp-" + std::to_string(::getpid()) +
-                                                            "-" + target.filename().string());
+  const std::filesystem::path tmp = temporaryBeside(target);
   auto out = OIIO::ImageOutput::create(tmp.string());
   if (!out) throw std::runtime_error(path + ": no image writer for this file extension");
   OIIO::ImageSpec spec(image.width, image.height, channels,
@@ -57,12 +57,7 @@ void writeImage(const std::string& path, const Image& image, const glm::dvec3& b
     std::filesystem::remove(tmp, ec);
     throw std::runtime_error(path + ": write failed: " + out->geterror());
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, target, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw std::runtime_error(path + ": cannot replace: " + ec.message());
-  }
+  commitTemporary(tmp, target);
 }
 
 Image readImage(const std::string& path) {
