@@ -69,9 +69,11 @@ int renderCommand(const std::vector<std::string>& words) {
   if (args.has("help")) {
     std::cout << cli::helpText(
         "tetrender render [MESH] [options]",
-        "Ray-casts MESH (.raw volume; more formats as readers land) by direct volume\n"
-        "rendering with the emission-absorption model of SPEC §5, and writes an image.\n"
-        "Without MESH it renders the embedded default scene: the fuel injection volume.",
+        "Ray-casts MESH by direct volume rendering with the emission-absorption model of\n"
+        "SPEC §5, and writes an image. MESH is a .vtk (legacy), .vtu or .vts file, a TetGen\n"
+        ".node (with .ele beside it), a .raw volume, or a closed surface (.off, .stl, .ply,\n"
+        ".poly, .smesh) that TetGen tetrahedralizes first. Without MESH it renders the\n"
+        "embedded default scene: the fuel injection volume.",
         specs);
     return 0;
   }
