@@ -9,6 +9,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "io/atomic_file.h"
+
 namespace tet {
 namespace {
 
@@ -69,20 +71,6 @@ void readFace(TextReader& r, TetGenFiles& out) {
     for (int k = 0; k < 3; ++k) out.faces[f][k] = nodeIndex(r, 1 + k, out, "node");
   }
   requireEnd(r, count, "faces");
-}
-
-std::filesystem::path temporaryBeside(const std::filesystem::path& target) {
-  return target.parent_path() /
-         (".tmp-" + std::to_string(::getpid()) + "-" + target.filename().string());
-}
-
-void commit(const std::filesystem::path& tmp, const std::filesystem::path& target) {
-  std::error_code ec;
-  std::filesystem::rename(tmp, target, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw std::runtime_error(target.string() + ": cannot replace: " + ec.message());
-  }
 }
 
 }  // namespace
@@ -222,8 +210,8 @@ void writeTetGen(const std::string& path, const TetMesh& mesh,
     std::filesystem::remove(eleTmp, ec);
     throw;
   }
-  commit(nodeTmp, nodePath);
-  commit(eleTmp, elePath);
+  commitTemporary(nodeTmp, nodePath);
+  commitTemporary(eleTmp, elePath);
 }
 
 }  // namespace tet
