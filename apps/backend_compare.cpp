@@ -289,19 +289,4 @@ ReferenceCheck referenceCheck(const TetMesh& mesh, const Camera& camera,
   return total;
 }
 
-ImageDifference imageDifference(const Image& a, const Image& b, const glm::dvec3& background) {
-  if (a.width != b.width || a.height != b.height)
-    throw std::invalid_argument("imageDifference: images of different sizes");
-  const auto ca = a.composited(background), cb = b.composited(background);
-  ImageDifference d;
-  double sum = 0.0;
-  for (size_t i = 0; i < ca.size(); ++i) {
-    const double e = double(ca[i]) - double(cb[i]);
-    sum += e * e;
-    d.maxAbs = std::max(d.maxAbs, std::abs(e));
-  }
-  d.rmse8 = ca.empty() ? 0.0 : 255.0 * std::sqrt(sum / double(ca.size()));
-  return d;
-}
-
 }  // namespace tet

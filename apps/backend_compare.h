@@ -91,12 +91,4 @@ ReferenceCheck referenceCheck(const TetMesh& mesh, const Camera& camera,
                               const std::vector<uint32_t>& tets,
                               const std::vector<const SegmentSource*>& sources, int stride);
 
-/// Image difference over RGB composited on `background` (SPEC §7): RMSE in 8-bit levels
-/// (×255) and the largest absolute difference (in [0,1] units).
-struct ImageDifference {
-  double rmse8 = 0.0;
-  double maxAbs = 0.0;
-};
-ImageDifference imageDifference(const Image& a, const Image& b, const glm::dvec3& background);
-
 }  // namespace tet

@@ -14,6 +14,7 @@
 #include "apps/progress.h"
 #include "apps/run_stats.h"
 #include "apps/scene.h"
+#include "render/image_metrics.h"
 #include "render/renderer.h"
 
 namespace tet {
@@ -227,14 +228,14 @@ int compareCommand(const std::vector<std::string>& words) {
   if (!pixel && !runs.empty()) {
     nlohmann::json diffs = nlohmann::json::array();
     for (size_t b = 1; b < runs.size(); ++b) {
-      const ImageDifference d = imageDifference(runs[b].image, runs[0].image, scene.background);
+      const ImageError d = imageError(runs[b].image, runs[0].image, scene.background);
       diffs.push_back({{"backend", runs[b].source->name()},
                        {"against", runs[0].source->name()},
-                       {"rmse_8bit", d.rmse8},
+                       {"rmse_8bit", d.rmseLevels()},
                        {"max_abs", d.maxAbs}});
       if (!quiet)
         std::printf("image %s vs %s: RMSE %.6g 8-bit levels, max abs %.6g\n",
-                    runs[b].source->name(), runs[0].source->name(), d.rmse8, d.maxAbs);
+                    runs[b].source->name(), runs[0].source->name(), d.rmseLevels(), d.maxAbs);
     }
     report["image_difference"] = diffs;
   }

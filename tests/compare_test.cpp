@@ -189,18 +189,6 @@ TEST(CompareCrossings, RayWithinFacesGivesOnlyZeroLengthTouches) {
   for (const auto& d : c.listed) EXPECT_EQ(d.exact.contact, ExactContact::kTouchesFace);
 }
 
-TEST(ImageDifference, RmseAndMaxOfOneChangedPixel) {
-  Image a(4, 5), b(4, 5);
-  b.pixel(2, 3)[1] = 0.1f;
-  const auto d = imageDifference(a, b, glm::dvec3(0.0));
-  EXPECT_NEAR(d.maxAbs, 0.1, 1e-7);
-  EXPECT_NEAR(d.rmse8, 255.0 * std::sqrt(0.01 / 60.0), 1e-5);
-  // Opacity shows through the background: alpha 0.5 over white differs by 0.5 per channel.
-  b = Image(4, 5);
-  b.pixel(0, 0)[3] = 0.5f;
-  EXPECT_NEAR(imageDifference(a, b, glm::dvec3(1.0)).maxAbs, 0.5, 1e-7);
-}
-
 std::string readFile(const std::string& path) {
   std::ifstream in(path);
   return std::string(std::istreambuf_iterator<char>(in), {});
