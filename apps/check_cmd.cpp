@@ -11,6 +11,7 @@
 #include "apps/cli.h"
 #include "apps/commands.h"
 #include "apps/default_scene.h"
+#include "apps/scene.h"
 #include "io/mesh_reader.h"
 #include "io/mesh_writer.h"
 #include "mesh/mesh_check.h"
@@ -36,28 +37,6 @@ std::vector<cli::OptionSpec> checkOptionSpecs() {
       {"origin", "X,Y,Z", ".raw volume: grid origin", "0,0,0"},
       {"help", "", "show this help", ""},
   };
-}
-
-MeshReadOptions readOptions(const cli::Args& args) {
-  MeshReadOptions read;
-  if (auto f = args.get("field")) read.field = *f;
-  if (auto d = args.get("dims")) {
-    read.raw.dims = parseDims(*d);
-    if (!read.raw.dims) throw std::runtime_error("--dims: '" + *d + "' is not NXxNYxNZ");
-  }
-  if (auto t = args.get("type")) {
-    read.raw.type = parseRawType(*t);
-    if (!read.raw.type)
-      throw std::runtime_error("--type: '" + *t + "' is not uint8, uint16 or float32");
-  }
-  if (auto s = args.get("split")) {
-    auto split = parseGridSplit(*s);
-    if (!split) throw std::runtime_error("--split: '" + *s + "' is not paper5, alt5 or kuhn6");
-    read.raw.split = *split;
-  }
-  if (auto v = args.getVec3("spacing")) read.raw.spacing = *v;
-  if (auto v = args.getVec3("origin")) read.raw.origin = *v;
-  return read;
 }
 
 std::string examples(const DefectList& d, const char* what) {
@@ -233,7 +212,7 @@ int checkCommand(const std::vector<std::string>& words) {
       mesh = defaultSceneMesh();
     } else {
       label = args.positional()[0];
-      mesh = readMesh(label, readOptions(args));
+      mesh = readMesh(label, meshReadOptions(args));
     }
   } catch (const std::exception& e) {
     std::cerr << "tetrender: " << e.what() << "\n";

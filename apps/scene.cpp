@@ -58,6 +58,28 @@ CameraSpec fitCamera(const Bounds& bounds, const glm::dvec3& direction, const gl
   return spec;
 }
 
+MeshReadOptions meshReadOptions(const cli::Args& args) {
+  MeshReadOptions read;
+  if (auto f = args.get("field")) read.field = *f;
+  if (auto d = args.get("dims")) {
+    read.raw.dims = parseDims(*d);
+    if (!read.raw.dims) throw std::runtime_error("--dims: '" + *d + "' is not NXxNYxNZ");
+  }
+  if (auto t = args.get("type")) {
+    read.raw.type = parseRawType(*t);
+    if (!read.raw.type)
+      throw std::runtime_error("--type: '" + *t + "' is not uint8, uint16 or float32");
+  }
+  if (auto s = args.get("split")) {
+    auto split = parseGridSplit(*s);
+    if (!split) throw std::runtime_error("--split: '" + *s + "' is not paper5, alt5 or kuhn6");
+    read.raw.split = *split;
+  }
+  if (auto v = args.getVec3("spacing")) read.raw.spacing = *v;
+  if (auto v = args.getVec3("origin")) read.raw.origin = *v;
+  return read;
+}
+
 Scene loadScene(const cli::Args& args) {
   Scene scene;
   const auto start = std::chrono::steady_clock::now();
@@ -69,25 +91,7 @@ Scene loadScene(const cli::Args& args) {
   } else {
     const std::string& path = args.positional()[0];
     scene.meshLabel = path;
-    MeshReadOptions read;
-    if (auto f = args.get("field")) read.field = *f;
-    if (auto d = args.get("dims")) {
-      read.raw.dims = parseDims(*d);
-      if (!read.raw.dims) throw std::runtime_error("--dims: '" + *d + "' is not NXxNYxNZ");
-    }
-    if (auto t = args.get("type")) {
-      read.raw.type = parseRawType(*t);
-      if (!read.raw.type)
-        throw std::runtime_error("--type: '" + *t + "' is not uint8, uint16 or float32");
-    }
-    if (auto s = args.get("split")) {
-      auto split = parseGridSplit(*s);
-      if (!split) throw std::runtime_error("--split: '" + *s + "' is not paper5, alt5 or kuhn6");
-      read.raw.split = *split;
-    }
-    if (auto v = args.getVec3("spacing")) read.raw.spacing = *v;
-    if (auto v = args.getVec3("origin")) read.raw.origin = *v;
-    scene.mesh = readMesh(path, read);
+    scene.mesh = readMesh(path, meshReadOptions(args));
     scene.tf = TransferFunction::ramp(scene.mesh.scalarMin(), scene.mesh.scalarMax());
   }
   scene.loadSeconds =

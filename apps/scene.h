@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "apps/cli.h"
+#include "io/mesh_reader.h"
 #include "mesh/tet_mesh.h"
 #include "render/camera.h"
 #include "render/integrator.h"
@@ -33,6 +34,10 @@ struct Scene {
 
 /// The options of SPEC §8 shared by every subcommand that renders.
 std::vector<cli::OptionSpec> sceneOptionSpecs();
+
+/// The reader options (--field, --dims, --type, --split, --spacing, --origin) from `args`.
+/// Throws std::runtime_error naming the option at fault.
+MeshReadOptions meshReadOptions(const cli::Args& args);
 
 /// Loads the mesh (positional argument 0, or the default scene) and applies the options.
 /// Throws std::runtime_error naming the option or file at fault.
