@@ -92,5 +92,21 @@ TEST(ImageIo, PngRoundTripQuantisesLinearValuesTo8Bits) {
   std::filesystem::remove(path);
 }
 
+TEST(ImageIo, ExrKeepsLinearFloatValuesAndAlpha) {
+  const auto path = std::filesystem::temp_directory_path() / "tetrender_io_test.exr";
+  Image image(2, 2);
+  for (int i = 0; i < 4; ++i) {
+    float* px = image.pixel(i % 2, i / 2);
+    px[0] = 0.001f * (i + 1), px[1] = 0.3f, px[2] = 0.123456f, px[3] = 0.5f;
+  }
+  writeImage(path.string(), image, {0.0, 0.0, 0.0}, true);
+  const Image back = readImage(path.string());
+  ASSERT_EQ(back.width, 2);
+  EXPECT_FLOAT_EQ(back.pixel(1, 1)[0], 0.004f);  // float, not quantised to 1/255
+  EXPECT_FLOAT_EQ(back.pixel(0, 1)[2], 0.123456f);
+  EXPECT_FLOAT_EQ(back.pixel(0, 0)[3], 0.5f);
+  std::filesystem::remove(path);
+}
+
 }  // namespace
 }  // namespace tet
