@@ -30,7 +30,11 @@ double levelLength(double v, double unit) {
 
 PreintegratedIntegrator::PreintegratedIntegrator(const TransferFunction& tf, double unitDistance,
                                                  int tableSize)
-    : m_exact(tf, unitDistance), m_size(tableSize), m_unit(unitDistance) {
+    : m_exact(tf, unitDistance),
+      m_size(tableSize),
+      m_last(tableSize - 1),
+      m_unit(unitDistance),
+      m_invUnit(float(1.0 / unitDistance)) {
   if (tableSize < 2 || tableSize > kMaxTableSize) {
     std::ostringstream msg;
     msg << "pre-integration table size " << tableSize << " is out of range (2.." << kMaxTableSize
@@ -48,7 +52,7 @@ PreintegratedIntegrator::PreintegratedIntegrator(const TransferFunction& tf, dou
 
   const size_t n = size_t(m_size);
   m_meanSigma.assign(n * n, 0.0);
-  m_ratio.assign(n * n * kLevels * 3, 0.0f);
+  m_ratio.assign(n * n * kLevels * 4, 0.0f);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, n), [&](auto range) {
     for (size_t i = range.begin(); i != range.end(); ++i) {
       for (size_t j = 0; j < n; ++j) {
@@ -61,7 +65,7 @@ PreintegratedIntegrator::PreintegratedIntegrator(const TransferFunction& tf, dou
           const double length = levelLength(double(m) / (kLevels - 1), m_unit);
           const SegmentRadiance r = m_exact.integrate(Segment{0, 0.0, length, sf, sb});
           const double opacity = -std::expm1(-mean * length);
-          float* out = &m_ratio[((i * n + j) * kLevels + m) * 3];
+          float* out = &m_ratio[((i * n + j) * kLevels + m) * 4];
           for (int c = 0; c < 3; ++c) out[c] = opacity > 0.0 ? float(r.color[c] / opacity) : 0.0f;
         }
       }
@@ -69,54 +73,22 @@ PreintegratedIntegrator::PreintegratedIntegrator(const TransferFunction& tf, dou
   });
 }
 
-SegmentRadiance PreintegratedIntegrator::lookup(double sFront, double sBack, double length) const {
-  const double fi = (sFront - m_sMin) * m_invStep, fj = (sBack - m_sMin) * m_invStep;
-  const int i = std::clamp(int(fi), 0, m_size - 2), j = std::clamp(int(fj), 0, m_size - 2);
-  const double a = std::clamp(fi - i, 0.0, 1.0), b = std::clamp(fj - j, 0.0, 1.0);
-  const size_t n = size_t(m_size);
-  const size_t i0j0 = size_t(i) * n + j, i1j0 = i0j0 + n;
-  const double* ms = m_meanSigma.data();
-  const double mean = (1 - a) * ((1 - b) * ms[i0j0] + b * ms[i0j0 + 1]) +
-                      a * ((1 - b) * ms[i1j0] + b * ms[i1j0 + 1]);
-  const double tau = length * mean;
-  SegmentRadiance out;
-  // One libm call at most: below τ = 1/64 the opacity 1 − e^−τ by its series (relative
-  // error < 1e-11), above it 1 − T (relative error < 1e-14).
-  double opacity;
-  if (tau < 1.0 / 64) {
-    opacity = tau * (1.0 - tau * (0.5 - tau * (1.0 / 6 - tau * (1.0 / 24 - tau / 120))));
-    out.transmittance = 1.0 - opacity;
-  } else {
-    out.transmittance = std::exp(-tau);
-    opacity = 1.0 - out.transmittance;
-  }
-  if (!(opacity > 0.0)) return out;
-  const double fm = lengthCoordinate(length, m_unit) * (kLevels - 1);
-  const int m = std::min(int(fm), kLevels - 2);
-  const double c = fm - m;
-  // Trilinear interpolation of R over (s_f, s_b, x).
-  const double w[8] = {
-      (1 - a) * (1 - b) * (1 - c), (1 - a) * (1 - b) * c, (1 - a) * b * (1 - c), (1 - a) * b * c,
-      a * (1 - b) * (1 - c),       a * (1 - b) * c,       a * b * (1 - c),       a * b * c};
-  const size_t base[4] = {i0j0, i0j0 + 1, i1j0, i1j0 + 1};
-  glm::dvec3 ratio(0.0);
-  for (int k = 0; k < 4; ++k) {
-    const float* r0 = &m_ratio[(base[k] * kLevels + m) * 3];
-    const double w0 = w[2 * k], w1 = w[2 * k + 1];
-    ratio += glm::dvec3(w0 * r0[0] + w1 * r0[3], w0 * r0[1] + w1 * r0[4], w0 * r0[2] + w1 * r0[5]);
-  }
-  out.color = ratio * opacity;
-  return out;
+SegmentRadiance PreintegratedIntegrator::lookupScalars(double sFront, double sBack,
+                                                       double length) const {
+  const auto coordinate = [&](double s) {
+    return std::clamp((s - m_sMin) * m_invStep, 0.0, m_last);
+  };
+  return lookup(coordinate(sFront), coordinate(sBack), length);
 }
 
-SegmentRadiance PreintegratedIntegrator::integrate(const Segment& seg) const {
+SegmentRadiance PreintegratedIntegrator::integrateGeneral(const Segment& seg) const {
   const double length = seg.length();
   const double sEnter = seg.sEnter, sExit = seg.sExit;
   if (!(length > 0.0) || !std::isfinite(sEnter) || !std::isfinite(sExit)) return {};
   const bool inside = [&] {
     return sEnter >= m_sMin && sEnter <= m_sMax && sExit >= m_sMin && sExit <= m_sMax;
   }();
-  if (inside) return lookup(sEnter, sExit, length);
+  if (inside) return lookupScalars(sEnter, sExit, length);
   // Cut the crossing where the scalar leaves the knot range; outside it the transfer
   // function is constant and the piece is a homogeneous slab, c·(1 − e^{−σL}).
   double cuts[4] = {0.0, 1.0, 1.0, 1.0};
@@ -143,7 +115,7 @@ SegmentRadiance PreintegratedIntegrator::integrate(const Segment& seg) const {
       r.transmittance = std::exp(-tau);
       r.color = -std::expm1(-tau) * (lo ? m_colorBelow : m_colorAbove);
     } else {
-      r = lookup(std::clamp(sa, m_sMin, m_sMax), std::clamp(sb, m_sMin, m_sMax), pieceLength);
+      r = lookupScalars(sa, sb, pieceLength);
     }
     out.color += out.transmittance * r.color;
     out.transmittance *= r.transmittance;
@@ -165,7 +137,7 @@ PreintegrationError PreintegratedIntegrator::errorBound(double maxLength) const 
         for (int m = 0; m < levelCells; ++m) {
           const double length = levelLength((m + 0.5) / (kLevels - 1), m_unit);
           const Segment seg{0, 0.0, length, sf, sb};
-          const SegmentRadiance want = m_exact.integrate(seg), got = lookup(sf, sb, length);
+          const SegmentRadiance want = m_exact.integrate(seg), got = lookupScalars(sf, sb, length);
           for (int c = 0; c < 3; ++c)
             e.color = std::max(e.color, std::abs(got.color[c] - want.color[c]));
           e.transmittance =

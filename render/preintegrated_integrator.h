@@ -1,12 +1,16 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 #pragma once
 
+#include <algorithm>
+#include <cmath>
+#include <cstring>
 #include <glm/glm.hpp>
 #include <vector>
 
 #include "render/exact_integrator.h"
 #include "render/segment.h"
 #include "render/segment_radiance.h"
+#include "render/special_functions.h"
 #include "render/transfer_function.h"
 
 namespace tet {
@@ -22,13 +26,16 @@ struct PreintegrationError {
 /// exit, built once per transfer function and unit distance with ExactIntegrator.
 ///
 /// Length. A crossing's optical depth is exactly proportional to its length L for fixed
-/// entry and exit scalars, so a 2D table holds the mean extinction τ̄(s_f, s_b) and
-/// T = exp(−L·τ̄) (exact but for the bilinear interpolation in s_f, s_b). The colour is
-/// stored as R = C/(1 − T), the opacity-weighted mean colour of the crossing, in a 3D table
-/// over (s_f, s_b, v) with v = 1 − 1/√(1 + L/u) ∈ [0, 1) (u the unit distance) at
-/// kLengthLevels evenly spaced v: R moves smoothly from the thin limit ∫cσ/∫σ (v = 0) to
-/// the thick limit (v → 1), which it approaches like 1/L or 1/√L — both smooth in v — and
-/// v covers every length without a clamp. C = R·(1 − T).
+/// entry and exit scalars, so a 2D table holds the mean extinction τ̄(s_f, s_b) (double)
+/// and T = exp(−L·τ̄) (exact but for the bilinear interpolation in s_f, s_b; expDecay gives
+/// T and 1 − T without a libm call). The colour is stored as R = C/(1 − T), the
+/// opacity-weighted mean colour of the crossing, in a 3D table of floats over (s_f, s_b, v)
+/// with v = 1 − 1/√(1 + L/u) ∈ [0, 1) (u the unit distance) at kLengthLevels evenly spaced
+/// v: R moves smoothly from the thin limit ∫cσ/∫σ (v = 0) to the thick limit (v → 1),
+/// which it approaches like 1/L or 1/√L — both smooth in v — and v covers every length
+/// without a clamp. C = R·(1 − T). R is interpolated trilinearly in single precision (four
+/// lanes, RGB and a pad, so that one vector operation serves a whole entry; rounding
+/// ~1e-7, far below the interpolation error).
 ///
 /// Scalars outside the transfer function's knots see a constant colour and extinction:
 /// those parts of a crossing are integrated in closed form, the table covers the knot
@@ -44,15 +51,24 @@ struct PreintegrationError {
 class PreintegratedIntegrator {
  public:
   static constexpr int kLengthLevels = 24;
-  /// Largest table size: 512² × 24 colour entries (75 MB), a few seconds to build.
+  /// Largest table size: 512² × 24 colour entries of 16 bytes (100 MB), a few seconds to
+  /// build.
   static constexpr int kMaxTableSize = 512;
 
   /// Builds the tables (this is the integrator's "prepare" time). Throws
   /// std::invalid_argument unless 2 <= tableSize <= kMaxTableSize and unitDistance > 0.
   PreintegratedIntegrator(const TransferFunction& tf, double unitDistance, int tableSize);
   /// Colour and transmittance of one crossing from the tables; zero length or a
-  /// non-finite scalar gives {0, 1}. Neither throws nor allocates.
-  SegmentRadiance integrate(const Segment& seg) const;
+  /// non-finite scalar gives {0, 1}. Neither throws nor allocates. Inline: a crossing with
+  /// both scalars in the knot range (the common case) is one lookup, with no call.
+  SegmentRadiance integrate(const Segment& seg) const {
+    const double length = seg.length();
+    const double fi = (seg.sEnter - m_sMin) * m_invStep, fj = (seg.sExit - m_sMin) * m_invStep;
+    // A NaN fails every comparison and takes the general path, which rejects it.
+    if (length > 0.0 && fi >= 0.0 && fi <= m_last && fj >= 0.0 && fj <= m_last)
+      return lookup(fi, fj, length);
+    return integrateGeneral(seg);
+  }
 
   /// Scalar nodes per table axis.
   int tableSize() const { return m_size; }
@@ -61,17 +77,60 @@ class PreintegratedIntegrator {
   PreintegrationError errorBound(double maxLength) const;
 
  private:
-  SegmentRadiance lookup(double sFront, double sBack, double length) const;
+  // Table coordinates fi, fj in [0, size − 1] (node units) of the entry and exit scalars.
+  SegmentRadiance lookup(double fi, double fj, double length) const;
+  // Scalars inside the knot range (clamped onto it against rounding).
+  SegmentRadiance lookupScalars(double sFront, double sBack, double length) const;
+  // Every crossing: rejects bad ones, cuts off the parts outside the knot range.
+  SegmentRadiance integrateGeneral(const Segment& seg) const;
   double scalarAt(int node) const { return m_sMin + node * m_step; }
 
   ExactIntegrator m_exact;
   int m_size = 0;
+  double m_last = 1.0;  // m_size − 1, the largest table coordinate
   double m_sMin = 0.0, m_sMax = 0.0, m_step = 1.0, m_invStep = 1.0;
   double m_unit = 1.0;
+  float m_invUnit = 1.0f;
   glm::dvec3 m_colorBelow{0.0}, m_colorAbove{0.0};  // constant outside the knots
   double m_sigmaBelow = 0.0, m_sigmaAbove = 0.0;
   std::vector<double> m_meanSigma;  // [i·size + j]: mean extinction from s_i to s_j
-  std::vector<float> m_ratio;       // [((i·size + j)·kLengthLevels + m)·3 + c]: R
+  std::vector<float> m_ratio;       // [((i·size + j)·kLengthLevels + m)·4 + c]: R, c < 3
 };
+
+inline SegmentRadiance PreintegratedIntegrator::lookup(double fi, double fj, double length) const {
+  const int i = std::min(int(fi), m_size - 2), j = std::min(int(fj), m_size - 2);
+  const double a = fi - i, b = fj - j;
+  const size_t n = size_t(m_size);
+  const size_t ij = size_t(i) * n + j;
+  // Bilinear mean extinction, as lerps: equal corners give their value exactly.
+  const double* ms = m_meanSigma.data() + ij;
+  const double mean0 = ms[0] + b * (ms[1] - ms[0]), mean1 = ms[n] + b * (ms[n + 1] - ms[n]);
+  const ExpDecay decay = expDecay(length * (mean0 + a * (mean1 - mean0)));
+  // The length coordinate v = 1 − 1/√(1 + L/u) in single precision: it only places the
+  // lookup between two levels.
+  const float fm =
+      (1.0f - 1.0f / std::sqrt(1.0f + float(length) * m_invUnit)) * float(kLengthLevels - 1);
+  const int m = std::min(int(fm), kLengthLevels - 2);
+  const float c = fm - float(m), fb = float(b), fa = float(a);
+  // Trilinear R as lerps over v, then s_b, then s_f; one four-lane vector (RGB and the
+  // pad) per entry (GCC/Clang vector extension: SSE on x86-64).
+  using Lanes = float __attribute__((vector_size(16)));
+  constexpr size_t kEntry = 4, kRow = size_t(kLengthLevels) * kEntry;
+  const float* p00 = m_ratio.data() + (ij * kLengthLevels + m) * kEntry;
+  const auto lerpLevels = [c](const float* p) {
+    Lanes lo, hi;
+    std::memcpy(&lo, p, sizeof lo);
+    std::memcpy(&hi, p + kEntry, sizeof hi);
+    return lo + c * (hi - lo);
+  };
+  const Lanes r00 = lerpLevels(p00), r01 = lerpLevels(p00 + kRow);
+  const Lanes r10 = lerpLevels(p00 + n * kRow), r11 = lerpLevels(p00 + n * kRow + kRow);
+  const Lanes r0 = r00 + fb * (r01 - r00), r1 = r10 + fb * (r11 - r10);
+  const Lanes ratio = r0 + fa * (r1 - r0);
+  SegmentRadiance out;
+  out.transmittance = decay.transmittance;
+  out.color = glm::dvec3(ratio[0], ratio[1], ratio[2]) * decay.opacity;
+  return out;
+}
 
 }  // namespace tet

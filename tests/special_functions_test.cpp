@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace tet {
 namespace {
@@ -79,6 +80,34 @@ TEST(Erfcx, HasItsAsymptoticTailForHugeArguments) {
   // erfcx(x)·x√π = 1 − 1/(2x²) + 3/(4x⁴) − …
   for (double x : {1e4, 1e10, 1e150})
     EXPECT_NEAR(erfcx(x) * x * sqrtPi, 1.0 - 0.5 / (x * x), 1e-15) << x;
+}
+
+// Against long double libm (an independent path): both outputs to a few ulp relative,
+// over depths from 1e-300 (where 1 − T must not round to 0) to 708, densely around the
+// reduction's boundaries (τ = (k + ½)·ln 2).
+TEST(ExpDecay, AgreesWithLongDoubleExpAndExpm1) {
+  std::vector<double> taus;
+  for (double t = 1e-300; t < 708.0; t *= 1.0137) taus.push_back(t);
+  for (int k = 0; k < 1021; ++k) {
+    const double edge = (k + 0.5) * 0.6931471805599453;
+    for (double d : {-1e-13, 0.0, 1e-13}) taus.push_back(edge + d * edge);
+  }
+  for (double tau : taus) {
+    const ExpDecay e = expDecay(tau);
+    const long double t = std::exp(-(long double)tau), o = -std::expm1(-(long double)tau);
+    ASSERT_NEAR(e.transmittance, double(t), 1e-15 * double(t)) << tau;
+    ASSERT_NEAR(e.opacity, double(o), 1e-15 * double(o)) << tau;
+  }
+}
+
+TEST(ExpDecay, EndsAreExact) {
+  EXPECT_EQ(expDecay(0.0).transmittance, 1.0);
+  EXPECT_EQ(expDecay(0.0).opacity, 0.0);
+  EXPECT_EQ(expDecay(1e-300).opacity, 1e-300);
+  for (double tau : {708.0, 1000.0, 1e300}) {
+    EXPECT_LT(expDecay(tau).transmittance, 4e-308) << tau;
+    EXPECT_EQ(expDecay(tau).opacity, 1.0) << tau;
+  }
 }
 
 }  // namespace
