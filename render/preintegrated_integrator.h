@@ -102,10 +102,13 @@ inline SegmentRadiance PreintegratedIntegrator::lookup(double fi, double fj, dou
   const double a = fi - i, b = fj - j;
   const size_t n = size_t(m_size);
   const size_t ij = size_t(i) * n + j;
-  // Bilinear mean extinction, as lerps: equal corners give their value exactly.
+  // Bilinear mean extinction. Weights times lengths first: they do not wait for the table,
+  // so only one multiply and two adds follow its loads on the way to the exponential.
   const double* ms = m_meanSigma.data() + ij;
-  const double mean0 = ms[0] + b * (ms[1] - ms[0]), mean1 = ms[n] + b * (ms[n + 1] - ms[n]);
-  const ExpDecay decay = expDecay(length * (mean0 + a * (mean1 - mean0)));
+  const double la = length * a, l1a = length - la;
+  const double tau = (l1a * (1.0 - b)) * ms[0] + (l1a * b) * ms[1] +
+                     ((la * (1.0 - b)) * ms[n] + (la * b) * ms[n + 1]);
+  const ExpDecay decay = expDecay(tau);
   // The length coordinate v = 1 − 1/√(1 + L/u) in single precision: it only places the
   // lookup between two levels.
   const float fm =
