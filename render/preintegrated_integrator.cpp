@@ -41,6 +41,15 @@ PreintegratedIntegrator::PreintegratedIntegrator(const TransferFunction& tf, dou
         << ")";
     throw std::invalid_argument(msg.str());
   }
+  // Level k starts where fm = k: 1 − 1/√q = k/(kLevels − 1), q = ((kLevels − 1)/(kLevels − 1 −
+  // k))².
+  for (size_t v = 0; v < kStartVectors; ++v) {
+    for (int lane = 0; lane < 4; ++lane) {
+      const int k = int(4 * v) + lane + 1;
+      const double w = double(kLevels - 1) / (kLevels - 1 - k);
+      m_levelStarts[v][lane] = k <= kLevels - 2 ? float(w * w) : std::nanf("");
+    }
+  }
   const auto& breaks = tf.breakpoints();
   m_sMin = breaks.front();
   m_sMax = breaks.back() > m_sMin ? breaks.back() : m_sMin + 1.0;

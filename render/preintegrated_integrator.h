@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <glm/glm.hpp>
 #include <vector>
@@ -85,6 +86,14 @@ class PreintegratedIntegrator {
   SegmentRadiance integrateGeneral(const Segment& seg) const;
   double scalarAt(int node) const { return m_sMin + node * m_step; }
 
+  // Four float lanes (GCC/Clang vector extension) and the matching comparison mask.
+  using Lanes = float __attribute__((vector_size(16)));
+  using Mask = int32_t __attribute__((vector_size(16)));
+  // q = 1 + L/u at which level k (1 <= k <= kLengthLevels − 2) starts, four per vector,
+  // NaN pads (never counted).
+  static constexpr size_t kStartVectors = (kLengthLevels - 2 + 3) / 4;
+  Lanes m_levelStarts[kStartVectors];
+
   ExactIntegrator m_exact;
   int m_size = 0;
   double m_last = 1.0;  // m_size − 1, the largest table coordinate
@@ -109,27 +118,35 @@ inline SegmentRadiance PreintegratedIntegrator::lookup(double fi, double fj, dou
   const double tau = (l1a * (1.0 - b)) * ms[0] + (l1a * b) * ms[1] +
                      ((la * (1.0 - b)) * ms[n] + (la * b) * ms[n + 1]);
   const ExpDecay decay = expDecay(tau);
-  // The length coordinate v = 1 − 1/√(1 + L/u) in single precision: it only places the
-  // lookup between two levels.
-  const float fm =
-      (1.0f - 1.0f / std::sqrt(1.0f + float(length) * m_invUnit)) * float(kLengthLevels - 1);
-  const int m = std::min(int(fm), kLengthLevels - 2);
-  const float c = fm - float(m), fb = float(b), fa = float(a);
-  // Trilinear R as lerps over v, then s_b, then s_f; one four-lane vector (RGB and the
-  // pad) per entry (GCC/Clang vector extension: SSE on x86-64).
-  using Lanes = float __attribute__((vector_size(16)));
+  // The length coordinate v = 1 − 1/√(1 + L/u) in single precision (it only places the
+  // lookup between two levels), as fm = v·(kLengthLevels − 1). The level m = ⌊fm⌋ that
+  // the table addresses need is counted by comparing q = 1 + L/u with the levels' starts
+  // (four at a time), which does not wait for the square root and the division; these
+  // only give the fraction c = fm − m, needed last. (Where rounding puts q and fm on
+  // different sides of a level's start, c leaves [0, 1] by ~1e-7: harmless.)
+  const float q = 1.0f + float(length) * m_invUnit;
+  const Lanes qs = {q, q, q, q};
+  Mask count = qs >= m_levelStarts[0];
+  for (size_t k = 1; k < kStartVectors; ++k) count += qs >= m_levelStarts[k];
+  const int m = -(count[0] + count[1] + count[2] + count[3]);
+  const float c = (1.0f - 1.0f / std::sqrt(q)) * float(kLengthLevels - 1) - float(m);
+  const float fb = float(b), fa = float(a);
+  // Trilinear R: bilinear over (s_f, s_b) at levels m and m + 1, then the lerp over v; one
+  // four-lane vector (RGB and the pad) per entry (GCC/Clang vector extension: SSE on
+  // x86-64). Lerps throughout, so that equal corners give their value exactly.
   constexpr size_t kEntry = 4, kRow = size_t(kLengthLevels) * kEntry;
   const float* p00 = m_ratio.data() + (ij * kLengthLevels + m) * kEntry;
-  const auto lerpLevels = [c](const float* p) {
-    Lanes lo, hi;
-    std::memcpy(&lo, p, sizeof lo);
-    std::memcpy(&hi, p + kEntry, sizeof hi);
-    return lo + c * (hi - lo);
+  const auto bilinear = [&](const float* p) {
+    Lanes r00, r01, r10, r11;
+    std::memcpy(&r00, p, sizeof r00);
+    std::memcpy(&r01, p + kRow, sizeof r01);
+    std::memcpy(&r10, p + n * kRow, sizeof r10);
+    std::memcpy(&r11, p + n * kRow + kRow, sizeof r11);
+    const Lanes r0 = r00 + fb * (r01 - r00), r1 = r10 + fb * (r11 - r10);
+    return r0 + fa * (r1 - r0);
   };
-  const Lanes r00 = lerpLevels(p00), r01 = lerpLevels(p00 + kRow);
-  const Lanes r10 = lerpLevels(p00 + n * kRow), r11 = lerpLevels(p00 + n * kRow + kRow);
-  const Lanes r0 = r00 + fb * (r01 - r00), r1 = r10 + fb * (r11 - r10);
-  const Lanes ratio = r0 + fa * (r1 - r0);
+  const Lanes lo = bilinear(p00), hi = bilinear(p00 + kEntry);
+  const Lanes ratio = lo + c * (hi - lo);
   SegmentRadiance out;
   out.transmittance = decay.transmittance;
   out.color = glm::dvec3(ratio[0], ratio[1], ratio[2]) * decay.opacity;

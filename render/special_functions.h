@@ -41,9 +41,10 @@ inline ExpDecay expDecay(double tau) {
   const double a0 = c[0] + c[1] * r, a1 = c[2] + c[3] * r, a2 = c[4] + c[5] * r;
   const double a3 = c[6] + c[7] * r, a4 = c[8] + c[9] * r, a5 = c[10] + c[11] * r;
   const double b0 = a0 + a1 * r2, b1 = a2 + a3 * r2, b2 = a4 + a5 * r2;
-  const double p = r * ((b0 + b1 * r4) + (b2 + c[12] * r4) * r8);
+  const double sum = (b0 + b1 * r4) + (b2 + c[12] * r4) * r8;
   const double scale = std::bit_cast<double>(uint64_t(int64_t(n) + 1023) << 52);  // 2ⁿ
-  return {scale + scale * p, (1.0 - scale) - scale * p};
+  const double scaledP = (scale * r) * sum;  // 2ⁿ·p (2ⁿ·r is ready before the sum)
+  return {scale + scaledP, (1.0 - scale) - scaledP};
 }
 
 /// The scaled complementary error function erfcx(x) = exp(x²)·erfc(x), for x >= 0, to a
