@@ -14,23 +14,11 @@ struct ExpDecay {
   double opacity = 0.0;        ///< 1 − exp(−τ), to full relative precision for small τ too
 };
 
-/// exp(−τ) and 1 − exp(−τ) for 0 <= τ (finite), both to a few ulp relative, with no libm
-/// call and no branch: −τ = n·ln 2 + r with |r| <= ln 2 / 2 (Cody–Waite: ln 2 in two parts),
-/// p = expm1(r) by its Taylor polynomial to r¹³ (remainder < 2e-17 relative), then
-/// T = 2ⁿ + 2ⁿ·p and 1 − T = (1 − 2ⁿ) − 2ⁿ·p: for n = 0 the opacity is −p itself, so thin
-/// crossings keep their precision, for n < 0 nothing cancels. Depths above 708 are taken as
-/// 708 (T ≈ 3e-308 instead of a smaller number or 0).
-inline ExpDecay expDecay(double tau) {
-  constexpr double kInvLn2 = 1.4426950408889634;
-  constexpr double kLn2Hi = 6.93147180369123816490e-01;  // 32 significant bits: n·kLn2Hi exact
-  constexpr double kLn2Lo = 1.90821492927058770002e-10;
-  constexpr double kShift = 6755399441055744.0;  // 1.5·2⁵²: adding it rounds to an integer
-  const double x = -std::min(tau, 708.0);
-  const double n = (x * kInvLn2 + kShift) - kShift;
-  const double r = (x - n * kLn2Hi) - n * kLn2Lo;
-  // expm1(r) = r·Σ_{k=0}^{12} r^k/(k+1)!, the sum by Estrin's scheme (pairs, then pairs of
-  // pairs in r², r⁴, r⁸): a dependency chain of four multiply–adds instead of Horner's
-  // twelve, so that the lookups around it overlap.
+/// expm1(r)/r = Σ_{k=0}^{12} r^k/(k+1)! for |r| <= ln 2 / 2 (Taylor; remainder < 2e-17
+/// relative), by Estrin's scheme (pairs, then pairs of pairs in r², r⁴, r⁸): a dependency
+/// chain of four multiply–adds instead of Horner's twelve, so that the table lookups
+/// around it overlap.
+inline double expm1OverR(double r) {
   constexpr std::array<double, 13> c = [] {
     std::array<double, 13> inverse{};
     double factorial = 1.0;  // exact: 13! < 2⁵³
@@ -41,9 +29,31 @@ inline ExpDecay expDecay(double tau) {
   const double a0 = c[0] + c[1] * r, a1 = c[2] + c[3] * r, a2 = c[4] + c[5] * r;
   const double a3 = c[6] + c[7] * r, a4 = c[8] + c[9] * r, a5 = c[10] + c[11] * r;
   const double b0 = a0 + a1 * r2, b1 = a2 + a3 * r2, b2 = a4 + a5 * r2;
-  const double sum = (b0 + b1 * r4) + (b2 + c[12] * r4) * r8;
+  return (b0 + b1 * r4) + (b2 + c[12] * r4) * r8;
+}
+
+/// exp(−τ) and 1 − exp(−τ) for 0 <= τ (finite), both to a few ulp relative (4e-16
+/// measured), with no libm call: −τ = n·ln 2 + r with |r| <= ln 2 / 2 (Cody–Waite: ln 2 in
+/// two parts), p = expm1(r) = r·expm1OverR(r), then T = 2ⁿ + 2ⁿ·p and 1 − T = (1 − 2ⁿ) −
+/// 2ⁿ·p: for n = 0 the opacity is −p itself, so thin crossings keep their precision, for
+/// n < 0 nothing cancels. Depths up to ln 2 / 2 (n = 0: most crossings of a fine mesh) skip
+/// the reduction. Depths above 708 are taken as 708 (T ≈ 3e-308 instead of a smaller
+/// number or 0).
+inline ExpDecay expDecay(double tau) {
+  constexpr double kHalfLn2 = 0.34657359027997264;
+  if (tau <= kHalfLn2) {
+    const double p = -tau * expm1OverR(-tau);
+    return {1.0 + p, -p};
+  }
+  constexpr double kInvLn2 = 1.4426950408889634;
+  constexpr double kLn2Hi = 6.93147180369123816490e-01;  // 32 significant bits: n·kLn2Hi exact
+  constexpr double kLn2Lo = 1.90821492927058770002e-10;
+  constexpr double kShift = 6755399441055744.0;  // 1.5·2⁵²: adding it rounds to an integer
+  const double x = -std::min(tau, 708.0);
+  const double n = (x * kInvLn2 + kShift) - kShift;
+  const double r = (x - n * kLn2Hi) - n * kLn2Lo;
   const double scale = std::bit_cast<double>(uint64_t(int64_t(n) + 1023) << 52);  // 2ⁿ
-  const double scaledP = (scale * r) * sum;  // 2ⁿ·p (2ⁿ·r is ready before the sum)
+  const double scaledP = (scale * r) * expm1OverR(r);  // 2ⁿ·p (2ⁿ·r is ready before the sum)
   return {scale + scaledP, (1.0 - scale) - scaledP};
 }
 
