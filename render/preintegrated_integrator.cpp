@@ -41,13 +41,14 @@ PreintegratedIntegrator::PreintegratedIntegrator(const TransferFunction& tf, dou
         << ")";
     throw std::invalid_argument(msg.str());
   }
-  // Level k starts where fm = k: 1 − 1/√q = k/(kLevels − 1), q = ((kLevels − 1)/(kLevels − 1 −
-  // k))².
+  // Level k starts where fm = k: 1 − 1/√(1 + L/u) = k/(kLevels − 1), i.e. at
+  // L = u·(w² − 1) with w = (kLevels − 1)/(kLevels − 1 − k).
   for (size_t v = 0; v < kStartVectors; ++v) {
     for (int lane = 0; lane < 4; ++lane) {
       const int k = int(4 * v) + lane + 1;
       const double w = double(kLevels - 1) / (kLevels - 1 - k);
-      m_levelStarts[v][lane] = k <= kLevels - 2 ? float(w * w) : std::nanf("");
+      m_levelStarts[v][lane] =
+          k <= kLevels - 2 ? float(unitDistance * (w * w - 1.0)) : std::nanf("");
     }
   }
   const auto& breaks = tf.breakpoints();

@@ -89,7 +89,7 @@ class PreintegratedIntegrator {
   // Four float lanes (GCC/Clang vector extension) and the matching comparison mask.
   using Lanes = float __attribute__((vector_size(16)));
   using Mask = int32_t __attribute__((vector_size(16)));
-  // q = 1 + L/u at which level k (1 <= k <= kLengthLevels − 2) starts, four per vector,
+  // The length L at which level k (1 <= k <= kLengthLevels − 2) starts, four per vector,
   // NaN pads (never counted).
   static constexpr size_t kStartVectors = (kLengthLevels - 2 + 3) / 4;
   Lanes m_levelStarts[kStartVectors];
@@ -120,15 +120,18 @@ inline SegmentRadiance PreintegratedIntegrator::lookup(double fi, double fj, dou
   const ExpDecay decay = expDecay(tau);
   // The length coordinate v = 1 − 1/√(1 + L/u) in single precision (it only places the
   // lookup between two levels), as fm = v·(kLengthLevels − 1). The level m = ⌊fm⌋ that
-  // the table addresses need is counted by comparing q = 1 + L/u with the levels' starts
-  // (four at a time), which does not wait for the square root and the division; these
-  // only give the fraction c = fm − m, needed last. (Where rounding puts q and fm on
+  // the table addresses need is counted by comparing L with the lengths where the levels
+  // start (four at a time), which does not wait for the square root and the division;
+  // these only give the fraction c = fm − m, needed last. (Where rounding puts L and fm on
   // different sides of a level's start, c leaves [0, 1] by ~1e-7: harmless.)
-  const float q = 1.0f + float(length) * m_invUnit;
-  const Lanes qs = {q, q, q, q};
-  Mask count = qs >= m_levelStarts[0];
-  for (size_t k = 1; k < kStartVectors; ++k) count += qs >= m_levelStarts[k];
-  const int m = -(count[0] + count[1] + count[2] + count[3]);
+  const float lengthF = float(length);
+  const Lanes ls = {lengthF, lengthF, lengthF, lengthF};
+  Mask count = ls >= m_levelStarts[0];  // −1 per level started
+  for (size_t k = 1; k < kStartVectors; ++k) count += ls >= m_levelStarts[k];
+  count += __builtin_shufflevector(count, count, 2, 3, 0, 1);
+  count += __builtin_shufflevector(count, count, 1, 0, 3, 2);
+  const int m = -count[0];
+  const float q = 1.0f + lengthF * m_invUnit;
   const float c = (1.0f - 1.0f / std::sqrt(q)) * float(kLengthLevels - 1) - float(m);
   const float fb = float(b), fa = float(a);
   // Trilinear R: bilinear over (s_f, s_b) at levels m and m + 1, then the lerp over v; one
