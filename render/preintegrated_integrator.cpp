@@ -4,6 +4,7 @@
 #include <oneapi/tbb/parallel_for.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -41,14 +42,29 @@ PreintegratedIntegrator::PreintegratedIntegrator(const TransferFunction& tf, dou
         << ")";
     throw std::invalid_argument(msg.str());
   }
-  // Level k starts where fm = k: 1 − 1/√(1 + L/u) = k/(kLevels − 1), i.e. at
-  // L = u·(w² − 1) with w = (kLevels − 1)/(kLevels − 1 − k).
-  for (size_t v = 0; v < kStartVectors; ++v) {
-    for (int lane = 0; lane < 4; ++lane) {
-      const int k = int(4 * v) + lane + 1;
-      const double w = double(kLevels - 1) / (kLevels - 1 - k);
-      m_levelStarts[v][lane] =
-          k <= kLevels - 2 ? float(unitDistance * (w * w - 1.0)) : std::nanf("");
+  // Level k (1 <= k <= kLevels − 2) starts where fm = k: 1 − 1/√(1 + L/u) = k/(kLevels − 1),
+  // i.e. at L = u·(w² − 1) with w = (kLevels − 1)/(kLevels − 1 − k). Bin the starts' float
+  // bit patterns into cells (see LevelCell).
+  if (!(unitDistance >= 1e-30 && unitDistance <= 1e30)) {
+    std::ostringstream msg;
+    msg << "unit distance " << unitDistance
+        << " is outside the range of the pre-integration tables (1e-30..1e30)";
+    throw std::invalid_argument(msg.str());
+  }
+  std::vector<uint32_t> starts;
+  for (int k = 1; k <= kLevels - 2; ++k) {
+    const double w = double(kLevels - 1) / (kLevels - 1 - k);
+    starts.push_back(std::bit_cast<uint32_t>(float(unitDistance * (w * w - 1.0))));
+  }
+  m_cellBase = int(starts.front() >> kCellShift);
+  m_cellLast = int(starts.back() >> kCellShift) + 1 - m_cellBase;
+  m_levelCells.assign(size_t(m_cellLast) + 1, LevelCell{});
+  for (int c = 0; c <= m_cellLast; ++c) {
+    LevelCell& cell = m_levelCells[size_t(c)];
+    for (uint32_t start : starts) {
+      const int at = int(start >> kCellShift) - m_cellBase;
+      if (at < c) ++cell.below;
+      if (at == c) cell.startBits = start;  // at most one: starts are >= 9% apart
     }
   }
   const auto& breaks = tf.breakpoints();

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -86,13 +87,19 @@ class PreintegratedIntegrator {
   SegmentRadiance integrateGeneral(const Segment& seg) const;
   double scalarAt(int node) const { return m_sMin + node * m_step; }
 
-  // Four float lanes (GCC/Clang vector extension) and the matching comparison mask.
+  // Four float lanes (GCC/Clang vector extension).
   using Lanes = float __attribute__((vector_size(16)));
-  using Mask = int32_t __attribute__((vector_size(16)));
-  // The length L at which level k (1 <= k <= kLengthLevels − 2) starts, four per vector,
-  // NaN pads (never counted).
-  static constexpr size_t kStartVectors = (kLengthLevels - 2 + 3) / 4;
-  Lanes m_levelStarts[kStartVectors];
+  // Level index from the bits of a float length: cells of 2⁻⁶ of an octave (the bits
+  // above kCellShift), each holding at most one level start (consecutive starts are at
+  // least 9% apart). `below` counts the starts below the cell, `startBits` is the bit
+  // pattern of the start inside it (UINT32_MAX if none).
+  struct LevelCell {
+    uint32_t startBits = UINT32_MAX;
+    int below = 0;
+  };
+  static constexpr int kCellShift = 23 - 6;
+  int m_cellBase = 0, m_cellLast = 0;  // cell index of the first start; last cell
+  std::vector<LevelCell> m_levelCells;
 
   ExactIntegrator m_exact;
   int m_size = 0;
@@ -120,17 +127,17 @@ inline SegmentRadiance PreintegratedIntegrator::lookup(double fi, double fj, dou
   const ExpDecay decay = expDecay(tau);
   // The length coordinate v = 1 − 1/√(1 + L/u) in single precision (it only places the
   // lookup between two levels), as fm = v·(kLengthLevels − 1). The level m = ⌊fm⌋ that
-  // the table addresses need is counted by comparing L with the lengths where the levels
-  // start (four at a time), which does not wait for the square root and the division;
-  // these only give the fraction c = fm − m, needed last. (Where rounding puts L and fm on
-  // different sides of a level's start, c leaves [0, 1] by ~1e-7: harmless.)
+  // the table addresses need comes from the bits of L (a float): its exponent and top
+  // mantissa bits pick a cell of m_levelCells, and one integer comparison with the level
+  // start inside that cell (there is at most one) finishes the count. That does not wait
+  // for the square root and the division, which only give the fraction c = fm − m,
+  // needed last. (Where rounding puts L and fm on different sides of a level's start, c
+  // leaves [0, 1] by ~1e-7: harmless.)
   const float lengthF = float(length);
-  const Lanes ls = {lengthF, lengthF, lengthF, lengthF};
-  Mask count = ls >= m_levelStarts[0];  // −1 per level started
-  for (size_t k = 1; k < kStartVectors; ++k) count += ls >= m_levelStarts[k];
-  count += __builtin_shufflevector(count, count, 2, 3, 0, 1);
-  count += __builtin_shufflevector(count, count, 1, 0, 3, 2);
-  const int m = -count[0];
+  const uint32_t bits = std::bit_cast<uint32_t>(lengthF);  // ordered like L (L > 0)
+  const LevelCell& cell =
+      m_levelCells[size_t(std::clamp(int(bits >> kCellShift) - m_cellBase, 0, m_cellLast))];
+  const int m = cell.below + int(bits >= cell.startBits);
   const float q = 1.0f + lengthF * m_invUnit;
   const float c = (1.0f - 1.0f / std::sqrt(q)) * float(kLengthLevels - 1) - float(m);
   const float fb = float(b), fa = float(a);
