@@ -8,24 +8,13 @@
 #include <numeric>
 #include <random>
 
+#include "test_support.h"
+
 namespace tet {
 namespace {
 
-using Face = std::array<uint32_t, 3>;
-
-std::map<Face, int> faceUse(const std::vector<Tet>& tets) {
-  std::map<Face, int> use;
-  for (const Tet& t : tets) {
-    for (int skip = 0; skip < 4; ++skip) {
-      Face f{};
-      for (int k = 0, n = 0; k < 4; ++k)
-        if (k != skip) f[n++] = t[k];
-      std::sort(f.begin(), f.end());
-      ++use[f];
-    }
-  }
-  return use;
-}
+using testing::Face;
+using testing::faceUse;
 
 double totalAbsVolume(const std::vector<glm::dvec3>& p, const std::vector<Tet>& tets) {
   double sum = 0.0;

@@ -6,25 +6,13 @@
 #include <algorithm>
 #include <map>
 
+#include "test_support.h"
+
 namespace tet {
 namespace {
 
-using Face = std::array<uint32_t, 3>;
-
-// How many tets hold each face (vertex indices sorted).
-std::map<Face, int> faceUse(const std::vector<Tet>& tets) {
-  std::map<Face, int> use;
-  for (const Tet& t : tets) {
-    for (int skip = 0; skip < 4; ++skip) {
-      Face f{};
-      for (int k = 0, n = 0; k < 4; ++k)
-        if (k != skip) f[n++] = t[k];
-      std::sort(f.begin(), f.end());
-      ++use[f];
-    }
-  }
-  return use;
-}
+using testing::Face;
+using testing::faceUse;
 
 // A face lies on the grid's boundary when all three vertices share an extreme coordinate.
 bool onBoundary(const Face& f, const GridDims& d) {

@@ -3,11 +3,16 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <limits>
+#include <map>
 #include <utility>
+#include <vector>
 
 #include "mesh/bounds.h"
+#include "mesh/tet_mesh.h"
 #include "render/ray.h"
 
 namespace tet::testing {
@@ -28,6 +33,25 @@ inline double boxChord(const Ray& ray, const Bounds& box) {
     t1 = std::min(t1, tb);
   }
   return t1 > t0 ? t1 - t0 : 0.0;
+}
+
+/// A triangle as its three vertex indices, sorted.
+using Face = std::array<uint32_t, 3>;
+
+/// How many tets hold each face: the count a conformity check is built on (interior faces
+/// of a conforming mesh are held by exactly two tets, boundary faces by one).
+inline std::map<Face, int> faceUse(const std::vector<Tet>& tets) {
+  std::map<Face, int> use;
+  for (const Tet& t : tets) {
+    for (int skip = 0; skip < 4; ++skip) {
+      Face f{};
+      for (int k = 0, n = 0; k < 4; ++k)
+        if (k != skip) f[n++] = t[k];
+      std::sort(f.begin(), f.end());
+      ++use[f];
+    }
+  }
+  return use;
 }
 
 }  // namespace tet::testing

@@ -14,6 +14,7 @@
 
 #include "io/mesh_reader.h"
 #include "io/mesh_writer.h"
+#include "test_support.h"
 
 namespace tet {
 namespace {
@@ -67,19 +68,8 @@ void putBE(std::string& out, T value) {
   for (size_t k = 0; k < sizeof(T); ++k) out.push_back(char(b[sizeof(T) - 1 - k]));
 }
 
-using Face = std::array<uint32_t, 3>;
-std::map<Face, int> faceUse(const std::vector<Tet>& tets) {
-  std::map<Face, int> use;
-  for (const Tet& t : tets)
-    for (int skip = 0; skip < 4; ++skip) {
-      Face f{};
-      for (int k = 0, n = 0; k < 4; ++k)
-        if (k != skip) f[n++] = t[k];
-      std::sort(f.begin(), f.end());
-      ++use[f];
-    }
-  return use;
-}
+using testing::Face;
+using testing::faceUse;
 
 // Two unit hexahedra sharing the face x = 1; points numbered so that the shared face's
 // smallest vertex is not where either cell's own order would put it.

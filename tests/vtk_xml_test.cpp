@@ -14,6 +14,7 @@
 #include <set>
 
 #include "io/mesh_reader.h"
+#include "test_support.h"
 
 namespace tet {
 namespace {
@@ -228,19 +229,8 @@ std::string twoHexVtu(const Encoding& e, const std::string& connectivityType = "
          w.footer();
 }
 
-using Face = std::array<uint32_t, 3>;
-std::map<Face, int> faceUse(const std::vector<Tet>& tets) {
-  std::map<Face, int> use;
-  for (const Tet& t : tets)
-    for (int skip = 0; skip < 4; ++skip) {
-      Face f{};
-      for (int k = 0, n = 0; k < 4; ++k)
-        if (k != skip) f[n++] = t[k];
-      std::sort(f.begin(), f.end());
-      ++use[f];
-    }
-  return use;
-}
+using testing::Face;
+using testing::faceUse;
 
 // A triangle on the surface of the box [0,2]×[0,1]×[0,1]: its three vertices share a
 // coordinate at the box's extreme.
