@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 
 #include "apps/commands.h"
@@ -137,9 +138,10 @@ int renderCommand(const std::vector<std::string>& words) {
     std::printf(
         "wrote %s (%dx%d): %s, %zu tets (%llu kept), load %.3f s, prepare %.3f s, "
         "trace %.3f s\n",
-        out.c_str(), camera.width(), camera.height(), scene.meshLabel.c_str(),
-        scene.mesh.tetCount(), (unsigned long long)source->stats().tetsKept, scene.loadSeconds,
-        prepareSeconds, trace.traceSeconds);
+        std::filesystem::absolute(out).lexically_normal().c_str(), camera.width(), camera.height(),
+        scene.meshLabel.c_str(), scene.mesh.tetCount(),
+        (unsigned long long)source->stats().tetsKept, scene.loadSeconds, prepareSeconds,
+        trace.traceSeconds);
   }
   return 0;
 }
