@@ -2,12 +2,17 @@
 // Shared helpers for the tests: independent reference computations, not code under test.
 #pragma once
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <filesystem>
+#include <fstream>
 #include <limits>
 #include <map>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -52,6 +57,32 @@ inline std::map<Face, int> faceUse(const std::vector<Tet>& tets) {
     }
   }
   return use;
+}
+
+/// A folder of this test binary's own under the system temporary folder, named by
+/// `prefix` and the process id (the first call's prefix names it), removed at exit.
+inline std::filesystem::path scratchDir(const std::string& prefix) {
+  struct Folder {
+    std::filesystem::path path;
+    ~Folder() {
+      std::error_code ec;
+      std::filesystem::remove_all(path, ec);
+    }
+  };
+  static const Folder folder{[&] {
+    const auto dir = std::filesystem::temp_directory_path() / (prefix + std::to_string(::getpid()));
+    std::filesystem::create_directories(dir);
+    return dir;
+  }()};
+  return folder.path;
+}
+
+/// Writes `bytes` to `name` in `dir` and returns its path.
+inline std::filesystem::path writeFileIn(const std::filesystem::path& dir, const std::string& name,
+                                         const std::string& bytes) {
+  const auto path = dir / name;
+  std::ofstream(path, std::ios::binary) << bytes;
+  return path;
 }
 
 }  // namespace tet::testing

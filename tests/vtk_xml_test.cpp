@@ -21,27 +21,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path tempDir() {
-  const fs::path dir = fs::temp_directory_path() / ("tet_vtk_xml_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir;
-}
-
-// Removes the temporary folder once every test of the binary has run.
-class TempDirCleanup : public ::testing::Environment {
- public:
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(tempDir(), ec);
-  }
-};
-[[maybe_unused]] const auto* const kCleanup =
-    ::testing::AddGlobalTestEnvironment(new TempDirCleanup);
+fs::path tempDir() { return testing::scratchDir("tet_vtk_xml_"); }
 
 fs::path writeFile(const std::string& name, const std::string& bytes) {
-  const fs::path path = tempDir() / name;
-  std::ofstream(path, std::ios::binary) << bytes;
-  return path;
+  return testing::writeFileIn(tempDir(), name, bytes);
 }
 
 TetMesh read(const fs::path& path, const std::string& field = "") {
