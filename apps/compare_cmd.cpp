@@ -20,11 +20,6 @@
 namespace tet {
 namespace {
 
-// Every backend there is, in report order; the first is the reference for image differences.
-// A backend the factory does not know yet (walk, before it lands) is skipped and reported.
-constexpr BackendKind kAllBackends[] = {BackendKind::kProjection, BackendKind::kBvh,
-                                        BackendKind::kWalk};
-
 std::vector<cli::OptionSpec> compareOptionSpecs() {
   std::vector<cli::OptionSpec> specs;
   for (auto& s : sceneOptionSpecs())
@@ -152,7 +147,7 @@ int compareCommand(const std::vector<std::string>& words) {
     const auto start = std::chrono::steady_clock::now();
     try {
       run.source = makeSegmentSource(kind, scene.mesh, camera, scene.tf, scene.source);
-    } catch (const std::invalid_argument& e) {
+    } catch (const BackendUnavailable& e) {
       unavailable.push_back(std::string(backendName(kind)) + ": " + e.what());
       continue;
     }

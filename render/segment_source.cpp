@@ -51,7 +51,7 @@ std::unique_ptr<SegmentSource> makeSegmentSource(BackendKind kind, const TetMesh
     default:
       break;
   }
-  throw std::invalid_argument(std::string("backend '") + backendName(kind) +
+  throw BackendUnavailable(std::string("backend '") + backendName(kind) +
                               "' is not available in this build");
 }
 

@@ -4,6 +4,8 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <stdexcept>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -64,8 +66,19 @@ class RaySegmentSource : public SegmentSource {
 };
 
 enum class BackendKind { kProjection, kBvh, kWalk };
+/// Every backend there is, in report order (compare takes the first as its reference).
+inline constexpr BackendKind kAllBackends[] = {BackendKind::kProjection, BackendKind::kBvh,
+                                               BackendKind::kWalk};
 std::optional<BackendKind> parseBackendKind(std::string_view name);
 const char* backendName(BackendKind kind);
+
+/// Thrown when a backend is not part of this build. Distinct from bad input
+/// (std::invalid_argument) and from a mesh a backend cannot handle, so that callers and
+/// tests can tell "not built" from "rejected".
+class BackendUnavailable : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 /// Options common to every backend.
 struct SourceOptions {
@@ -74,8 +87,8 @@ struct SourceOptions {
   bool cull = true;
 };
 
-/// Builds the named backend for one view. Throws std::invalid_argument when the backend is
-/// not available. The mesh and transfer function must outlive the source.
+/// Builds the named backend for one view. Throws BackendUnavailable when the backend is
+/// not part of this build. The mesh and transfer function must outlive the source.
 std::unique_ptr<SegmentSource> makeSegmentSource(BackendKind kind, const TetMesh& mesh,
                                                  const Camera& camera, const TransferFunction& tf,
                                                  const SourceOptions& options = {});
