@@ -35,7 +35,10 @@ set_target_properties(OpenImageIO::OpenImageIO PROPERTIES INTERFACE_INCLUDE_DIRE
 # Compiler flags live in one INTERFACE target (STYLE.md).
 add_library(tet_flags INTERFACE)
 target_compile_features(tet_flags INTERFACE cxx_std_20)
-target_compile_options(tet_flags INTERFACE -Wall -Wextra -Wpedantic)
+target_compile_options(tet_flags INTERFACE -Wall -Wextra -Wpedantic
+  # Watertightness rests on evaluating each face plane with the same operations in every
+  # translation unit: no contraction into fused multiply-adds, whatever -march says.
+  -ffp-contract=off)
 target_include_directories(tet_flags INTERFACE "${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_definitions(tet_flags INTERFACE GLM_FORCE_CXX17)
 

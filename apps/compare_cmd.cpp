@@ -150,6 +150,11 @@ int compareCommand(const std::vector<std::string>& words) {
     } catch (const BackendUnavailable& e) {
       unavailable.push_back(std::string(backendName(kind)) + ": " + e.what());
       continue;
+    } catch (const std::invalid_argument& e) {
+      // A backend that refuses this mesh (the walk, on overlapping tets) is reported and
+      // left out; the others are still compared.
+      unavailable.push_back(std::string(backendName(kind)) + ": " + e.what());
+      continue;
     }
     const Integrator integrator = makeIntegrator(scene.integrator, scene.tf);
     run.prepareSeconds = secondsSince(start);

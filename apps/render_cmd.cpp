@@ -121,6 +121,7 @@ int renderCommand(const std::vector<std::string>& words) {
         {"rays", trace.rays},
         {"segments", trace.segments},
         {"segments_integrated", trace.integrated},
+        {"walk_steps", trace.steps},
         {"rays_per_s", trace.traceSeconds > 0 ? trace.rays / trace.traceSeconds : 0.0},
         {"segments_per_s", trace.traceSeconds > 0 ? trace.segments / trace.traceSeconds : 0.0},
         {"build_s", s.buildSeconds},

@@ -12,6 +12,10 @@ add_library(tet_render
   preintegrated_integrator.cpp
   image_metrics.cpp
   segment_source.cpp
+  cull_mask.cpp
+  view_cull.cpp
+  walk_mesh.cpp
+  walk_source.cpp
   projection_source.cpp
   embree_source.cpp
   renderer.cpp

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
-// The one translation unit that includes Embree (STYLE.md: heavy dependencies behind one file).
+// The one translation unit that includes Embree (STYLE.md: heavy dependencies behind one file):
+// the bvh backend and the walk's entry BVH.
 #include "render/embree_source.h"
 
 #include <embree3/rtcore.h>
@@ -15,6 +16,8 @@
 #include <mutex>
 #include <stdexcept>
 #include <string>
+
+#include "render/entry_bvh.h"
 
 namespace tet {
 namespace {
@@ -127,28 +130,6 @@ void recordCandidate(const RTCIntersectFunctionNArguments* args) {
 
 }  // namespace
 
-bool tetOutsideView(const Camera& camera, const std::array<glm::dvec3, 4>& p) {
-  // Camera coordinates: a = along m_Right, b = along m_Up (scaled so the image spans
-  // [−1, 1] at unit depth, or always for orthographic), d = depth along forward.
-  const glm::dvec3 right = camera.right() / glm::dot(camera.right(), camera.right());
-  const glm::dvec3 up = camera.up() / glm::dot(camera.up(), camera.up());
-  bool allBehind = true;
-  bool out[4] = {true, true, true, true};  // a > d, a < −d, b > d, b < −d
-  for (const glm::dvec3& x : p) {
-    const glm::dvec3 v = x - camera.eye();
-    const double d = glm::dot(v, camera.forward());
-    const double a = glm::dot(v, right), b = glm::dot(v, up);
-    const double s = camera.orthographic() ? 1.0 : d;
-    const double margin = 1e-9 * (std::abs(a) + std::abs(b) + std::abs(s));
-    allBehind = allBehind && d <= 0.0;
-    out[0] = out[0] && a - s > margin;
-    out[1] = out[1] && a + s < -margin;
-    out[2] = out[2] && b - s > margin;
-    out[3] = out[3] && b + s < -margin;
-  }
-  return allBehind || out[0] || out[1] || out[2] || out[3];
-}
-
 EmbreeSource::EmbreeSource(const TetMesh& mesh, const Camera& camera, const TransferFunction& tf,
                            const SourceOptions& options)
     : RaySegmentSource(camera), m_mesh(mesh) {
@@ -253,6 +234,180 @@ void EmbreeSource::raySegments(const Ray& ray, std::vector<Segment>& out) const 
   for (const uint32_t prim : candidates) {
     if (auto seg = crossTet(m_mesh, m_kept[prim], ray)) out.push_back(*seg);
   }
+}
+
+// ---- EntryBvh: the neighbour walk's first hit ---------------------------------------------
+
+namespace {
+
+// What the entry BVH's bounds callback reads during the build.
+struct EntryInput {
+  const TetMesh* mesh = nullptr;
+  const std::vector<uint32_t>* tets = nullptr;
+  glm::dvec3 centre{0.0};
+  double padding = 0.0;
+};
+
+}  // namespace
+
+struct EntryBvh::Embree {
+  ErrorSink errors;
+  std::atomic<int64_t> bytes{0};
+  RTCDevice device = nullptr;
+  RTCScene scene = nullptr;
+  EntryInput input;
+
+  Embree() {
+    device = rtcNewDevice(nullptr);
+    if (!device)
+      throw std::runtime_error("Embree: cannot create a device (error " +
+                               std::to_string(int(rtcGetDeviceError(nullptr))) + ")");
+    rtcSetDeviceErrorFunction(device, onEmbreeError, &errors);
+    rtcSetDeviceMemoryMonitorFunction(device, onEmbreeMemory, &bytes);
+  }
+  ~Embree() {
+    if (scene) rtcReleaseScene(scene);
+    rtcReleaseDevice(device);
+  }
+  Embree(const Embree&) = delete;
+  Embree& operator=(const Embree&) = delete;
+  void check(const char* what) {
+    std::lock_guard<std::mutex> lock(errors.mutex);
+    if (!errors.message.empty())
+      throw std::runtime_error(std::string("walk entry BVH, ") + what + ": " + errors.message);
+  }
+};
+
+namespace {
+
+void entryBounds(const RTCBoundsFunctionArguments* args) {
+  const auto* e = static_cast<const EntryInput*>(args->geometryUserPtr);
+  const auto p = e->mesh->tetPoints((*e->tets)[args->primID]);
+  glm::dvec3 lo = p[0] - e->centre, hi = lo;
+  for (int i = 1; i < 4; ++i)
+    lo = glm::min(lo, p[i] - e->centre), hi = glm::max(hi, p[i] - e->centre);
+  RTCBounds* b = args->bounds_o;
+  b->lower_x = floatBelow(lo.x - e->padding);
+  b->lower_y = floatBelow(lo.y - e->padding);
+  b->lower_z = floatBelow(lo.z - e->padding);
+  b->upper_x = floatAbove(hi.x + e->padding);
+  b->upper_y = floatAbove(hi.y + e->padding);
+  b->upper_z = floatAbove(hi.z + e->padding);
+}
+
+// Per query: the caller's test, and how to turn its answer into Embree's tfar.
+struct EntryContext {
+  RTCIntersectContext base;
+  EntryBvh::Test test;
+  void* user;
+  const std::vector<uint32_t>* tets;
+  double tOffset;   // world t of the float ray's origin
+  double tPadding;  // how far Embree's t may lag behind the double one
+};
+
+// Calls the caller's test; when it reports a crossing, commits a hit just beyond its entry
+// so that traversal skips the boxes behind it (the decision itself stays in double).
+void testEntryCandidate(const RTCIntersectFunctionNArguments* args) {
+  if (!args->valid[0]) return;
+  auto* ctx = reinterpret_cast<EntryContext*>(args->context);
+  const double limit = ctx->test(ctx->user, (*ctx->tets)[args->primID]);
+  if (!(limit < std::numeric_limits<double>::infinity())) return;
+  auto* rayhit = reinterpret_cast<RTCRayHit*>(args->rayhit);
+  const float tfar = floatAbove(limit - ctx->tOffset + ctx->tPadding);
+  if (tfar < rayhit->ray.tfar) {
+    rayhit->ray.tfar = tfar;
+    rayhit->hit.geomID = args->geomID;
+    rayhit->hit.primID = args->primID;
+  }
+}
+
+}  // namespace
+
+EntryBvh::EntryBvh(const TetMesh& mesh, std::vector<uint32_t> tets) : m_tets(std::move(tets)) {
+  const Bounds& bounds = mesh.bounds();
+  double radius = 0.0;
+  if (!bounds.empty()) {
+    m_centre = 0.5 * (bounds.lo + bounds.hi);
+    radius = glm::length(bounds.hi - bounds.lo) * 0.5;
+    m_lo = bounds.lo - m_centre;
+    m_hi = bounds.hi - m_centre;
+  }
+  // Float ray from a point within the padded bounds (the query starts it there), t up to
+  // the bounds' diagonal: each coordinate within radius of the centre, rounded to 2^-24
+  // relative per component; doubled for Embree's own rounding in traversal.
+  m_padding = 16.0 * std::ldexp(radius + 1e-300, -24);
+  m_embree = std::make_unique<Embree>();
+  Embree& e = *m_embree;
+  e.check("creating the device");
+  e.input = EntryInput{&mesh, &m_tets, m_centre, m_padding};
+  e.scene = rtcNewScene(e.device);
+  rtcSetSceneFlags(e.scene, RTC_SCENE_FLAG_ROBUST);
+  rtcSetSceneBuildQuality(e.scene, RTC_BUILD_QUALITY_MEDIUM);
+  if (!m_tets.empty()) {
+    RTCGeometry geometry = rtcNewGeometry(e.device, RTC_GEOMETRY_TYPE_USER);
+    rtcSetGeometryUserPrimitiveCount(geometry, unsigned(m_tets.size()));
+    rtcSetGeometryUserData(geometry, &e.input);
+    rtcSetGeometryBoundsFunction(geometry, entryBounds, &e.input);
+    rtcSetGeometryIntersectFunction(geometry, testEntryCandidate);
+    rtcCommitGeometry(geometry);
+    rtcAttachGeometry(e.scene, geometry);
+    rtcReleaseGeometry(geometry);
+  }
+  {
+    FlushDenormals ftz;
+    rtcCommitScene(e.scene);
+  }
+  e.check("building");
+}
+
+EntryBvh::~EntryBvh() = default;
+
+uint64_t EntryBvh::memoryBytes() const {
+  return uint64_t(std::max<int64_t>(0, m_embree->bytes.load())) +
+         m_tets.capacity() * sizeof(uint32_t);
+}
+
+void EntryBvh::query(const Ray& ray, double tStart, double tEnd, Test test, void* user) const {
+  if (m_tets.empty() || !(tStart <= tEnd)) return;
+  // Clip to the padded bounds (slab test in double, relative to the centre) and start the
+  // float ray where it enters them: its rounding is then relative to the mesh's size, which
+  // the boxes are padded for, however far the eye.
+  const glm::dvec3 rel = ray.origin - m_centre;
+  const double margin = 2.0 * m_padding;
+  for (int a = 0; a < 3; ++a) {
+    const double lo = m_lo[a] - margin, hi = m_hi[a] + margin;
+    if (ray.dir[a] == 0.0) {
+      if (rel[a] < lo || rel[a] > hi) return;
+      continue;
+    }
+    double ta = (lo - rel[a]) / ray.dir[a], tb = (hi - rel[a]) / ray.dir[a];
+    if (ta > tb) std::swap(ta, tb);
+    tStart = std::max(tStart, ta - margin);
+    tEnd = std::min(tEnd, tb + margin);
+  }
+  if (!(tStart <= tEnd)) return;
+  const glm::dvec3 o = rel + tStart * ray.dir;
+  EntryContext context;
+  rtcInitIntersectContext(&context.base);
+  context.test = test;
+  context.user = user;
+  context.tets = &m_tets;
+  context.tOffset = tStart;
+  context.tPadding = 4.0 * m_padding;
+  RTCRayHit query{};
+  query.ray.org_x = float(o.x);
+  query.ray.org_y = float(o.y);
+  query.ray.org_z = float(o.z);
+  query.ray.dir_x = float(ray.dir.x);
+  query.ray.dir_y = float(ray.dir.y);
+  query.ray.dir_z = float(ray.dir.z);
+  query.ray.tnear = 0.0f;
+  query.ray.tfar = std::isfinite(tEnd) ? floatAbove(tEnd - tStart + context.tPadding)
+                                       : std::numeric_limits<float>::infinity();
+  query.ray.mask = 0xFFFFFFFFu;
+  query.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  FlushDenormals ftz;
+  rtcIntersect1(m_embree->scene, &context.base, &query);
 }
 
 }  // namespace tet

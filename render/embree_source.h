@@ -7,14 +7,9 @@
 #include <vector>
 
 #include "render/segment_source.h"
+#include "render/view_cull.h"
 
 namespace tet {
-
-/// True when no pixel ray of `camera` can cross the tet with positive length: all four
-/// vertices lie strictly outside one side of the view frustum (left, right, top, bottom of
-/// the image) or none lies in front of the camera. Convexity makes the vertex test exact up
-/// to a relative margin of 1e-9 kept on the inside.
-bool tetOutsideView(const Camera& camera, const std::array<glm::dvec3, 4>& p);
 
 /// The Embree 3 backend (`--backend bvh`): a BVH over the bounding box of every tet that can
 /// contribute, as one user geometry. Per ray, Embree's traversal reports every tet whose box

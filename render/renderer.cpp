@@ -13,26 +13,9 @@ namespace {
 
 constexpr int kTile = 16;
 
-// Composites sorted crossings front to back. Seed paper eq. 4–5 with premultiplied colour:
-// C += T·c_seg, T *= T_seg, stopping once T < termination.
-template <class Integ>
-size_t composite(const Integ& integ, const std::vector<Segment>& segs, double termination,
-                 glm::dvec3& color, double& transmittance) {
-  size_t used = 0;
-  for (const Segment& seg : segs) {
-    if (transmittance < termination) break;
-    const SegmentRadiance r = integ.integrate(seg);
-    color += transmittance * r.color;
-    transmittance *= r.transmittance;
-    ++used;
-  }
-  return used;
-}
-
 struct Scratch {
-  std::vector<std::vector<Segment>> lists;
-  uint64_t segments = 0;
-  uint64_t integrated = 0;
+  TraceScratch trace;
+  TraceCounts counts;
 };
 
 }  // namespace
@@ -44,47 +27,28 @@ Image render(const Camera& camera, const SegmentSource& source, const Integrator
   Image image(width, height);
   const int tilesX = (width + kTile - 1) / kTile, tilesY = (height + kTile - 1) / kTile;
   const size_t tileCount = size_t(tilesX) * tilesY;
-  tbb::enumerable_thread_specific<Scratch> scratch([] {
-    Scratch s;
-    s.lists.resize(kTile * kTile);
-    return s;
-  });
+  tbb::enumerable_thread_specific<Scratch> scratch;
   std::atomic<size_t> done{0};
-  std::visit(
-      [&](const auto& integ) {
-        // The one parallel loop of the renderer: tiles, in any order, on any thread.
-        tbb::parallel_for(tbb::blocked_range<size_t>(0, tileCount, 1), [&](auto range) {
-          Scratch& s = scratch.local();
-          for (size_t t = range.begin(); t != range.end(); ++t) {
-            const int tx = int(t % tilesX), ty = int(t / tilesX);
-            const TileRect tile{tx * kTile, ty * kTile, std::min(width, (tx + 1) * kTile),
-                                std::min(height, (ty + 1) * kTile)};
-            source.tileSegments(tile, s.lists);
-            for (int y = tile.y0; y < tile.y1; ++y) {
-              for (int x = tile.x0; x < tile.x1; ++x) {
-                auto& segs = s.lists[size_t(y - tile.y0) * tile.width() + (x - tile.x0)];
-                std::sort(segs.begin(), segs.end(), segmentBefore);
-                glm::dvec3 color(0.0);
-                double transmittance = 1.0;
-                s.integrated += composite(integ, segs, settings.termination, color, transmittance);
-                s.segments += segs.size();
-                float* px = image.pixel(x, y);
-                px[0] = float(color.r), px[1] = float(color.g), px[2] = float(color.b);
-                px[3] = float(1.0 - transmittance);
-              }
-            }
-            const size_t finished = ++done;
-            if (settings.progress) settings.progress(finished, tileCount);
-          }
-        });
-      },
-      integrator);
+  // The one parallel loop of the renderer: tiles, in any order, on any thread; one virtual
+  // call per tile into the source, which streams each ray into its compositor.
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, tileCount, 1), [&](auto range) {
+    Scratch& s = scratch.local();
+    for (size_t t = range.begin(); t != range.end(); ++t) {
+      const int tx = int(t % tilesX), ty = int(t / tilesX);
+      const TileRect tile{tx * kTile, ty * kTile, std::min(width, (tx + 1) * kTile),
+                          std::min(height, (ty + 1) * kTile)};
+      source.traceTile(tile, integrator, settings.termination, image, s.trace, s.counts);
+      const size_t finished = ++done;
+      if (settings.progress) settings.progress(finished, tileCount);
+    }
+  });
   if (stats) {
     *stats = TraceStats{};
     stats->rays = uint64_t(width) * height;
     for (const Scratch& s : scratch) {
-      stats->segments += s.segments;
-      stats->integrated += s.integrated;
+      stats->segments += s.counts.segments;
+      stats->integrated += s.counts.integrated;
+      stats->steps += s.counts.steps;
     }
     stats->traceSeconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -26,11 +26,13 @@ struct TraceStats {
   uint64_t rays = 0;
   uint64_t segments = 0;    ///< crossings found by the backend
   uint64_t integrated = 0;  ///< crossings integrated before early termination stopped a ray
+  uint64_t steps = 0;       ///< tets a walk stepped through, visible or not (0 for lists)
   double traceSeconds = 0.0;
 };
 
-/// Traces every pixel: gathers its crossings from `source`, sorts them front to back
-/// (seed paper §2.5), integrates each and composites (§2.6) until T < termination.
+/// Traces every pixel: streams its crossings from `source` front to back (a list source
+/// sorts them first, seed paper §2.5), integrates each and composites (§2.6) until
+/// T < termination.
 /// Image tiles of 16×16 pixels are handed out by one oneTBB parallel_for; each pixel is
 /// computed by one thread from the same inputs, so the image does not depend on the
 /// thread count.

@@ -1,12 +1,16 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 #include "render/segment_source.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
+#include "render/compositor.h"
 #include "render/embree_source.h"
 #include "render/projection_source.h"
 #include "render/ray_tet.h"
+#include "render/walk_mesh.h"
+#include "render/walk_source.h"
 
 namespace tet {
 
@@ -19,6 +23,30 @@ void RaySegmentSource::tileSegments(const TileRect& tile,
       raySegments(m_camera.pixelRay(x, y), list);
     }
   }
+}
+
+void SegmentSource::traceTile(const TileRect& tile, const Integrator& integrator,
+                              double termination, Image& image, TraceScratch& scratch,
+                              TraceCounts& counts) const {
+  scratch.lists.resize(size_t(tile.pixelCount()));
+  tileSegments(tile, scratch.lists);
+  std::visit(
+      [&](const auto& integ) {
+        for (int y = tile.y0; y < tile.y1; ++y) {
+          for (int x = tile.x0; x < tile.x1; ++x) {
+            auto& segs = scratch.lists[size_t(y - tile.y0) * tile.width() + (x - tile.x0)];
+            // Seed paper §2.5: sort by distance, then composite front to back (§2.6).
+            std::sort(segs.begin(), segs.end(), segmentBefore);
+            Compositor compositor(integ, termination);
+            for (const Segment& seg : segs)
+              if (!compositor.add(seg)) break;
+            compositor.store(image.pixel(x, y));
+            counts.segments += segs.size();
+            counts.integrated += compositor.integrated();
+          }
+        }
+      },
+      integrator);
 }
 
 std::optional<BackendKind> parseBackendKind(std::string_view name) {
@@ -48,43 +76,14 @@ std::unique_ptr<SegmentSource> makeSegmentSource(BackendKind kind, const TetMesh
       return std::make_unique<ProjectionSource>(mesh, camera, tf, options);
     case BackendKind::kBvh:
       return std::make_unique<EmbreeSource>(mesh, camera, tf, options);
-    default:
-      break;
+    case BackendKind::kWalk: {
+      auto walk = options.walkMesh;
+      if (!walk || &walk->mesh() != &mesh) walk = std::make_shared<WalkMesh>(mesh);
+      return std::make_unique<WalkSource>(std::move(walk), camera, tf, options);
+    }
   }
   throw BackendUnavailable(std::string("backend '") + backendName(kind) +
-                              "' is not available in this build");
-}
-
-std::vector<uint32_t> contributingTets(const TetMesh& mesh, const TransferFunction& tf, bool cull,
-                                       SourceStats& stats) {
-  std::vector<uint32_t> kept;
-  kept.reserve(mesh.tetCount());
-  stats.tetsTotal = mesh.tetCount();
-  const auto& positions = mesh.positions();
-  for (uint32_t i = 0; i < mesh.tetCount(); ++i) {
-    if (!cull) {
-      kept.push_back(i);
-      continue;
-    }
-    const Tet& t = mesh.tets()[i];
-    if (!(orient3d(positions[t[0]], positions[t[1]], positions[t[2]], positions[t[3]]) > 0.0)) {
-      ++stats.tetsCulledDegenerate;
-      continue;
-    }
-    const auto s = mesh.tetScalars(i);
-    if (!std::isfinite(s[0] + s[1] + s[2] + s[3])) {
-      ++stats.tetsCulledOpacity;
-      continue;
-    }
-    const double lo = std::min(std::min(s[0], s[1]), std::min(s[2], s[3]));
-    const double hi = std::max(std::max(s[0], s[1]), std::max(s[2], s[3]));
-    if (!(tf.maxOpacity(lo, hi) > 0.0)) {
-      ++stats.tetsCulledOpacity;
-      continue;
-    }
-    kept.push_back(i);
-  }
-  return kept;
+                           "' is not available in this build");
 }
 
 std::optional<Segment> crossTet(const TetMesh& mesh, uint32_t tet, const Ray& ray) {

@@ -11,6 +11,9 @@
 
 #include "mesh/tet_mesh.h"
 #include "render/camera.h"
+#include "render/cull_mask.h"
+#include "render/image.h"
+#include "render/integrator.h"
 #include "render/segment.h"
 #include "render/transfer_function.h"
 
@@ -24,28 +27,42 @@ struct TileRect {
   int pixelCount() const { return width() * height(); }
 };
 
-/// What building a backend cost and what it left out ("model only what a scene needs").
-struct SourceStats {
-  uint64_t tetsTotal = 0;             ///< tets in the mesh
-  uint64_t tetsCulledOpacity = 0;     ///< invisible under the transfer function (or NaN scalar)
-  uint64_t tetsCulledDegenerate = 0;  ///< zero volume: they occupy no space
-  uint64_t tetsCulledView = 0;        ///< behind the camera or off-screen
-  uint64_t tetsKept = 0;              ///< entered the backend's structure
-  double buildSeconds = 0.0;          ///< time to build the structure (included in "prepare")
-  uint64_t memoryBytes = 0;           ///< size of the structure
+/// What tracing tiles did; each tracing thread adds to its own.
+struct TraceCounts {
+  uint64_t segments = 0;    ///< crossings the source produced (a walk stops at termination)
+  uint64_t integrated = 0;  ///< crossings integrated and composited
+  uint64_t steps = 0;       ///< tets a walk stepped through (visible or not); 0 for lists
+};
+
+/// Working memory of one tracing thread, reused from tile to tile (the per-ray loop never
+/// allocates once it has grown).
+struct TraceScratch {
+  std::vector<std::vector<Segment>> lists;  ///< per pixel of a tile, for list sources
 };
 
 /// Finds every tetrahedron a pixel's ray crosses. Implementations: projected footprint
 /// lists (the seed paper), an Embree BVH, a neighbour walk. A source is built for one
 /// mesh, camera and transfer function, and is then immutable and safe to query from many
-/// threads at once. Polymorphism at tile granularity: one virtual call per tile.
+/// threads at once. Polymorphism at tile granularity: one virtual call per tile, templates
+/// inside.
+///
+/// The seam is a stream: traceTile() hands each ray's crossings front to back to a
+/// Compositor (render/compositor.h), which says when the ray is opaque enough. A list
+/// source (projection, bvh) gathers, sorts, then streams; an ordered source (the walk)
+/// produces crossings in order and never computes one past early termination.
 class SegmentSource {
  public:
   virtual ~SegmentSource() = default;
   virtual const char* name() const = 0;
   /// Fills out[(y − y0)·width + (x − x0)] with the crossings of pixel (x, y)'s ray, in no
-  /// particular order. `out` holds tile.pixelCount() vectors; each is cleared first.
+  /// particular order; every crossing, whatever the termination. `out` holds
+  /// tile.pixelCount() vectors; each is cleared first.
   virtual void tileSegments(const TileRect& tile, std::vector<std::vector<Segment>>& out) const = 0;
+  /// Renders the tile's pixels into `image`: each ray's crossings front to back through
+  /// `integrator`, stopping once T < termination. The default gathers with tileSegments(),
+  /// sorts by segmentBefore() and composites.
+  virtual void traceTile(const TileRect& tile, const Integrator& integrator, double termination,
+                         Image& image, TraceScratch& scratch, TraceCounts& counts) const;
   virtual const SourceStats& stats() const = 0;
 };
 
@@ -80,11 +97,15 @@ class BackendUnavailable : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+class WalkMesh;
+
 /// Options common to every backend.
 struct SourceOptions {
   /// Leave out tets that contribute nothing: invisible under the transfer function over
   /// their scalar range, of zero volume, or outside the view. Never changes the image.
   bool cull = true;
+  /// The walk's per-mesh structure, to share between views; built when empty.
+  std::shared_ptr<const WalkMesh> walkMesh;
 };
 
 /// Builds the named backend for one view. Throws BackendUnavailable when the backend is
@@ -92,12 +113,6 @@ struct SourceOptions {
 std::unique_ptr<SegmentSource> makeSegmentSource(BackendKind kind, const TetMesh& mesh,
                                                  const Camera& camera, const TransferFunction& tf,
                                                  const SourceOptions& options = {});
-
-/// The tets that can contribute under `tf`: positive volume, finite scalars, and a
-/// positive opacity somewhere over their scalar range. With `cull` false, every tet.
-/// Counts what it left out into `stats`.
-std::vector<uint32_t> contributingTets(const TetMesh& mesh, const TransferFunction& tf, bool cull,
-                                       SourceStats& stats);
 
 /// The crossing record for tet `tet` on `ray`, if the ray crosses it with positive length.
 std::optional<Segment> crossTet(const TetMesh& mesh, uint32_t tet, const Ray& ray);

@@ -206,10 +206,14 @@ TEST(CompareCommand, DefaultSceneHasNoDisagreements) {
   EXPECT_TRUE(report["crossing_sets"]["agree"].get<bool>());
   EXPECT_TRUE(report["exact_reference"]["agree"].get<bool>());
   EXPECT_GT(report["exact_reference"]["exact_crossings"].get<int>(), 0);
-  ASSERT_EQ(report["backends"].size(), 2u);
+  ASSERT_EQ(report["backends"].size(), 3u);
   EXPECT_EQ(report["backends"][1]["backend"], "bvh");
+  EXPECT_EQ(report["backends"][2]["backend"], "walk");
   EXPECT_EQ(report["backends"][0]["segments"], report["backends"][1]["segments"]);
+  // The walk stops at early termination: it produces at most the others' crossings.
+  EXPECT_LE(report["backends"][2]["segments"], report["backends"][0]["segments"]);
   EXPECT_LE(report["image_difference"][0]["max_abs"].get<double>(), 1e-5);
+  EXPECT_LE(report["image_difference"][1]["max_abs"].get<double>(), 1e-5);
 }
 
 TEST(CompareCommand, RejectsABackendOptionAndABadPixel) {

@@ -254,10 +254,14 @@ TEST_P(SegmentSourceTest, CullingNeverChangesTheImage) {
   spec.height = 32;
   const Camera camera(spec);
   const Integrator integ = makeIntegrator({IntegratorKind::kSamples, 8, 0.5}, tf);
-  const auto culled = makeSegmentSource(GetParam(), mesh, camera, tf, SourceOptions{true});
-  const auto all = makeSegmentSource(GetParam(), mesh, camera, tf, SourceOptions{false});
+  const auto culled = makeSegmentSource(GetParam(), mesh, camera, tf, SourceOptions{true, {}});
+  const auto all = makeSegmentSource(GetParam(), mesh, camera, tf, SourceOptions{false, {}});
   EXPECT_GT(culled->stats().tetsCulledOpacity, 0u);
-  EXPECT_GT(culled->stats().tetsCulledView, 0u);
+  // A walk visits only the tets its rays cross: it needs no view culling.
+  if (GetParam() == BackendKind::kWalk)
+    EXPECT_EQ(culled->stats().tetsCulledView, 0u);
+  else
+    EXPECT_GT(culled->stats().tetsCulledView, 0u);
   EXPECT_LT(culled->stats().tetsKept, all->stats().tetsKept);
   EXPECT_EQ(culled->stats().tetsKept + culled->stats().tetsCulledOpacity +
                 culled->stats().tetsCulledView + culled->stats().tetsCulledDegenerate,
@@ -277,8 +281,7 @@ std::string backendParamName(const testing::TestParamInfo<BackendKind>& info) {
   return backendName(info.param);
 }
 
-INSTANTIATE_TEST_SUITE_P(AllBackends, SegmentSourceTest,
-                         testing::Values(BackendKind::kProjection, BackendKind::kBvh),
+INSTANTIATE_TEST_SUITE_P(AllBackends, SegmentSourceTest, testing::ValuesIn(kAllBackends),
                          backendParamName);
 
 // The two backends see the same crossing sets and render images that agree to 1e-5.

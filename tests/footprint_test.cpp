@@ -35,7 +35,7 @@ TEST(Footprint, ToleranceMakesEdgePixelsCandidates) {
 
 // Real tets through the projection backend: an orthographic camera looking down −z.
 ProjectionSource sourceFor(const TetMesh& mesh, const Camera& camera, const TransferFunction& tf) {
-  return ProjectionSource(mesh, camera, tf, SourceOptions{false});
+  return ProjectionSource(mesh, camera, tf, SourceOptions{false, {}});
 }
 
 Camera orthoDownZ() {

@@ -28,7 +28,7 @@ class WatertightTest : public ::testing::TestWithParam<Case> {
 
   std::unique_ptr<SegmentSource> source(const Camera& camera) {
     try {
-      return makeSegmentSource(GetParam().backend, m_mesh, camera, m_tf, SourceOptions{true});
+      return makeSegmentSource(GetParam().backend, m_mesh, camera, m_tf, SourceOptions{true, {}});
     } catch (const BackendUnavailable&) {
       return nullptr;
     }

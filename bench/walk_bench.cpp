@@ -1,0 +1,138 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+// Micro-benchmarks of the fast path: one walk step, the ray–tet exit-face test, and each
+// integrator per crossing. Run:
+//   ./build/bench/walk_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+// Counters: ns per step (walk), ns per call (clipTet, integrators), one thread.
+#include <benchmark/benchmark.h>
+#include <oneapi/tbb/global_control.h>
+
+#include <cmath>
+#include <map>
+#include <memory>
+#include <random>
+
+#include "mesh/grid.h"
+#include "render/integrator.h"
+#include "render/ray_tet.h"
+#include "render/segment_source.h"
+#include "render/walk_mesh.h"
+
+namespace {
+
+// An n³-point alt5 grid spanning [0, 47]³ with a smooth field in [0, 1], built once per n
+// (n = 48: 518,915 tets; n = 12: 6,655 tets, small enough to stay in cache).
+struct GridCase {
+  std::unique_ptr<tet::TetMesh> mesh;
+  std::shared_ptr<const tet::WalkMesh> walk;
+};
+const GridCase& grid(uint32_t n) {
+  static std::map<uint32_t, GridCase> cache;
+  GridCase& c = cache[n];
+  if (c.mesh) return c;
+  c.mesh = std::make_unique<tet::TetMesh>([n] {
+    const tet::GridDims d{n, n, n};
+    auto points = tet::regularGridPoints(d, glm::dvec3(0), glm::dvec3(47.0 / (n - 1)));
+    std::vector<double> scalars(points.size());
+    for (size_t i = 0; i < points.size(); ++i) {
+      const glm::dvec3 p = points[i] / 47.0;
+      scalars[i] = 0.5 + 0.5 * std::sin(6.0 * p.x) * std::cos(5.0 * p.y) * std::sin(4.0 * p.z + 1);
+    }
+    return tet::gridToTetMesh(d, std::move(points), std::move(scalars), tet::GridSplit::kAlt5);
+  }());
+  c.walk = std::make_shared<const tet::WalkMesh>(*c.mesh);
+  return c;
+}
+
+tet::Camera benchCamera(int size) {
+  tet::CameraSpec spec;
+  spec.eye = {80.0, 60.0, 70.0};
+  spec.target = glm::dvec3(23.5);
+  spec.up = {0, 0, 1};
+  spec.fovDeg = 30.0;
+  spec.width = spec.height = size;
+  return tet::Camera(spec);
+}
+
+// A whole tile traced by the walk, one thread; reports ns per step and per crossing.
+// Arg 0: every tet invisible (pure stepping); 1: every tet visible, samples N = 1 (the
+// cheapest integration); 2: every tet visible, exact. Arg 1: grid points per axis.
+void BM_WalkStep(benchmark::State& state) {
+  tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+  const int mode = int(state.range(0));
+  const GridCase& g = grid(uint32_t(state.range(1)));
+  const tet::TransferFunction tf({{0.0, {1, 0.5, 0.2}}, {1.0, {0.2, 0.5, 1}}},
+                                 {{0.0, mode == 0 ? 0.0 : 0.02}, {1.0, mode == 0 ? 0.0 : 0.02}});
+  const tet::Camera camera = benchCamera(256);
+  tet::SourceOptions options;
+  options.walkMesh = g.walk;
+  const auto source = tet::makeSegmentSource(tet::BackendKind::kWalk, *g.mesh, camera, tf, options);
+  tet::IntegratorSettings settings;
+  settings.kind = mode == 2 ? tet::IntegratorKind::kExact : tet::IntegratorKind::kSamples;
+  settings.samples = 1;
+  settings.unitDistance = 1.0;
+  const tet::Integrator integrator = tet::makeIntegrator(settings, tf);
+  tet::Image image(camera.width(), camera.height());
+  tet::TraceScratch scratch;
+  tet::TraceCounts counts;
+  const tet::TileRect tile{96, 96, 160, 160};  // 64×64 rays through the middle
+  for (auto _ : state) {
+    source->traceTile(tile, integrator, 0.0, image, scratch, counts);
+    benchmark::DoNotOptimize(image.rgba.data());
+  }
+  state.counters["ns_per_step"] = benchmark::Counter(
+      double(counts.steps), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["steps_per_ray"] = double(counts.steps) / (double(state.iterations()) * 64 * 64);
+}
+BENCHMARK(BM_WalkStep)->ArgsProduct({{0, 1, 2}, {12, 48}})->Unit(benchmark::kMillisecond);
+
+// The exit-face test: clipTet() of one tet against random rays through it.
+void BM_ClipTet(benchmark::State& state) {
+  const std::array<glm::dvec3, 4> p{{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}}};
+  const std::array<uint32_t, 4> ids{7, 3, 11, 5};
+  std::mt19937_64 rng(1);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<tet::Ray> rays(1024);
+  for (auto& r : rays) {
+    const glm::dvec3 inside(0.2 + 0.1 * u(rng), 0.2 + 0.1 * u(rng), 0.2 + 0.1 * u(rng));
+    r.dir = glm::normalize(glm::dvec3(u(rng), u(rng), u(rng)));
+    r.origin = inside - 3.0 * r.dir;
+  }
+  size_t i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(tet::clipTet(rays[i++ & 1023], p, ids));
+  }
+  state.counters["ns_per_call"] = benchmark::Counter(
+      double(state.iterations()), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_ClipTet);
+
+// One crossing integrated: Arg 0 samples N = 1, 1 exact, 2 preintegrated (table 128).
+void BM_IntegratePerCrossing(benchmark::State& state) {
+  const tet::TransferFunction tf(
+      {{0.0, {0.2, 0.3, 0.8}}, {0.4, {0.9, 0.9, 0.9}}, {1.0, {0.8, 0.1, 0.1}}},
+      {{0.0, 0.0}, {0.3, 0.1}, {0.6, 0.6}, {1.0, 0.9}});
+  tet::IntegratorSettings settings;
+  settings.kind = state.range(0) == 0   ? tet::IntegratorKind::kSamples
+                  : state.range(0) == 1 ? tet::IntegratorKind::kExact
+                                        : tet::IntegratorKind::kPreintegrated;
+  settings.samples = 1;
+  settings.unitDistance = 1.0;
+  const tet::Integrator integrator = tet::makeIntegrator(settings, tf);
+  std::mt19937_64 rng(2);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<tet::Segment> segs(1024);
+  for (auto& s : segs) s = tet::Segment{0, 1.0, 1.0 + 0.4 * u(rng), u(rng), u(rng)};
+  size_t i = 0;
+  std::visit(
+      [&](const auto& integ) {
+        for (auto _ : state) benchmark::DoNotOptimize(integ.integrate(segs[i++ & 1023]));
+      },
+      integrator);
+  state.counters["ns_per_crossing"] = benchmark::Counter(
+      double(state.iterations()), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_IntegratePerCrossing)->Arg(0)->Arg(1)->Arg(2);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,55 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+#pragma once
+
+#include <cstdint>
+#include <glm/glm.hpp>
+
+#include "render/segment.h"
+#include "render/segment_radiance.h"
+
+namespace tet {
+
+/// Front-to-back compositing of one ray (seed paper eq. 4–5 with the colour premultiplied):
+/// C += T·c_seg, T *= T_seg, until T falls below the termination threshold. The consumer
+/// end of the streaming seam: a source hands crossings in front-to-back order to add() and
+/// stops as soon as it returns false, so no crossing past that point is ever computed.
+/// `Integ` is one alternative of the Integrator variant; add() is inlined into the source's
+/// loop (no virtual call per crossing).
+template <class Integ>
+class Compositor {
+ public:
+  Compositor(const Integ& integ, double termination)
+      : m_integ(&integ), m_termination(termination) {}
+
+  /// True while the ray still needs crossings (T >= termination).
+  bool wantsMore() const { return !(m_transmittance < m_termination); }
+  /// Integrates and composites one crossing; returns wantsMore() afterwards.
+  bool add(const Segment& seg) {
+    const SegmentRadiance r = m_integ->integrate(seg);
+    m_color += m_transmittance * r.color;
+    m_transmittance *= r.transmittance;
+    ++m_integrated;
+    return wantsMore();
+  }
+  /// C, premultiplied.
+  const glm::dvec3& color() const { return m_color; }
+  /// T after the crossings added so far.
+  double transmittance() const { return m_transmittance; }
+  /// How many crossings were integrated.
+  uint64_t integrated() const { return m_integrated; }
+
+  /// Writes RGBA = (C, 1 − T) as the renderer stores it.
+  void store(float* px) const {
+    px[0] = float(m_color.r), px[1] = float(m_color.g), px[2] = float(m_color.b);
+    px[3] = float(1.0 - m_transmittance);
+  }
+
+ private:
+  const Integ* m_integ;
+  double m_termination;
+  glm::dvec3 m_color{0.0};
+  double m_transmittance = 1.0;
+  uint64_t m_integrated = 0;
+};
+
+}  // namespace tet

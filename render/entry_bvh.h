@@ -1,0 +1,52 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "mesh/tet_mesh.h"
+#include "render/ray.h"
+
+namespace tet {
+
+/// First hit for the neighbour walk: an Embree BVH over the boxes of the tets where a ray
+/// can enter the mesh (those touching its boundary), so that a ray coming from outside, or
+/// leaving a non-convex mesh, finds the tet it enters next.
+///
+/// Embree only prunes: every box is widened by a bound on the gap between Embree's float
+/// ray and the double ray, and the caller's double-precision test decides (the same
+/// crossTet() rules as every backend), so no entry is lost to rounding. Boxes are stored
+/// relative to the centre of the mesh's bounds, which keeps float precision tied to the
+/// mesh's size, not to its distance from the origin. Built once per mesh; immutable and
+/// safe to query from many threads. Embree headers appear only in embree_source.cpp.
+class EntryBvh {
+ public:
+  /// The caller's test of candidate `tet`: returns the ray parameter beyond which no
+  /// better candidate can lie (the entry of the best crossing so far), +∞ to go on.
+  using Test = double (*)(void* user, uint32_t tet);
+
+  /// Indexes `tets` of `mesh`. Throws std::runtime_error with Embree's message if it fails.
+  EntryBvh(const TetMesh& mesh, std::vector<uint32_t> tets);
+  ~EntryBvh();
+  EntryBvh(const EntryBvh&) = delete;
+  EntryBvh& operator=(const EntryBvh&) = delete;
+
+  /// Calls `test` for every indexed tet whose widened box the ray meets within
+  /// [tStart, tEnd], in roughly front-to-back order, skipping boxes beyond the parameter
+  /// the last call returned.
+  void query(const Ray& ray, double tStart, double tEnd, Test test, void* user) const;
+
+  size_t tetCount() const { return m_tets.size(); }
+  uint64_t memoryBytes() const;
+
+ private:
+  struct Embree;
+  std::vector<uint32_t> m_tets;
+  glm::dvec3 m_centre{0.0};
+  glm::dvec3 m_lo{0.0}, m_hi{0.0};  // the mesh's bounds, relative to m_centre
+  double m_padding = 0.0;
+  std::unique_ptr<Embree> m_embree;
+};
+
+}  // namespace tet

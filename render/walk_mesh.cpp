@@ -1,0 +1,106 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+#include "render/walk_mesh.h"
+
+#include <oneapi/tbb/parallel_for.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "mesh/neighbours.h"
+#include "render/entry_bvh.h"
+#include "render/ray_tet.h"
+
+namespace tet {
+
+WalkMesh::WalkMesh(const TetMesh& mesh) : m_mesh(&mesh) {
+  const auto start = std::chrono::steady_clock::now();
+  const size_t n = mesh.tetCount();
+  const auto& positions = mesh.positions();
+  m_vertices.resize(mesh.vertexCount());
+  for (size_t v = 0; v < mesh.vertexCount(); ++v) {
+    m_vertices[v] = glm::dvec4(positions[v], mesh.scalars()[v]);
+    for (int c = 0; c < 3; ++c)
+      m_coordinateScale = std::max(m_coordinateScale, std::abs(positions[v][c]));
+  }
+
+  m_records.resize(n);
+  m_flat.assign(n, 0);
+  {
+    const FaceNeighbours neighbours(mesh);
+    m_boundaryFaces = neighbours.boundaryFaceCount();
+    m_nonManifoldFaces = neighbours.nonManifoldFaces().size();
+    if (m_nonManifoldFaces > 0) {
+      // Three or more tets on one face overlap: crossings along a ray then overlap too,
+      // which a walk through faces cannot order. Refuse rather than draw a wrong image.
+      const NonManifoldFace& f = neighbours.nonManifoldFaces().front();
+      throw std::invalid_argument(
+          "walk backend: " + std::to_string(m_nonManifoldFaces) +
+          " faces are held by more than two tets (the first, vertices " +
+          std::to_string(f.vertices[0]) + "," + std::to_string(f.vertices[1]) + "," +
+          std::to_string(f.vertices[2]) + ", by " + std::to_string(f.tetCount) + " tets from tet " +
+          std::to_string(f.firstTet) + "); the projection and bvh backends render such meshes");
+    }
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1 << 14), [&](auto r) {
+      for (size_t t = r.begin(); t != r.end(); ++t) {
+        TetRecord& rec = m_records[t];
+        rec.v = mesh.tets()[t];
+        for (int f = 0; f < 4; ++f) {
+          const uint32_t c = neighbours.code(uint32_t(t), f);
+          rec.next[f] = c >= FaceNeighbours::kNonManifold ? kNoNeighbour : c;
+        }
+        // The very test clipTet() starts with: a face of zero (or NaN) height means the
+        // tet never yields a crossing.
+        const auto p = mesh.tetPoints(t);
+        for (int i = 0; i < 4; ++i) {
+          const auto f = canonicalFace(rec.v, i);
+          const glm::dvec3 nrm = glm::cross(p[f[1]] - p[f[0]], p[f[2]] - p[f[0]]);
+          if (!(glm::dot(nrm, p[i] - p[f[0]]) != 0.0)) m_flat[t] = 1;
+        }
+      }
+    });
+  }
+  for (size_t t = 0; t < n; ++t) m_flatCount += m_flat[t];
+
+  // Where a ray from outside can first cross the mesh: tets with a vertex on a face that
+  // has no single neighbour (the boundary, or a non-manifold face).
+  std::vector<uint8_t> onBoundary(mesh.vertexCount(), 0);
+  for (size_t t = 0; t < n; ++t)
+    for (int f = 0; f < 4; ++f)
+      if (m_records[t].next[f] >= kNoNeighbour)
+        for (int k = 0; k < 4; ++k)
+          if (k != f) onBoundary[m_records[t].v[k]] = 1;
+  std::vector<uint32_t> entryTets;
+  for (size_t t = 0; t < n; ++t) {
+    if (m_flat[t]) continue;
+    const Tet& v = m_records[t].v;
+    if (onBoundary[v[0]] || onBoundary[v[1]] || onBoundary[v[2]] || onBoundary[v[3]])
+      entryTets.push_back(uint32_t(t));
+  }
+  m_entry = std::make_unique<EntryBvh>(mesh, std::move(entryTets));
+  m_buildSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+WalkMesh::~WalkMesh() = default;
+
+void WalkMesh::star(uint32_t start, uint32_t v, std::vector<uint32_t>& out, size_t limit) const {
+  const size_t first = out.size();
+  out.push_back(start);
+  for (size_t i = first; i < out.size() && out.size() - first < limit; ++i) {
+    const TetRecord& rec = m_records[out[i]];
+    for (int f = 0; f < 4; ++f) {
+      if (rec.v[f] == v || rec.next[f] >= kNoNeighbour) continue;  // face f lacks v
+      const uint32_t other = rec.next[f] >> 2;
+      if (std::find(out.begin() + first, out.end(), other) == out.end()) out.push_back(other);
+    }
+  }
+}
+
+uint64_t WalkMesh::memoryBytes() const {
+  return m_records.capacity() * sizeof(TetRecord) + m_vertices.capacity() * sizeof(glm::dvec4) +
+         m_flat.capacity() + (m_entry ? m_entry->memoryBytes() : 0);
+}
+
+}  // namespace tet

@@ -1,0 +1,79 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <glm/glm.hpp>
+#include <memory>
+#include <vector>
+
+#include "mesh/tet_mesh.h"
+
+namespace tet {
+
+class EntryBvh;
+
+/// What the neighbour walk keeps per mesh: built once, reused for every view and transfer
+/// function (only the visibility mask is per transfer function).
+///
+/// Layout for the step (Aman, Demirci & Güdükbay 2022, "Tet32"): one 32-byte record per tet
+/// with its four vertex ids and the four packed neighbour codes `4·tet + face` of
+/// FaceNeighbours, so one cache line gives the next tet and its entry face; positions and
+/// scalars packed per vertex (x, y, z, s) in one 32-byte record. Faces no other tet holds,
+/// faces held by three or more tets, and faces next to a zero-volume tet are where the walk
+/// leaves its fast path; an EntryBvh over the tets touching the boundary finds where a ray
+/// enters (or re-enters) the mesh.
+class WalkMesh {
+ public:
+  /// Code of a face with no single tet across it (boundary or non-manifold).
+  static constexpr uint32_t kNoNeighbour = 0xFFFFFFFEu;
+
+  struct TetRecord {
+    Tet v;                         ///< vertex ids, as in the mesh
+    std::array<uint32_t, 4> next;  ///< 4·neighbour + its face, or >= kNoNeighbour
+  };
+  static_assert(sizeof(TetRecord) == 32);
+
+  /// Builds the records, the flat-tet flags and the entry BVH. `mesh` must outlive it.
+  /// Throws std::invalid_argument when a face is held by more than two tets (overlapping
+  /// tets, which no walk through faces can order), naming the first such face.
+  explicit WalkMesh(const TetMesh& mesh);
+  ~WalkMesh();
+  WalkMesh(const WalkMesh&) = delete;
+  WalkMesh& operator=(const WalkMesh&) = delete;
+
+  const TetMesh& mesh() const { return *m_mesh; }
+  const TetRecord& record(uint32_t tet) const { return m_records[tet]; }
+  /// Position (x, y, z) and scalar (w) of vertex `v`: the mesh's very doubles.
+  const glm::dvec4& vertex(uint32_t v) const { return m_vertices[v]; }
+  /// True when crossTet() can never give the tet a crossing (a face of zero height).
+  bool flat(uint32_t tet) const { return m_flat[tet] != 0; }
+  const std::vector<uint8_t>& flatFlags() const { return m_flat; }
+  const EntryBvh& entry() const { return *m_entry; }
+  /// Largest |coordinate| of the mesh: the scale of rounding in its face planes.
+  double coordinateScale() const { return m_coordinateScale; }
+
+  /// Appends to `out` the tets around vertex `v` reachable from `start` (which holds v)
+  /// through faces holding v: the vertex star where it is manifold. At most `limit` tets.
+  void star(uint32_t start, uint32_t v, std::vector<uint32_t>& out, size_t limit) const;
+
+  size_t boundaryFaceCount() const { return m_boundaryFaces; }
+  size_t nonManifoldFaceCount() const { return m_nonManifoldFaces; }
+  size_t flatTetCount() const { return m_flatCount; }
+  uint64_t memoryBytes() const;
+  double buildSeconds() const { return m_buildSeconds; }
+
+ private:
+  const TetMesh* m_mesh;
+  std::vector<TetRecord> m_records;
+  std::vector<glm::dvec4> m_vertices;
+  std::vector<uint8_t> m_flat;
+  std::unique_ptr<EntryBvh> m_entry;
+  double m_coordinateScale = 0.0;
+  size_t m_boundaryFaces = 0;
+  size_t m_nonManifoldFaces = 0;
+  size_t m_flatCount = 0;
+  double m_buildSeconds = 0.0;
+};
+
+}  // namespace tet

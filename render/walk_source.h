@@ -1,0 +1,65 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "render/segment_source.h"
+#include "render/walk_mesh.h"
+
+namespace tet {
+
+/// The fast path (`--backend walk`): each ray walks from tet to tet through shared faces,
+/// in front-to-back order, and hands every crossing straight to the compositor, so that
+/// nothing past early termination is ever computed (Garrity 1990; Marmitt & Slusallek 2006;
+/// Aman, Demirci & Güdükbay 2022).
+///
+/// Exactly the crossings of the other backends: every tet's crossing is computed by
+/// clipFromFaces() from the same canonical face planes as crossTet(), and the face a ray
+/// leaves through is the one that gives the crossing's exit. A step is taken on the fast
+/// path only when it is unambiguous — one exit face, the exit point not within rounding
+/// reach of an edge of it, the neighbour entered exactly where this tet is left and crossed
+/// with positive length. Otherwise (edges, vertices, slivers, zero-volume tets, boundary,
+/// non-manifold faces) the walk tests every tet around the vertices of the current one and
+/// goes on with those the ray crosses next, in (entry, tet) order; when none is there the
+/// ray has left the mesh (or a hole) and the entry BVH finds where it comes back in. The
+/// walk position only moves forward, and a tet whose crossing ends before it is never
+/// taken again, so no crossing is counted twice and no ray loops; a step bound per ray
+/// guards the rest. A camera inside the mesh starts in the tets that hold the eye, found
+/// once per view by walking a ray from outside to the eye (point location).
+///
+/// Per view only the visibility mask is built (one 16-bit word per tet); tets invisible
+/// under the transfer function are stepped over without integration.
+class WalkSource final : public RaySegmentSource {
+ public:
+  /// `walk` may be shared between views; the mesh and transfer function must outlive it.
+  WalkSource(std::shared_ptr<const WalkMesh> walk, const Camera& camera, const TransferFunction& tf,
+             const SourceOptions& options);
+
+  const char* name() const override { return "walk"; }
+  /// Every visible crossing of `ray`, front to back.
+  void raySegments(const Ray& ray, std::vector<Segment>& out) const override;
+  void traceTile(const TileRect& tile, const Integrator& integrator, double termination,
+                 Image& image, TraceScratch& scratch, TraceCounts& counts) const override;
+  const SourceStats& stats() const override { return m_stats; }
+
+  /// Tets whose closure may hold point `q` (empty when q lies outside the mesh): the
+  /// point location the walk starts a camera inside the mesh with.
+  std::vector<uint32_t> locate(const glm::dvec3& q) const;
+
+  /// Most tets one ray may step through before the walk gives up on it.
+  uint64_t stepBound() const { return m_stepBound; }
+
+ private:
+  struct Walker;
+  std::shared_ptr<const WalkMesh> m_walk;
+  std::vector<uint16_t> m_flags;    // per tet: face-order code, visible, flat
+  bool m_sharedOrigin = false;      // perspective: every ray starts at the eye
+  std::vector<uint32_t> m_eyeTets;  // ... and these tets may hold it
+  uint64_t m_stepBound = 0;
+  SourceStats m_stats;
+};
+
+}  // namespace tet

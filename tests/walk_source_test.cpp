@@ -1,0 +1,200 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+// The neighbour walk against the projection backend: the very same crossings (bit for bit,
+// since both go through clipFromFaces()), in front-to-back order, on meshes and cameras
+// where a walk can go wrong — rays leaving and re-entering a non-convex mesh, cameras
+// exactly on a vertex, an edge or a face, a face held by three tets, early termination.
+#include "render/walk_source.h"
+
+#include <gtest/gtest.h>
+#include <oneapi/tbb/global_control.h>
+
+#include <algorithm>
+
+#include "mesh/grid.h"
+#include "render/compositor.h"
+#include "render/renderer.h"
+#include "render/segment_source.h"
+#include "render/walk_mesh.h"
+#include "test_support.h"
+
+namespace tet {
+namespace {
+
+TetMesh gridMesh(GridDims d, glm::dvec3 origin, GridSplit split = GridSplit::kAlt5) {
+  auto points = regularGridPoints(d, origin, {1, 1, 1});
+  std::vector<double> scalars(points.size());
+  for (size_t i = 0; i < points.size(); ++i) scalars[i] = 0.1 * points[i].x + 0.05 * points[i].z;
+  return gridToTetMesh(d, std::move(points), std::move(scalars), split);
+}
+
+// Two 4×4×4-point grids with a gap of one unit between them along x: non-convex.
+TetMesh twoBlocks() {
+  const TetMesh a = gridMesh({4, 4, 4}, {0, 0, 0});
+  const TetMesh b = gridMesh({4, 4, 4}, {4, 0, 0});
+  std::vector<glm::dvec3> points = a.positions();
+  points.insert(points.end(), b.positions().begin(), b.positions().end());
+  std::vector<double> scalars = a.scalars();
+  scalars.insert(scalars.end(), b.scalars().begin(), b.scalars().end());
+  std::vector<Tet> tets = a.tets();
+  const uint32_t offset = uint32_t(a.vertexCount());
+  for (Tet t : b.tets())
+    tets.push_back({t[0] + offset, t[1] + offset, t[2] + offset, t[3] + offset});
+  return TetMesh(std::move(points), std::move(tets), std::move(scalars));
+}
+
+const TransferFunction kVisible({{0.0, {1, 0.5, 0.2}}, {1.0, {0.2, 0.5, 1}}}, {{0.0, 0.3}});
+
+// Every pixel: the walk's crossings equal the projection backend's, sorted, bit for bit.
+void expectSameCrossings(const TetMesh& mesh, const Camera& camera, const TransferFunction& tf,
+                         int* nonEmpty = nullptr) {
+  const auto walk = makeSegmentSource(BackendKind::kWalk, mesh, camera, tf);
+  const auto proj = makeSegmentSource(BackendKind::kProjection, mesh, camera, tf);
+  std::vector<std::vector<Segment>> w(1), p(1);
+  int count = 0;
+  for (int y = 0; y < camera.height(); ++y) {
+    for (int x = 0; x < camera.width(); ++x) {
+      walk->tileSegments({x, y, x + 1, y + 1}, w);
+      proj->tileSegments({x, y, x + 1, y + 1}, p);
+      EXPECT_TRUE(std::is_sorted(w[0].begin(), w[0].end(), segmentBefore))
+          << "walk out of order at pixel " << x << "," << y;
+      std::sort(p[0].begin(), p[0].end(), segmentBefore);
+      ASSERT_EQ(w[0].size(), p[0].size()) << "pixel " << x << "," << y;
+      for (size_t i = 0; i < w[0].size(); ++i) {
+        EXPECT_EQ(w[0][i].tet, p[0][i].tet);
+        EXPECT_EQ(w[0][i].tEnter, p[0][i].tEnter);
+        EXPECT_EQ(w[0][i].tExit, p[0][i].tExit);
+        EXPECT_EQ(w[0][i].sEnter, p[0][i].sEnter);
+        EXPECT_EQ(w[0][i].sExit, p[0][i].sExit);
+      }
+      count += !w[0].empty();
+    }
+  }
+  if (nonEmpty) *nonEmpty = count;
+}
+
+Camera perspective(glm::dvec3 eye, glm::dvec3 target, int size, double fov = 60.0) {
+  CameraSpec spec;
+  spec.eye = eye;
+  spec.target = target;
+  spec.up =
+      std::abs(glm::normalize(target - eye).z) > 0.99 ? glm::dvec3(0, 1, 0) : glm::dvec3(0, 0, 1);
+  spec.fovDeg = fov;
+  spec.width = spec.height = size;
+  return Camera(spec);
+}
+
+TEST(WalkSource, LeavesAndReentersANonConvexMesh) {
+  const TetMesh mesh = twoBlocks();
+  // Looking along +x through both blocks and the gap between them.
+  const Camera camera = perspective({-6.0, 1.3, 1.7}, {10.0, 1.6, 1.4}, 24, 20.0);
+  int nonEmpty = 0;
+  expectSameCrossings(mesh, camera, kVisible, &nonEmpty);
+  EXPECT_GT(nonEmpty, 100);
+  // The chord through both blocks: the sum of the two box chords.
+  const auto walk = makeSegmentSource(BackendKind::kWalk, mesh, camera, kVisible);
+  std::vector<std::vector<Segment>> out(1);
+  walk->tileSegments({12, 12, 13, 13}, out);
+  double total = 0.0;
+  for (const Segment& s : out[0]) total += s.length();
+  const Ray ray = camera.pixelRay(12, 12);
+  Bounds a, b;
+  a.extend({0, 0, 0}), a.extend({3, 3, 3});
+  b.extend({4, 0, 0}), b.extend({7, 3, 3});
+  EXPECT_NEAR(total, testing::boxChord(ray, a) + testing::boxChord(ray, b), 1e-12);
+}
+
+TEST(WalkSource, CameraExactlyOnAVertexAnEdgeOrAFace) {
+  for (const GridSplit split : {GridSplit::kAlt5, GridSplit::kKuhn6}) {
+    const TetMesh mesh = gridMesh({5, 5, 5}, {0, 0, 0}, split);
+    for (const glm::dvec3 eye : {glm::dvec3(2, 2, 2), glm::dvec3(2, 1.5, 1), glm::dvec3(1, 2, 2),
+                                 glm::dvec3(1.5, 2.5, 2), glm::dvec3(0, 2, 2)}) {
+      const Camera camera = perspective(eye, eye + glm::dvec3(1.0, 0.3, 0.2), 16, 150.0);
+      expectSameCrossings(mesh, camera, kVisible);
+      // From the eye: every ray's crossings add up to its chord from t = 0.
+      const auto walk = makeSegmentSource(BackendKind::kWalk, mesh, camera, kVisible);
+      std::vector<std::vector<Segment>> out(1);
+      for (int y = 0; y < 16; y += 3) {
+        for (int x = 0; x < 16; x += 3) {
+          walk->tileSegments({x, y, x + 1, y + 1}, out);
+          double total = 0.0;
+          for (const Segment& s : out[0]) total += s.length();
+          EXPECT_NEAR(total, testing::boxChord(camera.pixelRay(x, y), mesh.bounds()), 1e-12)
+              << gridSplitName(split) << " eye " << eye.x << "," << eye.y << "," << eye.z;
+        }
+      }
+    }
+  }
+}
+
+TEST(WalkSource, LocatesTheTetsThatHoldAPoint) {
+  const TetMesh mesh = gridMesh({4, 4, 4}, {0, 0, 0});
+  const auto walkMesh = std::make_shared<const WalkMesh>(mesh);
+  const WalkSource walk(walkMesh, perspective({-5, 1, 1}, {1, 1, 1}, 4), kVisible, {});
+  // A cell interior point: held by one tet; a grid vertex in the middle: by every tet
+  // around it (alt5: 2 cells × … ; at least the 8 cells' corners' tets).
+  EXPECT_GE(walk.locate({1.3, 1.6, 1.45}).size(), 1u);
+  EXPECT_GE(walk.locate({1.0, 1.0, 1.0}).size(), 8u);
+  EXPECT_TRUE(walk.locate({-0.5, 1.0, 1.0}).empty());
+  EXPECT_TRUE(walk.locate({1.0, 7.0, 1.0}).empty());
+}
+
+// Three tets on one face overlap: their crossings overlap along a ray, which no walk
+// through faces can order. The walk refuses the mesh with a clear message instead of
+// drawing a wrong image; the list backends render it.
+TEST(WalkSource, RefusesAFaceHeldByThreeTets) {
+  std::vector<glm::dvec3> points{{0, 0, 0},     {1, 0, 0},      {0, 1, 0},
+                                 {0.3, 0.3, 1}, {0.3, 0.3, -1}, {0.2, 0.2, 0.8}};
+  std::vector<Tet> tets{{0, 1, 2, 3}, {0, 1, 2, 4}, {0, 1, 2, 5}};
+  const TetMesh mesh(points, tets, std::vector<double>(points.size(), 0.5));
+  const Camera camera = perspective({0.3, 0.25, -3.0}, {0.3, 0.25, 0.0}, 12, 20.0);
+  try {
+    makeSegmentSource(BackendKind::kWalk, mesh, camera, kVisible);
+    FAIL() << "the walk accepted a non-manifold face";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("1 faces are held by more than two tets"),
+              std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("vertices 0,1,2, by 3 tets"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_NO_THROW(makeSegmentSource(BackendKind::kProjection, mesh, camera, kVisible));
+}
+
+TEST(WalkSource, StopsAtEarlyTerminationWithTheSameImage) {
+  const TetMesh mesh = gridMesh({8, 8, 8}, {0, 0, 0});
+  const TransferFunction dense({{0.0, {1, 0.5, 0.2}}, {1.0, {0.2, 0.5, 1}}}, {{0.0, 1.0}});
+  const Camera camera = perspective({-6, 3.1, 3.7}, {3.5, 3.5, 3.5}, 32, 40.0);
+  const Integrator integ = makeIntegrator({IntegratorKind::kExact, 8, 0.05, 128}, dense);
+  const auto walk = makeSegmentSource(BackendKind::kWalk, mesh, camera, dense);
+  const auto proj = makeSegmentSource(BackendKind::kProjection, mesh, camera, dense);
+  RenderSettings settings;
+  TraceStats ws, ps;
+  const Image a = render(camera, *walk, integ, settings, &ws);
+  const Image b = render(camera, *proj, integ, settings, &ps);
+  for (size_t i = 0; i < a.rgba.size(); ++i) ASSERT_EQ(a.rgba[i], b.rgba[i]) << i;
+  EXPECT_EQ(ws.integrated, ps.integrated);
+  // The walk never produced a crossing past termination; the list source gathered them all.
+  EXPECT_EQ(ws.segments, ws.integrated);
+  EXPECT_LT(ws.segments, ps.segments);
+  EXPECT_GE(ws.steps, ws.segments);
+}
+
+TEST(WalkSource, SameImageWhateverTheThreadCount) {
+  const TetMesh mesh = twoBlocks();
+  const Camera camera = perspective({-6.0, 1.3, 1.7}, {10.0, 1.6, 1.4}, 40, 25.0);
+  const Integrator integ = makeIntegrator({IntegratorKind::kExact, 8, 0.5, 128}, kVisible);
+  const auto walk = makeSegmentSource(BackendKind::kWalk, mesh, camera, kVisible);
+  Image one, two;
+  {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
+    one = render(camera, *walk, integ, RenderSettings{});
+  }
+  {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 2);
+    two = render(camera, *walk, integ, RenderSettings{});
+  }
+  EXPECT_EQ(one.rgba, two.rgba);
+}
+
+}  // namespace
+}  // namespace tet
