@@ -2,7 +2,11 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <glm/glm.hpp>
+#include <vector>
+
+#include "mesh/tet_mesh.h"
 
 namespace tet {
 
@@ -47,5 +51,61 @@ struct ExactTetIntersection {
 /// Intersects exactly; `dir` must be non-zero (a zero dir yields kMisses). Finite input only.
 ExactTetIntersection intersectTetExact(const glm::dvec3& origin, const glm::dvec3& dir,
                                        const std::array<glm::dvec3, 4>& p);
+
+}  // namespace tet
+
+namespace tet {
+
+/// The limit, as ε → 0⁺, of the crossing of a ray displaced by ε·v1 + ε²·v2 with a
+/// tetrahedron (simulation of simplicity), decided exactly.
+///
+/// Where the ray does not lie in any face plane this is the exact closed crossing (the
+/// displacement changes its length by O(ε)). Where it lies exactly in a face plane, the
+/// displaced ray is on the side of that plane the sign of n·v1 (then n·v2) says, so of the
+/// tets sharing that face (or the edge it runs along) exactly one keeps it. The shared
+/// displacement makes the lengths of all tets of a mesh add up to the chord of the union,
+/// for every ray. A zero-volume tet has length 0.
+struct PerturbedTetCrossing {
+  ExactContact contact = ExactContact::kMisses;  ///< of the undisplaced ray, as above
+  double tEnter = 0.0;  ///< of the closed contact, rounded (relative error < 2^-45)
+  double tExit = 0.0;
+  double closedLength = 0.0;     ///< tExit − tEnter of the closed contact (0: none or a point)
+  double perturbedLength = 0.0;  ///< the displaced ray's length: closedLength or 0
+};
+
+/// Computes PerturbedTetCrossing from the very doubles given: interval arithmetic first,
+/// exact rationals where intervals cannot decide (every sign is exact). `dir` non-zero.
+PerturbedTetCrossing intersectTetPerturbedExact(const glm::dvec3& origin, const glm::dvec3& dir,
+                                                const glm::dvec3& v1, const glm::dvec3& v2,
+                                                const std::array<glm::dvec3, 4>& p);
+
+/// The contact of a ray with one tet of a mesh, for ExactChord.
+struct ExactChordPiece {
+  uint32_t tet = 0;
+  PerturbedTetCrossing crossing;
+};
+
+/// The exact chord of a ray through the union of a mesh's tets (see ExactChordReference).
+struct ExactChord {
+  double chord = 0.0;  ///< Σ perturbedLength over all tets (each term exact, rounded once)
+  /// Every tet the ray crosses or touches along a segment of positive length, by tet index.
+  std::vector<ExactChordPiece> pieces;
+};
+
+/// The exact chord of rays through a mesh's union: the sum over its tets of
+/// intersectTetPerturbedExact(), which for tets with disjoint interiors is the length of
+/// the displaced ray inside the union, in the limit. A double-precision box test (boxes
+/// widened far beyond rounding) leaves out the tets a ray cannot meet. Brute force over
+/// the boxes: meant for test meshes of up to some thousands of tets. Thread-safe.
+class ExactChordReference {
+ public:
+  explicit ExactChordReference(const TetMesh& mesh);
+  ExactChord chord(const glm::dvec3& origin, const glm::dvec3& dir, const glm::dvec3& v1,
+                   const glm::dvec3& v2) const;
+
+ private:
+  const TetMesh& m_mesh;
+  std::vector<glm::dvec3> m_lo, m_hi;  // per tet, widened
+};
 
 }  // namespace tet

@@ -10,6 +10,7 @@
 
 #include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <iomanip>
@@ -561,6 +562,52 @@ TetGenResult tetrahedralizeSurface(const Surface& surface, const TetGenOptions& 
     throw std::runtime_error(source + ": TetGen's output is not a valid mesh: " + e.what());
   }
   return result;
+}
+
+TetMesh delaunayTetrahedralization(const std::vector<glm::dvec3>& points,
+                                   const std::string& source) {
+  if (points.size() < 4 || points.size() > size_t(std::numeric_limits<int>::max() / 3))
+    throw std::runtime_error(source + ": " + std::to_string(points.size()) +
+                             " points: a Delaunay tetrahedralisation needs 4 or more");
+  for (const glm::dvec3& p : points)
+    if (!std::isfinite(p.x + p.y + p.z))
+      throw std::runtime_error(source + ": a point has a non-finite coordinate");
+  tetgenio in, out;
+  in.firstnumber = 0;
+  in.numberofpoints = int(points.size());
+  in.pointlist = new REAL[3 * points.size()];
+  for (size_t i = 0; i < points.size(); ++i)
+    for (int k = 0; k < 3; ++k) in.pointlist[3 * i + k] = points[i][k];
+  char switches[] = "zQ";
+  int code = 0;
+  {
+    StdoutCapture capture;
+    try {
+      tetrahedralize(switches, &in, &out);
+    } catch (int c) {
+      code = c;
+    } catch (const std::bad_alloc&) {
+      code = 1;
+    }
+  }
+  if (code != 0) throw std::runtime_error(source + ": " + reasonOf(code));
+  if (!out.tetrahedronlist || out.numberoftetrahedra <= 0 || out.numberofcorners < 4)
+    throw std::runtime_error(source + ": TetGen produced no tetrahedra (are the points coplanar?)");
+  std::vector<glm::dvec3> outPoints(size_t(out.numberofpoints));
+  for (size_t i = 0; i < outPoints.size(); ++i)
+    outPoints[i] = {out.pointlist[3 * i], out.pointlist[3 * i + 1], out.pointlist[3 * i + 2]};
+  std::vector<Tet> tets(size_t(out.numberoftetrahedra));
+  for (size_t t = 0; t < tets.size(); ++t) {
+    for (int k = 0; k < 4; ++k) {
+      const int v = out.tetrahedronlist[size_t(out.numberofcorners) * t + k] - out.firstnumber;
+      if (v < 0 || size_t(v) >= outPoints.size())
+        throw std::runtime_error(source + ": TetGen returned a tet with vertex " +
+                                 std::to_string(v));
+      tets[t][k] = uint32_t(v);
+    }
+  }
+  std::vector<double> zero(outPoints.size(), 0.0);
+  return TetMesh(std::move(outPoints), std::move(tets), std::move(zero), "zero");
 }
 
 }  // namespace tet

@@ -56,4 +56,11 @@ TetGenResult tetrahedralizeSurface(const Surface& surface, const TetGenOptions& 
 /// The TetGen switch string for `options` on `surface` (e.g. "pzQq2a0.01Y").
 std::string tetgenSwitches(const TetGenOptions& options, const Surface& surface);
 
+/// The Delaunay tetrahedralisation of a point set (TetGen without `-p`: no surface, no
+/// quality refinement, no Steiner points): the tets fill the convex hull of the points.
+/// Duplicate points are merged by TetGen and take no part. Scalar 0 named "zero".
+/// Throws std::runtime_error when TetGen fails or the points span no volume.
+TetMesh delaunayTetrahedralization(const std::vector<glm::dvec3>& points,
+                                   const std::string& source);
+
 }  // namespace tet

@@ -56,3 +56,7 @@ if(TET_CLANGXX14)
   add_test(NAME fuzz_readers_briefly COMMAND bash "${PROJECT_SOURCE_DIR}/scripts/fuzz.sh" 10)
   set_tests_properties(fuzz_readers_briefly PROPERTIES TIMEOUT 400 LABELS fuzz)
 endif()
+
+# The adversarial ray suite (issue 9): TET_ADVERSARIAL_RAYS rays per mesh class.
+tet_test(adversarial_rays_test tet_io TBB::tbb)
+tet_test(ray_tet_robustness_test tet_io)

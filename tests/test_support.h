@@ -8,6 +8,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -83,6 +84,26 @@ inline std::filesystem::path writeFileIn(const std::filesystem::path& dir, const
   const auto path = dir / name;
   std::ofstream(path, std::ios::binary) << bytes;
   return path;
+}
+
+/// The displacement the renderer documents for a ray lying in a face plane (README,
+/// "Backends and cross-checking"): the ray is decided as if moved by ε·v1 + ε²·v2, with
+/// v1 = dir × g and v2 = dir × v1 for a fixed generic g (another g where dir ∥ g).
+/// Written out here from that description, for the exact reference chord.
+inline std::pair<glm::dvec3, glm::dvec3> sosDisplacement(const glm::dvec3& dir) {
+  const glm::dvec3 g(0.5772156649015329, 0.6180339887498949, 0.5345224838248488);
+  glm::dvec3 v1 = glm::cross(dir, g);
+  if (glm::dot(v1, v1) < 1e-12) v1 = glm::cross(dir, glm::dvec3(g.z, -g.x, g.y));
+  return {v1, glm::cross(dir, v1)};
+}
+
+/// Rays per mesh class for the adversarial suites: TET_ADVERSARIAL_RAYS, default 100000.
+inline size_t adversarialRayCount() {
+  const char* env = std::getenv("TET_ADVERSARIAL_RAYS");
+  if (!env || !*env) return 100000;
+  char* end = nullptr;
+  const unsigned long long n = std::strtoull(env, &end, 10);
+  return end && *end == '\0' && n > 0 ? size_t(n) : 100000;
 }
 
 }  // namespace tet::testing
