@@ -60,3 +60,4 @@ endif()
 # The adversarial ray suite (issue 9): TET_ADVERSARIAL_RAYS rays per mesh class.
 tet_test(adversarial_rays_test tet_io TBB::tbb)
 tet_test(ray_tet_robustness_test tet_io)
+tet_test(hostile_inputs_test tet_app)
