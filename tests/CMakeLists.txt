@@ -57,3 +57,8 @@ if(TET_CLANGXX14)
   set_tests_properties(fuzz_readers_briefly PROPERTIES TIMEOUT 400 LABELS fuzz)
 endif()
 tet_test(walk_source_test tet_render)
+
+# The adversarial ray suite (issue 9): TET_ADVERSARIAL_RAYS rays per mesh class.
+tet_test(adversarial_rays_test tet_io TBB::tbb)
+tet_test(ray_tet_robustness_test tet_io)
+tet_test(hostile_inputs_test tet_app)
