@@ -19,10 +19,10 @@ class EntryBvh;
 /// Layout for the step (Aman, Demirci & Güdükbay 2022, "Tet32"): one 32-byte record per tet
 /// with its four vertex ids and the four packed neighbour codes `4·tet + face` of
 /// FaceNeighbours, so one cache line gives the next tet and its entry face; positions and
-/// scalars packed per vertex (x, y, z, s) in one 32-byte record. Faces no other tet holds,
-/// faces held by three or more tets, and faces next to a zero-volume tet are where the walk
-/// leaves its fast path; an EntryBvh over the tets touching the boundary finds where a ray
-/// enters (or re-enters) the mesh.
+/// scalars packed per vertex (x, y, z, s) in one 32-byte record. Faces are paired among the
+/// tets that occupy space: a zero-volume tet gets no neighbours and its faces count as
+/// boundary of the tets beside it. An EntryBvh over the tets touching that boundary finds
+/// where a ray enters (or re-enters) the mesh.
 class WalkMesh {
  public:
   /// Code of a face with no single tet across it (boundary or non-manifold).
