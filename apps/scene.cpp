@@ -26,7 +26,7 @@ std::vector<cli::OptionSpec> sceneOptionSpecs() {
       {"unit-distance", "U", "world length over which opacity α gives extinction α/U",
        "bounding-box diagonal / 100"},
       {"background", "R,G,B", "background colour, linear", "0,0,0"},
-      {"backend", "NAME", "how rays find their tetrahedra: projection | bvh | walk", "projection"},
+      {"backend", "NAME", "how rays find their tetrahedra: walk | projection | bvh", "walk"},
       {"integrator", "NAME", "samples | exact | preintegrated", "exact"},
       {"samples", "N", "samples per tetrahedron for the samples integrator", "8"},
       {"table-size", "N", "preintegrated: scalar nodes per pre-integration table axis", "128"},

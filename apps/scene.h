@@ -23,7 +23,7 @@ struct Scene {
   TetMesh mesh;
   TransferFunction tf = TransferFunction::ramp(0.0, 1.0);
   CameraSpec camera;
-  BackendKind backend = BackendKind::kProjection;
+  BackendKind backend = BackendKind::kWalk;
   IntegratorSettings integrator;
   RenderSettings render;
   SourceOptions source;
