@@ -8,6 +8,7 @@
 #include <CGAL/Interval_nt.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <optional>
 #include <vector>
@@ -34,6 +35,20 @@ double toDouble(const FT& x) {
 }
 
 }  // namespace
+
+ExactPlaneSigns exactPlaneSigns(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c,
+                                const glm::dvec3& origin, const glm::dvec3& dir) {
+  using Q = CGAL::Exact_rational;
+  const auto vec = [](const glm::dvec3& p, const glm::dvec3& q) {
+    return std::array<Q, 3>{Q(p.x) - Q(q.x), Q(p.y) - Q(q.y), Q(p.z) - Q(q.z)};
+  };
+  const auto u = vec(b, a), v = vec(c, a), w = vec(origin, a);
+  const std::array<Q, 3> n{u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2],
+                           u[0] * v[1] - u[1] * v[0]};
+  const Q dist = n[0] * w[0] + n[1] * w[1] + n[2] * w[2];
+  const Q rate = n[0] * Q(dir.x) + n[1] * Q(dir.y) + n[2] * Q(dir.z);
+  return ExactPlaneSigns{int(CGAL::sign(dist)), int(CGAL::sign(rate))};
+}
 
 const char* exactContactName(ExactContact contact) {
   switch (contact) {

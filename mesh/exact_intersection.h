@@ -48,6 +48,17 @@ struct ExactTetIntersection {
   bool crosses() const { return contact == ExactContact::kCrosses; }
 };
 
+/// The exact signs (−1, 0, +1) of det[b − a, c − a, origin − a] and det[b − a, c − a, dir]:
+/// where a ray's origin lies against the plane of triangle (a, b, c), and which way the ray
+/// goes through it. For the float clipping to fall back on when its own n·dir or n·(o − a)
+/// rounds to exactly zero (a face parallel, or an origin on a face, only up to rounding).
+struct ExactPlaneSigns {
+  int dist = 0;
+  int rate = 0;
+};
+ExactPlaneSigns exactPlaneSigns(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c,
+                                const glm::dvec3& origin, const glm::dvec3& dir);
+
 /// Intersects exactly; `dir` must be non-zero (a zero dir yields kMisses). Finite input only.
 ExactTetIntersection intersectTetExact(const glm::dvec3& origin, const glm::dvec3& dir,
                                        const std::array<glm::dvec3, 4>& p);

@@ -30,7 +30,11 @@ std::optional<TetClip> clipTet(const Ray& ray, const std::array<glm::dvec3, 4>& 
     face[i] = evalFace(p[f[0]], p[f[1]], p[f[2]], p[i], ray);
   }
   TetClip c;
-  if (!clipFromFaces<true>(face, ray, c)) return std::nullopt;
+  const auto faceVertices = [&](int i) {
+    const auto f = canonicalFace(ids, i);
+    return std::array<glm::dvec3, 3>{p[f[0]], p[f[1]], p[f[2]]};
+  };
+  if (!clipFromFaces<true>(face, ray, c, faceVertices)) return std::nullopt;
   return c;
 }
 

@@ -10,6 +10,7 @@
 #include <optional>
 #include <utility>
 
+#include "mesh/exact_intersection.h"
 #include "render/ray.h"
 
 namespace tet {
@@ -77,8 +78,12 @@ struct TetClip {
 /// crossing goes through this one function, so the walk's crossings are the others', bit
 /// for bit. Empty when the crossing has no positive length, or the tet zero volume.
 /// With kBary false the barycentric rates are left out (a tet that is only stepped over).
-template <bool kBary>
-inline bool clipFromFaces(const std::array<FaceEval, 4>& face, const Ray& ray, TetClip& c) {
+///
+/// `faceVertices(i)` gives face i's three canonical vertices; it is asked only when a
+/// face's float n·dir or n·(o − a) rounds to exactly zero, where the exact signs decide.
+template <bool kBary, class FaceVertices>
+inline bool clipFromFaces(const std::array<FaceEval, 4>& face, const Ray& ray, TetClip& c,
+                          const FaceVertices& faceVertices) {
   c.tEnter = 0.0;
   c.tExit = std::numeric_limits<double>::infinity();
   c.enterFace = c.exitFace = -1;
@@ -96,13 +101,22 @@ inline bool clipFromFaces(const std::array<FaceEval, 4>& face, const Ray& ray, T
     const double inside = e.height > 0.0 ? e.dist : -e.dist;
     const double inRate = e.height > 0.0 ? e.rate : -e.rate;
     if (inRate == 0.0) {
-      // Parallel to the face. Exactly on its plane (a ray along a shared face or edge of
-      // an axis-aligned grid), decide as if the ray were displaced by an infinitesimal
-      // ε·v1 + ε²·v2 (simulation of simplicity): the displacement depends on the ray
-      // alone and the plane is canonical, so every tet around the face or edge decides
-      // consistently and exactly one of them keeps the ray.
-      const double side =
-          inside != 0.0 ? inside : perturbedSide(ray.dir, e.n) * (e.height > 0 ? 1 : -1);
+      // Parallel to the face — in float. Where the origin is off the plane, its side
+      // decides. On it (n·(o − a) = 0 in float too), the exact signs decide (both tets of a
+      // face ask the same question of the same canonical vertices, so they agree): a ray
+      // only nearly parallel goes in or out at t = 0; one exactly in the plane (along a
+      // shared face or edge of an axis-aligned grid) is decided as if displaced by an
+      // infinitesimal ε·v1 + ε²·v2 (simulation of simplicity), which depends on the ray
+      // alone, so every tet around the face or edge decides alike and exactly one keeps it.
+      double side = inside;
+      if (side == 0.0) {
+        const auto [a, b, v] = faceVertices(i);
+        const ExactPlaneSigns exact = exactPlaneSigns(a, b, v, ray.origin, ray.dir);
+        const double sign = e.height > 0 ? 1.0 : -1.0;
+        side = exact.dist != 0   ? exact.dist * sign
+               : exact.rate != 0 ? exact.rate * sign
+                                 : perturbedSide(ray.dir, e.n) * sign;
+      }
       if (!(side > 0.0)) return false;
       continue;
     }

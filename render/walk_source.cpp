@@ -113,8 +113,17 @@ struct WalkSource::Walker {
   }
 
   bool clip(WalkTet& w) const {
-    return w.visible ? clipFromFaces<true>(w.face, ray, w.clip)
-                     : clipFromFaces<false>(w.face, ray, w.clip);
+    // Asked only for a face parallel to the ray in float (rare): its canonical vertices.
+    const auto faceVertices = [&](int i) {
+      const uint16_t flags = source.m_flags[w.tet];
+      const auto& rec = walk.record(w.tet);
+      const auto& order = faceOrders().order[flags & kOrderMask];
+      return std::array<glm::dvec3, 3>{glm::dvec3(walk.vertex(rec.v[order[i][0]])),
+                                       glm::dvec3(walk.vertex(rec.v[order[i][1]])),
+                                       glm::dvec3(walk.vertex(rec.v[order[i][2]]))};
+    };
+    return w.visible ? clipFromFaces<true>(w.face, ray, w.clip, faceVertices)
+                     : clipFromFaces<false>(w.face, ray, w.clip, faceVertices);
   }
 
   // All four faces of `tet` from scratch: crossTet()'s very numbers.

@@ -290,7 +290,7 @@ class AdversarialRays : public ::testing::TestWithParam<BackendKind> {
         const Camera camera(view.spec);
         std::unique_ptr<SegmentSource> source;
         try {
-          source = makeSegmentSource(GetParam(), scene.mesh, camera, tf, SourceOptions{true});
+          source = makeSegmentSource(GetParam(), scene.mesh, camera, tf, SourceOptions{true, {}});
         } catch (const BackendUnavailable&) {
           GTEST_SKIP() << backendName(GetParam()) << ": not in this build";
         }

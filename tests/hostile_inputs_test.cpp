@@ -59,7 +59,7 @@ class HostileInputs : public ::testing::TestWithParam<BackendKind> {
     const Camera camera(spec);
     std::unique_ptr<SegmentSource> source;
     try {
-      source = makeSegmentSource(GetParam(), mesh, camera, tf, SourceOptions{cull});
+      source = makeSegmentSource(GetParam(), mesh, camera, tf, SourceOptions{cull, {}});
     } catch (const BackendUnavailable&) {
       return std::nullopt;
     }

@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 // Rays the adversarial suite found that double-precision plane clipping (render/ray_tet)
-// gets wrong, pinned with their exact numbers. The exact references are CGAL's
-// (intersectTetExact). DISABLED_ until ray_tet decides near-parallel faces robustly
-// (issue 9 report): run them with --gtest_also_run_disabled_tests.
+// got wrong, pinned with their exact numbers. The exact references are CGAL's
+// (intersectTetExact). Fixed by deciding a face whose float n·dir and n·(o − a) round to
+// exactly zero with exact signs (exactPlaneSigns) before falling back on the displacement.
 #include <gtest/gtest.h>
 
 #include "io/surface_files.h"
@@ -19,7 +19,7 @@ namespace {
 // −1e-18, not 0. The exact ray leaves the tet at its origin (a touch at a point); the
 // double-precision n·d rounds to exactly 0, the face is taken as "in plane", the
 // displacement rule keeps it, and the tet gets a crossing of length 0.2612149.
-TEST(RayTetRobustness, DISABLED_RayAlmostInAFacePlaneIsDecidedExactly) {
+TEST(RayTetRobustness, RayAlmostInAFacePlaneIsDecidedExactly) {
   const std::array<glm::dvec3, 4> p{
       {{-0.125, -0.125, -0.125}, {-0.125, 0.125, -0.125}, {0.125, 0.125, -0.125}, {0, 0, -0.5}}};
   const glm::dvec3 o(-0.125, 0.125, -0.125);
@@ -30,7 +30,7 @@ TEST(RayTetRobustness, DISABLED_RayAlmostInAFacePlaneIsDecidedExactly) {
 }
 
 // The star mesh itself, through the same ray from its boundary vertex: nothing inside.
-TEST(RayTetRobustness, DISABLED_RayLeavingTheStarAtAVertexSeesNothing) {
+TEST(RayTetRobustness, RayLeavingTheStarAtAVertexSeesNothing) {
   TetGenOptions options;
   options.quality = 0.0;
   const TetMesh mesh = tetrahedralizeSurface(readSurface(std::string(TET_MESHES_DIR) + "/star.off"),
@@ -45,7 +45,7 @@ TEST(RayTetRobustness, DISABLED_RayLeavingTheStarAtAVertexSeesNothing) {
     if (const auto c = intersectTet(ray, mesh.tetPoints(t), mesh.tets()[t]))
       sum += c->tExit - c->tEnter;
   }
-  EXPECT_EQ(sum, 0.0);  // today 0.26121490277623455
+  EXPECT_EQ(sum, 0.0);  // 0.26121490277623455 before the fix
 }
 
 }  // namespace
