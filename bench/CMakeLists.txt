@@ -6,3 +6,5 @@ target_link_libraries(neighbours_bench PRIVATE tet_mesh benchmark::benchmark TBB
 add_executable(tetgen_bench tetgen_bench.cpp)
 target_link_libraries(tetgen_bench PRIVATE tet_io benchmark::benchmark)
 target_compile_definitions(tetgen_bench PRIVATE TET_MESHES_DIR="${PROJECT_SOURCE_DIR}/meshes")
+add_executable(load_bench load_bench.cpp)
+target_link_libraries(load_bench PRIVATE tet_io)
