@@ -9,6 +9,7 @@ add_library(tet_io
   mesh_writer.cpp
   atomic_file.cpp
   point_fields.cpp
+  huge_pages.cpp
   text_reader.cpp
   tetgen_files.cpp
   surface_files.cpp

@@ -5,15 +5,24 @@
 #include <bit>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
+#include <memory>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string_view>
+#include <type_traits>
+
+#include "io/huge_pages.h"
 
 namespace tet {
 namespace {
+
+// POINTS are decoded straight into the points, three doubles each.
+static_assert(sizeof(glm::dvec3) == 3 * sizeof(double));
 
 // A legacy data type: its byte size in BINARY files and how to read one value.
 enum class Kind { kSigned, kUnsigned, kFloat };
@@ -48,12 +57,229 @@ bool equalsNoCase(std::string_view a, std::string_view b) {
          });
 }
 
+// Big-endian bytes to host order.
+template <typename U>
+U loadBigEndian(const unsigned char* p) {
+  U v;
+  std::memcpy(&v, p, sizeof(U));
+  if constexpr (std::endian::native == std::endian::little) {
+    if constexpr (sizeof(U) == 2) v = __builtin_bswap16(v);
+    if constexpr (sizeof(U) == 4) v = __builtin_bswap32(v);
+    if constexpr (sizeof(U) == 8) v = __builtin_bswap64(v);
+  }
+  return v;
+}
+
+template <typename T>
+T decodeValue(const unsigned char* p);
+template <>
+inline double decodeValue<double>(const unsigned char* p) {
+  return std::bit_cast<double>(loadBigEndian<uint64_t>(p));
+}
+template <>
+inline float decodeValue<float>(const unsigned char* p) {
+  return std::bit_cast<float>(loadBigEndian<uint32_t>(p));
+}
+template <>
+inline uint8_t decodeValue<uint8_t>(const unsigned char* p) {
+  return *p;
+}
+template <>
+inline int8_t decodeValue<int8_t>(const unsigned char* p) {
+  return int8_t(*p);
+}
+template <>
+inline uint16_t decodeValue<uint16_t>(const unsigned char* p) {
+  return loadBigEndian<uint16_t>(p);
+}
+template <>
+inline int16_t decodeValue<int16_t>(const unsigned char* p) {
+  return int16_t(loadBigEndian<uint16_t>(p));
+}
+template <>
+inline uint32_t decodeValue<uint32_t>(const unsigned char* p) {
+  return loadBigEndian<uint32_t>(p);
+}
+template <>
+inline int32_t decodeValue<int32_t>(const unsigned char* p) {
+  return int32_t(loadBigEndian<uint32_t>(p));
+}
+template <>
+inline uint64_t decodeValue<uint64_t>(const unsigned char* p) {
+  return loadBigEndian<uint64_t>(p);
+}
+template <>
+inline int64_t decodeValue<int64_t>(const unsigned char* p) {
+  return int64_t(loadBigEndian<uint64_t>(p));
+}
+
+// Calls f with a value of the C++ type that BINARY data of `type` holds.
+template <typename F>
+decltype(auto) withType(const ValueType& type, F&& f) {
+  switch (type.kind) {
+    case Kind::kFloat:
+      return type.size == 4 ? f(float()) : f(double());
+    case Kind::kUnsigned:
+      switch (type.size) {
+        case 1:
+          return f(uint8_t());
+        case 2:
+          return f(uint16_t());
+        case 4:
+          return f(uint32_t());
+        default:
+          return f(uint64_t());
+      }
+    case Kind::kSigned:
+      switch (type.size) {
+        case 1:
+          return f(int8_t());
+        case 2:
+          return f(int16_t());
+        case 4:
+          return f(int32_t());
+        default:
+          return f(int64_t());
+      }
+  }
+  return f(int64_t());
+}
+
+// `count` big-endian values of `type` from `in` as doubles into `out`.
+void decodeBigEndian(const unsigned char* in, uint64_t count, const ValueType& type, double* out) {
+  withType(type, [&](auto zero) {
+    using T = decltype(zero);
+    for (uint64_t i = 0; i < count; ++i) out[i] = double(decodeValue<T>(in + i * sizeof(T)));
+  });
+}
+
+// An integer array of the file (cell connectivity, offsets, types), stored compactly: as
+// an arithmetic progression while it is one (offsets of equal cells, one cell type), then
+// as 32-bit values while they fit (in the storage of a std::vector<Tet>, so that a list of
+// tetra connectivity can become the mesh's tets without a copy), else as 64-bit values.
+class IntArray {
+ public:
+  uint64_t size() const { return m_count; }
+  int64_t operator[](uint64_t i) const {
+    switch (m_form) {
+      case Form::kProgression:
+        return m_first + m_step * int64_t(i);
+      case Form::kNarrow:
+        return reinterpret_cast<const int32_t*>(m_narrow.data())[i];
+      case Form::kWide:
+        break;
+    }
+    return m_wide[i];
+  }
+
+  void push(int64_t v) {
+    switch (m_form) {
+      case Form::kProgression:
+        if (m_count == 0) {
+          m_first = v;
+        } else if (m_count == 1) {
+          m_step = v - m_first;
+        } else if (v != m_first + m_step * int64_t(m_count)) {
+          leaveProgression();
+          push(v);
+          return;
+        }
+        ++m_count;
+        return;
+      case Form::kNarrow:
+        if (v < INT32_MIN || v > INT32_MAX) {
+          widen();
+          push(v);
+          return;
+        }
+        if (m_count % 4 == 0) m_narrow.emplace_back();
+        m_narrow.back()[m_count % 4] = uint32_t(int32_t(v));
+        ++m_count;
+        return;
+      case Form::kWide:
+        m_wide.push_back(v);
+        ++m_count;
+        return;
+    }
+  }
+
+  // Room for `total` values in the 32-bit storage (address space only until written).
+  void reserve(uint64_t total) {
+    if (m_form != Form::kWide) reserveHuge(m_narrow, (total + 3) / 4);
+  }
+
+  // `n` big-endian values of T from `p`: push() for each, with a fast loop for 32-bit
+  // storage.
+  template <typename T>
+  void pushDecoded(const unsigned char* p, uint64_t n) {
+    uint64_t k = 0;
+    while (k < n && m_form != Form::kNarrow) push(int64_t(decodeValue<T>(p + sizeof(T) * k++)));
+    if (k == n) return;
+    // Fill groups of four straight into the storage while the values fit.
+    while (k < n && m_count % 4 != 0) push(int64_t(decodeValue<T>(p + sizeof(T) * k++)));
+    const uint64_t groups = (n - k) / 4;
+    const size_t at = m_narrow.size();
+    m_narrow.resize(at + groups);
+    uint32_t* out = m_narrow[at].data();
+    uint64_t good = 0;
+    for (; good < 4 * groups; ++good) {
+      const int64_t v = int64_t(decodeValue<T>(p + sizeof(T) * (k + good)));
+      if (v < INT32_MIN || v > INT32_MAX) break;
+      out[good] = uint32_t(int32_t(v));
+    }
+    m_narrow.resize(at + (good + 3) / 4);
+    m_count += good;
+    for (k += good; k < n; ++k) push(int64_t(decodeValue<T>(p + sizeof(T) * k)));
+  }
+
+  // An arithmetic progression first, first + step, …?
+  bool isProgression(int64_t first, int64_t step) const {
+    return m_form == Form::kProgression && (m_count == 0 || m_first == first) &&
+           (m_count < 2 || m_step == step);
+  }
+  // Stored as 32-bit values?
+  bool isNarrow() const { return m_form == Form::kNarrow; }
+  // The 32-bit storage as unsigned values in groups of four (isNarrow()).
+  std::vector<Tet>& narrowStorage() { return m_narrow; }
+
+ private:
+  enum class Form { kProgression, kNarrow, kWide };
+
+  void leaveProgression() {
+    const int64_t first = m_first, step = m_step;
+    const uint64_t n = m_count;
+    m_form = Form::kNarrow;
+    m_count = 0;
+    for (uint64_t i = 0; i < n; ++i) push(first + step * int64_t(i));
+  }
+  void widen() {
+    std::vector<int64_t> wide(m_count);
+    for (uint64_t i = 0; i < m_count; ++i) wide[i] = (*this)[i];
+    m_wide = std::move(wide);
+    m_narrow = {};
+    m_form = Form::kWide;
+  }
+
+  Form m_form = Form::kProgression;
+  uint64_t m_count = 0;
+  int64_t m_first = 0, m_step = 0;
+  std::vector<Tet> m_narrow;
+  std::vector<int64_t> m_wide;
+};
+
 // Reads tokens, lines and raw big-endian blocks from the file's bytes, and names the line
-// and byte of whatever goes wrong.
+// and byte of whatever goes wrong. The bytes are either all in memory or streamed from a
+// file through a window that slides forward (positions are always offsets in the file), so
+// that a large file is never held whole.
 class Cursor {
  public:
+  // The bytes in memory.
   Cursor(const unsigned char* data, size_t size, const std::string& source)
-      : m_data(data), m_size(size), m_source(source) {}
+      : m_win(data), m_len(size), m_size(size), m_source(source) {}
+  // The bytes of `file` (`size` of them), read as they are needed.
+  Cursor(std::FILE* file, size_t size, const std::string& source)
+      : m_size(size), m_source(source), m_file(file) {}
+  Cursor(Cursor&&) = default;
 
   bool binary = false;
 
@@ -64,7 +290,13 @@ class Cursor {
   }
 
   [[noreturn]] void fail(const std::string& what, size_t at) const {
-    const size_t line = 1 + size_t(std::count(m_data, m_data + std::min(at, m_size), '\n'));
+    size_t line = 1;
+    if (at < m_base) {
+      line += at == m_markPos ? m_markLines : m_linesBefore;  // streamed past: data starts
+    } else {
+      const size_t end = std::min(at, m_base + m_len) - m_base;
+      line += m_linesBefore + size_t(std::count(m_win, m_win + end, '\n'));
+    }
     std::ostringstream msg;
     msg << m_source << ": line " << line << ", byte " << at << ": " << what;
     throw std::runtime_error(msg.str());
@@ -72,48 +304,50 @@ class Cursor {
   [[noreturn]] void fail(const std::string& what) const { fail(what, m_tokenStart); }
 
   void skipSpace() {
-    while (m_pos < m_size && isSpace(m_data[m_pos])) ++m_pos;
+    while (has(m_pos) && isSpace(at(m_pos))) ++m_pos;
   }
 
   // The next whitespace-separated word; fails at the end of the file.
   std::string_view token(const char* expected) {
     skipSpace();
     m_tokenStart = m_pos;
-    if (m_pos >= m_size) fail(std::string("file ends where ") + expected + " should follow");
+    if (!has(m_pos)) fail(std::string("file ends where ") + expected + " should follow");
     const size_t start = m_pos;
-    while (m_pos < m_size && !isSpace(m_data[m_pos])) ++m_pos;
-    return {reinterpret_cast<const char*>(m_data) + start, m_pos - start};
+    while (has(m_pos) && !isSpace(at(m_pos))) ++m_pos;
+    return view(start, m_pos);
   }
 
   // The next word if there is one, without consuming it.
   std::string_view peek() {
-    const size_t save = m_pos, saveStart = m_tokenStart;
+    const size_t save = m_pos, saveStart = m_tokenStart, saveHold = m_hold;
+    m_hold = std::min(m_hold, save);
     skipSpace();
     std::string_view word;
-    if (m_pos < m_size) word = token("a word");
+    if (has(m_pos)) word = token("a word");
     m_pos = save;
     m_tokenStart = saveStart;
+    m_hold = saveHold;
     return word;
   }
 
   // The next word if it is on the current line, without consuming it.
   std::string_view peekOnLine() {
     size_t p = m_pos;
-    while (p < m_size && (m_data[p] == ' ' || m_data[p] == '\t' || m_data[p] == '\r')) ++p;
+    while (has(p) && (at(p) == ' ' || at(p) == '\t' || at(p) == '\r')) ++p;
     const size_t start = p;
-    while (p < m_size && !isSpace(m_data[p])) ++p;
-    return {reinterpret_cast<const char*>(m_data) + start, p - start};
+    while (has(p) && !isSpace(at(p))) ++p;
+    return view(start, p);
   }
 
   // The rest of the current line (without its line break), consuming the break.
   std::string_view line() {
     m_tokenStart = m_pos;
     const size_t start = m_pos;
-    while (m_pos < m_size && m_data[m_pos] != '\n') ++m_pos;
+    while (has(m_pos) && at(m_pos) != '\n') ++m_pos;
     size_t end = m_pos;
-    if (m_pos < m_size) ++m_pos;
-    if (end > start && m_data[end - 1] == '\r') --end;
-    return {reinterpret_cast<const char*>(m_data) + start, end - start};
+    if (has(m_pos)) ++m_pos;
+    if (end > start && at(end - 1) == '\r') --end;
+    return view(start, end);
   }
 
   uint64_t count(const char* what) {
@@ -140,6 +374,10 @@ class Cursor {
   void startData(uint64_t count, const ValueType& type, const char* what) {
     if (binary) {
       line();
+      if (m_file) {  // remember this line for errors about the data once streamed past
+        m_markPos = m_pos;
+        m_markLines = m_linesBefore + size_t(std::count(m_win, m_win + (m_pos - m_base), '\n'));
+      }
       if (count > remaining() / type.size) {
         std::ostringstream msg;
         msg << what << ": " << count << " values of " << type.size << " bytes need "
@@ -154,11 +392,15 @@ class Cursor {
     }
   }
 
-  // `count` values as doubles (after startData).
-  void values(uint64_t count, const ValueType& type, std::vector<double>& out, const char* what) {
-    out.reserve(out.size() + count);
+  // `count` values as doubles into out[0..count) (after startData).
+  void values(uint64_t count, const ValueType& type, double* out, const char* what) {
     if (binary) {
-      for (uint64_t i = 0; i < count; ++i) out.push_back(binaryValue<double>(type));
+      for (uint64_t i = 0; i < count;) {
+        const uint64_t n = std::min<uint64_t>(count - i, dataInWindow(type));
+        decodeBigEndian(m_win + (m_pos - m_base), n, type, out + i);
+        m_pos += n * type.size;
+        i += n;
+      }
       return;
     }
     for (uint64_t i = 0; i < count; ++i) {
@@ -170,23 +412,43 @@ class Cursor {
         msg << what << ": value " << i << " '" << word << "' is not a number";
         fail(msg.str());
       }
-      out.push_back(value);
+      out[i] = value;
     }
   }
 
-  // `count` integers (cell connectivity, offsets, types), after startData.
-  void integers(uint64_t count, const ValueType& type, std::vector<int64_t>& out,
-                const char* what) {
-    out.reserve(out.size() + count);
-    for (uint64_t i = 0; i < count; ++i) {
-      if (binary) {
-        const size_t at = m_pos;
-        if (type.kind == Kind::kFloat) fail(std::string(what) + " must be integers", at);
-        out.push_back(binaryValue<int64_t>(type));
-        if (type.kind == Kind::kUnsigned && type.size == 8 && out.back() < 0)
-          fail(std::string(what) + ": value does not fit in 64 bits", at);
-        continue;
+  // `count` values appended to `out` as doubles (after startData).
+  void values(uint64_t count, const ValueType& type, std::vector<double>& out, const char* what) {
+    const size_t start = out.size();
+    reserveHuge(out, start + count);
+    out.resize(start + count);
+    values(count, type, out.data() + start, what);
+  }
+
+  // `count` integers (cell connectivity, offsets, types), after startData. BINARY arrays
+  // stay in the file's bytes (IntArray::raw) and are decoded as the cells are built.
+  void integers(uint64_t count, const ValueType& type, IntArray& out, const char* what) {
+    if (binary) {
+      if (count > 0 && type.kind == Kind::kFloat)
+        fail(std::string(what) + " must be integers", m_pos);
+      out.reserve(out.size() + count);
+      for (uint64_t i = 0; i < count;) {
+        const uint64_t n = std::min<uint64_t>(count - i, dataInWindow(type));
+        const unsigned char* p = m_win + (m_pos - m_base);
+        if (type.kind == Kind::kUnsigned && type.size == 8) {
+          for (uint64_t k = 0; k < n; ++k)
+            if (p[8 * k] & 0x80)
+              fail(std::string(what) + ": value does not fit in 64 bits", m_pos + 8 * k);
+        }
+        withType(type, [&](auto zero) {
+          using T = decltype(zero);
+          if constexpr (!std::is_floating_point_v<T>) out.pushDecoded<T>(p, n);
+        });
+        m_pos += n * type.size;
+        i += n;
       }
+      return;
+    }
+    for (uint64_t i = 0; i < count; ++i) {
       const auto word = token(what);
       int64_t value = 0;
       auto [p, ec] = std::from_chars(word.data(), word.data() + word.size(), value);
@@ -195,49 +457,63 @@ class Cursor {
         msg << what << ": value " << i << " '" << word << "' is not an integer";
         fail(msg.str());
       }
-      out.push_back(value);
+      out.push(value);
     }
   }
 
   size_t position() const { return m_pos; }
 
  private:
-  template <typename T>
-  T binaryValue(const ValueType& type) {
-    unsigned char b[8];
-    for (size_t k = 0; k < type.size; ++k) b[k] = m_data[m_pos + type.size - 1 - k];  // BE → LE
-    m_pos += type.size;
-    switch (type.kind) {
-      case Kind::kFloat:
-        if (type.size == 4) {
-          uint32_t bits = 0;
-          std::memcpy(&bits, b, 4);
-          return T(std::bit_cast<float>(bits));
-        } else {
-          uint64_t bits = 0;
-          std::memcpy(&bits, b, 8);
-          return T(std::bit_cast<double>(bits));
-        }
-      case Kind::kUnsigned: {
-        uint64_t v = 0;
-        std::memcpy(&v, b, type.size);
-        return T(v);
-      }
-      case Kind::kSigned: {
-        uint64_t v = 0;
-        std::memcpy(&v, b, type.size);
-        const unsigned shift = unsigned(64 - 8 * type.size);
-        return T(int64_t(v << shift) >> shift);  // sign-extend
-      }
-    }
-    return T(0);
+  static constexpr size_t kWindow = size_t(4) << 20;
+
+  unsigned char at(size_t p) const { return m_win[p - m_base]; }
+  std::string_view view(size_t begin, size_t end) const {
+    return {reinterpret_cast<const char*>(m_win) + (begin - m_base), end - begin};
+  }
+  // Whether byte p exists; moves the window forward to it when streaming.
+  bool has(size_t p) { return p < m_base + m_len || (p < m_size && slideTo(p)); }
+
+  // Values of `type` from m_pos that are whole in the window, sliding it when none is
+  // (the caller checked that the file holds them all).
+  uint64_t dataInWindow(const ValueType& type) {
+    m_tokenStart = m_pos;  // nothing before the data is needed any more
+    has(m_pos + type.size - 1);
+    return (m_base + m_len - m_pos) / type.size;
   }
 
-  const unsigned char* m_data;
+  // Keeps the bytes from the current token, line or peek on, reads on until p is inside.
+  bool slideTo(size_t p) {
+    if (!m_file) return false;
+    const size_t keep = std::min({m_pos, m_tokenStart, m_hold});
+    const size_t drop = keep - m_base;
+    m_linesBefore += size_t(std::count(m_win, m_win + drop, '\n'));
+    std::memmove(m_buffer.data(), m_buffer.data() + drop, m_len - drop);
+    m_len -= drop;
+    m_base = keep;
+    while (p >= m_base + m_len && m_base + m_len < m_size) {
+      if (m_buffer.size() < kWindow || m_len == m_buffer.size())
+        m_buffer.resize(std::max(kWindow, 2 * m_buffer.size()));  // a line longer than that
+      const size_t want = std::min(m_buffer.size() - m_len, m_size - m_base - m_len);
+      const size_t got = std::fread(m_buffer.data() + m_len, 1, want, m_file);
+      if (got == 0) throw std::runtime_error(m_source + ": read failed");
+      m_len += got;
+    }
+    m_win = m_buffer.data();
+    return p < m_base + m_len;
+  }
+
+  const unsigned char* m_win = nullptr;  // the bytes [m_base, m_base + m_len)
+  size_t m_base = 0, m_len = 0;
   size_t m_size;
   size_t m_pos = 0;
   size_t m_tokenStart = 0;
+  size_t m_hold = SIZE_MAX;  // peek(): keep from here
   const std::string& m_source;
+  std::FILE* m_file = nullptr;
+  std::vector<unsigned char> m_buffer;
+  size_t m_linesBefore = 0;     // line breaks before m_base
+  size_t m_markPos = SIZE_MAX;  // where the BINARY data read last starts
+  size_t m_markLines = 0;       // and the line breaks before it
 };
 
 ValueType valueType(Cursor& in) {
@@ -251,20 +527,20 @@ ValueType valueType(Cursor& in) {
 enum class Section { kNone, kPoint, kCell };
 
 struct Reader {
-  explicit Reader(Cursor cursor) : in(cursor) {}
+  explicit Reader(Cursor cursor) : in(std::move(cursor)) {}
   Cursor in;
   std::string dataset;
   std::optional<uint64_t> pointCount;  // from POINTS, or the grid's DIMENSIONS
-  std::vector<double> points;          // 3 per point
+  std::vector<glm::dvec3> points;
   std::optional<GridDims> dims;
   glm::dvec3 origin{0.0}, spacing{1.0};
-  std::vector<int64_t> cellIds;  // classic layout: n, i0..in-1, ...
-  std::vector<int64_t> offsets;  // version 5 layout
-  std::vector<int64_t> connectivity;
+  IntArray cellIds;  // classic layout: n, i0..in-1, ...
+  IntArray offsets;  // version 5 layout
+  IntArray connectivity;
   bool haveCells = false;
   bool modernCells = false;
   uint64_t cellCount = 0;
-  std::vector<int64_t> cellTypes;
+  IntArray cellTypes;
   bool haveCellTypes = false;
   Section section = Section::kNone;
   uint64_t sectionCount = 0;
@@ -315,12 +591,15 @@ struct Reader {
       const ValueType type = valueType(in);
       in.startData(3 * n, type, "POINTS");
       const size_t start = in.position();
-      in.values(3 * n, type, points, "POINTS");
+      const size_t first = points.size();
+      reserveHuge(points, first + n);
+      points.resize(first + n);
+      in.values(3 * n, type, reinterpret_cast<double*>(points.data() + first), "POINTS");
       for (uint64_t i = 0; i < n; ++i) {
         for (int c = 0; c < 3; ++c) {
-          if (!std::isfinite(points[3 * i + c])) {
+          if (!std::isfinite(points[i][c])) {
             std::ostringstream msg;
-            msg << "point " << i << " has a non-finite coordinate " << points[3 * i + c];
+            msg << "point " << i << " has a non-finite coordinate " << points[i][c];
             in.fail(msg.str(), start);
           }
         }
@@ -464,6 +743,37 @@ struct Reader {
   }
 };
 
+// The common case without a copy: every cell a tetra (type 10) of four in-range vertices,
+// the connectivity stored as 32-bit values. The list becomes the tets in place (the
+// classic layout `4 a b c d …` is compacted forwards). Anything else: nullopt, and the
+// general loop below builds the tets or finds the first bad cell as it always did.
+std::optional<std::vector<Tet>> onlyTetra(Reader& r, size_t pointCount) {
+  const uint64_t m = r.cellCount;
+  if (m == 0 || !r.cellTypes.isProgression(10, 0)) return std::nullopt;
+  IntArray& list = r.modernCells ? r.connectivity : r.cellIds;
+  if (!list.isNarrow()) return std::nullopt;
+  if (r.modernCells
+          ? !r.offsets.isProgression(0, 4) || r.offsets.size() != m + 1 || list.size() != 4 * m
+          : list.size() != 5 * m)
+    return std::nullopt;
+  std::vector<Tet>& storage = list.narrowStorage();
+  const uint32_t* ids = storage.data()->data();
+  const uint64_t stride = r.modernCells ? 4 : 5, first = r.modernCells ? 0 : 1;
+  for (uint64_t c = 0; c < m; ++c) {
+    const uint32_t* cell = ids + stride * c;
+    if (!r.modernCells && cell[0] != 4) return std::nullopt;
+    for (uint64_t k = first; k < first + 4; ++k)
+      if (cell[k] >= pointCount) return std::nullopt;  // negative ones too, as unsigned
+  }
+  if (!r.modernCells) {
+    uint32_t* out = storage.data()->data();
+    for (uint64_t c = 0; c < m; ++c)
+      for (int k = 0; k < 4; ++k) out[4 * c + k] = out[5 * c + 1 + k];
+  }
+  storage.resize(m);
+  return std::move(storage);
+}
+
 std::vector<Tet> cellsToTets(Reader& r, const std::string& source) {
   if (!r.haveCells) r.in.fail("UNSTRUCTURED_GRID without CELLS", r.in.position());
   if (!r.haveCellTypes) r.in.fail("UNSTRUCTURED_GRID without CELL_TYPES", r.in.position());
@@ -473,9 +783,22 @@ std::vector<Tet> cellsToTets(Reader& r, const std::string& source) {
     r.in.fail(msg.str(), r.in.position());
   }
   const size_t n = r.pointCount.value_or(0);
+  if (auto tets = onlyTetra(r, n)) return std::move(*tets);
   std::vector<Tet> tets;
   tets.reserve(r.cellCount);
-  size_t at = 0;  // classic layout cursor
+  int64_t small[8];
+  std::vector<int64_t> large;  // a cell of more than 8 entries: always an error below
+  // The `count` entries of `array` from `begin`, decoded.
+  auto cellIds = [&](const IntArray& array, uint64_t begin, size_t count) {
+    int64_t* ids = small;
+    if (count > 8) {
+      large.resize(count);
+      ids = large.data();
+    }
+    for (size_t k = 0; k < count; ++k) ids[k] = array[begin + k];
+    return std::span<const int64_t>(ids, count);
+  };
+  uint64_t at = 0;  // classic layout cursor
   for (uint64_t c = 0; c < r.cellCount; ++c) {
     std::span<const int64_t> ids;
     if (r.modernCells) {
@@ -486,7 +809,7 @@ std::vector<Tet> cellsToTets(Reader& r, const std::string& source) {
             << " outside the " << r.connectivity.size() << " connectivity entries";
         throw std::runtime_error(msg.str());
       }
-      ids = std::span<const int64_t>(r.connectivity.data() + begin, size_t(end - begin));
+      ids = cellIds(r.connectivity, uint64_t(begin), size_t(end - begin));
     } else {
       if (at >= r.cellIds.size()) {
         std::ostringstream msg;
@@ -500,15 +823,16 @@ std::vector<Tet> cellsToTets(Reader& r, const std::string& source) {
             << r.cellIds.size() - at - 1 << " entries left in CELLS";
         throw std::runtime_error(msg.str());
       }
-      ids = std::span<const int64_t>(r.cellIds.data() + at + 1, size_t(count));
-      at += size_t(count) + 1;
+      ids = cellIds(r.cellIds, at + 1, size_t(count));
+      at += uint64_t(count) + 1;
     }
-    if (r.cellTypes[c] < INT32_MIN || r.cellTypes[c] > INT32_MAX) {
+    const int64_t type = r.cellTypes[c];
+    if (type < INT32_MIN || type > INT32_MAX) {
       std::ostringstream msg;
-      msg << source << ": cell " << c << " has type " << r.cellTypes[c];
+      msg << source << ": cell " << c << " has type " << type;
       throw std::runtime_error(msg.str());
     }
-    appendVtkCell(int(r.cellTypes[c]), ids, n, c, source, tets);
+    appendVtkCell(int(type), ids, n, c, source, tets);
   }
   if (!r.modernCells && at != r.cellIds.size()) {
     std::ostringstream msg;
@@ -525,8 +849,10 @@ void putBigEndian(std::string& out, const void* value, size_t size) {
 
 }  // namespace
 
-VtkDataset parseVtkLegacy(const unsigned char* data, size_t size, const std::string& source) {
-  Reader r(Cursor(data, size, source));
+namespace {
+
+VtkDataset parse(Cursor cursor, const std::string& source) {
+  Reader r(std::move(cursor));
   Cursor& in = r.in;
   const auto magic = in.line();
   if (magic.substr(0, 22) != "# vtk DataFile Version")
@@ -564,11 +890,9 @@ VtkDataset parseVtkLegacy(const unsigned char* data, size_t size, const std::str
     out.grid = r.dims;
     return out;
   }
-  if (!r.pointCount || r.points.size() != 3 * *r.pointCount)
+  if (!r.pointCount || r.points.size() != *r.pointCount)
     in.fail(r.dataset + " without POINTS", in.position());
-  out.points.resize(*r.pointCount);
-  for (size_t i = 0; i < out.points.size(); ++i)
-    out.points[i] = {r.points[3 * i], r.points[3 * i + 1], r.points[3 * i + 2]};
+  out.points = std::move(r.points);
   if (r.dataset == "STRUCTURED_GRID") {
     if (!r.dims) in.fail("STRUCTURED_GRID without DIMENSIONS", in.position());
     out.grid = r.dims;
@@ -578,9 +902,21 @@ VtkDataset parseVtkLegacy(const unsigned char* data, size_t size, const std::str
   return out;
 }
 
+}  // namespace
+
+VtkDataset parseVtkLegacy(const unsigned char* data, size_t size, const std::string& source) {
+  return parse(Cursor(data, size, source), source);
+}
+
 TetMesh readVtkLegacy(const std::string& path, const std::string& field, GridSplit split) {
-  const auto bytes = readWholeFile(path);
-  return vtkDatasetToTetMesh(parseVtkLegacy(bytes.data(), bytes.size(), path), field, split, path);
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(std::fopen(path.c_str(), "rb"),
+                                                       &std::fclose);
+  if (!file) throw std::runtime_error(path + ": cannot open");
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec) throw std::runtime_error(path + ": cannot read its size");
+  return vtkDatasetToTetMesh(parse(Cursor(file.get(), size_t(size), path), path), field, split,
+                             path);
 }
 
 void writeVtkLegacy(const std::string& path, const TetMesh& mesh) {

@@ -19,7 +19,9 @@ namespace tet {
 VtkDataset parseVtkLegacy(const unsigned char* data, size_t size, const std::string& source);
 
 /// Reads a `.vtk` legacy file into a TetMesh (`field` as io/point_fields.h, `split` for
-/// structured grids).
+/// structured grids). The file is streamed through a window of a few MB, never held whole;
+/// cell lists are kept compactly (a list of tetra becomes the mesh's tets in place), so
+/// loading holds little more than the mesh.
 TetMesh readVtkLegacy(const std::string& path, const std::string& field, GridSplit split);
 
 /// Writes `mesh` as a legacy VTK 3.0 BINARY UNSTRUCTURED_GRID of tetra cells with the
