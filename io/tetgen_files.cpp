@@ -6,10 +6,12 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
 #include "io/atomic_file.h"
+#include "io/huge_pages.h"
 
 namespace tet {
 namespace {
@@ -49,9 +51,10 @@ void readEle(TextReader& r, TetGenFiles& out) {
   const int64_t attributes = r.tokenCount() > 2 ? r.integer(2, "attribute count", 0, 1000) : 0;
   const size_t tokens = size_t(1 + corners + attributes);
   r.checkCountFits(uint64_t(count), 2 * tokens, "tetrahedra");
+  reserveHuge(out.tets, size_t(count));
   out.tets.resize(size_t(count));
   for (int64_t t = 0; t < count; ++t) {
-    r.requireLine("tetrahedron " + std::to_string(t));
+    r.requireLine("tetrahedron", uint64_t(t));
     r.requireTokens(tokens, "a tetrahedron");
     for (int k = 0; k < 4; ++k) out.tets[t][k] = nodeIndex(r, 1 + k, out, "node");
   }
@@ -66,7 +69,7 @@ void readFace(TextReader& r, TetGenFiles& out) {
   r.checkCountFits(uint64_t(count), 2 * tokens, "faces");
   out.faces.resize(size_t(count));
   for (int64_t f = 0; f < count; ++f) {
-    r.requireLine("face " + std::to_string(f));
+    r.requireLine("face", uint64_t(f));
     r.requireTokens(tokens, "a face");
     for (int k = 0; k < 3; ++k) out.faces[f][k] = nodeIndex(r, 1 + k, out, "node");
   }
@@ -85,13 +88,17 @@ void readNodeSection(TextReader& r, TetGenFiles& out) {
   if (count == 0) return;
   const size_t tokens = size_t(4 + attributes + markers);
   r.checkCountFits(uint64_t(count), 2 * tokens, "points");
+  reserveHuge(out.points, size_t(count));
   out.points.resize(size_t(count));
   std::vector<PointField> fields(size_t(attributes + markers));
   for (int64_t a = 0; a < attributes; ++a) fields[a].name = fieldName(int(a));
   if (markers) fields.back().name = "boundary_marker";
-  for (auto& f : fields) f.values.resize(size_t(count));
+  for (auto& f : fields) {
+    reserveHuge(f.values, size_t(count));
+    f.values.resize(size_t(count));
+  }
   for (int64_t i = 0; i < count; ++i) {
-    r.requireLine("point " + std::to_string(i));
+    r.requireLine("point", uint64_t(i));
     r.requireTokens(tokens, "a point");
     const int64_t number = r.integer(0, "point number", std::numeric_limits<int64_t>::min(),
                                      std::numeric_limits<int64_t>::max());
@@ -107,7 +114,7 @@ void readNodeSection(TextReader& r, TetGenFiles& out) {
     }
     out.points[i] = {r.number(1, "x"), r.number(2, "y"), r.number(3, "z")};
     for (int64_t a = 0; a < attributes; ++a)
-      fields[a].values[i] = r.number(4 + a, fieldName(int(a)), false);
+      fields[a].values[i] = r.number(4 + a, fields[a].name, false);
     if (markers)
       fields.back().values[i] =
           double(r.integer(4 + attributes, "boundary marker", std::numeric_limits<int>::min(),
@@ -116,25 +123,43 @@ void readNodeSection(TextReader& r, TetGenFiles& out) {
   out.fields = std::move(fields);
 }
 
+namespace {
+
+TetGenFiles parseTetGen(TextReader& node, TextReader& ele, TextReader* face) {
+  TetGenFiles out;
+  readNodeSection(node, out);
+  if (out.points.empty()) node.fail("no points (a .node file needs at least one)");
+  requireEnd(node, int64_t(out.points.size()), "points");
+  readEle(ele, out);
+  if (face) readFace(*face, out);
+  return out;
+}
+
+// A file opened for a streaming TextReader.
+struct InputFile {
+  explicit InputFile(const std::string& path) : file(std::fopen(path.c_str(), "rb")) {
+    std::error_code ec;
+    if (file) size = size_t(std::filesystem::file_size(path, ec));
+    if (!file || ec) {
+      if (file) std::fclose(file);
+      throw std::runtime_error(path + ": cannot read");
+    }
+  }
+  ~InputFile() { std::fclose(file); }
+  InputFile(const InputFile&) = delete;
+  InputFile& operator=(const InputFile&) = delete;
+
+  std::FILE* file;
+  size_t size = 0;
+};
+
+}  // namespace
+
 TetGenFiles parseTetGen(std::string_view node, std::string_view ele, std::string_view face,
                         const std::string& nodeName, const std::string& eleName,
                         const std::string& faceName) {
-  TetGenFiles out;
-  {
-    TextReader r(node, nodeName);
-    readNodeSection(r, out);
-    if (out.points.empty()) r.fail("no points (a .node file needs at least one)");
-    requireEnd(r, int64_t(out.points.size()), "points");
-  }
-  {
-    TextReader r(ele, eleName);
-    readEle(r, out);
-  }
-  if (!face.empty()) {
-    TextReader r(face, faceName);
-    readFace(r, out);
-  }
-  return out;
+  TextReader nodeReader(node, nodeName), eleReader(ele, eleName), faceReader(face, faceName);
+  return parseTetGen(nodeReader, eleReader, face.empty() ? nullptr : &faceReader);
 }
 
 TetGenFiles readTetGenFiles(const std::string& nodePath) {
@@ -143,11 +168,16 @@ TetGenFiles readTetGenFiles(const std::string& nodePath) {
   face.replace_extension(".face");
   if (!std::filesystem::exists(ele))
     throw std::runtime_error(nodePath + ": no " + ele.filename().string() + " beside it");
-  const std::string nodeText = readFileBytes(nodePath);
-  const std::string eleText = readFileBytes(ele.string());
-  const std::string faceText =
-      std::filesystem::exists(face) ? readFileBytes(face.string()) : std::string();
-  return parseTetGen(nodeText, eleText, faceText, nodePath, ele.string(), face.string());
+  // Streamed: only a few MB of each file are held at a time.
+  const InputFile nodeFile(nodePath), eleFile(ele.string());
+  std::optional<InputFile> faceFile;
+  if (std::filesystem::exists(face)) faceFile.emplace(face.string());
+  TextReader nodeReader(nodeFile.file, nodeFile.size, nodePath);
+  TextReader eleReader(eleFile.file, eleFile.size, ele.string());
+  std::optional<TextReader> faceReader;
+  if (faceFile && faceFile->size > 0)
+    faceReader.emplace(faceFile->file, faceFile->size, face.string());
+  return parseTetGen(nodeReader, eleReader, faceReader ? &*faceReader : nullptr);
 }
 
 TetMesh tetGenToMesh(TetGenFiles files, const std::string& field, const std::string& source) {

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 #include "io/text_reader.h"
 
+#include <algorithm>
+#include <array>
 #include <cctype>
 #include <charconv>
 #include <cmath>
@@ -11,16 +13,56 @@
 
 namespace tet {
 
+namespace {
+
+// Whitespace (as std::isspace in the C locale) and commas separate tokens.
+constexpr std::array<bool, 256> kSeparator = [] {
+  std::array<bool, 256> t{};
+  for (unsigned char c : {' ', '\t', '\n', '\v', '\f', '\r', ','}) t[c] = true;
+  return t;
+}();
+
+constexpr size_t kWindow = size_t(4) << 20;
+
+}  // namespace
+
 TextReader::TextReader(std::string_view text, std::string source, bool hashComments)
-    : m_text(text), m_source(std::move(source)), m_hashComments(hashComments) {}
+    : m_text(text),
+      m_size(text.size()),
+      m_source(std::move(source)),
+      m_hashComments(hashComments) {}
+
+TextReader::TextReader(std::FILE* file, size_t size, std::string source, bool hashComments)
+    : m_size(size), m_file(file), m_source(std::move(source)), m_hashComments(hashComments) {}
+
+void TextReader::fillLine() {
+  if (!m_file) return;
+  while (true) {
+    const size_t local = m_pos - m_base;
+    if (m_text.find('\n', local) != std::string_view::npos) return;
+    if (m_base + m_text.size() >= m_size) return;  // the last line, without a break
+    // Drop what was read (the tokens of the previous line go with it), read on.
+    m_buffer.erase(0, local);
+    m_base = m_pos;
+    const size_t kept = m_buffer.size();
+    const size_t want = std::min(std::max(kWindow, 2 * kept), m_size - m_base) - kept;
+    m_buffer.resize(kept + want);
+    const size_t got = std::fread(m_buffer.data() + kept, 1, want, m_file);
+    m_buffer.resize(kept + got);
+    if (got == 0) throw std::runtime_error(m_source + ": read failed");
+    m_text = m_buffer;
+  }
+}
 
 bool TextReader::nextLine() {
-  while (m_pos < m_text.size()) {
-    size_t end = m_text.find('\n', m_pos);
+  fillLine();
+  while (m_pos < m_base + m_text.size()) {
+    const size_t local = m_pos - m_base;
+    size_t end = m_text.find('\n', local);
     if (end == std::string_view::npos) end = m_text.size();
-    std::string_view line = m_text.substr(m_pos, end - m_pos);
+    std::string_view line = m_text.substr(local, end - local);
     m_lineStart = m_pos;
-    m_pos = end < m_text.size() ? end + 1 : end;
+    m_pos = m_base + (end < m_text.size() ? end + 1 : end);
     m_line = m_nextLine++;
     if (m_hashComments) {
       if (const size_t hash = line.find('#'); hash != std::string_view::npos)
@@ -28,23 +70,26 @@ bool TextReader::nextLine() {
     }
     m_lineText = line;
     m_tokens.clear();
-    size_t i = 0;
-    while (i < line.size()) {
-      while (i < line.size() &&
-             (std::isspace(static_cast<unsigned char>(line[i])) || line[i] == ','))
-        ++i;
-      const size_t start = i;
-      while (i < line.size() && !std::isspace(static_cast<unsigned char>(line[i])) &&
-             line[i] != ',')
-        ++i;
-      if (i > start) m_tokens.push_back(line.substr(start, i - start));
+    const char* p = line.data();
+    const char* const stop = p + line.size();
+    while (p < stop) {
+      while (p < stop && kSeparator[static_cast<unsigned char>(*p)]) ++p;
+      const char* start = p;
+      while (p < stop && !kSeparator[static_cast<unsigned char>(*p)]) ++p;
+      if (p > start) m_tokens.emplace_back(start, size_t(p - start));
     }
     if (!m_tokens.empty()) return true;
+    fillLine();
   }
   m_tokens.clear();
   m_lineText = {};
   m_line = m_nextLine > 1 ? m_nextLine - 1 : 1;  // the last line of the text
   return false;
+}
+
+void TextReader::requireLine(const char* what, uint64_t index) {
+  if (!nextLine())
+    fail("unexpected end of file, expected " + std::string(what) + " " + std::to_string(index));
 }
 
 void TextReader::requireLine(const std::string& what) {
@@ -57,7 +102,7 @@ void TextReader::fail(const std::string& what) const {
   throw std::runtime_error(msg.str());
 }
 
-void TextReader::requireTokens(size_t n, const std::string& what) const {
+void TextReader::requireTokens(size_t n, std::string_view what) const {
   if (m_tokens.size() < n) {
     std::ostringstream msg;
     msg << what << " needs " << n << " values, the line has " << m_tokens.size();
@@ -65,8 +110,8 @@ void TextReader::requireTokens(size_t n, const std::string& what) const {
   }
 }
 
-double TextReader::number(size_t i, const std::string& what, bool finite) const {
-  if (i >= m_tokens.size()) fail("missing " + what);
+double TextReader::number(size_t i, std::string_view what, bool finite) const {
+  if (i >= m_tokens.size()) fail("missing " + std::string(what));
   const std::string_view t = m_tokens[i];
   const char* begin = t.data();
   const char* end = t.data() + t.size();
@@ -75,20 +120,22 @@ double TextReader::number(size_t i, const std::string& what, bool finite) const 
   auto [p, ec] = std::from_chars(begin, end, v);
   if (ec == std::errc::result_out_of_range) v = std::numeric_limits<double>::infinity();
   if ((ec != std::errc() && ec != std::errc::result_out_of_range) || p != end)
-    fail(what + " '" + std::string(t) + "' is not a number");
-  if (finite && !std::isfinite(v)) fail(what + " is " + std::string(t) + " (not finite)");
+    fail(std::string(what) + " '" + std::string(t) + "' is not a number");
+  if (finite && !std::isfinite(v))
+    fail(std::string(what) + " is " + std::string(t) + " (not finite)");
   return v;
 }
 
-int64_t TextReader::integer(size_t i, const std::string& what, int64_t lo, int64_t hi) const {
-  if (i >= m_tokens.size()) fail("missing " + what);
+int64_t TextReader::integer(size_t i, std::string_view what, int64_t lo, int64_t hi) const {
+  if (i >= m_tokens.size()) fail("missing " + std::string(what));
   const std::string_view t = m_tokens[i];
   const char* begin = t.data();
   const char* end = t.data() + t.size();
   if (begin != end && *begin == '+') ++begin;
   int64_t v = 0;
   auto [p, ec] = std::from_chars(begin, end, v);
-  if (ec != std::errc() || p != end) fail(what + " '" + std::string(t) + "' is not a whole number");
+  if (ec != std::errc() || p != end)
+    fail(std::string(what) + " '" + std::string(t) + "' is not a whole number");
   if (v < lo || v > hi) {
     std::ostringstream msg;
     msg << what << " " << v << " is out of range (" << lo << ".." << hi << ")";

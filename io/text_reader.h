@@ -2,24 +2,31 @@
 #pragma once
 
 #include <cstdint>
+#include <cstdio>
 #include <string>
 #include <string_view>
 #include <vector>
 
 namespace tet {
 
-/// Reads a line-oriented text format (TetGen, OFF, ASCII STL and PLY) held in memory:
-/// skips blank lines and `#` comments, splits each line into tokens at whitespace and
-/// commas, and names `source:line` in every error. Never allocates more than one line.
+/// Reads a line-oriented text format (TetGen, OFF, ASCII STL and PLY), held in memory or
+/// streamed from a file through a window of a few MB: skips blank lines and `#` comments,
+/// splits each line into tokens at whitespace and commas, and names `source:line` in every
+/// error. Offsets are always offsets in the whole text.
 class TextReader {
  public:
   /// `text` must outlive the reader; `source` names it in error messages.
   TextReader(std::string_view text, std::string source, bool hashComments = true);
+  /// Reads the `size` bytes of `file` as they are needed (`file` must outlive the reader);
+  /// only the current line is kept, so a large file is never held whole.
+  TextReader(std::FILE* file, size_t size, std::string source, bool hashComments = true);
 
   /// Moves to the next line with at least one token; false at the end of the text.
   bool nextLine();
   /// Like nextLine(), but throws "unexpected end of file, expected `what`" at the end.
   void requireLine(const std::string& what);
+  /// requireLine() for "`what` `index`", building the message only when it is needed.
+  void requireLine(const char* what, uint64_t index);
 
   /// 1-based number of the current line (at the end: the last line).
   size_t lineNumber() const { return m_line; }
@@ -29,7 +36,7 @@ class TextReader {
   /// The whole current line, comment stripped.
   std::string_view line() const { return m_lineText; }
   /// Bytes not yet read (after the current line).
-  size_t bytesLeft() const { return m_text.size() - m_pos; }
+  size_t bytesLeft() const { return m_size - m_pos; }
   /// Offset of the first byte of the current line.
   size_t lineStart() const { return m_lineStart; }
   /// Offset of the first byte after the current line.
@@ -39,11 +46,11 @@ class TextReader {
 
   /// Token `i` as a number; throws naming `what` and the text when it is missing or
   /// malformed. `finite` rejects NaN and Inf.
-  double number(size_t i, const std::string& what, bool finite = true) const;
+  double number(size_t i, std::string_view what, bool finite = true) const;
   /// Token `i` as an integer in [lo, hi].
-  int64_t integer(size_t i, const std::string& what, int64_t lo, int64_t hi) const;
+  int64_t integer(size_t i, std::string_view what, int64_t lo, int64_t hi) const;
   /// Throws unless the line has at least `n` tokens.
-  void requireTokens(size_t n, const std::string& what) const;
+  void requireTokens(size_t n, std::string_view what) const;
 
   /// checkCountFits() against the bytes after the current line, naming this line.
   void checkCountFits(uint64_t count, uint64_t minBytes, const std::string& what) const;
@@ -52,7 +59,14 @@ class TextReader {
   [[noreturn]] void fail(const std::string& what) const;
 
  private:
-  std::string_view m_text;
+  /// Makes the window hold a whole line from m_pos (or the rest of the file).
+  void fillLine();
+
+  std::string_view m_text;  // the window: bytes [m_base, m_base + m_text.size())
+  size_t m_base = 0;
+  size_t m_size = 0;  // of the whole text
+  std::FILE* m_file = nullptr;
+  std::string m_buffer;
   std::string m_source;
   bool m_hashComments;
   size_t m_pos = 0;
