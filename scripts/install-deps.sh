@@ -11,6 +11,8 @@ packages=(
   openimageio-tools python3-imath clang-14 libclang-rt-14-dev
   # VTK itself, for tests/vtk_crosscheck_test: files written by real VTK.
   python3-vtk9
+  # bench/perf_suite.py renders with VTK offscreen under xvfb-run.
+  xvfb xauth
 )
 missing=()
 for p in "${packages[@]}"; do

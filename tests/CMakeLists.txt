@@ -49,6 +49,15 @@ tet_test(preintegrated_integrator_test tet_render)
 tet_test(sampling_convergence_test tet_render)
 tet_test(image_metrics_test tet_render)
 
+# The performance suite's quick mode (wave_16 and wave_32, one run, VTK included), so that
+# the script cannot rot: it must run against the built binary and write complete rows.
+add_test(NAME perf_suite_quick
+  COMMAND /usr/bin/python3 "${PROJECT_SOURCE_DIR}/bench/perf_suite.py" --quick --check
+    --tetrender "$<TARGET_FILE:tetrender>" --work "${CMAKE_BINARY_DIR}/perf_suite"
+    --csv "${CMAKE_CURRENT_BINARY_DIR}/perf_suite_quick.csv"
+    --svg "${CMAKE_CURRENT_BINARY_DIR}/perf_suite_quick.svg")
+set_tests_properties(perf_suite_quick PROPERTIES TIMEOUT 300 LABELS perf)
+
 # Every libFuzzer target for a short, bounded time (scripts/fuzz.sh builds them with
 # clang++-14 in build-fuzz/); only where clang++-14 is installed.
 find_program(TET_CLANGXX14 clang++-14)
