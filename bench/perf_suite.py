@@ -48,7 +48,7 @@ reader = vtk.vtkUnstructuredGridReader()
 reader.SetFileName(mesh)
 reader.Update()
 load = time.perf_counter() - t0
-tf = json.load(open(tf_path))
+tf = json.load(open(tf_path, encoding="utf-8"))
 colour = vtk.vtkColorTransferFunction()
 rgb = tf["RGBPoints"]
 for i in range(0, len(rgb), 4):
@@ -185,10 +185,10 @@ def run_tetrender(args, scene_args, backend, stats):
         "--backend", backend, "--integrator", "exact", "--size", "%dx%d" % (SIZE, SIZE),
         "--threads", str(THREADS), "--stats", stats, "--quiet",
         "--out", os.path.join(args.work, "perf_suite.png")]
-    done = subprocess.run(cmd, capture_output=True, text=True)
+    done = subprocess.run(cmd, capture_output=True, text=True, encoding="utf-8")
     if done.returncode != 0:
         return None, done.stderr.strip().splitlines()[-1:] or ["exit %d" % done.returncode]
-    with open(stats) as f:
+    with open(stats, encoding="utf-8") as f:
         return json.load(f), None
 
 
@@ -197,7 +197,7 @@ def run_vtk(args, mesh, tf):
            "39,30,35", "0,0,0", "0,0,1", "30", "1"]
     if shutil.which("xvfb-run"):
         cmd = ["xvfb-run", "-a", "-s", "-screen 0 1024x768x24"] + cmd
-    done = subprocess.run(cmd, capture_output=True, text=True)
+    done = subprocess.run(cmd, capture_output=True, text=True, encoding="utf-8")
     if done.returncode != 0:
         return None, (done.stderr.strip().splitlines() or ["exit %d" % done.returncode])[-1]
     return json.loads(done.stdout.strip().splitlines()[-1]), None
@@ -319,13 +319,13 @@ def write_svg(rows, path):
             w - right + 10, ly - 4, w - right + 30, ly - 4, c))
         out.append('<text x="%d" y="%d">%s</text>' % (w - right + 35, ly, name))
     out.append("</svg>")
-    with open(path, "w") as f:
+    with open(path, "w", encoding="utf-8") as f:
         f.write("\n".join(out) + "\n")
 
 
 def check_csv(path, meshes, with_vtk):
     """The rows --check insists on (exits with a message when one is missing)."""
-    with open(path) as f:
+    with open(path, encoding="utf-8") as f:
         rows = list(csv.DictReader(f))
     for name in meshes:
         mine = {r["backend"]: r for r in rows if r["mesh"] == name}
@@ -391,7 +391,7 @@ def main():
         print("n/a: %s on %s: %s" % (b, name, err), file=sys.stderr)
     rows = rows_from(results, args)
     os.makedirs(os.path.dirname(os.path.abspath(args.csv)), exist_ok=True)
-    with open(args.csv, "w", newline="") as f:
+    with open(args.csv, "w", newline="", encoding="utf-8") as f:
         writer = csv.DictWriter(f, fieldnames=COLUMNS)
         writer.writeheader()
         for r in rows:
