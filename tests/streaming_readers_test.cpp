@@ -1,0 +1,133 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+// The file readers stream through a window of a few MB: on files larger than that they must
+// read exactly what the in-memory parsers read, and name the same line and byte in errors.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <filesystem>
+#include <functional>
+#include <stdexcept>
+#include <string>
+
+#include "io/tetgen_files.h"
+#include "io/vtk_legacy.h"
+#include "test_support.h"
+
+namespace tet {
+namespace {
+
+namespace fs = std::filesystem;
+
+template <typename T>
+void putBE(std::string& out, T value) {
+  unsigned char b[sizeof(T)];
+  std::memcpy(b, &value, sizeof(T));
+  for (size_t k = 0; k < sizeof(T); ++k) out.push_back(char(b[sizeof(T) - 1 - k]));
+}
+
+// A BINARY 5.1 unstructured grid of `n` tets (a strip: tet i uses points i..i+3), ~10 MB
+// for n = 200 000, so the reader's window slides many times and cuts values apart.
+std::string binaryStrip(uint32_t n, int64_t badId = -1) {
+  const uint32_t points = n + 3;
+  std::string out = "# vtk DataFile Version 5.1\nstrip\nBINARY\nDATASET UNSTRUCTURED_GRID\n";
+  out += "POINTS " + std::to_string(points) + " double\n";
+  for (uint32_t i = 0; i < points; ++i) {
+    putBE(out, double(i));
+    putBE(out, double(i % 2));
+    putBE(out, double((i / 2) % 2));
+  }
+  out +=
+      "\nCELLS " + std::to_string(n + 1) + " " + std::to_string(4 * n) + "\nOFFSETS vtktypeint64\n";
+  for (uint32_t c = 0; c <= n; ++c) putBE(out, int64_t(4 * c));
+  out += "\nCONNECTIVITY vtktypeint64\n";
+  for (uint32_t c = 0; c < n; ++c)
+    for (uint32_t k = 0; k < 4; ++k)
+      putBE(out, c == n - 1 && k == 3 && badId >= 0 ? badId : int64_t(c + k));
+  out += "\nCELL_TYPES " + std::to_string(n) + "\n";
+  for (uint32_t c = 0; c < n; ++c) putBE(out, int32_t(10));
+  out += "\nPOINT_DATA " + std::to_string(points) + "\nSCALARS s float 1\nLOOKUP_TABLE default\n";
+  for (uint32_t i = 0; i < points; ++i) putBE(out, float(i) * 0.5f);
+  return out + "\n";
+}
+
+std::string errorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(StreamingReaders, LargeBinaryVtkReadsAsInMemory) {
+  const std::string bytes = binaryStrip(200000);
+  ASSERT_GT(bytes.size(), size_t(9) << 20);
+  const fs::path path = testing::writeFileIn(testing::scratchDir("tet_stream_"), "s.vtk", bytes);
+  const TetMesh streamed = readVtkLegacy(path.string(), "", GridSplit::kAlt5);
+  const TetMesh inMemory =
+      vtkDatasetToTetMesh(parseVtkLegacy(reinterpret_cast<const unsigned char*>(bytes.data()),
+                                         bytes.size(), path.string()),
+                          "", GridSplit::kAlt5, path.string());
+  ASSERT_EQ(streamed.tetCount(), 200000u);
+  EXPECT_EQ(streamed.positions(), inMemory.positions());
+  EXPECT_EQ(streamed.tets(), inMemory.tets());
+  EXPECT_EQ(streamed.scalars(), inMemory.scalars());
+  EXPECT_EQ(streamed.scalars()[200002], 100001.0);
+  EXPECT_EQ(streamed.tets()[199999][0], 199999u);
+}
+
+TEST(StreamingReaders, LargeBinaryVtkErrorsAsInMemory) {
+  // A bad id in the last cell (found after the whole file streamed past), and a file cut
+  // short in the scalars (found at the end of the window).
+  for (const std::string& bytes :
+       {binaryStrip(200000, 9999999), binaryStrip(200000).substr(0, (size_t(19) << 19) + 7)}) {
+    const fs::path path =
+        testing::writeFileIn(testing::scratchDir("tet_stream_"), "bad.vtk", bytes);
+    const std::string streamed =
+        errorOf([&] { readVtkLegacy(path.string(), "", GridSplit::kAlt5); });
+    const std::string inMemory = errorOf([&] {
+      vtkDatasetToTetMesh(parseVtkLegacy(reinterpret_cast<const unsigned char*>(bytes.data()),
+                                         bytes.size(), path.string()),
+                          "", GridSplit::kAlt5, path.string());
+    });
+    EXPECT_FALSE(streamed.empty());
+    EXPECT_EQ(streamed, inMemory);
+  }
+}
+
+TEST(StreamingReaders, LargeTetGenFilesReadAsInMemory) {
+  const uint32_t n = 150000;  // ~6 MB of .ele, ~5 MB of .node
+  std::string node = "# big\n" + std::to_string(n + 3) + " 3 1 0\n", ele;
+  for (uint32_t i = 0; i < n + 3; ++i)
+    node += std::to_string(i) + " " + std::to_string(i) + ".125 " + std::to_string(i % 2) + " " +
+            std::to_string((i / 2) % 2) + " " + std::to_string(i * 0.25) + "\n";
+  ele = std::to_string(n) + " 4 0\n";
+  for (uint32_t c = 0; c < n; ++c)
+    ele += std::to_string(c) + "  " + std::to_string(c) + " " + std::to_string(c + 1) + " " +
+           std::to_string(c + 2) + " " + std::to_string(c + 3) + "\n";
+  const fs::path dir = testing::scratchDir("tet_stream_");
+  const fs::path nodePath = testing::writeFileIn(dir, "m.node", node);
+  testing::writeFileIn(dir, "m.ele", ele);
+  const TetGenFiles streamed = readTetGenFiles(nodePath.string());
+  const TetGenFiles inMemory =
+      parseTetGen(node, ele, "", nodePath.string(), (dir / "m.ele").string(), "");
+  ASSERT_EQ(streamed.tets.size(), n);
+  EXPECT_EQ(streamed.points, inMemory.points);
+  EXPECT_EQ(streamed.tets, inMemory.tets);
+  ASSERT_EQ(streamed.fields.size(), 1u);
+  EXPECT_EQ(streamed.fields[0].values, inMemory.fields[0].values);
+  EXPECT_EQ(streamed.points[n + 2].x, double(n + 2) + 0.125);
+
+  // An error on the last line names the same line as the in-memory parser.
+  const std::string badEle = ele.substr(0, ele.size() - 2) + "x\n";
+  testing::writeFileIn(dir, "m.ele", badEle);
+  const std::string streamedError = errorOf([&] { readTetGenFiles(nodePath.string()); });
+  const std::string inMemoryError = errorOf(
+      [&] { parseTetGen(node, badEle, "", nodePath.string(), (dir / "m.ele").string(), ""); });
+  EXPECT_NE(streamedError.find(":" + std::to_string(n + 1) + ": "), std::string::npos)
+      << streamedError;
+  EXPECT_EQ(streamedError, inMemoryError);
+}
+
+}  // namespace
+}  // namespace tet
