@@ -163,7 +163,7 @@ class IntArray {
   int64_t operator[](uint64_t i) const {
     switch (m_form) {
       case Form::kProgression:
-        return m_first + m_step * int64_t(i);
+        return progression(i);
       case Form::kNarrow:
         return reinterpret_cast<const int32_t*>(m_narrow.data())[i];
       case Form::kWide:
@@ -178,8 +178,8 @@ class IntArray {
         if (m_count == 0) {
           m_first = v;
         } else if (m_count == 1) {
-          m_step = v - m_first;
-        } else if (v != m_first + m_step * int64_t(m_count)) {
+          m_step = uint64_t(v) - uint64_t(m_first);
+        } else if (v != progression(m_count)) {
           leaveProgression();
           push(v);
           return;
@@ -213,29 +213,33 @@ class IntArray {
   template <typename T>
   void pushDecoded(const unsigned char* p, uint64_t n) {
     uint64_t k = 0;
-    while (k < n && m_form != Form::kNarrow) push(int64_t(decodeValue<T>(p + sizeof(T) * k++)));
+    // One at a time until the values sit in 32-bit storage at a group boundary (forever,
+    // when they are a progression or 64-bit).
+    while (k < n && (m_form != Form::kNarrow || m_count % 4 != 0))
+      push(int64_t(decodeValue<T>(p + sizeof(T) * k++)));
     if (k == n) return;
-    // Fill groups of four straight into the storage while the values fit.
-    while (k < n && m_count % 4 != 0) push(int64_t(decodeValue<T>(p + sizeof(T) * k++)));
-    const uint64_t groups = (n - k) / 4;
-    const size_t at = m_narrow.size();
-    m_narrow.resize(at + groups);
-    uint32_t* out = m_narrow[at].data();
-    uint64_t good = 0;
-    for (; good < 4 * groups; ++good) {
-      const int64_t v = int64_t(decodeValue<T>(p + sizeof(T) * (k + good)));
-      if (v < INT32_MIN || v > INT32_MAX) break;
-      out[good] = uint32_t(int32_t(v));
+    // Then whole groups of four straight into the storage while the values fit.
+    if (const uint64_t groups = (n - k) / 4; groups > 0) {
+      const size_t at = m_narrow.size();
+      m_narrow.resize(at + groups);
+      uint32_t* out = m_narrow[at].data();
+      uint64_t good = 0;
+      for (; good < 4 * groups; ++good) {
+        const int64_t v = int64_t(decodeValue<T>(p + sizeof(T) * (k + good)));
+        if (v < INT32_MIN || v > INT32_MAX) break;
+        out[good] = uint32_t(int32_t(v));
+      }
+      m_narrow.resize(at + (good + 3) / 4);
+      m_count += good;
+      k += good;
     }
-    m_narrow.resize(at + (good + 3) / 4);
-    m_count += good;
-    for (k += good; k < n; ++k) push(int64_t(decodeValue<T>(p + sizeof(T) * k)));
+    for (; k < n; ++k) push(int64_t(decodeValue<T>(p + sizeof(T) * k)));
   }
 
   // An arithmetic progression first, first + step, …?
   bool isProgression(int64_t first, int64_t step) const {
     return m_form == Form::kProgression && (m_count == 0 || m_first == first) &&
-           (m_count < 2 || m_step == step);
+           (m_count < 2 || m_step == uint64_t(step));
   }
   // Stored as 32-bit values?
   bool isNarrow() const { return m_form == Form::kNarrow; }
@@ -245,12 +249,15 @@ class IntArray {
  private:
   enum class Form { kProgression, kNarrow, kWide };
 
+  // first + step·i in wrapping arithmetic (no overflow on hostile values; the values
+  // pushed are reproduced exactly, since each was compared with this).
+  int64_t progression(uint64_t i) const { return int64_t(uint64_t(m_first) + m_step * i); }
+
   void leaveProgression() {
-    const int64_t first = m_first, step = m_step;
     const uint64_t n = m_count;
     m_form = Form::kNarrow;
     m_count = 0;
-    for (uint64_t i = 0; i < n; ++i) push(first + step * int64_t(i));
+    for (uint64_t i = 0; i < n; ++i) push(progression(i));  // m_first, m_step stay as they are
   }
   void widen() {
     std::vector<int64_t> wide(m_count);
@@ -262,7 +269,8 @@ class IntArray {
 
   Form m_form = Form::kProgression;
   uint64_t m_count = 0;
-  int64_t m_first = 0, m_step = 0;
+  int64_t m_first = 0;
+  uint64_t m_step = 0;
   std::vector<Tet> m_narrow;
   std::vector<int64_t> m_wide;
 };
