@@ -94,8 +94,10 @@ inline bool clipFromFaces(const std::array<FaceEval, 4>& face, const Ray& ray, T
     // Distance of the origin and rate along the ray, both divided by the height of vertex
     // i, are the barycentric coordinate λ_i(t).
     if constexpr (kBary) {
-      c.lambda0[i] = e.dist / e.height;
-      c.lambdaRate[i] = e.rate / e.height;
+      // One division for both (every backend computes them so: the same values).
+      const double inverse = 1.0 / e.height;
+      c.lambda0[i] = e.dist * inverse;
+      c.lambdaRate[i] = e.rate * inverse;
     }
     // Inside means λ_i >= 0, i.e. dist·sign(height) >= 0.
     const double inside = e.height > 0.0 ? e.dist : -e.dist;
