@@ -10,7 +10,6 @@
 #include <string>
 
 #include "mesh/neighbours.h"
-#include "render/entry_bvh.h"
 #include "render/ray_tet.h"
 
 namespace tet {
@@ -93,22 +92,6 @@ WalkMesh::WalkMesh(const TetMesh& mesh) : m_mesh(&mesh) {
     });
   }
 
-  // Where a ray from outside can first cross the mesh: tets with a vertex on a face that
-  // has no single neighbour (the boundary, or a non-manifold face).
-  std::vector<uint8_t> onBoundary(mesh.vertexCount(), 0);
-  for (size_t t = 0; t < n; ++t)
-    for (int f = 0; f < 4; ++f)
-      if (m_records[t].next[f] >= kNoNeighbour)
-        for (int k = 0; k < 4; ++k)
-          if (k != f) onBoundary[m_records[t].v[k]] = 1;
-  std::vector<uint32_t> entryTets;
-  for (size_t t = 0; t < n; ++t) {
-    if (m_flat[t]) continue;
-    const Tet& v = m_records[t].v;
-    if (onBoundary[v[0]] || onBoundary[v[1]] || onBoundary[v[2]] || onBoundary[v[3]])
-      entryTets.push_back(uint32_t(t));
-  }
-  m_entry = std::make_unique<EntryBvh>(mesh, std::move(entryTets));
   m_buildSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
@@ -129,7 +112,7 @@ void WalkMesh::star(uint32_t start, uint32_t v, std::vector<uint32_t>& out, size
 
 uint64_t WalkMesh::memoryBytes() const {
   return m_records.capacity() * sizeof(TetRecord) + m_vertices.capacity() * sizeof(glm::dvec4) +
-         m_flat.capacity() + (m_entry ? m_entry->memoryBytes() : 0);
+         m_flat.capacity();
 }
 
 }  // namespace tet

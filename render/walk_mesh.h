@@ -11,8 +11,6 @@
 
 namespace tet {
 
-class EntryBvh;
-
 /// What the neighbour walk keeps per mesh: built once, reused for every view and transfer
 /// function (only the visibility mask is per transfer function).
 ///
@@ -21,8 +19,7 @@ class EntryBvh;
 /// FaceNeighbours, so one cache line gives the next tet and its entry face; positions and
 /// scalars packed per vertex (x, y, z, s) in one 32-byte record. Faces are paired among the
 /// tets that occupy space: a zero-volume tet gets no neighbours and its faces count as
-/// boundary of the tets beside it. An EntryBvh over the tets touching that boundary finds
-/// where a ray enters (or re-enters) the mesh.
+/// boundary of the tets beside it.
 class WalkMesh {
  public:
   /// Code of a face with no single tet across it (boundary or non-manifold).
@@ -34,7 +31,7 @@ class WalkMesh {
   };
   static_assert(sizeof(TetRecord) == 32);
 
-  /// Builds the records, the flat-tet flags and the entry BVH. `mesh` must outlive it.
+  /// Builds the records and the flat-tet flags. `mesh` must outlive it.
   /// Throws std::invalid_argument when a face is held by more than two tets (overlapping
   /// tets, which no walk through faces can order), naming the first such face.
   explicit WalkMesh(const TetMesh& mesh);
@@ -49,7 +46,6 @@ class WalkMesh {
   /// True when crossTet() can never give the tet a crossing (a face of zero height).
   bool flat(uint32_t tet) const { return m_flat[tet] != 0; }
   const std::vector<uint8_t>& flatFlags() const { return m_flat; }
-  const EntryBvh& entry() const { return *m_entry; }
   /// Largest |coordinate| of the mesh: the scale of rounding in its face planes.
   double coordinateScale() const { return m_coordinateScale; }
 
@@ -68,7 +64,6 @@ class WalkMesh {
   std::vector<TetRecord> m_records;
   std::vector<glm::dvec4> m_vertices;
   std::vector<uint8_t> m_flat;
-  std::unique_ptr<EntryBvh> m_entry;
   double m_coordinateScale = 0.0;
   size_t m_boundaryFaces = 0;
   size_t m_nonManifoldFaces = 0;

@@ -82,7 +82,6 @@ struct WalkSource::Walker {
   bool probe;        // a point-location probe: starts outside the mesh whatever the camera
   double nearScale;  // kNear × the coordinates' magnitude, world units
   uint64_t steps = 0;
-  bool aborted = false;
   // The last tets visited: around an edge or vertex, float crossings of neighbouring tets
   // may overlap by a rounding error, so "ends before the walk position" cannot tell a tet
   // already taken from one still to take; these can.
@@ -166,7 +165,7 @@ struct WalkSource::Walker {
     const uint32_t u = code >> 2;
     const int g = int(code & 3u);
     const uint16_t flags = source.m_flags[u];
-    if (flags & kFlat) return false;
+    if ((flags & kFlat) || !(flags & kVisible)) return false;  // out of the visible region
     const auto& rec = walk.record(u);
     const auto p = points(rec);
     const auto& order = faceOrders().order[flags & kOrderMask];
@@ -181,6 +180,15 @@ struct WalkSource::Walker {
     next.tet = u;
     next.visible = flags & kVisible;
     if (!clip(next)) return false;
+    // The step after this one reads the tet across next's exit face: start fetching its
+    // record, flags and the vertex it adds while this crossing is integrated (the walk is
+    // bound by these dependent loads, not by arithmetic, once the mesh leaves the cache).
+    const uint32_t ahead = rec.next[next.clip.exitFace];
+    if (ahead < WalkMesh::kNoNeighbour) {
+      const uint32_t t = ahead >> 2;
+      __builtin_prefetch(&walk.record(t));
+      __builtin_prefetch(&source.m_flags[t]);
+    }
     return next.clip.enterFace == g && !next.clip.enterTie && next.clip.tEnter == c.tExit &&
            next.clip.tExit > tCur;
   }
@@ -238,7 +246,7 @@ struct WalkSource::Walker {
       return b.tEnter;
     };
     out.clear();
-    walk.entry().query(ray, tFrom, std::numeric_limits<double>::infinity(), test, &best);
+    source.m_entry->query(ray, tFrom, std::numeric_limits<double>::infinity(), test, &best);
     if (!best.any) return;
     const WalkTet& x = best.found;
     if (x.clip.enterTie || x.clip.enterFace < 0 || nearEdges(x, x.clip.enterFace, x.clip.tEnter)) {
@@ -282,7 +290,7 @@ struct WalkSource::Walker {
       for (size_t k = 0; k < queue.size(); ++k) {
         const WalkTet& w = queue[k];
         if (visited(w.tet)) continue;  // never counted twice
-        if (++steps > bound) return void(aborted = true);
+        if (++steps > bound) return;   // the step bound: give up on this ray
         remember(w.tet);
         if ((kAll || w.visible) && !visit(w)) return;
         if (w.clip.tExit > tCur || frontier < 0) {
@@ -298,16 +306,17 @@ struct WalkSource::Walker {
       // The hot loop: find the next crossing, integrate, composite, stop early.
       while (stepFast(slot[c], slot[c ^ 1], tCur)) {
         c ^= 1;
-        if (++steps > bound) return void(aborted = true);
+        if (++steps > bound) return;  // the step bound: give up on this ray
         remember(slot[c].tet);
         if ((kAll || slot[c].visible) && !visit(slot[c])) return;
         tCur = slot[c].clip.tExit;
       }
       const WalkTet& last = slot[c];
       const uint32_t across = walk.record(last.tet).next[last.clip.exitFace];
-      if (across >= WalkMesh::kNoNeighbour && !last.clip.exitTie &&
-          !nearEdges(last, last.clip.exitFace, last.clip.tExit)) {
-        enter(tCur, queue);  // out through the inside of a boundary face
+      const bool leaves = across >= WalkMesh::kNoNeighbour ||
+                          (source.m_flags[across >> 2] & (kFlat | kVisible)) != kVisible;
+      if (leaves && !last.clip.exitTie && !nearEdges(last, last.clip.exitFace, last.clip.tExit)) {
+        enter(tCur, queue);  // out of the visible region through the inside of a face
       } else {
         gather(last.tet, tCur, tCur, queue);
         if (queue.empty()) enter(tCur, queue);
@@ -338,13 +347,40 @@ WalkSource::WalkSource(std::shared_ptr<const WalkMesh> walk, const Camera& camer
     kept += visible[t] != 0;
   }
   m_stats.tetsKept = kept;
+  // Where a ray comes into the visible region: visible tets with a vertex on a face that
+  // separates it from the rest (no tet across, or an invisible or zero-volume one). A ray
+  // reaching a visible tet from outside that region, through a face, an edge or a vertex,
+  // enters one of these.
+  std::vector<uint8_t> separating(mesh.vertexCount(), 0);
+  const auto inRegion = [&](uint32_t t) { return (m_flags[t] & (kFlat | kVisible)) == kVisible; };
+  for (uint32_t t = 0; t < mesh.tetCount(); ++t) {
+    if (!inRegion(t)) continue;
+    const auto& rec = m_walk->record(t);
+    for (int f = 0; f < 4; ++f) {
+      const uint32_t across = rec.next[f];
+      if (across < WalkMesh::kNoNeighbour && inRegion(across >> 2)) continue;
+      for (int k = 0; k < 4; ++k)
+        if (k != f) separating[rec.v[k]] = 1;
+    }
+  }
+  std::vector<uint32_t> entryTets;
+  for (uint32_t t = 0; t < mesh.tetCount(); ++t) {
+    if (!inRegion(t)) continue;
+    const Tet& v = m_walk->record(t).v;
+    if (separating[v[0]] || separating[v[1]] || separating[v[2]] || separating[v[3]])
+      entryTets.push_back(t);
+  }
+  m_entry = std::make_unique<EntryBvh>(mesh, std::move(entryTets));
   m_stepBound = uint64_t(mesh.tetCount()) * 2 + 1024;
   m_sharedOrigin = !camera.orthographic();
   if (m_sharedOrigin) m_eyeTets = locate(camera.eye());
   m_stats.buildSeconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  m_stats.memoryBytes = m_walk->memoryBytes() + m_flags.capacity() * sizeof(uint16_t);
+  m_stats.memoryBytes =
+      m_walk->memoryBytes() + m_flags.capacity() * sizeof(uint16_t) + m_entry->memoryBytes();
 }
+
+WalkSource::~WalkSource() = default;
 
 std::vector<uint32_t> WalkSource::locate(const glm::dvec3& q) const {
   const Bounds& bounds = m_walk->mesh().bounds();

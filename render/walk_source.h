@@ -6,6 +6,7 @@
 #include <memory>
 #include <vector>
 
+#include "render/entry_bvh.h"
 #include "render/segment_source.h"
 #include "render/walk_mesh.h"
 
@@ -30,13 +31,18 @@ namespace tet {
 /// guards the rest. A camera inside the mesh starts in the tets that hold the eye, found
 /// once per view by walking a ray from outside to the eye (point location).
 ///
-/// Per view only the visibility mask is built (one 16-bit word per tet); tets invisible
-/// under the transfer function are stepped over without integration.
+/// Empty space costs nothing: the walk moves only through tets visible under the transfer
+/// function. Where the next tet is invisible (or there is none) the ray has left the visible
+/// region, and an EntryBvh over the visible tets that touch that region's boundary — built
+/// per view, with the one-word-per-tet visibility flags — finds where it comes back in.
 class WalkSource final : public RaySegmentSource {
  public:
   /// `walk` may be shared between views; the mesh and transfer function must outlive it.
   WalkSource(std::shared_ptr<const WalkMesh> walk, const Camera& camera, const TransferFunction& tf,
              const SourceOptions& options);
+  ~WalkSource() override;
+  WalkSource(const WalkSource&) = delete;
+  WalkSource& operator=(const WalkSource&) = delete;
 
   const char* name() const override { return "walk"; }
   /// Every visible crossing of `ray`, front to back.
@@ -55,6 +61,7 @@ class WalkSource final : public RaySegmentSource {
  private:
   struct Walker;
   std::shared_ptr<const WalkMesh> m_walk;
+  std::unique_ptr<EntryBvh> m_entry;
   std::vector<uint16_t> m_flags;    // per tet: face-order code, visible, flat
   bool m_sharedOrigin = false;      // perspective: every ray starts at the eye
   std::vector<uint32_t> m_eyeTets;  // ... and these tets may hold it
