@@ -22,7 +22,7 @@ find_package(pugixml REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(OpenImageIO 2.4 REQUIRED)
 # OpenImageIO's exported target names /usr/include/opencv4 even when OpenCV is absent
-# (DEPENDENCIES.md, pitfall 1): drop include directories that do not exist.
+# (CMake then fails at generate time): drop include directories that do not exist.
 get_target_property(_oiio_inc OpenImageIO::OpenImageIO INTERFACE_INCLUDE_DIRECTORIES)
 set(_oiio_kept "")
 foreach(_dir IN LISTS _oiio_inc)
@@ -32,7 +32,7 @@ foreach(_dir IN LISTS _oiio_inc)
 endforeach()
 set_target_properties(OpenImageIO::OpenImageIO PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_oiio_kept}")
 
-# Compiler flags live in one INTERFACE target (STYLE.md).
+# Compiler flags live in one INTERFACE target.
 add_library(tet_flags INTERFACE)
 target_compile_features(tet_flags INTERFACE cxx_std_20)
 target_compile_options(tet_flags INTERFACE -Wall -Wextra -Wpedantic)

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
-// `tetrender bench`: speed against error of every integrator on one scene (SPEC §7).
+// `tetrender bench`: speed against error of every integrator on one scene (docs/conventions.md §7).
 #include <oneapi/tbb/global_control.h>
 #include <oneapi/tbb/info.h>
 #include <unistd.h>
@@ -214,7 +214,8 @@ int benchCommand(const std::vector<std::string>& words) {
         "--table-sizes. One warm-up per setting, then K passes over all settings\n"
         "(interleaved, so that load from other processes hits all alike); prints the median\n"
         "prepare time (building the integrator: tables) and trace time, and the error of the\n"
-        "image against the exact image (SPEC §7: RMSE over RGB and max, in 8-bit levels).\n"
+        "image against the exact image (RMSE over RGB and max, in 8-bit levels;\n"
+        "docs/conventions.md §7).\n"
         "The backend is built once and shared (its build time is printed). --integrator,\n"
         "--samples and --table-size are ignored: bench sweeps them.",
         specs);

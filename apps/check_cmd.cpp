@@ -32,7 +32,7 @@ std::vector<cli::OptionSpec> checkOptionSpecs() {
       {"field", "NAME", "point array used as the scalar", "the first"},
       {"dims", "NXxNYxNZ", ".raw volume: grid points", "from the file name"},
       {"type", "T", ".raw volume: uint8 | uint16 | float32", "from the file name"},
-      {"split", "NAME", "structured grids: paper5 | alt5 | kuhn6 (SPEC §2)", "alt5"},
+      {"split", "NAME", "structured grids: paper5 | alt5 | kuhn6 (docs/conventions.md §2)", "alt5"},
       {"spacing", "X,Y,Z", ".raw volume: grid spacing", "1,1,1"},
       {"origin", "X,Y,Z", ".raw volume: grid origin", "0,0,0"},
       {"help", "", "show this help", ""},

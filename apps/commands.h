@@ -23,7 +23,8 @@ int compareCommand(const std::vector<std::string>& args);
 int checkCommand(const std::vector<std::string>& args);
 /// `tetrender mesh`: tetrahedralise a surface with TetGen (apps/mesh_cmd.cpp).
 int meshCommand(const std::vector<std::string>& args);
-/// `tetrender bench`: speed against error of every integrator on one scene (SPEC §7).
+/// `tetrender bench`: speed against error of every integrator on one scene
+/// (docs/conventions.md §7).
 int benchCommand(const std::vector<std::string>& args);
 
 /// Every subcommand, in the order `tetrender --help` lists them.

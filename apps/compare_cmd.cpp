@@ -118,8 +118,9 @@ int compareCommand(const std::vector<std::string>& words) {
         "exists) and compares them: per pixel, the tets one backend found and another did not,\n"
         "each settled by the exact (CGAL) ray-tet intersection as a real crossing missed, a\n"
         "false crossing, or a zero-length touch; the image difference against the first\n"
-        "backend (RMSE in 8-bit levels, max abs, SPEC §7); each backend's prepare and trace\n"
-        "time; and, on a sample of pixels, every backend against the exhaustive exact reference.\n"
+        "backend (RMSE in 8-bit levels, max abs, docs/conventions.md §7); each backend's\n"
+        "prepare and trace time; and, on a sample of pixels, every backend against the\n"
+        "exhaustive exact reference.\n"
         "Exit status 0 when all agree up to zero-length touches, 1 otherwise.",
         specs);
     return 0;

@@ -13,9 +13,9 @@ struct PointField {
   std::vector<double> values;  ///< pointCount · components
 };
 
-/// Picks the scalar of SPEC §8 `--field`: "" (the first array), "NAME" (a 1-component
-/// array, or a vector array by magnitude), "NAME:mag" (magnitude), "NAME:K" (component K).
-/// Throws std::runtime_error naming `source`, the request and the arrays there are.
+/// Picks the scalar of docs/conventions.md §8 `--field`: "" (the first array), "NAME" (a
+/// 1-component array, or a vector array by magnitude), "NAME:mag" (magnitude), "NAME:K" (component
+/// K). Throws std::runtime_error naming `source`, the request and the arrays there are.
 std::vector<double> selectField(const std::vector<PointField>& fields, const std::string& request,
                                 size_t pointCount, const std::string& source,
                                 std::string* chosenName = nullptr);

@@ -26,7 +26,7 @@ struct RawVolumeOptions {
   glm::dvec3 origin{0.0};
 };
 
-/// Dimensions and type from a name ending in `_NXxNYxNZ_TYPE.raw` (SPEC §8).
+/// Dimensions and type from a name ending in `_NXxNYxNZ_TYPE.raw` (docs/conventions.md §8).
 std::optional<std::pair<GridDims, RawType>> parseRawFileName(std::string_view path);
 
 /// "64x64x64" → dims; nullopt when malformed or any count is below 1 or above 2^20.

@@ -34,7 +34,7 @@ void appendVtkCell(int type, std::span<const int64_t> ids, size_t pointCount, si
 std::vector<unsigned char> readWholeFile(const std::string& path);
 
 /// Chooses the scalar (`field`, io/point_fields.h) and builds the TetMesh; structured grids
-/// are split with `split` (SPEC §2). Errors start with `source`.
+/// are split with `split` (docs/conventions.md §2). Errors start with `source`.
 TetMesh vtkDatasetToTetMesh(VtkDataset dataset, const std::string& field, GridSplit split,
                             const std::string& source);
 

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 // The exact predicates of the mesh checks: the one translation unit of the checks that
-// includes CGAL (compile cost: ../shared/DEPENDENCIES.md pitfall 3). Predicates only, on
+// includes CGAL (CGAL headers are slow and memory-hungry to compile). Predicates only, on
 // the input doubles: Epick's filtered predicates are exact, so no exact constructions
 // are needed.
 #include "mesh/cgal_checks.h"
@@ -41,7 +41,8 @@ int sign(CGAL::Orientation o) { return o == CGAL::POSITIVE ? 1 : o == CGAL::NEGA
 
 int orientation(const glm::dvec3& p0, const glm::dvec3& p1, const glm::dvec3& p2,
                 const glm::dvec3& p3) {
-  // CGAL::orientation(p,q,r,s) is the sign of det(q−p, r−p, s−p) = orient3d of SPEC §1.
+  // CGAL::orientation(p,q,r,s) is the sign of det(q−p, r−p, s−p): orient3d
+  // (docs/conventions.md §1).
   return sign(CGAL::orientation(point(p0), point(p1), point(p2), point(p3)));
 }
 

@@ -13,8 +13,8 @@
 
 namespace tet::exact {
 
-/// Sign (-1, 0, +1) of orient3d (SPEC §1) of every tet as stored, evaluated exactly on the
-/// double coordinates (CGAL's filtered exact predicates). Parallel.
+/// Sign (-1, 0, +1) of orient3d (docs/conventions.md §1) of every tet as stored, evaluated exactly
+/// on the double coordinates (CGAL's filtered exact predicates). Parallel.
 std::vector<int8_t> tetOrientations(const std::vector<glm::dvec3>& positions,
                                     const std::vector<Tet>& tets);
 

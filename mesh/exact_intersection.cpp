@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
-// The one translation unit with CGAL's exact constructions kernel (DEPENDENCIES.md, pitfall 3):
+// The one translation unit with CGAL's exact constructions kernel:
 // it costs ~1 GB and ~15 s to compile, so nothing else includes it.
 #include "mesh/exact_intersection.h"
 

@@ -14,7 +14,8 @@ enum class ExactContact {
                   ///< on a face)
   kTouchesEdge,   ///< a segment of positive length along one of the six edges
   kTouchesFace,   ///< a segment of positive length within one face plane, not on an edge
-  kDegenerate,    ///< the tet has zero volume: it occupies no space (SPEC §1), nothing to cross
+  kDegenerate,  ///< the tet has zero volume: it occupies no space (docs/conventions.md §1), nothing
+                ///< to cross
 };
 
 /// "crosses", "touches at a point", ...: for reports.

@@ -66,7 +66,7 @@ std::vector<Tet> splitGrid(const GridDims& dims, GridSplit split) {
     for (uint32_t j = 0; j + 1 < dims.ny; ++j) {
       for (uint32_t i = 0; i + 1 < dims.nx; ++i) {
         // alt5 mirrors odd cells (x → 1−x) so that neighbouring cells pick the same face
-        // diagonal (SPEC §2); paper5 does not, and so does not conform.
+        // diagonal (docs/conventions.md §2); paper5 does not, and so does not conform.
         const bool mirror = split == GridSplit::kAlt5 && ((i + j + k) & 1u);
         auto vertex = [&](int c) {
           const uint32_t x = (c & 1) ^ (mirror ? 1 : 0);

@@ -9,7 +9,7 @@
 
 namespace tet {
 
-/// How each hexahedral cell of a structured grid becomes tetrahedra (SPEC §2).
+/// How each hexahedral cell of a structured grid becomes tetrahedra (docs/conventions.md §2).
 enum class GridSplit {
   kPaper5,  ///< the seed paper's five tets, identical in every cell (NOT conforming)
   kAlt5,    ///< five tets, mirrored (x → 1−x) in odd cells: conforming; the default

@@ -14,13 +14,13 @@ namespace tet {
 /// Four 0-based vertex indices of one tetrahedron.
 using Tet = std::array<uint32_t, 4>;
 
-/// orient3d of SPEC §1: positive when p3 lies on the side of plane (p0,p1,p2) that the
-/// right-hand rule about p0→p1→p2 points to. Equals six times the signed volume.
-/// Plain double arithmetic; the exact sign is the CGAL checks' business.
+/// orient3d of docs/conventions.md §1: positive when p3 lies on the side of plane (p0,p1,p2) that
+/// the right-hand rule about p0→p1→p2 points to. Equals six times the signed volume. Plain double
+/// arithmetic; the exact sign is the CGAL checks' business.
 double orient3d(const glm::dvec3& p0, const glm::dvec3& p1, const glm::dvec3& p2,
                 const glm::dvec3& p3);
 
-/// An unstructured tetrahedral mesh with one scalar per vertex (SPEC §1).
+/// An unstructured tetrahedral mesh with one scalar per vertex (docs/conventions.md §1).
 ///
 /// Flat parallel arrays: positions, tets and scalars; no per-tet objects. The constructor
 /// validates the input once (index range, finite coordinates, array sizes) and throws

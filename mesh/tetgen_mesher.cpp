@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 // The TetGen front end: the only translation unit that includes <tetgen.h> (it defines
-// REAL, which collides with Boost; DEPENDENCIES.md pitfall 2). TETLIBRARY comes from the
+// REAL, which collides with Boost). TETLIBRARY comes from the
 // TetGen::tetgen target, so TetGen's failures arrive as `throw int`, never as exit().
 #include "mesh/tetgen_mesher.h"
 

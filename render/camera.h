@@ -7,7 +7,7 @@
 
 namespace tet {
 
-/// What a user says about the camera (SPEC §3).
+/// What a user says about the camera (docs/conventions.md §3).
 struct CameraSpec {
   glm::dvec3 eye{0.0, 0.0, 1.0};
   glm::dvec3 target{0.0};
@@ -27,8 +27,8 @@ struct ScreenPoint {
   double depth = 0.0;
 };
 
-/// The pinhole (or orthographic) camera of SPEC §3, which is the seed paper's m_Forward,
-/// m_Right (= w·r) and m_Up (= h·u). Validates its spec in the constructor.
+/// The pinhole (or orthographic) camera of docs/conventions.md §3, which is the seed paper's
+/// m_Forward, m_Right (= w·r) and m_Up (= h·u). Validates its spec in the constructor.
 class Camera {
  public:
   explicit Camera(const CameraSpec& spec);
@@ -44,7 +44,7 @@ class Camera {
   /// m_Up of the paper: u scaled by h (perspective) or by half the world height (ortho).
   const glm::dvec3& up() const { return m_up; }
 
-  /// The ray through the centre of pixel (x, y), SPEC §3.
+  /// The ray through the centre of pixel (x, y), docs/conventions.md §3.
   Ray pixelRay(int x, int y) const { return rayThrough(x + 0.5, y + 0.5); }
   /// The ray through continuous pixel coordinates (px, py).
   Ray rayThrough(double px, double py) const;

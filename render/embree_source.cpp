@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
-// The one translation unit that includes Embree (STYLE.md: heavy dependencies behind one file).
+// The one translation unit that includes Embree (heavy dependencies stay behind one file).
 #include "render/embree_source.h"
 
 #include <embree3/rtcore.h>
@@ -119,7 +119,8 @@ void tetBounds(const RTCBoundsFunctionArguments* args) {
 }
 
 // Embree reports a primitive whose box the ray meets: record it, commit nothing, so the ray
-// keeps its full length and traversal goes on to every other box (DEPENDENCIES.md pitfall 4).
+// keeps its full length and traversal goes on to every other box (Embree 3's way to collect all
+// hits).
 void recordCandidate(const RTCIntersectFunctionNArguments* args) {
   if (!args->valid[0]) return;
   reinterpret_cast<GatherContext*>(args->context)->candidates->push_back(args->primID);

@@ -11,8 +11,8 @@
 namespace tet {
 
 /// The emission–absorption integral of one piece of a crossing on which the extinction
-/// and the colour are linear in t (SPEC §5), reduced to three numbers: with optical depths
-/// τf = σ(front)·L and τb = σ(back)·L, the piece transmits T = exp(−(τf + τb)/2) and emits
+/// and the colour are linear in t (docs/conventions.md §5), reduced to three numbers: with optical
+/// depths τf = σ(front)·L and τb = σ(back)·L, the piece transmits T = exp(−(τf + τb)/2) and emits
 /// C = cf·front + cb·back for any colours cf, cb at its ends (colour linear in between).
 struct PieceWeights {
   double front = 0.0;  ///< ∫ (1 − u)·τ'(u)·exp(−τ(u)) du over u ∈ [0, 1]
@@ -33,10 +33,10 @@ PieceWeights integrateLinearPiece(double tauFront, double tauBack);
 /// The reference integrator (`exact`): each crossing is split at every transfer-function
 /// knot the scalar passes (TransferFunction::breakpoints()), so that colour and extinction
 /// are linear in t on each piece; each piece is integrated in closed form
-/// (integrateLinearPiece) and the pieces are composited front to back. Equals SPEC §5's
-/// integral to ~1e-14 per channel. At a knot with a step (duplicate knots) each piece uses
-/// the one-sided limit from its own side; a crossing of constant scalar exactly on a knot
-/// takes the value above it, as TransferFunction does.
+/// (integrateLinearPiece) and the pieces are composited front to back. Equals the integral
+/// of docs/conventions.md §5 to ~1e-14 per channel. At a knot with a step (duplicate knots)
+/// each piece uses the one-sided limit from its own side; a crossing of constant scalar
+/// exactly on a knot takes the value above it, as TransferFunction does.
 class ExactIntegrator {
  public:
   /// Throws std::invalid_argument unless unitDistance is positive and finite.

@@ -6,27 +6,33 @@
 
 namespace tet {
 
-/// A rendered image: per pixel the premultiplied colour C and the opacity A = 1 − T(∞)
-/// (SPEC §5), linear, row 0 at the top. Compose over a background with composited().
+/// A rendered image: per pixel the premultiplied colour C and the opacity A = 1
+/// − T(∞) (docs/conventions.md §5), linear, row 0 at the top. Compose over a
+/// background with composited().
 struct Image {
   int width = 0;
   int height = 0;
-  std::vector<float> rgba;  ///< width·height·4 floats: C.r, C.g, C.b, A
+  std::vector<float> rgba; ///< width·height·4 floats: C.r, C.g, C.b, A
 
   Image() = default;
-  Image(int w, int h) : width(w), height(h), rgba(size_t(w) * size_t(h) * 4, 0.0f) {}
-  float* pixel(int x, int y) { return &rgba[(size_t(y) * width + x) * 4]; }
-  const float* pixel(int x, int y) const { return &rgba[(size_t(y) * width + x) * 4]; }
+  Image(int w, int h)
+      : width(w), height(h), rgba(size_t(w) * size_t(h) * 4, 0.0f) {}
+  float *pixel(int x, int y) { return &rgba[(size_t(y) * width + x) * 4]; }
+  const float *pixel(int x, int y) const {
+    return &rgba[(size_t(y) * width + x) * 4];
+  }
 
-  /// C + T·background per pixel, RGB only (SPEC §5 "pixel value written").
-  std::vector<float> composited(const glm::dvec3& background) const {
+  /// C + T·background per pixel, RGB only (docs/conventions.md §5 "pixel value
+  /// written").
+  std::vector<float> composited(const glm::dvec3 &background) const {
     std::vector<float> rgb(size_t(width) * height * 3);
     for (size_t i = 0; i < size_t(width) * height; ++i) {
       const double t = 1.0 - rgba[i * 4 + 3];
-      for (int c = 0; c < 3; ++c) rgb[i * 3 + c] = float(rgba[i * 4 + c] + t * background[c]);
+      for (int c = 0; c < 3; ++c)
+        rgb[i * 3 + c] = float(rgba[i * 4 + c] + t * background[c]);
     }
     return rgb;
   }
 };
 
-}  // namespace tet
+} // namespace tet

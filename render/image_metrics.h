@@ -7,7 +7,7 @@
 
 namespace tet {
 
-/// Error of an image against a reference (SPEC §7), both composited over the same
+/// Error of an image against a reference (docs/conventions.md §7), both composited over the same
 /// background: RMSE over every RGB value, and the largest absolute difference.
 struct ImageError {
   double rmse = 0.0;                                  ///< linear units, [0, 1]
@@ -16,8 +16,8 @@ struct ImageError {
   double maxLevels() const { return 255.0 * maxAbs; }
 };
 
-/// Compares `image` with `reference` composited over `background` (SPEC §5: C + T·bg).
-/// Throws std::invalid_argument when the sizes differ.
+/// Compares `image` with `reference` composited over `background` (docs/conventions.md §5: C +
+/// T·bg). Throws std::invalid_argument when the sizes differ.
 ImageError imageError(const Image& image, const Image& reference,
                       const glm::dvec3& background = glm::dvec3(0.0));
 

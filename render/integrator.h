@@ -23,7 +23,7 @@ struct IntegratorSettings {
   /// The default is the reference integrator (`exact`).
   IntegratorKind kind = IntegratorKind::kExact;
   int samples = 8;            ///< `samples`: samples per tetrahedron crossing
-  double unitDistance = 1.0;  ///< SPEC §5: σ = α / unitDistance, world length
+  double unitDistance = 1.0;  ///< docs/conventions.md §5: σ = α / unitDistance, world length
   int tableSize = 128;        ///< `preintegrated`: scalar nodes per table axis
 };
 

@@ -5,7 +5,7 @@
 
 namespace tet {
 
-/// A ray from `origin` along unit `dir`; the parameter t is world length (SPEC §5).
+/// A ray from `origin` along unit `dir`; the parameter t is world length (docs/conventions.md §5).
 struct Ray {
   glm::dvec3 origin{0.0};
   glm::dvec3 dir{0.0, 0.0, 1.0};  // unit length

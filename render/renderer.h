@@ -14,7 +14,7 @@ namespace tet {
 
 /// Settings of the compositing loop.
 struct RenderSettings {
-  /// Early ray termination once T < termination (SPEC §5); 0 turns it off.
+  /// Early ray termination once T < termination (docs/conventions.md §5); 0 turns it off.
   double termination = 1.0 / 512.0;
   /// Called after each finished tile with (tiles done, tiles in all), from whichever worker
   /// finished it; may be empty. Must be thread-safe.

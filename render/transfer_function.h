@@ -19,8 +19,8 @@ struct OpacityKnot {
 };
 
 /// Piecewise-linear colour c(s) and opacity α(s), each over its own knot list, clamped to
-/// the end values outside the knots (SPEC §4). Knots must be non-decreasing in s; two
-/// knots at the same s make a step (the value above the step holds at the knot itself).
+/// the end values outside the knots (docs/conventions.md §4). Knots must be non-decreasing in s;
+/// two knots at the same s make a step (the value above the step holds at the knot itself).
 /// Validated in the constructor (throws std::invalid_argument); immutable afterwards.
 class TransferFunction {
  public:

@@ -4,13 +4,12 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # tet_test(NAME LIBS...): builds NAME.cpp into a test executable linked with LIBS.
-# Asset folders reach tests as compile definitions (STYLE.md).
+# Asset folders reach tests as compile definitions.
 function(tet_test name)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main GTest::gmock)
   target_compile_definitions(${name} PRIVATE
     TET_MESHES_DIR="${PROJECT_SOURCE_DIR}/meshes"
-    TET_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
     TET_BINARY="$<TARGET_FILE:tetrender>")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
@@ -48,6 +47,8 @@ tet_test(exact_integrator_test tet_render)
 tet_test(preintegrated_integrator_test tet_render)
 tet_test(sampling_convergence_test tet_render)
 tet_test(image_metrics_test tet_render)
+tet_test(self_contained_test tet_flags)
+target_compile_definitions(self_contained_test PRIVATE TET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # Every libFuzzer target for a short, bounded time (scripts/fuzz.sh builds them with
 # clang++-14 in build-fuzz/); only where clang++-14 is installed.

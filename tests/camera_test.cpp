@@ -22,7 +22,7 @@ CameraSpec lookDownZ(int w, int h, double fov) {
 TEST(Camera, PixelRayFollowsSpecFormula) {
   const CameraSpec spec{{1, 2, 3}, {-4, 0.5, 7}, {0.1, 1, 0.2}, 40.0, false, 1.0, 320, 200};
   const Camera cam(spec);
-  // SPEC §3, written out independently of Camera.
+  // docs/conventions.md §3, written out independently of Camera.
   const glm::dvec3 f = glm::normalize(spec.target - spec.eye);
   const glm::dvec3 r = glm::normalize(glm::cross(f, spec.up));
   const glm::dvec3 u = glm::cross(r, f);

@@ -9,7 +9,7 @@
 namespace tet {
 namespace {
 
-// The SPEC §5 integral by a midpoint Riemann sum in long double: n steps, colour and
+// The docs/conventions.md §5 integral by a midpoint Riemann sum in long double: n steps, colour and
 // extinction taken at each step's midpoint from TransferFunction's own lookups.
 SegmentRadiance riemann(const TransferFunction& tf, double unit, const Segment& seg,
                         int n = 100000) {
@@ -193,7 +193,8 @@ TEST(ExactIntegrator, PieceIsStableFromTinyToHugeOpticalDepths) {
         const PieceWeights got = integrateLinearPiece(tf, tb);
         ASSERT_TRUE(std::isfinite(got.front) && std::isfinite(got.back));
         const PieceWeights want = referenceWeights(tf, tb);
-        // Absolute 1e-6 (SPEC §5) and, for thin pieces, relative 1e-5 of the weights.
+        // Absolute 1e-6 (docs/conventions.md §5) and, for thin pieces, relative 1e-5 of the
+        // weights.
         const double scale = std::min(1.0, 2.0 * depth);
         EXPECT_NEAR(got.front, want.front, 1e-6 * scale) << tf << " " << tb;
         EXPECT_NEAR(got.back, want.back, 1e-6 * scale) << tf << " " << tb;

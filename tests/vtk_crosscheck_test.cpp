@@ -19,7 +19,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const std::string kBluntFin = std::string(TET_SHARED_DATA_DIR) + "/grids/bluntfin.vts";
+const std::string kBluntFin = std::string(TET_MESHES_DIR) + "/bluntfin.vts";
 
 class VtkCrossCheck : public ::testing::Test {
  protected:

@@ -398,7 +398,7 @@ double trilinearVolume(const std::array<glm::dvec3, 8>& c) {
 }
 
 TEST(VtkXml, BluntFinGivesTheExpectedTetsAndVolume) {
-  const std::string path = std::string(TET_SHARED_DATA_DIR) + "/grids/bluntfin.vts";
+  const std::string path = std::string(TET_MESHES_DIR) + "/bluntfin.vts";
   MeshReadOptions options;
   options.field = "Density";
   const TetMesh mesh = readMesh(path, options);
