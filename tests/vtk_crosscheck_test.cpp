@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <sstream>
 
@@ -21,27 +22,55 @@ namespace fs = std::filesystem;
 
 const std::string kBluntFin = std::string(TET_MESHES_DIR) + "/bluntfin.vts";
 
+/// What the VTK helper printed and how it ended.
+struct HelperRun {
+  int status = -1;  ///< std::system's status; 0 on success
+  std::string out;
+  std::string err;
+};
+
+std::string slurp(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+/// Runs tests/write_with_vtk.py with `arguments`, stdout and stderr captured in `dir`.
+/// python3-vtk9 is installed by scripts/install-deps.sh, so a failure here is a failure.
+HelperRun runHelper(const std::string& arguments, const fs::path& dir) {
+  fs::create_directories(dir);
+  const fs::path out = dir / "helper_stdout.txt", err = dir / "helper_stderr.txt";
+  const std::string command = "/usr/bin/python3 '" + std::string(TET_SOURCE_DIR) +
+                              "/tests/write_with_vtk.py' " + arguments + " >'" + out.string() +
+                              "' 2>'" + err.string() + "'";
+  HelperRun run;
+  run.status = std::system(command.c_str());
+  run.out = slurp(out);
+  run.err = slurp(err);
+  return run;
+}
+
 class VtkCrossCheck : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     s_dir = fs::temp_directory_path() / ("tet_vtk_cross_" + std::to_string(::getpid()));
-    const std::string probe = "/usr/bin/python3 -c 'import vtk' 2>/dev/null";
-    if (std::system(probe.c_str()) != 0) return;  // no VTK: every test skips
-    const std::string command = "/usr/bin/python3 " + std::string(TET_SOURCE_DIR) +
-                                "/tests/write_with_vtk.py " + kBluntFin + " " + s_dir.string();
-    s_ready = std::system(command.c_str()) == 0;
+    s_helper = runHelper("'" + kBluntFin + "' '" + (s_dir / "files").string() + "'", s_dir);
   }
   static void TearDownTestSuite() {
     std::error_code ec;
     fs::remove_all(s_dir, ec);
   }
   void SetUp() override {
-    if (!s_ready) GTEST_SKIP() << "python3-vtk9 is not installed (scripts/install-deps.sh)";
+    // No skip: VTK is a declared dependency, so a helper that fails fails the test.
+    ASSERT_EQ(s_helper.status, 0) << "tests/write_with_vtk.py failed (exit status "
+                                  << s_helper.status << "); its stderr:\n"
+                                  << s_helper.err;
   }
   static TetMesh read(const std::string& name, const std::string& field = "") {
     MeshReadOptions options;
     options.field = field;
-    return readMesh((s_dir / name).string(), options);
+    return readMesh((s_dir / "files" / name).string(), options);
   }
   static std::vector<std::string> xmlModes() {
     std::vector<std::string> modes{"ascii-u32"};
@@ -51,7 +80,7 @@ class VtkCrossCheck : public ::testing::Test {
     return modes;
   }
   static inline fs::path s_dir;
-  static inline bool s_ready = false;
+  static inline HelperRun s_helper;
 };
 
 // Tets as vertex sets: printed (ASCII) coordinates may flip the computed orientation of the
@@ -153,17 +182,12 @@ TEST_F(VtkCrossCheck, VtkReadsTheFilesWeWrite) {
   MeshReadOptions options;
   options.field = "Momentum:mag";
   const TetMesh mesh = readMesh(kBluntFin, options);
-  const std::string path = (s_dir / "ours.vtk").string();
+  const std::string path = (s_dir / "files" / "ours.vtk").string();
   writeMesh(path, mesh);
-  const std::string command = "/usr/bin/python3 " + std::string(TET_SOURCE_DIR) +
-                              "/tests/write_with_vtk.py --summary " + path;
-  FILE* pipe = ::popen(command.c_str(), "r");
-  ASSERT_NE(pipe, nullptr);
-  char line[512] = {};
-  const bool got = std::fgets(line, sizeof line, pipe) != nullptr;
-  ::pclose(pipe);
-  ASSERT_TRUE(got);
-  std::istringstream in(line);
+  const HelperRun summary = runHelper("--summary '" + path + "'", s_dir / "summary");
+  ASSERT_EQ(summary.status, 0) << "tests/write_with_vtk.py --summary failed; its stderr:\n"
+                               << summary.err;
+  std::istringstream in(summary.out);
   size_t points = 0, cells = 0, tetra = 0;
   std::string name;
   double scalarSum = 0, coordinateSum = 0;

@@ -50,11 +50,21 @@ def name(mode, zlib, header64):
     return mode + ("-zlib" if zlib else "") + ("-u64" if header64 else "-u32")
 
 
-def summary(path):
-    reader = vtk.vtkUnstructuredGridReader()
+def read(reader, path):
+    """Runs `reader` on `path`; VTK only logs a failed read, so exit non-zero here."""
+    if not os.path.isfile(path):
+        sys.exit("write_with_vtk.py: %s: no such file" % path)
     reader.SetFileName(path)
     reader.Update()
     grid = reader.GetOutput()
+    if reader.GetErrorCode() != 0 or grid.GetNumberOfPoints() == 0:
+        sys.exit("write_with_vtk.py: VTK could not read %s (error code %d, %d points)"
+                 % (path, reader.GetErrorCode(), grid.GetNumberOfPoints()))
+    return grid
+
+
+def summary(path):
+    grid = read(vtk.vtkUnstructuredGridReader(), path)
     scalars = grid.GetPointData().GetScalars()
     tetra = sum(1 for c in range(grid.GetNumberOfCells()) if grid.GetCellType(c) == vtk.VTK_TETRA)
     total = sum(scalars.GetValue(i) for i in range(scalars.GetNumberOfTuples()))
@@ -69,10 +79,7 @@ def main():
         return
     source, out = sys.argv[1], sys.argv[2]
     os.makedirs(out, exist_ok=True)
-    reader = vtk.vtkXMLStructuredGridReader()
-    reader.SetFileName(source)
-    reader.Update()
-    grid = reader.GetOutput()
+    grid = read(vtk.vtkXMLStructuredGridReader(), source)
 
     hexes = vtk.vtkAppendFilter()
     hexes.AddInputData(grid)
