@@ -2,16 +2,21 @@
 #pragma once
 
 #include <chrono>
+#include <cstdio>
 #include <mutex>
 #include <string>
 
 namespace tet {
 
-/// A progress bar on stderr that appears only once a task has run for over a second and
-/// redraws at most ten times a second. update() is thread-safe.
+/// Progress of a long task on stderr, shown only once the task has run for over a second.
+/// When stderr is a terminal: a bar redrawn in place at most ten times a second. When it is
+/// not (a log file, a pipe): one plain line "LABEL 10%", "LABEL 20%", ... each time another
+/// tenth of the work is done, so a log gets at most ten lines and no carriage returns.
+/// update() is thread-safe.
 class ProgressBar {
  public:
-  explicit ProgressBar(std::string label, bool enabled = true);
+  /// `stream` is where it writes (stderr); whether it is a terminal is asked once here.
+  explicit ProgressBar(std::string label, bool enabled = true, std::FILE* stream = stderr);
   ~ProgressBar();
   /// Clears the bar from the terminal (if it was shown); later updates draw nothing.
   void finish();
@@ -20,7 +25,10 @@ class ProgressBar {
  private:
   std::string m_label;
   bool m_enabled;
+  std::FILE* m_stream;
+  bool m_terminal;
   bool m_shown = false;
+  int m_lastTenth = 0;  ///< not a terminal: the last tenth printed
   std::chrono::steady_clock::time_point m_start;
   std::chrono::steady_clock::time_point m_lastDraw;
   std::mutex m_mutex;

@@ -10,6 +10,7 @@ add_library(tet_render
   special_functions.cpp
   exact_integrator.cpp
   preintegrated_integrator.cpp
+  image.cpp
   image_metrics.cpp
   segment_source.cpp
   projection_source.cpp

@@ -47,6 +47,8 @@ tet_test(exact_integrator_test tet_render)
 tet_test(preintegrated_integrator_test tet_render)
 tet_test(sampling_convergence_test tet_render)
 tet_test(image_metrics_test tet_render)
+tet_test(image_test tet_render)
+tet_test(progress_test tet_app)
 tet_test(self_contained_test tet_flags)
 target_compile_definitions(self_contained_test PRIVATE TET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

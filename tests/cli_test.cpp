@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -142,6 +143,35 @@ TEST_F(CliTest, PixelTraceListsCrossings) {
   ASSERT_EQ(r.exitCode, 0) << r.err;
   EXPECT_NE(r.out.find("crossings"), std::string::npos);
   EXPECT_FALSE(fs::exists(path("tetrender.png")));
+}
+
+// 65536² pixels need about 200 GB: refused before any work, in one line naming the size.
+TEST_F(CliTest, ImageTooLargeForMemoryIsRefusedUpFront) {
+  expectCleanFailure("render --size 65536x65536", "65536x65536");
+  const RunResult r = run("render --size 65536x65536 --out huge.png");
+  EXPECT_NE(r.err.find("bytes"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("bad_alloc"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(path("huge.png")));
+  const RunResult compare = run("compare --size 65536x65536");
+  EXPECT_NE(compare.exitCode, 0);
+  EXPECT_NE(compare.err.find("65536x65536"), std::string::npos) << compare.err;
+  EXPECT_EQ(std::count(compare.err.begin(), compare.err.end(), '\n'), 1) << compare.err;
+}
+
+// stderr is a file here, not a terminal: progress comes as plain lines, one per tenth at
+// most, never as carriage-return redraws. The render is made to last well over the second
+// after which progress shows (one thread, 64 samples per crossing).
+TEST_F(CliTest, ProgressIntoAFileHasNoRedraws) {
+  const RunResult r =
+      run("render --size 512x512 --threads 1 --integrator samples --samples 64 --out p.png");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_EQ(r.err.find('\r'), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find('\033'), std::string::npos) << r.err;
+  EXPECT_LE(std::count(r.err.begin(), r.err.end(), '\n'), 10) << r.err;
+  std::istringstream lines(r.err);
+  for (std::string line; std::getline(lines, line);)
+    EXPECT_EQ(line.rfind("tracing ", 0), 0u) << line;
+  EXPECT_TRUE(fs::exists(path("p.png")));
 }
 
 }  // namespace
