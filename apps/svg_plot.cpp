@@ -63,8 +63,11 @@ std::string renderSvg(const LogLogPlot& plot, int width, int height) {
     if (l.first > 0.0) yMin = std::min(yMin, l.first), yMax = std::max(yMax, l.first);
   if (!(xMin <= xMax)) xMin = 1.0, xMax = 10.0;
   if (!(yMin <= yMax)) yMin = 1.0, yMax = 10.0;
-  const auto [xLo, xHi] = decades(xMin, xMax);
-  const auto [yLo, yHi] = decades(yMin, yMax);
+  // Plain variables, not structured bindings: clang 14 (the fuzz build) cannot capture
+  // those in a lambda.
+  const std::pair<int, int> xDecades = decades(xMin, xMax), yDecades = decades(yMin, yMax);
+  const int xLo = xDecades.first, xHi = xDecades.second;
+  const int yLo = yDecades.first, yHi = yDecades.second;
   const double left = 80, right = width - 200, top = 50, bottom = height - 70;
   auto px = [&](double x) { return left + (std::log10(x) - xLo) / (xHi - xLo) * (right - left); };
   auto py = [&](double y) { return bottom - (std::log10(y) - yLo) / (yHi - yLo) * (bottom - top); };
