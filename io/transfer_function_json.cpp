@@ -49,6 +49,13 @@ TransferFunction parseTransferFunctionJson(std::string_view text, const std::str
     msg << source << ": not valid JSON at byte " << e.byte << " ("
         << std::string(e.what()).substr(std::string(e.what()).rfind(':') + 2) << ")";
     throw std::runtime_error(msg.str());
+  } catch (const nlohmann::json::exception& e) {
+    // A number too large for a double (1e3000) is out_of_range, not a parse_error.
+    const std::string what = e.what();
+    const size_t bracket = what.find("] ");
+    throw std::runtime_error(source + ": not valid JSON (" +
+                             (bracket == std::string::npos ? what : what.substr(bracket + 2)) +
+                             ")");
   }
   if (doc.is_array()) {
     if (doc.size() != 1)

@@ -64,6 +64,19 @@ TEST(TransferFunctionJson, ErrorsNameTheSourceAndTheEntry) {
   EXPECT_THROW(parseTransferFunctionJson(R"({"RGBPoints":[0,1.5,1,1]})", "p"), std::runtime_error);
 }
 
+// Found by transfer_function_json_fuzzer: a number beyond double's range made nlohmann-json
+// throw out_of_range (a std::logic_error), which escaped as a message without the file.
+TEST(TransferFunctionJson, NumberTooLargeForADoubleIsAnErrorNamingTheSource) {
+  try {
+    parseTransferFunctionJson(R"({"RGBPoints":[1e300,0,0,1, 1e3000,1,1,1]})", "big.json");
+    FAIL() << "no error";
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.rfind("big.json: ", 0), 0u) << what;
+    EXPECT_NE(what.find("1e3000"), std::string::npos) << what;
+  }
+}
+
 TEST(PointFields, SelectsByNameMagnitudeAndComponent) {
   const std::vector<PointField> fields = {{"p", 1, {1, 2}}, {"v", 3, {3, 4, 0, 0, 0, 2}}};
   EXPECT_EQ(selectField(fields, "", 2, "f"), (std::vector<double>{1, 2}));
