@@ -335,7 +335,9 @@ class Unpacker {
     const uint64_t n = pod<uint64_t>();
     if (n > (m_buf.size() - m_pos) / sizeof(T)) throw std::runtime_error("short");
     std::vector<T> v(n);
-    std::memcpy(v.data(), m_buf.data() + m_pos, n * sizeof(T));
+    // An empty vector's data() may be null, and memcpy(nullptr, ..., 0) is undefined
+    // (UBSan reports it): copy only when there is something to copy.
+    if (n != 0) std::memcpy(v.data(), m_buf.data() + m_pos, n * sizeof(T));
     m_pos += n * sizeof(T);
     return v;
   }
