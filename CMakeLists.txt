@@ -11,6 +11,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(TET_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(TET_BUILD_BENCH "Build the benchmarks" ON)
 option(TET_BUILD_FUZZERS "Build the libFuzzer targets (needs clang)" OFF)
+option(TET_SANITIZE "Instrument everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 find_package(glm REQUIRED)
 find_package(TBB 2021 REQUIRED COMPONENTS tbb)
@@ -38,6 +39,13 @@ target_compile_features(tet_flags INTERFACE cxx_std_20)
 target_compile_options(tet_flags INTERFACE -Wall -Wextra -Wpedantic)
 target_include_directories(tet_flags INTERFACE "${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_definitions(tet_flags INTERFACE GLM_FORCE_CXX17)
+# ASan + UBSan for every library, app and test (the "sanitize" preset, scripts/ci.sh). Any
+# undefined behaviour aborts instead of printing and going on, so a report fails its test.
+if(TET_SANITIZE)
+  target_compile_options(tet_flags INTERFACE -fsanitize=address,undefined
+    -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  target_link_options(tet_flags INTERFACE -fsanitize=address,undefined)
+endif()
 
 add_subdirectory(mesh)
 add_subdirectory(render)

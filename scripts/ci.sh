@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: AGPL-3.0-or-later
+# The whole test suite, as CI runs it (.ci/run) and as the README tells a new user to:
+#  1. installs every package (scripts/install-deps.sh);
+#  2. builds in build/ (Release) and runs every test there;
+#  3. builds again with AddressSanitizer + UndefinedBehaviorSanitizer in build-sanitize/
+#     (the "sanitize" preset of CMakePresets.json: -O1, assertions on, no benchmarks) and
+#     runs every test again there. Any sanitizer report aborts its test, so the run fails.
+#     The fuzz test is left out there: the fuzzers are ASan + UBSan builds already.
+# Exits non-zero on the first failure.
+#   scripts/ci.sh            (TET_CI_SANITIZE=0 skips step 3)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+start=$SECONDS
+bash scripts/install-deps.sh
+cmake -S . -B build -G Ninja
+cmake --build build
+ctest --test-dir build --output-on-failure
+echo "ci: release build and tests done in $((SECONDS - start)) s"
+if [ "${TET_CI_SANITIZE:-1}" != 0 ]; then
+  cmake --preset sanitize
+  cmake --build --preset sanitize
+  # The environment (ASAN_OPTIONS with halt_on_error, UBSAN_OPTIONS, the adversarial ray
+  # count) is the test preset's; ctest -j2 uses both cores.
+  ctest --preset sanitize -j2
+  echo "ci: sanitizer build and tests done"
+fi
+echo "ci: all passed in $((SECONDS - start)) s"
