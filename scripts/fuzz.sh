@@ -9,6 +9,10 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds="${1:-20}"
 build="${TET_FUZZ_BUILD_DIR:-build-fuzz}"
+if ! command -v clang++-14 >/dev/null; then
+  echo "fuzz.sh: clang++-14 not found (scripts/install-deps.sh installs clang-14)" >&2
+  exit 1
+fi
 cmake -S . -B "$build" -G Ninja -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DTET_BUILD_FUZZERS=ON -DTET_BUILD_TESTS=OFF -DTET_BUILD_BENCH=OFF >/dev/null
 targets=()

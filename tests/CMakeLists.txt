@@ -53,11 +53,9 @@ tet_test(self_contained_test tet_flags)
 target_compile_definitions(self_contained_test PRIVATE TET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # Every libFuzzer target for a short, bounded time (scripts/fuzz.sh builds them with
-# clang++-14 in build-fuzz/, a cold build of its own: hence the long timeout); only where
-# clang++-14 is installed. Label "fuzz": the sanitizer run leaves it out (the fuzzers are
-# ASan + UBSan builds already).
-find_program(TET_CLANGXX14 clang++-14)
-if(TET_CLANGXX14)
-  add_test(NAME fuzz_readers_briefly COMMAND bash "${PROJECT_SOURCE_DIR}/scripts/fuzz.sh" 10)
-  set_tests_properties(fuzz_readers_briefly PROPERTIES TIMEOUT 900 LABELS fuzz)
-endif()
+# clang++-14 in build-fuzz/, a cold build of its own: hence the long timeout). clang-14 is
+# installed by scripts/install-deps.sh, so the test is always there and fails, saying so,
+# when clang++-14 is missing. Label "fuzz": the sanitizer run leaves it out (the fuzzers
+# are ASan + UBSan builds already).
+add_test(NAME fuzz_readers_briefly COMMAND bash "${PROJECT_SOURCE_DIR}/scripts/fuzz.sh" 10)
+set_tests_properties(fuzz_readers_briefly PROPERTIES TIMEOUT 900 LABELS fuzz)
