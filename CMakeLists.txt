@@ -11,6 +11,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(TET_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(TET_BUILD_BENCH "Build the benchmarks" ON)
 option(TET_BUILD_FUZZERS "Build the libFuzzer targets (needs clang)" OFF)
+option(TET_SANITIZE "Instrument everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 find_package(glm REQUIRED)
 find_package(TBB 2021 REQUIRED COMPONENTS tbb)
@@ -22,7 +23,7 @@ find_package(pugixml REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(OpenImageIO 2.4 REQUIRED)
 # OpenImageIO's exported target names /usr/include/opencv4 even when OpenCV is absent
-# (DEPENDENCIES.md, pitfall 1): drop include directories that do not exist.
+# (CMake then fails at generate time): drop include directories that do not exist.
 get_target_property(_oiio_inc OpenImageIO::OpenImageIO INTERFACE_INCLUDE_DIRECTORIES)
 set(_oiio_kept "")
 foreach(_dir IN LISTS _oiio_inc)
@@ -32,7 +33,7 @@ foreach(_dir IN LISTS _oiio_inc)
 endforeach()
 set_target_properties(OpenImageIO::OpenImageIO PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_oiio_kept}")
 
-# Compiler flags live in one INTERFACE target (STYLE.md).
+# Compiler flags live in one INTERFACE target.
 add_library(tet_flags INTERFACE)
 target_compile_features(tet_flags INTERFACE cxx_std_20)
 target_compile_options(tet_flags INTERFACE -Wall -Wextra -Wpedantic
@@ -41,6 +42,13 @@ target_compile_options(tet_flags INTERFACE -Wall -Wextra -Wpedantic
   -ffp-contract=off)
 target_include_directories(tet_flags INTERFACE "${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_definitions(tet_flags INTERFACE GLM_FORCE_CXX17)
+# ASan + UBSan for every library, app and test (the "sanitize" preset, scripts/ci.sh). Any
+# undefined behaviour aborts instead of printing and going on, so a report fails its test.
+if(TET_SANITIZE)
+  target_compile_options(tet_flags INTERFACE -fsanitize=address,undefined
+    -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  target_link_options(tet_flags INTERFACE -fsanitize=address,undefined)
+endif()
 
 add_subdirectory(mesh)
 add_subdirectory(render)

@@ -23,7 +23,8 @@ std::vector<cli::OptionSpec> renderOptionSpecs() {
                    "tetrender.png"});
   specs.push_back(
       {"alpha", "", "write RGBA = (C, A) premultiplied instead of C over background", ""});
-  specs.push_back({"stats", "FILE.json", "write timings and counts as JSON (SPEC §8)", ""});
+  specs.push_back(
+      {"stats", "FILE.json", "write timings and counts as JSON (docs/conventions.md §8)", ""});
   specs.push_back({"pixel", "X,Y", "trace one pixel, print every crossing, write no image", ""});
   specs.push_back({"quiet", "", "print nothing but errors", ""});
   specs.push_back({"help", "", "show this help", ""});
@@ -70,11 +71,13 @@ int renderCommand(const std::vector<std::string>& words) {
   if (args.has("help")) {
     std::cout << cli::helpText(
         "tetrender render [MESH] [options]",
-        "Ray-casts MESH by direct volume rendering with the emission-absorption model of\n"
-        "SPEC §5, and writes an image. MESH is a .vtk (legacy), .vtu or .vts file, a TetGen\n"
-        ".node (with .ele beside it), a .raw volume, or a closed surface (.off, .stl, .ply,\n"
-        ".poly, .smesh) that TetGen tetrahedralizes first. Without MESH it renders the\n"
-        "embedded default scene: the fuel injection volume.",
+        "Ray-casts MESH by direct volume rendering with the emission-absorption model\n"
+        "(docs/conventions.md §5), and writes an image. MESH is a .vtk (legacy), .vtu or\n"
+        ".vts file, a TetGen .node (with .ele beside it), a .raw volume, or a closed surface\n"
+        "(.off, .stl, .ply, .poly, .smesh) that TetGen tetrahedralizes first. Without MESH\n"
+        "it renders the embedded default scene: the fuel injection volume. The progress\n"
+        "bar is drawn only when stderr is a terminal; otherwise a plain line is printed at\n"
+        "each tenth of the work (\"tracing 10%\" ...).",
         specs);
     return 0;
   }

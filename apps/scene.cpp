@@ -15,7 +15,7 @@ std::vector<cli::OptionSpec> sceneOptionSpecs() {
   return {
       {"field", "NAME", "point array used as the scalar (a surface: its analytic field)",
        "the first (a surface: boundary-distance)"},
-      {"tf", "FILE.json", "transfer function, ParaView preset JSON (SPEC §4)",
+      {"tf", "FILE.json", "transfer function, ParaView preset JSON (docs/conventions.md §4)",
        "Cool to Warm, opacity ramp over the scalar range"},
       {"eye", "X,Y,Z", "camera position", "fits the whole mesh in view"},
       {"target", "X,Y,Z", "point the camera looks at", "centre of the bounding box"},
@@ -36,7 +36,7 @@ std::vector<cli::OptionSpec> sceneOptionSpecs() {
       {"threads", "N", "worker threads", "all cores"},
       {"dims", "NXxNYxNZ", ".raw volume: grid points", "from the file name"},
       {"type", "T", ".raw volume: uint8 | uint16 | float32", "from the file name"},
-      {"split", "NAME", "structured grids: paper5 | alt5 | kuhn6 (SPEC §2)", "alt5"},
+      {"split", "NAME", "structured grids: paper5 | alt5 | kuhn6 (docs/conventions.md §2)", "alt5"},
       {"spacing", "X,Y,Z", ".raw volume: grid spacing", "1,1,1"},
       {"origin", "X,Y,Z", ".raw volume: grid origin", "0,0,0"},
   };
@@ -80,8 +80,17 @@ MeshReadOptions meshReadOptions(const cli::Args& args) {
   return read;
 }
 
+std::pair<int, int> imageSizeOption(const cli::Args& args) {
+  const auto size = args.getSize("size").value_or(std::make_pair(512, 512));
+  requireMemory(uint64_t(size.first) * uint64_t(size.second) * kRenderBytesPerPixel,
+                "--size " + std::to_string(size.first) + "x" + std::to_string(size.second) +
+                    ": a render of " + std::to_string(kRenderBytesPerPixel) + " bytes per pixel");
+  return size;
+}
+
 Scene loadScene(const cli::Args& args) {
   Scene scene;
+  const auto [width, height] = imageSizeOption(args);  // before any work
   const auto start = std::chrono::steady_clock::now();
   const bool isDefault = args.positional().empty();
   if (isDefault) {
@@ -99,8 +108,6 @@ Scene loadScene(const cli::Args& args) {
 
   if (auto tf = args.get("tf")) scene.tf = readTransferFunction(*tf);
 
-  int width = 512, height = 512;
-  if (auto size = args.getSize("size")) std::tie(width, height) = *size;
   const double fov = args.getDouble("fov").value_or(30.0);
   const glm::dvec3 up = args.getVec3("up").value_or(glm::dvec3(0.0, 1.0, 0.0));
   // ParaView's default view: down −Z with +Y up, the whole bounding box in view.

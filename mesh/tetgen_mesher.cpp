@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 // The TetGen front end: the only translation unit that includes <tetgen.h> (it defines
-// REAL, which collides with Boost; DEPENDENCIES.md pitfall 2). TETLIBRARY comes from the
+// REAL, which collides with Boost). TETLIBRARY comes from the
 // TetGen::tetgen target, so TetGen's failures arrive as `throw int`, never as exit().
 #include "mesh/tetgen_mesher.h"
 
@@ -336,7 +336,9 @@ class Unpacker {
     const uint64_t n = pod<uint64_t>();
     if (n > (m_buf.size() - m_pos) / sizeof(T)) throw std::runtime_error("short");
     std::vector<T> v(n);
-    std::memcpy(v.data(), m_buf.data() + m_pos, n * sizeof(T));
+    // An empty vector's data() may be null, and memcpy(nullptr, ..., 0) is undefined
+    // (UBSan reports it): copy only when there is something to copy.
+    if (n != 0) std::memcpy(v.data(), m_buf.data() + m_pos, n * sizeof(T));
     m_pos += n * sizeof(T);
     return v;
   }

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
-// The one translation unit that includes Embree (STYLE.md: heavy dependencies behind one file):
+// The one translation unit that includes Embree (heavy dependencies stay behind one file):
 // the bvh backend and the walk's entry BVH.
 #include "render/embree_source.h"
 
@@ -122,7 +122,8 @@ void tetBounds(const RTCBoundsFunctionArguments* args) {
 }
 
 // Embree reports a primitive whose box the ray meets: record it, commit nothing, so the ray
-// keeps its full length and traversal goes on to every other box (DEPENDENCIES.md pitfall 4).
+// keeps its full length and traversal goes on to every other box (Embree 3's way to collect all
+// hits).
 void recordCandidate(const RTCIntersectFunctionNArguments* args) {
   if (!args->valid[0]) return;
   reinterpret_cast<GatherContext*>(args->context)->candidates->push_back(args->primID);

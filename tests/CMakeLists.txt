@@ -4,13 +4,12 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # tet_test(NAME LIBS...): builds NAME.cpp into a test executable linked with LIBS.
-# Asset folders reach tests as compile definitions (STYLE.md).
+# Asset folders reach tests as compile definitions.
 function(tet_test name)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main GTest::gmock)
   target_compile_definitions(${name} PRIVATE
     TET_MESHES_DIR="${PROJECT_SOURCE_DIR}/meshes"
-    TET_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
     TET_BINARY="$<TARGET_FILE:tetrender>")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
@@ -49,6 +48,10 @@ tet_test(exact_integrator_test tet_render)
 tet_test(preintegrated_integrator_test tet_render)
 tet_test(sampling_convergence_test tet_render)
 tet_test(image_metrics_test tet_render)
+tet_test(image_test tet_render)
+tet_test(progress_test tet_app)
+tet_test(self_contained_test tet_flags)
+target_compile_definitions(self_contained_test PRIVATE TET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The performance suite's quick mode (wave_16 and wave_32, one run, VTK included), so that
 # the script cannot rot: it must run against the built binary and write complete rows.
@@ -60,12 +63,14 @@ add_test(NAME perf_suite_quick
 set_tests_properties(perf_suite_quick PROPERTIES TIMEOUT 300 LABELS perf)
 
 # Every libFuzzer target for a short, bounded time (scripts/fuzz.sh builds them with
-# clang++-14 in build-fuzz/); only where clang++-14 is installed.
-find_program(TET_CLANGXX14 clang++-14)
-if(TET_CLANGXX14)
-  add_test(NAME fuzz_readers_briefly COMMAND bash "${PROJECT_SOURCE_DIR}/scripts/fuzz.sh" 10)
-  set_tests_properties(fuzz_readers_briefly PROPERTIES TIMEOUT 400 LABELS fuzz)
-endif()
+# clang++-14 in build-fuzz/, a cold build of its own: hence the long timeout). clang-14 is
+# installed by scripts/install-deps.sh, so the test is always there and fails, saying so,
+# when clang++-14 is missing. Label "fuzz": the sanitizer run leaves it out (the fuzzers
+# are ASan + UBSan builds already).
+add_test(NAME fuzz_readers_briefly COMMAND bash "${PROJECT_SOURCE_DIR}/scripts/fuzz.sh" 10)
+# COST: started first under ctest -j2, so its cold build overlaps the other tests.
+set_tests_properties(fuzz_readers_briefly PROPERTIES TIMEOUT 900 LABELS fuzz COST 10000)
+
 tet_test(walk_source_test tet_render)
 
 # The adversarial ray suite (issue 9): TET_ADVERSARIAL_RAYS rays per mesh class.
