@@ -3,6 +3,7 @@
 
 #include <sys/resource.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -12,6 +13,16 @@
 namespace tet {
 
 double peakRssMb() {
+  // VmHWM: this program's own peak. getrusage's ru_maxrss survives execve, so a process
+  // started by a large parent (a Python benchmark driver, say) would report the parent's.
+  if (std::FILE* status = std::fopen("/proc/self/status", "r")) {
+    char line[256];
+    double kib = -1.0;
+    while (std::fgets(line, sizeof line, status))
+      if (std::sscanf(line, "VmHWM: %lf kB", &kib) == 1) break;
+    std::fclose(status);
+    if (kib >= 0.0) return kib / 1024.0;
+  }
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
   return double(usage.ru_maxrss) / 1024.0;  // Linux reports KiB
