@@ -76,14 +76,18 @@ struct BoxInput {
 
 }  // namespace
 
-struct EmbreeSource::Embree {
+namespace {
+
+// An Embree device and scene, released in reverse; errors collected and rethrown by check()
+// with `owner` naming who built it.
+struct EmbreeScene {
   ErrorSink errors;
   std::atomic<int64_t> bytes{0};
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
-  BoxInput boxes;
+  const char* owner;
 
-  Embree() {
+  explicit EmbreeScene(const char* who) : owner(who) {
     device = rtcNewDevice(nullptr);
     if (!device)
       throw std::runtime_error("Embree: cannot create a device (error " +
@@ -91,18 +95,25 @@ struct EmbreeSource::Embree {
     rtcSetDeviceErrorFunction(device, onEmbreeError, &errors);
     rtcSetDeviceMemoryMonitorFunction(device, onEmbreeMemory, &bytes);
   }
-  ~Embree() {
+  ~EmbreeScene() {
     if (scene) rtcReleaseScene(scene);
     rtcReleaseDevice(device);
   }
-  Embree(const Embree&) = delete;
-  Embree& operator=(const Embree&) = delete;
+  EmbreeScene(const EmbreeScene&) = delete;
+  EmbreeScene& operator=(const EmbreeScene&) = delete;
 
   void check(const char* what) {
     std::lock_guard<std::mutex> lock(errors.mutex);
     if (!errors.message.empty())
-      throw std::runtime_error(std::string("bvh backend, ") + what + ": " + errors.message);
+      throw std::runtime_error(std::string(owner) + ", " + what + ": " + errors.message);
   }
+};
+
+}  // namespace
+
+struct EmbreeSource::Embree : EmbreeScene {
+  BoxInput boxes;
+  Embree() : EmbreeScene("bvh backend") {}
 };
 
 namespace {
@@ -251,32 +262,9 @@ struct EntryInput {
 
 }  // namespace
 
-struct EntryBvh::Embree {
-  ErrorSink errors;
-  std::atomic<int64_t> bytes{0};
-  RTCDevice device = nullptr;
-  RTCScene scene = nullptr;
+struct EntryBvh::Embree : EmbreeScene {
   EntryInput input;
-
-  Embree() {
-    device = rtcNewDevice(nullptr);
-    if (!device)
-      throw std::runtime_error("Embree: cannot create a device (error " +
-                               std::to_string(int(rtcGetDeviceError(nullptr))) + ")");
-    rtcSetDeviceErrorFunction(device, onEmbreeError, &errors);
-    rtcSetDeviceMemoryMonitorFunction(device, onEmbreeMemory, &bytes);
-  }
-  ~Embree() {
-    if (scene) rtcReleaseScene(scene);
-    rtcReleaseDevice(device);
-  }
-  Embree(const Embree&) = delete;
-  Embree& operator=(const Embree&) = delete;
-  void check(const char* what) {
-    std::lock_guard<std::mutex> lock(errors.mutex);
-    if (!errors.message.empty())
-      throw std::runtime_error(std::string("walk entry BVH, ") + what + ": " + errors.message);
-  }
+  Embree() : EmbreeScene("walk entry BVH") {}
 };
 
 namespace {
