@@ -495,7 +495,9 @@ class Cursor {
     const size_t keep = std::min({m_pos, m_tokenStart, m_hold});
     const size_t drop = keep - m_base;
     m_linesBefore += size_t(std::count(m_win, m_win + drop, '\n'));
-    std::memmove(m_buffer.data(), m_buffer.data() + drop, m_len - drop);
+    // (Nothing to move before the first read: the buffer may still be empty, and memmove
+    // with its null data() would be undefined even for zero bytes.)
+    if (m_len > drop) std::memmove(m_buffer.data(), m_buffer.data() + drop, m_len - drop);
     m_len -= drop;
     m_base = keep;
     while (p >= m_base + m_len && m_base + m_len < m_size) {
