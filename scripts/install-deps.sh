@@ -13,7 +13,21 @@ packages=(
   python3-vtk9
   # bench/perf_suite.py renders with VTK offscreen under xvfb-run.
   xvfb xauth
+  # The Python module (python/) and its tests; meshio for mesh conversion, matplotlib for
+  # the README example.
+  pybind11-dev python3-dev python3-numpy python3-pytest python3-meshio python3-matplotlib
+  # Gmsh's library for .msh and Medit .mesh files, and the gmsh program for cross-checks.
+  libgmsh-dev gmsh
+  # Command-line parsing and the viewer's HTTP server (header-only).
+  libcli11-dev libcpp-httplib-dev
+  # The viewer's browser test: Debian's Chromium, driven by playwright-core from npm.
+  chromium nodejs
+  # Rendering over MPI (tetrender-mpi) and its tests.
+  libopenmpi-dev openmpi-bin
 )
+# Debian's nodejs 18 comes without npm (package npm); a Node.js from elsewhere that brings
+# its own npm conflicts with Debian's npm package, so npm is asked for only when absent.
+command -v npm >/dev/null 2>&1 || packages+=(npm)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
