@@ -53,6 +53,7 @@ endif()
 add_subdirectory(mesh)
 add_subdirectory(render)
 add_subdirectory(io)
+add_subdirectory(tetrender)
 add_subdirectory(apps)
 
 if(TET_BUILD_TESTS)

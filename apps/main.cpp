@@ -7,6 +7,8 @@
 #include <vector>
 
 #include "apps/commands.h"
+#include "apps/scene.h"
+#include "mesh/option_error.h"
 
 namespace tet {
 
@@ -55,6 +57,10 @@ int main(int argc, char** argv) {
     }
     std::cerr << "tetrender: unknown command '" << name << "' (see tetrender --help)\n";
     return 2;
+  } catch (const tet::OptionError& e) {
+    // A library setting out of range: named by the flag that sets it.
+    std::cerr << "tetrender: " << tet::flagForSetting(e.option()) << ": " << e.message() << "\n";
+    return 1;
   } catch (const std::exception& e) {
     std::cerr << "tetrender: " << e.what() << "\n";
     return 1;

@@ -94,7 +94,8 @@ int meshCommand(const std::vector<std::string>& words) {
     if (auto t = args.get("type")) {
       ro.type = parseRawType(*t);
       if (!ro.type)
-        throw std::runtime_error("--type: '" + *t + "' is not uint8, uint16 or float32");
+        throw std::runtime_error("--type: '" + *t + "' is not " +
+                                 enumChoices<RawType>(kRawTypeNames));
     }
     if (auto v = args.getVec3("spacing")) ro.spacing = *v;
     if (auto v = args.getVec3("origin")) ro.origin = *v;

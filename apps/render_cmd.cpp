@@ -1,8 +1,5 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 // `tetrender render`: parse options, load, prepare, render, write.
-#include <oneapi/tbb/global_control.h>
-#include <oneapi/tbb/info.h>
-
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -10,9 +7,10 @@
 
 #include "apps/commands.h"
 #include "apps/progress.h"
-#include "apps/run_stats.h"
 #include "apps/scene.h"
 #include "io/image_io.h"
+#include "tetrender/render.h"
+#include "tetrender/run_stats.h"
 
 namespace tet {
 namespace {
@@ -29,10 +27,6 @@ std::vector<cli::OptionSpec> renderOptionSpecs() {
   specs.push_back({"quiet", "", "print nothing but errors", ""});
   specs.push_back({"help", "", "show this help", ""});
   return specs;
-}
-
-double secondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
 int printPixel(const Scene& scene, const SegmentSource& source, const Integrator& integrator, int x,
@@ -86,66 +80,35 @@ int renderCommand(const std::vector<std::string>& words) {
   const auto pixel = args.getPair("pixel");
   if (!pixel) checkImageWritable(out);  // fail before any work, write nothing
 
-  Scene scene = loadScene(args);
-  const int threads = scene.threads > 0 ? scene.threads : tbb::info::default_concurrency();
-  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(threads));
-
-  const auto prepareStart = std::chrono::steady_clock::now();
-  const Camera camera(scene.camera);
-  const auto source = makeSegmentSource(scene.backend, scene.mesh, camera, scene.tf, scene.source);
-  const Integrator integrator = makeIntegrator(scene.integrator, scene.tf);
-  const double prepareSeconds = secondsSince(prepareStart);
-
-  if (pixel) return printPixel(scene, *source, integrator, pixel->first, pixel->second);
+  const Scene scene = loadScene(args);
+  if (pixel) {
+    const ThreadLimit limit(scene.threads);
+    const Camera camera(scene.camera);
+    const auto source =
+        makeSegmentSource(scene.backend, scene.mesh, camera, scene.tf, scene.source);
+    const Integrator integrator = makeIntegrator(scene.integrator, scene.tf);
+    return printPixel(scene, *source, integrator, pixel->first, pixel->second);
+  }
 
   ProgressBar bar("tracing", !quiet);
-  scene.render.progress = [&bar](size_t done, size_t total) { bar.update(done, total); };
-  TraceStats trace;
-  const Image image = render(camera, *source, integrator, scene.render, &trace);
-  scene.render.progress = nullptr;
+  const RenderResult result =
+      renderScene(scene, [&bar](size_t done, size_t total) { bar.update(done, total); });
   bar.finish();
 
-  writeImage(out, image, scene.background, args.has("alpha"));
+  writeImage(out, result.image, scene.background, args.has("alpha"));
   if (auto statsPath = args.get("stats")) {
-    const SourceStats& s = source->stats();
-    nlohmann::json j = {
-        {"mesh", scene.meshLabel},
-        {"vertices", scene.mesh.vertexCount()},
-        {"tets", scene.mesh.tetCount()},
-        {"width", camera.width()},
-        {"height", camera.height()},
-        {"backend", source->name()},
-        {"integrator", integratorName(scene.integrator.kind)},
-        {"samples", scene.integrator.samples},
-        {"threads", threads},
-        {"load_s", scene.loadSeconds},
-        {"prepare_s", prepareSeconds},
-        {"trace_s", trace.traceSeconds},
-        {"rays", trace.rays},
-        {"segments", trace.segments},
-        {"segments_integrated", trace.integrated},
-        {"walk_steps", trace.steps},
-        {"rays_per_s", trace.traceSeconds > 0 ? trace.rays / trace.traceSeconds : 0.0},
-        {"segments_per_s", trace.traceSeconds > 0 ? trace.segments / trace.traceSeconds : 0.0},
-        {"build_s", s.buildSeconds},
-        {"tets_kept", s.tetsKept},
-        {"tets_culled_opacity", s.tetsCulledOpacity},
-        {"tets_culled_degenerate", s.tetsCulledDegenerate},
-        {"tets_culled_view", s.tetsCulledView},
-        {"structure_mb", double(s.memoryBytes) / (1024.0 * 1024.0)},
-        {"unit_distance", scene.integrator.unitDistance},
-        {"peak_rss_mb", peakRssMb()},
-    };
+    nlohmann::json j = renderStatsJson(scene, result);
+    j["peak_rss_mb"] = peakRssMb();
     writeJsonFile(*statsPath, j);
   }
   if (!quiet) {
     std::printf(
         "wrote %s (%dx%d): %s, %zu tets (%llu kept), load %.3f s, prepare %.3f s, "
         "trace %.3f s\n",
-        std::filesystem::absolute(out).lexically_normal().c_str(), camera.width(), camera.height(),
-        scene.meshLabel.c_str(), scene.mesh.tetCount(),
-        (unsigned long long)source->stats().tetsKept, scene.loadSeconds, prepareSeconds,
-        trace.traceSeconds);
+        std::filesystem::absolute(out).lexically_normal().c_str(), result.image.width,
+        result.image.height, scene.meshLabel.c_str(), scene.mesh.tetCount(),
+        (unsigned long long)result.source.tetsKept, scene.loadSeconds, result.prepareSeconds,
+        result.trace.traceSeconds);
   }
   return 0;
 }

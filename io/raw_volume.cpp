@@ -12,25 +12,6 @@
 
 namespace tet {
 
-std::optional<RawType> parseRawType(std::string_view name) {
-  if (name == "uint8") return RawType::kUint8;
-  if (name == "uint16") return RawType::kUint16;
-  if (name == "float32") return RawType::kFloat32;
-  return std::nullopt;
-}
-
-const char* rawTypeName(RawType type) {
-  switch (type) {
-    case RawType::kUint8:
-      return "uint8";
-    case RawType::kUint16:
-      return "uint16";
-    case RawType::kFloat32:
-      return "float32";
-  }
-  return "?";
-}
-
 size_t rawTypeSize(RawType type) {
   switch (type) {
     case RawType::kUint8:
@@ -132,8 +113,9 @@ TetMesh readRawVolume(const std::string& path, const RawVolumeOptions& options) 
   }
   if (!dims || !type) {
     throw std::runtime_error(path +
-                             ": raw volume needs --dims NXxNYxNZ and --type uint8|uint16|float32 "
-                             "(or a name ending in _NXxNYxNZ_TYPE.raw)");
+                             ": a raw volume needs its grid dimensions NXxNYxNZ and value type (" +
+                             enumChoices<RawType>(kRawTypeNames, " | ", " | ") +
+                             "), as options or in a name ending in _NXxNYxNZ_TYPE.raw");
   }
   std::error_code ec;
   const auto size = std::filesystem::file_size(path, ec);

@@ -13,8 +13,13 @@ namespace tet {
 
 /// Sample type of a headerless .raw volume (little-endian, x fastest).
 enum class RawType { kUint8, kUint16, kFloat32 };
-std::optional<RawType> parseRawType(std::string_view name);
-const char* rawTypeName(RawType type);
+/// The one name table of RawType.
+inline constexpr EnumName<RawType> kRawTypeNames[] = {
+    {RawType::kUint8, "uint8"}, {RawType::kUint16, "uint16"}, {RawType::kFloat32, "float32"}};
+inline std::optional<RawType> parseRawType(std::string_view name) {
+  return parseEnum<RawType>(kRawTypeNames, name);
+}
+inline const char* rawTypeName(RawType type) { return enumName<RawType>(kRawTypeNames, type); }
 size_t rawTypeSize(RawType type);
 
 /// How to read a .raw volume; dims and type default to those in the file name.

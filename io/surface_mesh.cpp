@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "io/surface_files.h"
+#include "mesh/option_error.h"
 
 namespace tet {
 
@@ -13,8 +14,8 @@ SurfaceMesh meshSurfaceFile(const std::string& path, const std::string& field,
   if (!volume && !field.empty()) {
     analytic = parseAnalyticField(field);
     if (!analytic)
-      throw std::runtime_error("--field: '" + field + "' is not an analytic field of a surface (" +
-                               analyticFieldNames() + ")");
+      throw OptionError("field", "'" + field + "' is not an analytic field of a surface (" +
+                                     analyticFieldNames() + ")");
   }
   const Surface surface = readSurface(path);
   TetGenResult tg = tetrahedralizeSurface(surface, options, path);

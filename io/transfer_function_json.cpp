@@ -102,4 +102,23 @@ TransferFunction readTransferFunction(const std::string& path) {
   return parseTransferFunctionJson(text.str(), path);
 }
 
+std::string transferFunctionJson(const TransferFunction& tf, const std::string& name) {
+  nlohmann::json rgb = nlohmann::json::array(), points = nlohmann::json::array();
+  for (const ColorKnot& k : tf.colorKnots()) {
+    rgb.push_back(k.s);
+    rgb.push_back(k.rgb.r);
+    rgb.push_back(k.rgb.g);
+    rgb.push_back(k.rgb.b);
+  }
+  for (const OpacityKnot& k : tf.opacityKnots()) {
+    points.push_back(k.s);
+    points.push_back(k.alpha);
+    points.push_back(0.5);
+    points.push_back(0.0);
+  }
+  const nlohmann::json j = {
+      {"Name", name}, {"ColorSpace", "RGB"}, {"RGBPoints", rgb}, {"Points", points}};
+  return j.dump(2);
+}
+
 }  // namespace tet

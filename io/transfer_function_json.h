@@ -18,4 +18,9 @@ TransferFunction parseTransferFunctionJson(std::string_view text, const std::str
 /// Reads and parses a preset file.
 TransferFunction readTransferFunction(const std::string& path);
 
+/// `tf` as a ParaView preset object ("Name", "ColorSpace": "RGB", "RGBPoints", and "Points"
+/// with midpoint 0.5 and sharpness 0), as JSON text that parseTransferFunctionJson() reads
+/// back to the same knots, bit for bit.
+std::string transferFunctionJson(const TransferFunction& tf, const std::string& name = "tetrender");
+
 }  // namespace tet

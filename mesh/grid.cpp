@@ -32,25 +32,6 @@ constexpr int kKuhn6[6][4] = {
 
 }  // namespace
 
-std::optional<GridSplit> parseGridSplit(std::string_view name) {
-  if (name == "paper5") return GridSplit::kPaper5;
-  if (name == "alt5") return GridSplit::kAlt5;
-  if (name == "kuhn6") return GridSplit::kKuhn6;
-  return std::nullopt;
-}
-
-const char* gridSplitName(GridSplit split) {
-  switch (split) {
-    case GridSplit::kPaper5:
-      return "paper5";
-    case GridSplit::kAlt5:
-      return "alt5";
-    case GridSplit::kKuhn6:
-      return "kuhn6";
-  }
-  return "?";
-}
-
 int tetsPerCell(GridSplit split) { return split == GridSplit::kKuhn6 ? 6 : 5; }
 
 std::vector<Tet> splitGrid(const GridDims& dims, GridSplit split) {

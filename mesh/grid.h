@@ -5,6 +5,7 @@
 #include <string_view>
 #include <vector>
 
+#include "mesh/enum_names.h"
 #include "mesh/tet_mesh.h"
 
 namespace tet {
@@ -16,9 +17,16 @@ enum class GridSplit {
   kKuhn6,   ///< six tets around the diagonal 000–111: conforming
 };
 
+/// The one name table of GridSplit.
+inline constexpr EnumName<GridSplit> kGridSplitNames[] = {
+    {GridSplit::kPaper5, "paper5"}, {GridSplit::kAlt5, "alt5"}, {GridSplit::kKuhn6, "kuhn6"}};
 /// "paper5", "alt5" or "kuhn6"; nullopt for anything else.
-std::optional<GridSplit> parseGridSplit(std::string_view name);
-const char* gridSplitName(GridSplit split);
+inline std::optional<GridSplit> parseGridSplit(std::string_view name) {
+  return parseEnum<GridSplit>(kGridSplitNames, name);
+}
+inline const char* gridSplitName(GridSplit split) {
+  return enumName<GridSplit>(kGridSplitNames, split);
+}
 
 /// Point counts of a structured grid; point (i,j,k) has index i + nx·(j + ny·k).
 struct GridDims {

@@ -21,6 +21,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "mesh/option_error.h"
+
 #ifndef TETLIBRARY
 #error "tetgen.h must be compiled with TETLIBRARY (link TetGen::tetgen)"
 #endif
@@ -109,7 +111,8 @@ std::string reasonOf(int code) {
       return "the surface has a feature too small for TetGen's tolerance (nearly coincident "
              "points or a sliver facet)";
     case 5:
-      return "two input facets are too close to each other (try --keep-boundary)";
+      return "two input facets are too close to each other (try keeping the boundary as it is: "
+             "no Steiner points on it)";
     case 10:
       return "TetGen rejected the input as invalid";
     default:
@@ -493,12 +496,11 @@ TetGenResult tetrahedralizeSurface(const Surface& surface, const TetGenOptions& 
     throw std::runtime_error(source + ": too many points for TetGen (" +
                              std::to_string(surface.points.size()) + ")");
   if (!(options.quality == 0.0 || options.quality >= 1.0))
-    throw std::runtime_error("--quality: " + formatNumber(options.quality) +
-                             " must be 0 (off) or at least 1 (TetGen needs a radius-edge "
-                             "bound above 1 to terminate)");
+    throw OptionError("quality", formatNumber(options.quality) +
+                                     " must be 0 (off) or at least 1 (TetGen needs a "
+                                     "radius-edge bound above 1 to terminate)");
   if (options.maxVolume < 0.0)
-    throw std::runtime_error("--max-volume: " + formatNumber(options.maxVolume) +
-                             " must be positive");
+    throw OptionError("max_volume", formatNumber(options.maxVolume) + " must be positive");
   checkClosed(surface, source);
   checkPlanar(surface, source);
   const Bounds box = surface.bounds();

@@ -7,25 +7,6 @@
 
 namespace tet {
 
-std::optional<IntegratorKind> parseIntegratorKind(std::string_view name) {
-  if (name == "samples") return IntegratorKind::kSamples;
-  if (name == "exact") return IntegratorKind::kExact;
-  if (name == "preintegrated") return IntegratorKind::kPreintegrated;
-  return std::nullopt;
-}
-
-const char* integratorName(IntegratorKind kind) {
-  switch (kind) {
-    case IntegratorKind::kSamples:
-      return "samples";
-    case IntegratorKind::kExact:
-      return "exact";
-    case IntegratorKind::kPreintegrated:
-      return "preintegrated";
-  }
-  return "?";
-}
-
 SamplingIntegrator::SamplingIntegrator(const TransferFunction& tf, double unitDistance, int samples)
     : m_tf(&tf), m_invUnit(1.0 / unitDistance), m_samples(samples) {
   if (!(unitDistance > 0.0) || !std::isfinite(unitDistance)) {

@@ -6,6 +6,7 @@
 #include <string_view>
 #include <variant>
 
+#include "mesh/enum_names.h"
 #include "render/exact_integrator.h"
 #include "render/preintegrated_integrator.h"
 #include "render/segment.h"
@@ -15,8 +16,17 @@
 namespace tet {
 
 enum class IntegratorKind { kSamples, kExact, kPreintegrated };
-std::optional<IntegratorKind> parseIntegratorKind(std::string_view name);
-const char* integratorName(IntegratorKind kind);
+/// The one name table of IntegratorKind.
+inline constexpr EnumName<IntegratorKind> kIntegratorNames[] = {
+    {IntegratorKind::kSamples, "samples"},
+    {IntegratorKind::kExact, "exact"},
+    {IntegratorKind::kPreintegrated, "preintegrated"}};
+inline std::optional<IntegratorKind> parseIntegratorKind(std::string_view name) {
+  return parseEnum<IntegratorKind>(kIntegratorNames, name);
+}
+inline const char* integratorName(IntegratorKind kind) {
+  return enumName<IntegratorKind>(kIntegratorNames, kind);
+}
 
 /// Choice and parameters of an integrator.
 struct IntegratorSettings {

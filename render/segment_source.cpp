@@ -49,25 +49,6 @@ void SegmentSource::traceTile(const TileRect& tile, const Integrator& integrator
       integrator);
 }
 
-std::optional<BackendKind> parseBackendKind(std::string_view name) {
-  if (name == "projection") return BackendKind::kProjection;
-  if (name == "bvh") return BackendKind::kBvh;
-  if (name == "walk") return BackendKind::kWalk;
-  return std::nullopt;
-}
-
-const char* backendName(BackendKind kind) {
-  switch (kind) {
-    case BackendKind::kProjection:
-      return "projection";
-    case BackendKind::kBvh:
-      return "bvh";
-    case BackendKind::kWalk:
-      return "walk";
-  }
-  return "?";
-}
-
 std::unique_ptr<SegmentSource> makeSegmentSource(BackendKind kind, const TetMesh& mesh,
                                                  const Camera& camera, const TransferFunction& tf,
                                                  const SourceOptions& options) {

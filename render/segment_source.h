@@ -9,6 +9,7 @@
 #include <string_view>
 #include <vector>
 
+#include "mesh/enum_names.h"
 #include "mesh/tet_mesh.h"
 #include "render/camera.h"
 #include "render/cull_mask.h"
@@ -86,8 +87,16 @@ enum class BackendKind { kProjection, kBvh, kWalk };
 /// Every backend there is, in report order (compare takes the first as its reference).
 inline constexpr BackendKind kAllBackends[] = {BackendKind::kProjection, BackendKind::kBvh,
                                                BackendKind::kWalk};
-std::optional<BackendKind> parseBackendKind(std::string_view name);
-const char* backendName(BackendKind kind);
+/// The one name table of BackendKind, in kAllBackends' order.
+inline constexpr EnumName<BackendKind> kBackendNames[] = {{BackendKind::kProjection, "projection"},
+                                                          {BackendKind::kBvh, "bvh"},
+                                                          {BackendKind::kWalk, "walk"}};
+inline std::optional<BackendKind> parseBackendKind(std::string_view name) {
+  return parseEnum<BackendKind>(kBackendNames, name);
+}
+inline const char* backendName(BackendKind kind) {
+  return enumName<BackendKind>(kBackendNames, kind);
+}
 
 /// Thrown when a backend is not part of this build. Distinct from bad input
 /// (std::invalid_argument) and from a mesh a backend cannot handle, so that callers and

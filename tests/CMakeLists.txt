@@ -77,3 +77,7 @@ tet_test(walk_source_test tet_render)
 tet_test(adversarial_rays_test tet_io TBB::tbb)
 tet_test(ray_tet_robustness_test tet_io)
 tet_test(hostile_inputs_test tet_app)
+
+# Scene files, view presets and the library's error words (issue 11).
+tet_test(scene_file_test tet_app)
+target_compile_definitions(scene_file_test PRIVATE TET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

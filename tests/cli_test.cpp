@@ -88,7 +88,7 @@ TEST_F(CliTest, RawFileSizeDisagreesWithDims) {
   expectCleanFailure("render vol_4x4x4_uint8.raw", "63 bytes");
   write("plain.raw", std::string(64, '\1'));
   expectCleanFailure("render plain.raw --dims 4x4x4 --type uint16", "needs 128");
-  expectCleanFailure("render plain.raw", "--dims");
+  expectCleanFailure("render plain.raw", "needs its grid dimensions NXxNYxNZ");
 }
 
 TEST_F(CliTest, MalformedTransferFunction) {

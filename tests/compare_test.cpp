@@ -2,6 +2,8 @@
 // The backend comparison behind `tetrender compare`: disagreements are found, settled by the
 // exact intersection and added up correctly. Checked with deliberately broken backends whose
 // losses are known, and on the command line.
+#include "tetrender/compare.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,7 +11,6 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "apps/backend_compare.h"
 #include "mesh/grid.h"
 
 namespace tet {

@@ -7,13 +7,13 @@
 #include <cmath>
 #include <limits>
 
-#include "apps/backend_compare.h"
 #include "io/surface_files.h"
 #include "mesh/grid.h"
 #include "mesh/tetgen_mesher.h"
 #include "render/integrator.h"
 #include "render/renderer.h"
 #include "render/segment_source.h"
+#include "tetrender/compare.h"
 
 namespace tet {
 namespace {

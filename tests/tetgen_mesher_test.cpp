@@ -72,7 +72,7 @@ std::set<std::array<double, 9>> trianglesByPosition(const Surface& s) {
 std::string mesherError(const Surface& s, const TetGenOptions& o = {}) {
   try {
     tetrahedralizeSurface(s, o, "test surface");
-  } catch (const std::runtime_error& e) {
+  } catch (const std::exception& e) {
     return e.what();
   }
   return "";
@@ -236,7 +236,7 @@ TEST(TetGenMesher, DegenerateInputsGiveClearErrors) {
   EXPECT_NE(mesherError(empty).find("no facets"), std::string::npos);
   TetGenOptions q;
   q.quality = 0.5;
-  EXPECT_NE(mesherError(boxSurface({0, 0, 0}, {1, 1, 1}), q).find("--quality"), std::string::npos);
+  EXPECT_NE(mesherError(boxSurface({0, 0, 0}, {1, 1, 1}), q).find("quality: "), std::string::npos);
 }
 
 TEST(TetGenMesher, SwitchesFollowTheOptions) {

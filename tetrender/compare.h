@@ -2,6 +2,10 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -10,6 +14,7 @@
 #include "render/camera.h"
 #include "render/image.h"
 #include "render/segment_source.h"
+#include "tetrender/scene.h"
 
 namespace tet {
 
@@ -90,5 +95,46 @@ struct ReferenceCheck {
 ReferenceCheck referenceCheck(const TetMesh& mesh, const Camera& camera,
                               const std::vector<uint32_t>& tets,
                               const std::vector<const SegmentSource*>& sources, int stride);
+
+/// How compareBackends() runs.
+struct CompareOptions {
+  size_t maxListed = 20;  ///< disagreements listed in the report
+  /// Set: compare this one pixel (every backend's crossings, the exhaustive exact reference
+  /// over all contributing tets) and render no images.
+  std::optional<std::pair<int, int>> pixel;
+  /// Every backend against the exhaustive exact reference on every stride-th pixel in x
+  /// and y; 0: off. Not with `pixel`.
+  int referenceStride = 16;
+  /// Called while a backend traces: (backend name, tiles done, tiles in all).
+  std::function<void(const char*, size_t, size_t)> progress;
+};
+
+/// One backend's part in a comparison.
+struct BackendRun {
+  std::unique_ptr<SegmentSource> source;
+  double prepareSeconds = 0.0;
+  TraceStats trace;
+  Image image;  ///< empty when comparing one pixel
+};
+
+/// What `tetrender compare` reports: every backend there is on one view.
+struct CompareResult {
+  std::vector<BackendRun> runs;          ///< the backends that could run, in kAllBackends order
+  std::vector<std::string> unavailable;  ///< "name: why" for those that could not
+  CrossingComparison crossings;
+  std::optional<ReferenceCheck> reference;
+  /// The report, as `compare --json` writes it and the Python module returns it
+  /// (docs/conventions.md §8).
+  nlohmann::json report;
+  /// True when every backend agrees up to zero-length touches, with each other and with the
+  /// exact reference.
+  bool agrees() const;
+};
+
+/// Builds every backend for the scene's view, renders with each (or traces the one pixel),
+/// compares their crossing sets pixel by pixel with every disagreement settled exactly,
+/// the images against the first backend, and samples the exhaustive exact reference.
+/// Throws OptionError("pixel") for a pixel outside the image.
+CompareResult compareBackends(const Scene& scene, const CompareOptions& options);
 
 }  // namespace tet

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
-#include "apps/run_stats.h"
+#include "tetrender/run_stats.h"
 
 #include <sys/resource.h>
 
@@ -28,16 +28,20 @@ double peakRssMb() {
   return double(usage.ru_maxrss) / 1024.0;  // Linux reports KiB
 }
 
-void writeJsonFile(const std::string& path, const nlohmann::json& json) {
+void writeTextFile(const std::string& path, const std::string& text) {
   const std::filesystem::path target(path);
   const std::filesystem::path tmp = temporaryBeside(target);
   {
     std::ofstream out(tmp);
     if (!out) throw std::runtime_error(path + ": cannot write");
-    out << json.dump(2) << "\n";
+    out << text;
     if (!out) throw std::runtime_error(path + ": write failed");
   }
   commitTemporary(tmp, target);
+}
+
+void writeJsonFile(const std::string& path, const nlohmann::json& json) {
+  writeTextFile(path, json.dump(2) + "\n");
 }
 
 }  // namespace tet

@@ -12,5 +12,7 @@ double peakRssMb();
 /// Writes `json` to `path` (pretty-printed) via a temporary file and a rename, so a
 /// failure never leaves a half-written file. Throws std::runtime_error on failure.
 void writeJsonFile(const std::string& path, const nlohmann::json& json);
+/// Writes `text` to `path` through a temporary beside it: nothing half-written on failure.
+void writeTextFile(const std::string& path, const std::string& text);
 
 }  // namespace tet

@@ -7,6 +7,9 @@
 
 namespace tet {
 
+/// How reports name the default scene.
+inline constexpr const char* kDefaultSceneLabel = "default scene (fuel 64³, alt5)";
+
 /// The scene `tetrender render` shows with no mesh: the fuel injection volume (64³ uint8,
 /// shipped in meshes/ and compiled into the binary), split alt5, with a transfer function
 /// that shows its structure and an oblique camera.

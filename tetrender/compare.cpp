@@ -1,15 +1,19 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
-#include "apps/backend_compare.h"
+#include "tetrender/compare.h"
 
 #include <oneapi/tbb/enumerable_thread_specific.h>
 #include <oneapi/tbb/parallel_for.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
 
+#include "mesh/option_error.h"
+#include "render/image_metrics.h"
 #include "render/ray_tet.h"
+#include "render/renderer.h"
 
 namespace tet {
 namespace {
@@ -287,6 +291,203 @@ ReferenceCheck referenceCheck(const TetMesh& mesh, const Camera& camera,
     }
   }
   return total;
+}
+
+namespace {
+
+double secondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+nlohmann::json disagreementJson(const CrossingDisagreement& d, const CrossingComparison& c) {
+  nlohmann::json found = nlohmann::json::array(), lengths = nlohmann::json::object();
+  for (size_t b = 0; b < c.backends.size(); ++b) {
+    if (d.foundBy & (1u << b)) found.push_back(c.backends[b]);
+    lengths[c.backends[b]] = d.lengths[b];
+  }
+  return {{"x", d.x},
+          {"y", d.y},
+          {"tet", d.tet},
+          {"found_by", found},
+          {"lengths", lengths},
+          {"exact", exactContactName(d.exact.contact)},
+          {"exact_t_enter", d.exact.tEnter},
+          {"exact_t_exit", d.exact.tExit},
+          {"exact_length", d.exactLength()}};
+}
+
+nlohmann::json comparisonJson(const CrossingComparison& c) {
+  nlohmann::json missed = nlohmann::json::object(), spurious = nlohmann::json::object();
+  for (size_t b = 0; b < c.backends.size(); ++b) {
+    missed[c.backends[b]] = {{"count", c.missedCount[b]},
+                             {"length", c.missedLength[b]},
+                             {"max_length", c.missedMaxLength[b]}};
+    spurious[c.backends[b]] = {{"count", c.spuriousCount[b]}, {"length", c.spuriousLength[b]}};
+  }
+  nlohmann::json listed = nlohmann::json::array();
+  for (const auto& d : c.listed) listed.push_back(disagreementJson(d, c));
+  return {{"pixels", c.pixels},
+          {"pixels_with_disagreement", c.pixelsWithDisagreement},
+          {"common_crossings", c.commonCrossings},
+          {"max_common_length_difference", c.maxCommonLengthDifference},
+          {"disagreements", c.disagreements},
+          {"zero_length_touches", c.zeroLengthTouches},
+          {"missed", missed},
+          {"spurious", spurious},
+          {"agree", c.agrees()},
+          {"summary", c.summary()},
+          {"listed", listed}};
+}
+
+}  // namespace
+
+bool CompareResult::agrees() const {
+  return crossings.agrees() && (!reference || reference->agrees());
+}
+
+CompareResult compareBackends(const Scene& scene, const CompareOptions& options) {
+  const Camera camera(scene.camera);
+  const auto& pixel = options.pixel;
+  if (pixel && (pixel->first < 0 || pixel->second < 0 || pixel->first >= camera.width() ||
+                pixel->second >= camera.height())) {
+    throw OptionError("pixel", std::to_string(pixel->first) + "," + std::to_string(pixel->second) +
+                                   " is outside the " + std::to_string(camera.width()) + "x" +
+                                   std::to_string(camera.height()) + " image");
+  }
+  const ThreadLimit threads(scene.threads);
+  CompareResult result;
+  for (const BackendKind kind : kAllBackends) {
+    BackendRun run;
+    const auto start = std::chrono::steady_clock::now();
+    try {
+      run.source = makeSegmentSource(kind, scene.mesh, camera, scene.tf, scene.source);
+    } catch (const BackendUnavailable& e) {
+      result.unavailable.push_back(std::string(backendName(kind)) + ": " + e.what());
+      continue;
+    } catch (const std::invalid_argument& e) {
+      // A backend that refuses this mesh (the walk, on overlapping tets) is reported and
+      // left out; the others are still compared.
+      result.unavailable.push_back(std::string(backendName(kind)) + ": " + e.what());
+      continue;
+    }
+    const Integrator integrator = makeIntegrator(scene.integrator, scene.tf);
+    run.prepareSeconds = secondsSince(start);
+    if (!pixel) {
+      RenderSettings settings = scene.render;
+      if (options.progress) {
+        const char* name = backendName(kind);
+        settings.progress = [&options, name](size_t done, size_t total) {
+          options.progress(name, done, total);
+        };
+      }
+      run.image = render(camera, *run.source, integrator, settings, &run.trace);
+    }
+    result.runs.push_back(std::move(run));
+  }
+  std::vector<const SegmentSource*> sources;
+  for (const BackendRun& r : result.runs) sources.push_back(r.source.get());
+
+  const TileRect rect =
+      pixel ? TileRect{pixel->first, pixel->second, pixel->first + 1, pixel->second + 1}
+            : TileRect{0, 0, camera.width(), camera.height()};
+  const auto compareStart = std::chrono::steady_clock::now();
+  result.crossings = compareCrossings(scene.mesh, camera, sources,
+                                      pixel ? size_t(1) << 20 : options.maxListed, rect);
+  const double compareSeconds = secondsSince(compareStart);
+
+  nlohmann::json& report = result.report;
+  report = {{"mesh", scene.meshLabel},
+            {"vertices", scene.mesh.vertexCount()},
+            {"tets", scene.mesh.tetCount()},
+            {"width", camera.width()},
+            {"height", camera.height()},
+            {"integrator", integratorName(scene.integrator.kind)},
+            {"samples", scene.integrator.samples},
+            {"threads", threads.threads()},
+            {"load_s", scene.loadSeconds},
+            {"compare_s", compareSeconds},
+            {"unavailable", result.unavailable}};
+  nlohmann::json backends = nlohmann::json::array();
+  for (const BackendRun& r : result.runs) {
+    const SourceStats& s = r.source->stats();
+    nlohmann::json b = {{"backend", r.source->name()},
+                        {"prepare_s", r.prepareSeconds},
+                        {"build_s", s.buildSeconds},
+                        {"tets_kept", s.tetsKept},
+                        {"tets_culled_opacity", s.tetsCulledOpacity},
+                        {"tets_culled_view", s.tetsCulledView},
+                        {"tets_culled_degenerate", s.tetsCulledDegenerate},
+                        {"structure_mb", double(s.memoryBytes) / (1024.0 * 1024.0)}};
+    if (!pixel) {
+      b["trace_s"] = r.trace.traceSeconds;
+      b["rays"] = r.trace.rays;
+      b["segments"] = r.trace.segments;
+      b["crossings_per_ray"] = r.trace.rays ? double(r.trace.segments) / r.trace.rays : 0.0;
+    }
+    backends.push_back(b);
+  }
+  report["backends"] = backends;
+
+  if (!pixel && !result.runs.empty()) {
+    nlohmann::json diffs = nlohmann::json::array();
+    for (size_t b = 1; b < result.runs.size(); ++b) {
+      const ImageError d = imageError(result.runs[b].image, result.runs[0].image, scene.background);
+      diffs.push_back({{"backend", result.runs[b].source->name()},
+                       {"against", result.runs[0].source->name()},
+                       {"rmse_8bit", d.rmseLevels()},
+                       {"max_abs", d.maxAbs}});
+    }
+    report["image_difference"] = diffs;
+  }
+
+  if (pixel) {
+    const Ray ray = camera.pixelRay(pixel->first, pixel->second);
+    SourceStats ignored;
+    const auto tets = contributingTets(scene.mesh, scene.tf, scene.source.cull, ignored);
+    const auto reference = exactCrossings(scene.mesh, tets, ray);
+    double referenceLength = 0.0;
+    for (const auto& [tet, e] : reference) referenceLength += e.tLength;
+    nlohmann::json perBackend = nlohmann::json::object();
+    for (const SegmentSource* s : sources) {
+      std::vector<std::vector<Segment>> lists(1);
+      s->tileSegments(rect, lists);
+      double total = 0.0;
+      for (const Segment& seg : lists[0]) total += seg.length();
+      perBackend[s->name()] = {{"crossings", lists[0].size()}, {"length", total}};
+    }
+    report["pixel"] = {{"x", pixel->first},
+                       {"y", pixel->second},
+                       {"ray_origin", {ray.origin.x, ray.origin.y, ray.origin.z}},
+                       {"ray_dir", {ray.dir.x, ray.dir.y, ray.dir.z}},
+                       {"backends", perBackend},
+                       {"exact_crossings", reference.size()},
+                       {"exact_length", referenceLength}};
+  }
+
+  if (!pixel && options.referenceStride > 0 && !result.runs.empty()) {
+    SourceStats ignored;
+    const auto tets = contributingTets(scene.mesh, scene.tf, scene.source.cull, ignored);
+    const auto start = std::chrono::steady_clock::now();
+    result.reference = referenceCheck(scene.mesh, camera, tets, sources, options.referenceStride);
+    const ReferenceCheck& ref = *result.reference;
+    nlohmann::json per = nlohmann::json::object();
+    for (size_t b = 0; b < result.runs.size(); ++b)
+      per[result.runs[b].source->name()] = {{"missed", ref.missedCount[b]},
+                                            {"missed_length", ref.missedLength[b]},
+                                            {"extra", ref.extraCount[b]},
+                                            {"extra_touches", ref.extraTouches[b]}};
+    report["exact_reference"] = {{"stride", options.referenceStride},
+                                 {"pixels", ref.pixels},
+                                 {"contributing_tets", tets.size()},
+                                 {"exact_crossings", ref.exactCrossings},
+                                 {"exact_length", ref.exactLength},
+                                 {"backends", per},
+                                 {"agree", ref.agrees()},
+                                 {"seconds", secondsSince(start)}};
+  }
+  report["crossing_sets"] = comparisonJson(result.crossings);
+  report["agree"] = result.agrees();
+  return result;
 }
 
 }  // namespace tet

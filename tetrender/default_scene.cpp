@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
-#include "apps/default_scene.h"
+#include "tetrender/default_scene.h"
 
 #include "io/raw_volume.h"
 

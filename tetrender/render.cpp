@@ -1,0 +1,58 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+#include "tetrender/render.h"
+
+#include <chrono>
+
+namespace tet {
+
+RenderResult renderScene(const Scene& scene, std::function<void(size_t, size_t)> progress) {
+  const ThreadLimit limit(scene.threads);
+  RenderResult result;
+  result.threads = limit.threads();
+  const auto start = std::chrono::steady_clock::now();
+  const Camera camera(scene.camera);
+  const auto source = makeSegmentSource(scene.backend, scene.mesh, camera, scene.tf, scene.source);
+  const Integrator integrator = makeIntegrator(scene.integrator, scene.tf);
+  result.prepareSeconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  RenderSettings settings = scene.render;
+  settings.progress = std::move(progress);
+  result.image = render(camera, *source, integrator, settings, &result.trace);
+  result.source = source->stats();
+  result.backend = source->name();
+  return result;
+}
+
+nlohmann::json renderStatsJson(const Scene& scene, const RenderResult& r) {
+  const SourceStats& s = r.source;
+  const TraceStats& t = r.trace;
+  return {
+      {"mesh", scene.meshLabel},
+      {"vertices", scene.mesh.vertexCount()},
+      {"tets", scene.mesh.tetCount()},
+      {"width", r.image.width},
+      {"height", r.image.height},
+      {"backend", r.backend},
+      {"integrator", integratorName(scene.integrator.kind)},
+      {"samples", scene.integrator.samples},
+      {"threads", r.threads},
+      {"load_s", scene.loadSeconds},
+      {"prepare_s", r.prepareSeconds},
+      {"trace_s", t.traceSeconds},
+      {"rays", t.rays},
+      {"segments", t.segments},
+      {"segments_integrated", t.integrated},
+      {"walk_steps", t.steps},
+      {"rays_per_s", t.traceSeconds > 0 ? t.rays / t.traceSeconds : 0.0},
+      {"segments_per_s", t.traceSeconds > 0 ? t.segments / t.traceSeconds : 0.0},
+      {"build_s", s.buildSeconds},
+      {"tets_kept", s.tetsKept},
+      {"tets_culled_opacity", s.tetsCulledOpacity},
+      {"tets_culled_degenerate", s.tetsCulledDegenerate},
+      {"tets_culled_view", s.tetsCulledView},
+      {"structure_mb", double(s.memoryBytes) / (1024.0 * 1024.0)},
+      {"unit_distance", scene.integrator.unitDistance},
+  };
+}
+
+}  // namespace tet

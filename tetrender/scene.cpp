@@ -1,0 +1,191 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+#include "tetrender/scene.h"
+
+#include <oneapi/tbb/global_control.h>
+#include <oneapi/tbb/info.h>
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "io/transfer_function_json.h"
+#include "mesh/option_error.h"
+#include "render/image.h"
+#include "render/preintegrated_integrator.h"
+#include "tetrender/default_scene.h"
+
+namespace tet {
+namespace {
+
+std::string number(double v) {
+  std::ostringstream out;
+  out.precision(17);
+  out << v;
+  return out.str();
+}
+
+bool finite(const glm::dvec3& v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
+
+void requireFinite(const std::optional<glm::dvec3>& v, const char* key) {
+  if (v && !finite(*v)) throw OptionError(key, "must be three finite numbers");
+}
+
+}  // namespace
+
+std::pair<glm::dvec3, glm::dvec3> viewPresetDirection(ViewPreset preset) {
+  const glm::dvec3 zUp(0, 0, 1), yUp(0, 1, 0);
+  switch (preset) {
+    case ViewPreset::kPlusX:
+      return {{1, 0, 0}, zUp};
+    case ViewPreset::kMinusX:
+      return {{-1, 0, 0}, zUp};
+    case ViewPreset::kPlusY:
+      return {{0, 1, 0}, zUp};
+    case ViewPreset::kMinusY:
+      return {{0, -1, 0}, zUp};
+    case ViewPreset::kPlusZ:
+      return {{0, 0, 1}, yUp};
+    case ViewPreset::kMinusZ:
+      return {{0, 0, -1}, yUp};
+    case ViewPreset::kIso:
+      return {{-1, -1, -1}, zUp};
+  }
+  return {{0, 0, -1}, yUp};
+}
+
+void checkImageSize(int width, int height) {
+  if (width <= 0 || height <= 0)
+    throw OptionError("size",
+                      std::to_string(width) + "x" + std::to_string(height) + " must be positive");
+  try {
+    requireMemory(uint64_t(width) * uint64_t(height) * kRenderBytesPerPixel,
+                  "a render of " + std::to_string(kRenderBytesPerPixel) + " bytes per pixel");
+  } catch (const std::runtime_error& e) {
+    throw OptionError("size",
+                      std::to_string(width) + "x" + std::to_string(height) + ": " + e.what());
+  }
+}
+
+void validateSceneSpec(const SceneSpec& spec) {
+  checkImageSize(spec.width, spec.height);
+  if (!(spec.fovDeg > 0.0 && spec.fovDeg < 180.0))
+    throw OptionError("fov", number(spec.fovDeg) + " must be between 0 and 180 degrees");
+  if (spec.orthoHeight && !(*spec.orthoHeight > 0.0 && std::isfinite(*spec.orthoHeight)))
+    throw OptionError("ortho_height", number(*spec.orthoHeight) + " must be positive");
+  requireFinite(spec.eye, "eye");
+  requireFinite(spec.target, "target");
+  requireFinite(spec.up, "up");
+  if (!finite(spec.background)) throw OptionError("background", "must be three finite numbers");
+  if (spec.samples < 1 || spec.samples > (1 << 20))
+    throw OptionError("samples", std::to_string(spec.samples) + " is outside [1, 1048576]");
+  if (spec.tableSize < 2 || spec.tableSize > PreintegratedIntegrator::kMaxTableSize)
+    throw OptionError("table_size", std::to_string(spec.tableSize) + " is outside [2, " +
+                                        std::to_string(PreintegratedIntegrator::kMaxTableSize) +
+                                        "]");
+  if (spec.unitDistance && !(*spec.unitDistance > 0.0 && std::isfinite(*spec.unitDistance)))
+    throw OptionError("unit_distance", number(*spec.unitDistance) + " must be positive");
+  if (!(spec.termination >= 0.0 && spec.termination <= 1.0))
+    throw OptionError("termination", number(spec.termination) + " is outside [0, 1]");
+  if (spec.threads < 0 || spec.threads > 1024)
+    throw OptionError("threads", std::to_string(spec.threads) + " is outside [0, 1024]");
+}
+
+CameraSpec fitCamera(const Bounds& bounds, const glm::dvec3& direction, const glm::dvec3& up,
+                     double fovDeg, int width, int height) {
+  CameraSpec spec;
+  spec.target = bounds.empty() ? glm::dvec3(0.0) : bounds.center();
+  const double radius = std::max(0.5 * bounds.diagonal(), 1e-12);
+  const double halfV = 0.5 * fovDeg * M_PI / 180.0;
+  const double halfH = std::atan(std::tan(halfV) * width / height);
+  const double dist = 1.05 * radius / std::sin(std::min(halfV, halfH));
+  spec.eye = spec.target + dist * glm::normalize(direction);
+  spec.up = up;
+  spec.fovDeg = fovDeg;
+  spec.width = width;
+  spec.height = height;
+  return spec;
+}
+
+Scene resolveScene(TetMesh mesh, std::string label, const SceneSpec& spec, bool isDefaultScene) {
+  validateSceneSpec(spec);
+  Scene scene;
+  scene.meshLabel = std::move(label);
+  scene.mesh = std::move(mesh);
+  if (spec.tf)
+    scene.tf = *spec.tf;
+  else if (spec.tfPath)
+    scene.tf = readTransferFunction(*spec.tfPath);
+  else if (isDefaultScene)
+    scene.tf = defaultSceneTransferFunction();
+  else
+    scene.tf = TransferFunction::ramp(scene.mesh.scalarMin(), scene.mesh.scalarMax());
+
+  // ParaView's default view of a mesh: down −Z with +Y up, the whole bounding box in view;
+  // the default scene has its own oblique camera.
+  const int w = spec.width, h = spec.height;
+  if (spec.view) {
+    const auto [look, up] = viewPresetDirection(*spec.view);
+    scene.camera = fitCamera(scene.mesh.bounds(), -look, spec.up.value_or(up), spec.fovDeg, w, h);
+  } else if (isDefaultScene) {
+    scene.camera = defaultSceneCamera(w, h, spec.fovDeg);
+    if (spec.up) scene.camera.up = *spec.up;
+  } else {
+    scene.camera = fitCamera(scene.mesh.bounds(), glm::dvec3(0, 0, 1),
+                             spec.up.value_or(glm::dvec3(0, 1, 0)), spec.fovDeg, w, h);
+  }
+  const glm::dvec3 defaultTarget = scene.camera.target;
+  if (spec.target) scene.camera.target = *spec.target;
+  if (spec.eye)
+    scene.camera.eye = *spec.eye;
+  else if (spec.target)
+    scene.camera.eye = *spec.target + (scene.camera.eye - defaultTarget);
+  if (spec.orthoHeight) {
+    scene.camera.orthographic = true;
+    scene.camera.heightWorld = *spec.orthoHeight;
+  }
+  try {
+    Camera check(scene.camera);
+  } catch (const std::invalid_argument& e) {
+    throw OptionError("camera", e.what());
+  }
+
+  scene.backend = spec.backend;
+  scene.integrator.kind = spec.integrator;
+  scene.integrator.samples = spec.samples;
+  scene.integrator.tableSize = spec.tableSize;
+  const double diag = scene.mesh.bounds().diagonal();
+  scene.integrator.unitDistance = spec.unitDistance.value_or(diag > 0.0 ? diag / 100.0 : 1.0);
+  scene.background = spec.background;
+  scene.render.termination = spec.termination;
+  scene.source.cull = spec.cull;
+  scene.threads = spec.threads;
+  return scene;
+}
+
+Scene loadScene(const SceneSpec& spec) {
+  validateSceneSpec(spec);  // before any work
+  const auto start = std::chrono::steady_clock::now();
+  const bool isDefault = spec.mesh.empty();
+  TetMesh mesh = isDefault ? defaultSceneMesh() : readMesh(spec.mesh, spec.read);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  Scene scene =
+      resolveScene(std::move(mesh), isDefault ? kDefaultSceneLabel : spec.mesh, spec, isDefault);
+  scene.loadSeconds = seconds;
+  return scene;
+}
+
+struct ThreadLimit::Impl {
+  tbb::global_control control;
+};
+
+ThreadLimit::ThreadLimit(int threads)
+    : m_threads(threads > 0 ? threads : tbb::info::default_concurrency()),
+      m_impl(new Impl{
+          tbb::global_control(tbb::global_control::max_allowed_parallelism, size_t(m_threads))}) {}
+
+ThreadLimit::~ThreadLimit() = default;
+
+}  // namespace tet
