@@ -12,6 +12,10 @@ option(TET_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(TET_BUILD_BENCH "Build the benchmarks" ON)
 option(TET_BUILD_FUZZERS "Build the libFuzzer targets (needs clang)" OFF)
 option(TET_SANITIZE "Instrument everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(TET_BUILD_PYTHON "Build the Python module tetrender (needs pybind11 and Python 3)" ON)
+# The libraries are static, and linked into the shared libtetrender.so (package/) and the
+# Python module (python/): position-independent code everywhere.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 find_package(glm REQUIRED)
 find_package(TBB 2021 REQUIRED COMPONENTS tbb)
@@ -54,6 +58,10 @@ add_subdirectory(mesh)
 add_subdirectory(render)
 add_subdirectory(io)
 add_subdirectory(apps)
+add_subdirectory(package)
+if(TET_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(TET_BUILD_TESTS)
   enable_testing()

@@ -53,6 +53,12 @@ std::pair<int, int> imageSizeOption(const cli::Args& args);
 /// (imageSizeOption) before loading anything.
 Scene loadScene(const cli::Args& args);
 
+/// Everything loadScene() does after loading the mesh: the transfer function file, camera
+/// (fitted to `mesh`, or the default scene's when `isDefault`), backend, integrator and the
+/// rest, from `args`. `mesh` is the scene's mesh, held in `scene` or elsewhere (the Python
+/// module renders a mesh it owns). Throws std::runtime_error naming the option at fault.
+void applySceneOptions(Scene& scene, const TetMesh& mesh, const cli::Args& args, bool isDefault);
+
 /// A camera that shows the whole of `bounds`: looking at its centre from `direction`
 /// (target → eye), far enough that its bounding sphere fits the field of view.
 CameraSpec fitCamera(const Bounds& bounds, const glm::dvec3& direction, const glm::dvec3& up,

@@ -77,3 +77,45 @@ tet_test(walk_source_test tet_render)
 tet_test(adversarial_rays_test tet_io TBB::tbb)
 tet_test(ray_tet_robustness_test tet_io)
 tet_test(hostile_inputs_test tet_app)
+
+# The installed C++ package (issue 11, part 2): cmake --install into a temporary prefix,
+# then tests/consumer/ configured, built and run against it (its main() checks a pixel
+# against the closed form). A sanitizer build's libtetrender.so needs the sanitizer
+# runtimes linked into the program too.
+set(_consumer_flags "")
+if(TET_SANITIZE)
+  set(_consumer_flags "-fsanitize=address,undefined")
+endif()
+add_test(NAME consumer_package
+  COMMAND "${CMAKE_COMMAND}" "-DBUILD_DIR=${CMAKE_BINARY_DIR}"
+    "-DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer" "-DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer"
+    "-DCXX_COMPILER=${CMAKE_CXX_COMPILER}" "-DEXTRA_FLAGS=${_consumer_flags}"
+    -P "${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake")
+set_tests_properties(consumer_package PROPERTIES TIMEOUT 300)
+
+# The Python module (issue 11, part 3): pytest over tests/python with the interpreter the
+# module was built for, importing it from the build tree. The CLI cross-checks run the
+# tetrender binary (TET_BINARY). A sanitizer build's module needs the ASan runtime loaded
+# first into a Python that is not instrumented: preloaded, with leak checks off (the
+# interpreter keeps memory until exit by design).
+if(TET_BUILD_PYTHON)
+  set(_python_env
+    "PYTHONPATH=${PROJECT_BINARY_DIR}/python"
+    "TET_BINARY=$<TARGET_FILE:tetrender>"
+    "TET_MESHES_DIR=${PROJECT_SOURCE_DIR}/meshes"
+    "TET_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+    "TET_BUILD_DIR=${PROJECT_BINARY_DIR}"
+    "TET_CMAKE=${CMAKE_COMMAND}"
+    "MPLBACKEND=Agg")
+  if(TET_SANITIZE)
+    execute_process(COMMAND "${CMAKE_CXX_COMPILER}" -print-file-name=libasan.so
+      OUTPUT_VARIABLE _asan OUTPUT_STRIP_TRAILING_WHITESPACE)
+    list(APPEND _python_env "LD_PRELOAD=${_asan}" "ASAN_OPTIONS=detect_leaks=0:halt_on_error=1")
+  endif()
+  add_test(NAME python_module
+    COMMAND "${Python_EXECUTABLE}" -m pytest "${CMAKE_CURRENT_SOURCE_DIR}/python" -q
+      -p no:cacheprovider -rs
+    WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
+  set_tests_properties(python_module PROPERTIES ENVIRONMENT "${_python_env}" TIMEOUT 300)
+  add_dependencies(tetrender_python tetrender)
+endif()

@@ -1,0 +1,210 @@
+# SPDX-License-Identifier: AGPL-3.0-or-later
+"""tetrender: direct volume rendering of tetrahedral meshes, from Python.
+
+    import numpy as np, tetrender
+    mesh = tetrender.Mesh(points, tets, scalars)        # numpy arrays
+    mesh = tetrender.read("bluntfin.vts", field="Density")
+    image = tetrender.render(mesh, size=(256, 256), tf="preset.json")   # (h, w, 4) float32
+
+Options mean exactly what the `tetrender render` flags of the same name mean
+(docs/conventions.md §8; `unit_distance` is `--unit-distance`), are parsed by the same code
+and refused with the same one-line messages (ValueError or RuntimeError).
+"""
+
+import json
+import os
+
+from . import _core
+from ._core import Mesh, TransferFunction, __version__
+
+__all__ = [
+    "Mesh",
+    "TransferFunction",
+    "__version__",
+    "as_mesh",
+    "from_meshio",
+    "from_pyvista",
+    "read",
+    "read_image",
+    "render",
+]
+
+# VTK's cell type number of the linear tetrahedron (pyvista.CellType.TETRA).
+_VTK_TETRA = 10
+
+
+def _value_text(name, value):
+    """One option value as the command line writes it."""
+    if isinstance(value, str):
+        return value
+    if isinstance(value, os.PathLike):
+        return os.fspath(value)
+    if isinstance(value, bool):
+        raise TypeError(f"{name}: expected a value, not {value!r}")
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        return repr(value)
+    try:
+        items = list(value)
+    except TypeError:
+        return str(value)
+    if name == "size":
+        return "x".join(_value_text(name, v) for v in items)
+    return ",".join(repr(float(v)) for v in items)
+
+
+def _words(options):
+    """Keyword options as the CLI's words: size=(640, 480) → "--size=640x480"; a True
+    flag → "--flag"; None and False leave the option out; cull=False → "--no-cull"."""
+    words = []
+    for name, value in options.items():
+        if name == "cull":
+            if not value:
+                words.append("--no-cull")
+            continue
+        if value is None or value is False:
+            continue
+        flag = "--" + name.replace("_", "-")
+        if value is True:
+            words.append(flag)
+        else:
+            words.append(flag + "=" + _value_text(name, value))
+    return words
+
+
+def _transfer_function(tf):
+    """(words, TransferFunction or None) for render's tf=: a preset file path, a
+    TransferFunction, or a ParaView preset as a dict."""
+    if tf is None:
+        return [], None
+    if isinstance(tf, TransferFunction):
+        return [], tf
+    if isinstance(tf, dict):
+        return [], TransferFunction.from_json(json.dumps(tf), "tf")
+    return ["--tf=" + _value_text("tf", tf)], None
+
+
+def read(path, field=None, **options):
+    """Reads any mesh file the CLI reads (chosen by extension), like `tetrender render PATH
+    --field FIELD`; further reader options as keywords: dims=(nx, ny, nz) or "NXxNYxNZ",
+    type=, split=, spacing=, origin= (for .raw volumes and structured grids)."""
+    if "dims" in options and not isinstance(options["dims"], str) and options["dims"] is not None:
+        options["dims"] = "x".join(str(int(v)) for v in options["dims"])
+    return _core.read(os.fspath(path), _words(dict(field=field, **options)))
+
+
+def read_image(path):
+    """An image file, such as `tetrender render --out x.exr` writes, as a float32 array of
+    shape (h, w, 4): linear RGB and alpha (1 where the file has none). A float format
+    (.exr) holds exactly the values render() returns."""
+    return _core.read_image(os.fspath(path))
+
+
+def from_meshio(mesh, field=None):
+    """A Mesh from a meshio.Mesh: its points, every "tetra" cell block, and the point array
+    `field` (default: the first). Cells of other types (a Gmsh file's boundary triangles,
+    say) are left out."""
+    import numpy as np
+
+    blocks = [c.data for c in mesh.cells if c.type == "tetra"]
+    if not blocks:
+        types = sorted({c.type for c in mesh.cells})
+        raise ValueError(f"meshio.Mesh: no tetra cells (cell types: {', '.join(types) or 'none'})")
+    tets = np.concatenate(blocks) if len(blocks) > 1 else blocks[0]
+    name, scalars = _point_array(mesh.point_data, field, "meshio.Mesh", len(mesh.points))
+    return Mesh(mesh.points, tets, scalars, name)
+
+
+def from_pyvista(grid, field=None):
+    """A Mesh from a pyvista.UnstructuredGrid: its points, its tetrahedra (VTK_TETRA cells;
+    others are left out), and the point array `field` (default: the active scalars, or
+    else the first)."""
+    cells = grid.cells_dict.get(_VTK_TETRA)
+    if cells is None or len(cells) == 0:
+        raise ValueError("pyvista.UnstructuredGrid: no tetrahedra (VTK_TETRA cells)")
+    if field is None and getattr(grid.point_data, "active_scalars_name", None):
+        field = grid.point_data.active_scalars_name
+    data = {key: grid.point_data[key] for key in grid.point_data.keys()}
+    name, scalars = _point_array(data, field, "pyvista.UnstructuredGrid", grid.n_points)
+    return Mesh(grid.points, cells, scalars, name)
+
+
+def _point_array(data, field, what, count):
+    import numpy as np
+
+    if not data:
+        raise ValueError(f"{what}: no point data array to use as the scalar")
+    if field is None:
+        field = next(iter(data))
+    if field not in data:
+        raise ValueError(f"{what}: no point data array '{field}' (arrays: {', '.join(data)})")
+    values = np.asarray(data[field])
+    if values.ndim == 2 and values.shape[1] == 1:
+        values = values[:, 0]
+    if values.ndim != 1 or len(values) != count:
+        raise ValueError(
+            f"{what}: point data array '{field}' has shape {values.shape}, expected ({count},)"
+        )
+    return field, values
+
+
+def as_mesh(mesh, field=None):
+    """A Mesh from a Mesh (itself), a meshio.Mesh, a pyvista.UnstructuredGrid, or a file
+    path (read())."""
+    if isinstance(mesh, Mesh):
+        return mesh
+    if isinstance(mesh, (str, os.PathLike)):
+        return read(mesh, field=field)
+    kind = type(mesh).__module__.split(".")[0]
+    if kind == "meshio":
+        return from_meshio(mesh, field)
+    if kind == "pyvista":
+        return from_pyvista(mesh, field)
+    raise TypeError(f"cannot make a tetrender.Mesh from {type(mesh).__name__}")
+
+
+def render(
+    mesh,
+    *,
+    eye=None,
+    target=None,
+    up=None,
+    fov=None,
+    size=None,
+    tf=None,
+    backend=None,
+    integrator=None,
+    unit_distance=None,
+    background=None,
+    threads=None,
+    **options,
+):
+    """Renders `mesh` (a Mesh, or anything as_mesh() takes) as `tetrender render` would and
+    returns a float32 array of shape (h, w, 4): RGB = C + T·background exactly as the CLI
+    writes it to a float image (.exr, .pfm), and A = 1 − T, linear values.
+
+    eye, target, up: 3 numbers; fov: degrees; size: (w, h); tf: a ParaView preset file, a
+    TransferFunction, or a preset dict; backend: "walk" | "projection" | "bvh";
+    integrator: "exact" | "samples" | "preintegrated"; unit_distance; background: 3
+    numbers; threads: worker threads (default all cores). Further keywords are the other
+    render flags: samples=, table_size=, termination=, ortho_height=, cull=False.
+    The GIL is released while the image is traced."""
+    mesh = as_mesh(mesh)
+    tf_words, tf_object = _transfer_function(tf)
+    words = _words(
+        dict(
+            eye=eye,
+            target=target,
+            up=up,
+            fov=fov,
+            size=size,
+            backend=backend,
+            integrator=integrator,
+            unit_distance=unit_distance,
+            background=background,
+            threads=threads,
+            **options,
+        )
+    )
+    return _core.render(mesh, words + tf_words, tf_object)

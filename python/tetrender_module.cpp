@@ -1,0 +1,280 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+// tetrender._core: the native half of the Python module (python/tetrender/__init__.py is the
+// other). Render and read options arrive as the command line's words ("--eye=1,2,3"), so they
+// are parsed, defaulted and refused by the same code as `tetrender render`, with the same
+// one-line messages; pybind11 turns std::invalid_argument into ValueError and
+// std::runtime_error into RuntimeError, message unchanged.
+#include <oneapi/tbb/info.h>
+#include <oneapi/tbb/task_arena.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <algorithm>
+#include <cstring>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "apps/scene.h"
+#include "io/image_io.h"
+#include "io/mesh_reader.h"
+#include "io/transfer_function_json.h"
+#include "mesh/tet_mesh.h"
+#include "render/renderer.h"
+#include "render/transfer_function.h"
+
+namespace py = pybind11;
+
+namespace tet {
+namespace {
+
+/// Arrays in: C-contiguous, converted to the element type only when they are not of it.
+template <typename T>
+using InArray = py::array_t<T, py::array::c_style | py::array::forcecast>;
+
+/// Throws std::invalid_argument unless `a` has `ndim` dimensions and, where `cols` > 0, that
+/// many columns: "points: shape (10, 2), expected (N, 3)".
+void requireShape(const py::array& a, const char* name, py::ssize_t ndim, py::ssize_t cols) {
+  bool ok = a.ndim() == ndim && (cols <= 0 || a.shape(ndim - 1) == cols);
+  if (ok) return;
+  std::ostringstream msg;
+  msg << name << ": shape (";
+  for (py::ssize_t i = 0; i < a.ndim(); ++i) msg << (i ? ", " : "") << a.shape(i);
+  msg << (a.ndim() == 1 ? ",)" : ")") << ", expected " << (ndim == 1 ? "(N,)" : "(N, ")
+      << (ndim == 1 ? "" : std::to_string(cols) + ")");
+  throw std::invalid_argument(msg.str());
+}
+
+/// The mesh from numpy arrays: one copy into the mesh's own arrays (the constructor
+/// validates them and reorients negative tets in place, so it cannot borrow the caller's).
+std::shared_ptr<TetMesh> meshFromArrays(const InArray<double>& points, const InArray<int64_t>& tets,
+                                        const InArray<double>& scalars, std::string name) {
+  requireShape(points, "points", 2, 3);
+  requireShape(tets, "tets", 2, 4);
+  requireShape(scalars, "scalars", 1, 0);
+  const size_t n = size_t(points.shape(0)), m = size_t(tets.shape(0));
+  std::vector<glm::dvec3> positions(n);
+  static_assert(sizeof(glm::dvec3) == 3 * sizeof(double));
+  if (n) std::memcpy(positions.data(), points.data(), n * sizeof(glm::dvec3));
+  std::vector<Tet> cells(m);
+  const int64_t* t = tets.data();
+  for (size_t i = 0; i < m; ++i) {
+    for (int k = 0; k < 4; ++k) {
+      const int64_t v = t[i * 4 + k];
+      // Negative or beyond 32 bits: the constructor's message, with the value as given.
+      if (v < 0 || uint64_t(v) >= n) {
+        std::ostringstream msg;
+        msg << "tet " << i << " refers to vertex " << v << ", but the mesh has " << n
+            << " vertices";
+        throw std::invalid_argument(msg.str());
+      }
+      cells[i][k] = uint32_t(v);
+    }
+  }
+  std::vector<double> values(scalars.data(), scalars.data() + scalars.shape(0));
+  py::gil_scoped_release release;
+  return std::make_shared<TetMesh>(std::move(positions), std::move(cells), std::move(values),
+                                   std::move(name));
+}
+
+/// A read-only numpy view of `count` rows of `cols` elements at `data`, kept alive by `owner`.
+template <typename T>
+py::array view(const T* data, size_t count, size_t cols, py::handle owner) {
+  py::array a(py::dtype::of<T>(), {py::ssize_t(count), py::ssize_t(cols)},
+              {py::ssize_t(cols * sizeof(T)), py::ssize_t(sizeof(T))}, data, owner);
+  a.attr("setflags")(py::arg("write") = false);
+  return a;
+}
+
+TransferFunction transferFunctionFromArrays(const InArray<double>& colors,
+                                            const InArray<double>& opacities) {
+  requireShape(colors, "colors", 2, 4);
+  requireShape(opacities, "opacities", 2, 2);
+  std::vector<ColorKnot> c(size_t(colors.shape(0)));
+  for (size_t i = 0; i < c.size(); ++i) {
+    const double* row = colors.data() + i * 4;
+    c[i] = {row[0], {row[1], row[2], row[3]}};
+  }
+  std::vector<OpacityKnot> o(size_t(opacities.shape(0)));
+  for (size_t i = 0; i < o.size(); ++i)
+    o[i] = {opacities.data()[i * 2], opacities.data()[i * 2 + 1]};
+  return TransferFunction(std::move(c), std::move(o));
+}
+
+/// The scene options of `tetrender render` from its words (no positional argument).
+cli::Args sceneArgs(const std::vector<std::string>& words) {
+  return cli::Args(words, sceneOptionSpecs(), 0);
+}
+
+std::shared_ptr<TetMesh> readMeshFile(const std::string& path,
+                                      const std::vector<std::string>& words) {
+  const MeshReadOptions options = meshReadOptions(sceneArgs(words));
+  py::gil_scoped_release release;
+  return std::make_shared<TetMesh>(readMesh(path, options));
+}
+
+/// `tetrender render` of `mesh` with the options `words`, as an (h, w, 4) float32 array:
+/// RGB = C + T·background and A = 1 − T, clamped to [0, 1], exactly the values the CLI
+/// writes to a float image. `tf`, when given, replaces the transfer function.
+py::array_t<float> renderMesh(const TetMesh& mesh, const std::vector<std::string>& words,
+                              const TransferFunction* tf) {
+  const cli::Args args = sceneArgs(words);
+  Scene scene;  // scene.mesh stays empty: `mesh` is the one rendered
+  scene.tf = TransferFunction::ramp(mesh.scalarMin(), mesh.scalarMax());
+  applySceneOptions(scene, mesh, args, false);
+  if (tf) scene.tf = *tf;
+  Image image;
+  {
+    py::gil_scoped_release release;
+    const int threads = scene.threads > 0 ? scene.threads : tbb::info::default_concurrency();
+    // An arena of its own: the thread count holds for this render only, and two Python
+    // threads rendering at once do not change each other's.
+    tbb::task_arena arena(threads);
+    arena.execute([&] {
+      const Camera camera(scene.camera);
+      const auto source = makeSegmentSource(scene.backend, mesh, camera, scene.tf, scene.source);
+      const Integrator integrator = makeIntegrator(scene.integrator, scene.tf);
+      image = render(camera, *source, integrator, scene.render);
+    });
+  }
+  // Image::composited() and the clamp are what writeImage() does to a float image.
+  const std::vector<float> rgb = image.composited(scene.background);
+  py::array_t<float> out({py::ssize_t(image.height), py::ssize_t(image.width), py::ssize_t(4)});
+  float* dst = out.mutable_data();
+  const size_t pixels = size_t(image.width) * image.height;
+  for (size_t i = 0; i < pixels; ++i) {
+    for (int c = 0; c < 3; ++c) dst[i * 4 + c] = std::clamp(rgb[i * 3 + c], 0.0f, 1.0f);
+    dst[i * 4 + 3] = std::clamp(image.rgba[i * 4 + 3], 0.0f, 1.0f);
+  }
+  return out;
+}
+
+/// An image file as (h, w, 4) float32: RGB, and A (1 where the file has no alpha).
+py::array_t<float> readImageFile(const std::string& path) {
+  Image image;
+  {
+    py::gil_scoped_release release;
+    image = readImage(path);
+  }
+  py::array_t<float> out({py::ssize_t(image.height), py::ssize_t(image.width), py::ssize_t(4)});
+  std::copy(image.rgba.begin(), image.rgba.end(), out.mutable_data());
+  return out;
+}
+
+}  // namespace
+}  // namespace tet
+
+PYBIND11_MODULE(_core, m) {
+  using namespace tet;
+  m.doc() = "tetrender's native extension; use the package `tetrender`.";
+  m.attr("__version__") = TET_VERSION;
+
+  py::class_<TetMesh, std::shared_ptr<TetMesh>>(m, "Mesh",
+                                                R"(A tetrahedral mesh with one scalar per vertex.
+
+Mesh(points, tets, scalars, name="scalar"): points (N, 3) float64, tets (M, 4) vertex
+indices (0-based), scalars (N,). The arrays are copied once into the mesh (which validates
+them and reorients negative tets); points, tets and scalars are read-only views of the
+mesh's own arrays, no copy.)")
+      .def(py::init(&meshFromArrays), py::arg("points"), py::arg("tets"), py::arg("scalars"),
+           py::arg("name") = "scalar")
+      .def_property_readonly("vertex_count", &TetMesh::vertexCount)
+      .def_property_readonly("tet_count", &TetMesh::tetCount)
+      .def_property_readonly("scalar_name", &TetMesh::scalarName)
+      .def_property_readonly(
+          "scalar_range",
+          [](const TetMesh& t) { return py::make_tuple(t.scalarMin(), t.scalarMax()); },
+          "Smallest and largest finite scalar; (0, 0) when there is none.")
+      .def_property_readonly(
+          "bounds",
+          [](const TetMesh& t) {
+            const Bounds& b = t.bounds();
+            return py::make_tuple(py::make_tuple(b.lo.x, b.lo.y, b.lo.z),
+                                  py::make_tuple(b.hi.x, b.hi.y, b.hi.z));
+          },
+          "((xmin, ymin, zmin), (xmax, ymax, zmax))")
+      .def_property_readonly(
+          "points",
+          [](py::object self) {
+            const auto& t = self.cast<const TetMesh&>();
+            return view(reinterpret_cast<const double*>(t.positions().data()), t.vertexCount(), 3,
+                        self);
+          },
+          "(N, 3) float64, read-only view")
+      .def_property_readonly(
+          "tets",
+          [](py::object self) {
+            const auto& t = self.cast<const TetMesh&>();
+            return view(reinterpret_cast<const uint32_t*>(t.tets().data()), t.tetCount(), 4, self);
+          },
+          "(M, 4) uint32, read-only view; every tet positively oriented")
+      .def_property_readonly(
+          "scalars",
+          [](py::object self) {
+            const auto& t = self.cast<const TetMesh&>();
+            return view(t.scalars().data(), t.vertexCount(), 1, self).attr("reshape")(-1);
+          },
+          "(N,) float64, read-only view")
+      .def_property_readonly("total_volume", &TetMesh::totalVolume)
+      .def("__repr__", [](const TetMesh& t) {
+        return "<tetrender.Mesh: " + std::to_string(t.vertexCount()) + " vertices, " +
+               std::to_string(t.tetCount()) + " tets, scalar '" + t.scalarName() + "'>";
+      });
+
+  py::class_<TransferFunction>(m, "TransferFunction", R"(Piecewise-linear colour and opacity.
+
+TransferFunction(colors, opacities): colors (K, 4) rows [s, r, g, b] (linear RGB in [0, 1]),
+opacities (L, 2) rows [s, alpha]; knots non-decreasing in s, clamped outside.)")
+      .def(py::init(&transferFunctionFromArrays), py::arg("colors"), py::arg("opacities"))
+      .def_static("from_file", &readTransferFunction, py::arg("path"),
+                  "A ParaView colour-map preset file (the CLI's --tf).")
+      .def_static(
+          "from_json",
+          [](const std::string& text, const std::string& source) {
+            return parseTransferFunctionJson(text, source);
+          },
+          py::arg("text"), py::arg("source") = "<json>",
+          "A ParaView preset from its JSON text; errors name `source`.")
+      .def_static("ramp", &TransferFunction::ramp, py::arg("s0"), py::arg("s1"),
+                  "ParaView's Cool to Warm with opacity 0 → 1 over [s0, s1].")
+      .def("color",
+           [](const TransferFunction& tf, double s) {
+             const glm::dvec3 c = tf.color(s);
+             return py::make_tuple(c.r, c.g, c.b);
+           })
+      .def("opacity", &TransferFunction::opacity)
+      .def_property_readonly("colors",
+                             [](const TransferFunction& tf) {
+                               const auto& k = tf.colorKnots();
+                               py::array_t<double> a({py::ssize_t(k.size()), py::ssize_t(4)});
+                               for (size_t i = 0; i < k.size(); ++i) {
+                                 a.mutable_at(i, 0) = k[i].s;
+                                 for (int c = 0; c < 3; ++c) a.mutable_at(i, c + 1) = k[i].rgb[c];
+                               }
+                               return a;
+                             })
+      .def_property_readonly("opacities", [](const TransferFunction& tf) {
+        const auto& k = tf.opacityKnots();
+        py::array_t<double> a({py::ssize_t(k.size()), py::ssize_t(2)});
+        for (size_t i = 0; i < k.size(); ++i) {
+          a.mutable_at(i, 0) = k[i].s;
+          a.mutable_at(i, 1) = k[i].alpha;
+        }
+        return a;
+      });
+
+  m.def("read", &readMeshFile, py::arg("path"), py::arg("words"),
+        "readMesh with the reader options given as the CLI's words.");
+  m.def("read_image", &readImageFile, py::arg("path"),
+        "An image file (what `tetrender render --out` writes) as (h, w, 4) float32.");
+  m.def(
+      "render",
+      [](const TetMesh& mesh, const std::vector<std::string>& words, const TransferFunction* tf) {
+        return renderMesh(mesh, words, tf);
+      },
+      py::arg("mesh"), py::arg("words"), py::arg("tf") = nullptr,
+      "`tetrender render` of `mesh` with the CLI's words; (h, w, 4) float32.");
+}
