@@ -188,9 +188,10 @@ def render(
     TransferFunction, or a preset dict; backend: "walk" | "projection" | "bvh";
     integrator: "exact" | "samples" | "preintegrated"; unit_distance; background: 3
     numbers; threads: worker threads (default all cores). Further keywords are the other
-    render flags: samples=, table_size=, termination=, ortho_height=, cull=False.
+    render flags: samples=, table_size=, termination=, ortho_height=, cull=False, and
+    field= (with a path or a converted mesh: the point array to use).
     The GIL is released while the image is traced."""
-    mesh = as_mesh(mesh)
+    mesh = as_mesh(mesh, options.pop("field", None))
     tf_words, tf_object = _transfer_function(tf)
     words = _words(
         dict(

@@ -102,9 +102,9 @@ def test_render_of_a_file_equals_the_cli_image(tetrender, tmp_path):
     run_cli("render", path, "--field", "Density", "--size", "48x36", "--out", out, "--quiet")
     image = tetrender.render(tetrender.read(path, field="Density"), size=(48, 36))
     np.testing.assert_array_equal(image[..., :3], tetrender.read_image(out)[..., :3])
-    # A path works as the mesh too.
-    np.testing.assert_array_equal(tetrender.render(str(MESHES / "bluntfin.vts"), size=(48, 36)),
-                                  tetrender.render(tetrender.read(path), size=(48, 36)))
+    # A path works as the mesh too, with field= choosing its array.
+    np.testing.assert_array_equal(tetrender.render(str(path), field="Density", size=(48, 36)),
+                                  image)
 
 
 def test_alpha_is_one_minus_transmittance(tetrender):
