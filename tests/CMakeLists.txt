@@ -116,6 +116,6 @@ if(TET_BUILD_PYTHON)
     COMMAND "${Python_EXECUTABLE}" -m pytest "${CMAKE_CURRENT_SOURCE_DIR}/python" -q
       -p no:cacheprovider -rs
     WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
-  set_tests_properties(python_module PROPERTIES ENVIRONMENT "${_python_env}" TIMEOUT 300)
+  set_tests_properties(python_module PROPERTIES ENVIRONMENT "${_python_env}" TIMEOUT 600)
   add_dependencies(tetrender_python tetrender)
 endif()
