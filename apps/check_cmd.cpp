@@ -8,6 +8,7 @@
 #include <optional>
 #include <sstream>
 
+#include "apps/check_report.h"
 #include "apps/cli.h"
 #include "apps/commands.h"
 #include "apps/default_scene.h"
@@ -122,7 +123,9 @@ nlohmann::json defectJson(const DefectList& d) {
   return {{"count", d.count}, {"examples", d.examples}};
 }
 
-nlohmann::json reportJson(const std::string& label, const MeshReport& r) {
+}  // namespace
+
+nlohmann::json meshReportJson(const std::string& label, const MeshReport& r) {
   const QualityStats& q = r.quality;
   return {
       {"mesh", label},
@@ -177,8 +180,6 @@ nlohmann::json reportJson(const std::string& label, const MeshReport& r) {
   };
 }
 
-}  // namespace
-
 int checkCommand(const std::vector<std::string>& words) {
   const auto specs = checkOptionSpecs();
   std::string label;
@@ -221,7 +222,7 @@ int checkCommand(const std::vector<std::string>& words) {
 
   const MeshReport report = checkMesh(mesh, options);
   const bool jsonOnly = jsonPath && *jsonPath == "-";
-  nlohmann::json j = reportJson(label, report);
+  nlohmann::json j = meshReportJson(label, report);
   if (!jsonOnly) printReport(std::cout, label, report);
 
   bool valid = report.valid();
@@ -250,7 +251,7 @@ int checkCommand(const std::vector<std::string>& words) {
                 {"dropped_zero_volume_tets", s.droppedZeroVolumeTets},
                 {"dropped_duplicate_tets", s.droppedDuplicateTets},
                 {"dropped_unused_vertices", s.droppedUnusedVertices},
-                {"after", reportJson(*fixPath, after)}};
+                {"after", meshReportJson(*fixPath, after)}};
     valid = after.valid();
   }
   if (jsonPath) {

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "apps/check_report.h"
 #include "apps/scene.h"
 #include "io/image_io.h"
 #include "io/mesh_reader.h"
@@ -164,6 +165,23 @@ py::array_t<float> readImageFile(const std::string& path) {
   return out;
 }
 
+/// `tetrender check` of `mesh`: the report as JSON text (the package turns it into a dict).
+std::string checkReport(const TetMesh& mesh, const std::string& label,
+                        std::optional<double> tolerance, int examples) {
+  // The checks of the CLI's --tolerance and --examples, with their messages.
+  if (tolerance && *tolerance < 0.0) throw std::runtime_error("--tolerance: must be >= 0");
+  const cli::Args args({"--examples=" + std::to_string(examples)}, {{"examples", "N", "", ""}}, 0);
+  CheckOptions options;
+  options.tolerance = tolerance;
+  options.maxExamples = size_t(*args.getInt("examples", 0, 1000000));
+  MeshReport report;
+  {
+    py::gil_scoped_release release;
+    report = checkMesh(mesh, options);
+  }
+  return meshReportJson(label, report).dump();
+}
+
 }  // namespace
 }  // namespace tet
 
@@ -172,7 +190,7 @@ PYBIND11_MODULE(_core, m) {
   m.doc() = "tetrender's native extension; use the package `tetrender`.";
   m.attr("__version__") = TET_VERSION;
 
-  py::class_<TetMesh, std::shared_ptr<TetMesh>>(m, "Mesh",
+  py::class_<TetMesh, std::shared_ptr<TetMesh>>(m, "Mesh", py::dynamic_attr(),
                                                 R"(A tetrahedral mesh with one scalar per vertex.
 
 Mesh(points, tets, scalars, name="scalar"): points (N, 3) float64, tets (M, 4) vertex
@@ -268,6 +286,8 @@ opacities (L, 2) rows [s, alpha]; knots non-decreasing in s, clamped outside.)")
 
   m.def("read", &readMeshFile, py::arg("path"), py::arg("words"),
         "readMesh with the reader options given as the CLI's words.");
+  m.def("check", &checkReport, py::arg("mesh"), py::arg("label"), py::arg("tolerance"),
+        py::arg("examples"), "`tetrender check`'s JSON report of `mesh`, as text.");
   m.def("read_image", &readImageFile, py::arg("path"),
         "An image file (what `tetrender render --out` writes) as (h, w, 4) float32.");
   m.def(

@@ -91,7 +91,22 @@ def read(path, field=None, **options):
     type=, split=, spacing=, origin= (for .raw volumes and structured grids)."""
     if "dims" in options and not isinstance(options["dims"], str) and options["dims"] is not None:
         options["dims"] = "x".join(str(int(v)) for v in options["dims"])
-    return _core.read(os.fspath(path), _words(dict(field=field, **options)))
+    mesh = _core.read(os.fspath(path), _words(dict(field=field, **options)))
+    mesh.label = os.fspath(path)
+    return mesh
+
+
+def _check(self, tolerance=None, examples=10):
+    """The report of `tetrender check` on this mesh, as a dict: exactly what
+    `tetrender check MESH --json -` prints (exact orientation, quality, topology, scalars;
+    "valid" and "defects"), "mesh" being the path it was read from ("arrays" for a mesh
+    made from arrays). tolerance: the near-duplicate distance (default 1e-9 × the bounding
+    box diagonal); examples: indices kept per defect."""
+    text = _core.check(self, getattr(self, "label", "arrays"), tolerance, examples)
+    return json.loads(text)
+
+
+Mesh.check = _check
 
 
 def read_image(path):
