@@ -346,6 +346,11 @@ bool CompareResult::agrees() const {
 }
 
 CompareResult compareBackends(const Scene& scene, const CompareOptions& options) {
+  return compareBackends(scene, scene.mesh, options);
+}
+
+CompareResult compareBackends(const Scene& scene, const TetMesh& mesh,
+                              const CompareOptions& options) {
   const Camera camera(scene.camera);
   const auto& pixel = options.pixel;
   if (pixel && (pixel->first < 0 || pixel->second < 0 || pixel->first >= camera.width() ||
@@ -360,7 +365,7 @@ CompareResult compareBackends(const Scene& scene, const CompareOptions& options)
     BackendRun run;
     const auto start = std::chrono::steady_clock::now();
     try {
-      run.source = makeSegmentSource(kind, scene.mesh, camera, scene.tf, scene.source);
+      run.source = makeSegmentSource(kind, mesh, camera, scene.tf, scene.source);
     } catch (const BackendUnavailable& e) {
       result.unavailable.push_back(std::string(backendName(kind)) + ": " + e.what());
       continue;
@@ -391,14 +396,14 @@ CompareResult compareBackends(const Scene& scene, const CompareOptions& options)
       pixel ? TileRect{pixel->first, pixel->second, pixel->first + 1, pixel->second + 1}
             : TileRect{0, 0, camera.width(), camera.height()};
   const auto compareStart = std::chrono::steady_clock::now();
-  result.crossings = compareCrossings(scene.mesh, camera, sources,
-                                      pixel ? size_t(1) << 20 : options.maxListed, rect);
+  result.crossings =
+      compareCrossings(mesh, camera, sources, pixel ? size_t(1) << 20 : options.maxListed, rect);
   const double compareSeconds = secondsSince(compareStart);
 
   nlohmann::json& report = result.report;
   report = {{"mesh", scene.meshLabel},
-            {"vertices", scene.mesh.vertexCount()},
-            {"tets", scene.mesh.tetCount()},
+            {"vertices", mesh.vertexCount()},
+            {"tets", mesh.tetCount()},
             {"width", camera.width()},
             {"height", camera.height()},
             {"integrator", integratorName(scene.integrator.kind)},
@@ -443,8 +448,8 @@ CompareResult compareBackends(const Scene& scene, const CompareOptions& options)
   if (pixel) {
     const Ray ray = camera.pixelRay(pixel->first, pixel->second);
     SourceStats ignored;
-    const auto tets = contributingTets(scene.mesh, scene.tf, scene.source.cull, ignored);
-    const auto reference = exactCrossings(scene.mesh, tets, ray);
+    const auto tets = contributingTets(mesh, scene.tf, scene.source.cull, ignored);
+    const auto reference = exactCrossings(mesh, tets, ray);
     double referenceLength = 0.0;
     for (const auto& [tet, e] : reference) referenceLength += e.tLength;
     nlohmann::json perBackend = nlohmann::json::object();
@@ -466,9 +471,9 @@ CompareResult compareBackends(const Scene& scene, const CompareOptions& options)
 
   if (!pixel && options.referenceStride > 0 && !result.runs.empty()) {
     SourceStats ignored;
-    const auto tets = contributingTets(scene.mesh, scene.tf, scene.source.cull, ignored);
+    const auto tets = contributingTets(mesh, scene.tf, scene.source.cull, ignored);
     const auto start = std::chrono::steady_clock::now();
-    result.reference = referenceCheck(scene.mesh, camera, tets, sources, options.referenceStride);
+    result.reference = referenceCheck(mesh, camera, tets, sources, options.referenceStride);
     const ReferenceCheck& ref = *result.reference;
     nlohmann::json per = nlohmann::json::object();
     for (size_t b = 0; b < result.runs.size(); ++b)

@@ -137,4 +137,8 @@ struct CompareResult {
 /// Throws OptionError("pixel") for a pixel outside the image.
 CompareResult compareBackends(const Scene& scene, const CompareOptions& options);
 
+/// The same for a mesh held elsewhere (a Scene from resolveSceneFor()).
+CompareResult compareBackends(const Scene& scene, const TetMesh& mesh,
+                              const CompareOptions& options);
+
 }  // namespace tet

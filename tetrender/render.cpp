@@ -6,12 +6,17 @@
 namespace tet {
 
 RenderResult renderScene(const Scene& scene, std::function<void(size_t, size_t)> progress) {
+  return renderScene(scene, scene.mesh, std::move(progress));
+}
+
+RenderResult renderScene(const Scene& scene, const TetMesh& mesh,
+                         std::function<void(size_t, size_t)> progress) {
   const ThreadLimit limit(scene.threads);
   RenderResult result;
   result.threads = limit.threads();
   const auto start = std::chrono::steady_clock::now();
   const Camera camera(scene.camera);
-  const auto source = makeSegmentSource(scene.backend, scene.mesh, camera, scene.tf, scene.source);
+  const auto source = makeSegmentSource(scene.backend, mesh, camera, scene.tf, scene.source);
   const Integrator integrator = makeIntegrator(scene.integrator, scene.tf);
   result.prepareSeconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -26,6 +26,11 @@ struct RenderResult {
 RenderResult renderScene(const Scene& scene,
                          std::function<void(size_t, size_t)> progress = nullptr);
 
+/// The same for a mesh held elsewhere (a Scene from resolveSceneFor()); `mesh` must be the
+/// one the scene was resolved for.
+RenderResult renderScene(const Scene& scene, const TetMesh& mesh,
+                         std::function<void(size_t, size_t)> progress = nullptr);
+
 /// The `--stats` JSON of a render (docs/conventions.md §8), without peak memory (the caller
 /// knows what its process holds).
 nlohmann::json renderStatsJson(const Scene& scene, const RenderResult& result);

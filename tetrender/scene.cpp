@@ -109,10 +109,16 @@ CameraSpec fitCamera(const Bounds& bounds, const glm::dvec3& direction, const gl
 }
 
 Scene resolveScene(TetMesh mesh, std::string label, const SceneSpec& spec, bool isDefaultScene) {
+  Scene scene = resolveSceneFor(mesh, std::move(label), spec, isDefaultScene);
+  scene.mesh = std::move(mesh);
+  return scene;
+}
+
+Scene resolveSceneFor(const TetMesh& mesh, std::string label, const SceneSpec& spec,
+                      bool isDefaultScene) {
   validateSceneSpec(spec);
   Scene scene;
   scene.meshLabel = std::move(label);
-  scene.mesh = std::move(mesh);
   if (spec.tf)
     scene.tf = *spec.tf;
   else if (spec.tfPath)
@@ -120,19 +126,19 @@ Scene resolveScene(TetMesh mesh, std::string label, const SceneSpec& spec, bool 
   else if (isDefaultScene)
     scene.tf = defaultSceneTransferFunction();
   else
-    scene.tf = TransferFunction::ramp(scene.mesh.scalarMin(), scene.mesh.scalarMax());
+    scene.tf = TransferFunction::ramp(mesh.scalarMin(), mesh.scalarMax());
 
   // ParaView's default view of a mesh: down −Z with +Y up, the whole bounding box in view;
   // the default scene has its own oblique camera.
   const int w = spec.width, h = spec.height;
   if (spec.view) {
     const auto [look, up] = viewPresetDirection(*spec.view);
-    scene.camera = fitCamera(scene.mesh.bounds(), -look, spec.up.value_or(up), spec.fovDeg, w, h);
+    scene.camera = fitCamera(mesh.bounds(), -look, spec.up.value_or(up), spec.fovDeg, w, h);
   } else if (isDefaultScene) {
     scene.camera = defaultSceneCamera(w, h, spec.fovDeg);
     if (spec.up) scene.camera.up = *spec.up;
   } else {
-    scene.camera = fitCamera(scene.mesh.bounds(), glm::dvec3(0, 0, 1),
+    scene.camera = fitCamera(mesh.bounds(), glm::dvec3(0, 0, 1),
                              spec.up.value_or(glm::dvec3(0, 1, 0)), spec.fovDeg, w, h);
   }
   const glm::dvec3 defaultTarget = scene.camera.target;
@@ -155,7 +161,7 @@ Scene resolveScene(TetMesh mesh, std::string label, const SceneSpec& spec, bool 
   scene.integrator.kind = spec.integrator;
   scene.integrator.samples = spec.samples;
   scene.integrator.tableSize = spec.tableSize;
-  const double diag = scene.mesh.bounds().diagonal();
+  const double diag = mesh.bounds().diagonal();
   scene.integrator.unitDistance = spec.unitDistance.value_or(diag > 0.0 ? diag / 100.0 : 1.0);
   scene.background = spec.background;
   scene.render.termination = spec.termination;

@@ -92,6 +92,11 @@ Scene loadScene(const SceneSpec& spec);
 Scene resolveScene(TetMesh mesh, std::string label, const SceneSpec& spec,
                    bool isDefaultScene = false);
 
+/// The same without taking the mesh: every setting resolved for `mesh` (its bounds, its
+/// scalar range), the Scene's own mesh left empty. Render it with renderScene(scene, mesh).
+Scene resolveSceneFor(const TetMesh& mesh, std::string label, const SceneSpec& spec,
+                      bool isDefaultScene = false);
+
 /// A camera that shows the whole of `bounds`: looking at its centre from `direction`
 /// (target → eye), far enough that its bounding sphere fits the field of view.
 CameraSpec fitCamera(const Bounds& bounds, const glm::dvec3& direction, const glm::dvec3& up,

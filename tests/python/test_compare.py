@@ -1,0 +1,55 @@
+# SPDX-License-Identifier: AGPL-3.0-or-later
+"""tetrender.compare(): the report of `tetrender compare --json`, as a dict."""
+
+import json
+
+import pytest
+
+from conftest import MESHES, cli_error, run_cli
+
+# Times and thread counts differ from run to run; everything else must be equal.
+_VOLATILE = {"load_s", "compare_s", "prepare_s", "build_s", "trace_s", "seconds", "threads"}
+
+
+def stable(value):
+    if isinstance(value, dict):
+        return {k: stable(v) for k, v in value.items() if k not in _VOLATILE}
+    if isinstance(value, list):
+        return [stable(v) for v in value]
+    return value
+
+
+def test_compare_equals_the_cli_report(tetrender, tmp_path):
+    mesh = MESHES / "bluntfin.vts"
+    args = dict(field="Density", size=(40, 30), reference_stride=8)
+    out = tmp_path / "cli.json"
+    run_cli("compare", mesh, "--field", "Density", "--size", "40x30", "--reference-stride", "8",
+            "--json", out, "--quiet")
+    cli = json.loads(out.read_text())
+    report = tetrender.compare(str(mesh), **args)
+    assert stable(report) == stable(cli)
+    # Real content, not two empty reports: every backend ran and they agree exactly.
+    assert [b["backend"] for b in report["backends"]] == ["projection", "bvh", "walk"]
+    assert report["crossing_sets"]["common_crossings"] > 1000
+    assert report["agree"] is True
+    assert report["exact_reference"]["exact_crossings"] > 0
+
+
+def test_compare_one_pixel_lists_the_exact_reference(tetrender):
+    report = tetrender.compare(str(MESHES / "bluntfin.vts"), field="Density", size=(40, 30),
+                               pixel=(20, 15))
+    p = report["pixel"]
+    assert (p["x"], p["y"]) == (20, 15)
+    lengths = [b["length"] for b in p["backends"].values()]
+    assert p["exact_crossings"] > 0
+    for length in lengths:  # total crossing length = the exact chord, for every backend
+        assert length == pytest.approx(p["exact_length"], rel=1e-9)
+
+
+def test_compare_errors_are_the_cli_messages(tetrender):
+    mesh = str(MESHES / "bluntfin.vts")
+    with pytest.raises(Exception) as e:
+        tetrender.compare(mesh, size=(8, 8), pixel=(8, 0))
+    assert str(e.value) == cli_error("compare", mesh, "--size", "8x8", "--pixel", "8,0")
+    with pytest.raises(ValueError):
+        tetrender.compare(mesh, backend="walk")
