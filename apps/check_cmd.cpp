@@ -2,6 +2,7 @@
 // `tetrender check`: read a mesh, check it (mesh/mesh_check.h), print the report, exit
 // 0 when valid, 1 when not, 2 when the input cannot be read.
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -12,6 +13,7 @@
 #include "apps/commands.h"
 #include "apps/default_scene.h"
 #include "apps/scene.h"
+#include "io/gmsh_files.h"
 #include "io/mesh_reader.h"
 #include "io/mesh_writer.h"
 #include "mesh/mesh_check.h"
@@ -185,6 +187,7 @@ int checkCommand(const std::vector<std::string>& words) {
   TetMesh mesh;
   CheckOptions options;
   std::optional<std::string> jsonPath, fixPath;
+  std::vector<MeshRegion> regions;  // .msh / .mesh: physical volumes (Medit references)
   // Bad arguments and unreadable input: one line, exit 2 (1 means "read, and invalid").
   try {
     const cli::Args args(words, specs, 1);
@@ -212,7 +215,13 @@ int checkCommand(const std::vector<std::string>& words) {
       mesh = defaultSceneMesh();
     } else {
       label = args.positional()[0];
-      mesh = readMesh(label, meshReadOptions(args));
+      if (isGmshOrMeditPath(label) && std::filesystem::exists(label)) {
+        GmshMesh file = readGmshFile(label);
+        regions = meshRegions(file);
+        mesh = gmshToTetMesh(std::move(file), meshReadOptions(args).field, label);
+      } else {
+        mesh = readMesh(label, meshReadOptions(args));
+      }
     }
   } catch (const std::exception& e) {
     std::cerr << "tetrender: " << e.what() << "\n";
@@ -223,6 +232,17 @@ int checkCommand(const std::vector<std::string>& words) {
   const bool jsonOnly = jsonPath && *jsonPath == "-";
   nlohmann::json j = reportJson(label, report);
   if (!jsonOnly) printReport(std::cout, label, report);
+  if (!regions.empty()) {
+    if (!jsonOnly) std::cout << "regions (Gmsh physical volumes / Medit references), by tag\n";
+    nlohmann::json list = nlohmann::json::array();
+    for (const MeshRegion& r : regions) {
+      if (!jsonOnly)
+        std::cout << "  " << r.tag << (r.name.empty() ? "" : " '" + r.name + "'") << ": "
+                  << r.tets << " tets, volume " << r.volume << "\n";
+      list.push_back({{"tag", r.tag}, {"name", r.name}, {"tets", r.tets}, {"volume", r.volume}});
+    }
+    j["regions"] = list;
+  }
 
   bool valid = report.valid();
   if (fixPath) {

@@ -12,6 +12,7 @@ add_library(tet_io
   huge_pages.cpp
   text_reader.cpp
   tetgen_files.cpp
+  gmsh_files.cpp
   surface_files.cpp
   surface_mesh.cpp
   vtk_dataset.cpp

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "io/gmsh_files.h"
 #include "io/surface_files.h"
 #include "io/surface_mesh.h"
 #include "io/tetgen_files.h"
@@ -20,6 +21,7 @@ TetMesh readMesh(const std::string& path, const MeshReadOptions& options) {
   if (ext == ".raw") return readRawVolume(path, options.raw);
   if (ext == ".node") return readTetGenMesh(path, options.field);
   if (surfaceFormatOf(path)) return meshSurfaceFile(path, options.field, options.tetgen).mesh;
+  if (ext == ".msh" || ext == ".mesh") return readGmshMesh(path, options.field);
   if (ext == ".vtk") return readVtkLegacy(path, options.field, options.raw.split);
   if (ext == ".vtu" || ext == ".vts") return readVtkXml(path, options.field, options.raw.split);
   throw std::runtime_error(path + ": unknown mesh format '" + ext + "'");
