@@ -356,6 +356,7 @@ class MshParser {
     if (first) m_c.fail("empty file (a .msh file starts with $MeshFormat)");
     if (!m_haveNodes) m_c.fail("no $Nodes section");
     if (!m_haveElements) m_c.fail("no $Elements section");
+    m_out.nodeTags = std::move(m_tags);
     return std::move(m_out);
   }
 
@@ -767,6 +768,8 @@ GmshMesh parseMedit(std::string_view bytes, const std::string& source) {
     }
   }
   if (!verticesSeen) c.fail("no Vertices section");
+  out.nodeTags.resize(out.points.size());
+  for (size_t i = 0; i < out.nodeTags.size(); ++i) out.nodeTags[i] = i + 1;
   return out;
 }
 

@@ -16,6 +16,7 @@ namespace tet {
 /// lower elements are read and dropped), the region of every tet and the node data.
 struct GmshMesh {
   std::vector<glm::dvec3> points;  ///< every node of the file, in file order
+  std::vector<uint64_t> nodeTags;  ///< each point's tag in the file (Medit: 1, 2, …)
   std::vector<Tet> tets;           ///< 0-based indices into `points`
   /// Per tet, the region of the cell it came from: Gmsh's physical tag (the first one of
   /// the element, 0 when it has none) or Medit's reference number.

@@ -77,3 +77,18 @@ tet_test(walk_source_test tet_render)
 tet_test(adversarial_rays_test tet_io TBB::tbb)
 tet_test(ray_tet_robustness_test tet_io)
 tet_test(hostile_inputs_test tet_app)
+
+# The Gmsh/Medit reader, cross-checked against Gmsh's own library (libgmsh-dev: no CMake
+# config, only gmsh.h and libgmsh.so), the gmsh program and meshio. One ctest entry for the
+# whole binary: its fixture writes the files once (about 20 gmsh and meshio runs), which
+# gtest_discover_tests would repeat for every test case.
+find_path(GMSH_INCLUDE_DIR gmsh.h REQUIRED)
+find_library(GMSH_LIBRARY gmsh REQUIRED)
+add_executable(gmsh_files_test gmsh_files_test.cpp)
+target_link_libraries(gmsh_files_test PRIVATE tet_io ${GMSH_LIBRARY} GTest::gtest_main)
+target_include_directories(gmsh_files_test PRIVATE ${GMSH_INCLUDE_DIR})
+target_compile_definitions(gmsh_files_test PRIVATE TET_MESHES_DIR="${PROJECT_SOURCE_DIR}/meshes"
+  TET_BINARY="$<TARGET_FILE:tetrender>" TET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(gmsh_files_test tetrender)
+add_test(NAME gmsh_files_test COMMAND gmsh_files_test)
+set_tests_properties(gmsh_files_test PROPERTIES TIMEOUT 300)

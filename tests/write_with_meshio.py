@@ -60,8 +60,11 @@ def main(out):
     physical = [np.full(len(block), tag, dtype=int) for tag, (_, block) in
                 zip((1, 2, 3, 4), cells)]
     gmsh_data = {"gmsh:physical": physical, "gmsh:geometrical": physical}
-    # meshio's 4.1 writer needs every node's entity: all in volume 1.
+    # meshio's 4.1 writer needs every node's entity, and writes $Entities for those only:
+    # each node goes to the volume of the last block that holds it, so all four appear.
     dim_tags = np.tile([3, 1], (len(points), 1))
+    for tag, (_, block) in zip((1, 2, 3, 4), cells):
+        dim_tags[np.unique(block), 1] = tag
     mesh = meshio.Mesh(points, cells, point_data={**point_data, "gmsh:dim_tags": dim_tags},
                        cell_data=gmsh_data)
     for name, fmt, binary in (("mixed22.msh", "gmsh22", False), ("mixed22b.msh", "gmsh22", True),
