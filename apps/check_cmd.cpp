@@ -197,7 +197,8 @@ int checkCommand(const std::vector<std::string>& words) {
           "Checks a tetrahedral mesh with exact predicates (CGAL): orientation of every tet\n"
           "as read, zero-volume kinds, shape quality, duplicate and unused vertices,\n"
           "duplicate tets, faces in more than two tets, non-conforming faces, boundary\n"
-          "closed and 2-manifold, connected components, non-finite scalars.\n"
+          "closed and 2-manifold, connected components, non-finite scalars. A Gmsh .msh or\n"
+          "Medit .mesh file also gets its regions listed (physical volumes, references).\n"
           "Exit 0 when valid, 1 when not (with --fix: whether the repaired mesh is valid),\n"
           "2 when MESH cannot be read. Without MESH it checks the default scene.",
           specs);

@@ -73,11 +73,12 @@ int renderCommand(const std::vector<std::string>& words) {
         "tetrender render [MESH] [options]",
         "Ray-casts MESH by direct volume rendering with the emission-absorption model\n"
         "(docs/conventions.md §5), and writes an image. MESH is a .vtk (legacy), .vtu or\n"
-        ".vts file, a TetGen .node (with .ele beside it), a .raw volume, or a closed surface\n"
-        "(.off, .stl, .ply, .poly, .smesh) that TetGen tetrahedralizes first. Without MESH\n"
-        "it renders the embedded default scene: the fuel injection volume. The progress\n"
-        "bar is drawn only when stderr is a terminal; otherwise a plain line is printed at\n"
-        "each tenth of the work (\"tracing 10%\" ...).",
+        ".vts file, a TetGen .node (with .ele beside it), a Gmsh .msh (2.2, 4.1) or Medit\n"
+        ".mesh file, a .raw volume, or a closed surface (.off, .stl, .ply, .poly, .smesh)\n"
+        "that TetGen tetrahedralizes first. Without MESH it renders the embedded default\n"
+        "scene: the fuel injection volume. The progress bar is drawn only when stderr is\n"
+        "a terminal; otherwise a plain line is printed at each tenth of the work\n"
+        "(\"tracing 10%\" ...).",
         specs);
     return 0;
   }

@@ -233,6 +233,27 @@ ElementType elementType(int64_t type) {
   }
 }
 
+// Tets one cell of kind `v` splits into.
+size_t tetsPerCell(Volume v) {
+  switch (v) {
+    case Volume::Tet: return 1;
+    case Volume::Hexahedron: return 6;
+    case Volume::Prism: return 3;
+    case Volume::Pyramid: return 2;
+    default: return 0;
+  }
+}
+
+// Makes room for `cells` more cells of kind `v` (a block whose size the file has already
+// vouched for), growing geometrically so that many small blocks stay linear.
+void reserveCells(GmshMesh& out, Volume v, uint64_t cells) {
+  const size_t need = out.tets.size() + size_t(cells) * tetsPerCell(v);
+  if (need <= out.tets.capacity()) return;
+  const size_t grown = std::max(need, 2 * out.tets.capacity());
+  out.tets.reserve(grown);
+  out.tetRegion.reserve(grown);
+}
+
 int cornerCount(Volume v) {
   switch (v) {
     case Volume::Tet: return 4;
@@ -559,6 +580,7 @@ class MshParser {
         const int64_t n = int32("elements in block", 1, count - done);
         const int64_t tagCount = int32("element tag count", 0, 100);
         m_c.checkFits(uint64_t(n), 4 * uint64_t(1 + tagCount + type.nodes), "elements");
+        reserveCells(m_out, type.volume, uint64_t(n));
         for (int64_t e = 0; e < n; ++e) {
           const int64_t tag = int32("element tag", 0);
           int region = 0;
@@ -589,6 +611,7 @@ class MshParser {
       const int64_t n = size("elements in block", count - done);
       m_c.checkFits(uint64_t(n), (m_binary ? m_dataSize : 2) * uint64_t(1 + type.nodes),
                     "elements");
+      reserveCells(m_out, type.volume, uint64_t(n));
       const auto region = m_volumeRegion.find(int(entity));
       const int r = region == m_volumeRegion.end() ? 0 : region->second;
       for (int64_t e = 0; e < n; ++e) {
