@@ -238,8 +238,8 @@ int checkCommand(const std::vector<std::string>& words) {
     nlohmann::json list = nlohmann::json::array();
     for (const MeshRegion& r : regions) {
       if (!jsonOnly)
-        std::cout << "  " << r.tag << (r.name.empty() ? "" : " '" + r.name + "'") << ": "
-                  << r.tets << " tets, volume " << r.volume << "\n";
+        std::cout << "  " << r.tag << (r.name.empty() ? "" : " '" + r.name + "'") << ": " << r.tets
+                  << " tets, volume " << r.volume << "\n";
       list.push_back({{"tag", r.tag}, {"name", r.name}, {"tets", r.tets}, {"volume", r.volume}});
     }
     j["regions"] = list;

@@ -13,7 +13,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string_view bytes(reinterpret_cast<const char*>(data), size);
   const bool msh = !bytes.empty() && bytes[0] == '$';
   try {
-    tet::GmshMesh mesh = msh ? tet::parseGmsh(bytes, "fuzz.msh") : tet::parseMedit(bytes, "fuzz.mesh");
+    tet::GmshMesh mesh =
+        msh ? tet::parseGmsh(bytes, "fuzz.msh") : tet::parseMedit(bytes, "fuzz.mesh");
     (void)tet::meshRegions(mesh);
     const tet::TetMesh tets = tet::gmshToTetMesh(std::move(mesh), "", "fuzz.msh");
     (void)tets.totalVolume();

@@ -196,51 +196,90 @@ struct ElementType {
 // cells. Higher-order cells list their corners first, so they are read by their corners.
 ElementType elementType(int64_t type) {
   switch (type) {
-    case 1: return {2};
-    case 2: return {3};
-    case 3: return {4};
-    case 4: return {4, Volume::Tet};
-    case 5: return {8, Volume::Hexahedron};
-    case 6: return {6, Volume::Prism};
-    case 7: return {5, Volume::Pyramid};
-    case 8: return {3};
-    case 9: return {6};
-    case 10: return {9};
-    case 11: return {10, Volume::Tet};
-    case 12: return {27, Volume::Hexahedron};
-    case 13: return {18, Volume::Prism};
-    case 14: return {14, Volume::Pyramid};
-    case 15: return {1};
-    case 16: return {8};
-    case 17: return {20, Volume::Hexahedron};
-    case 18: return {15, Volume::Prism};
-    case 19: return {13, Volume::Pyramid};
-    case 20: return {9};
-    case 21: return {10};
-    case 22: return {12};
-    case 23: return {15};
-    case 24: return {15};
-    case 25: return {21};
-    case 26: return {4};
-    case 27: return {5};
-    case 28: return {6};
-    case 29: return {20, Volume::Tet};
-    case 30: return {35, Volume::Tet};
-    case 31: return {56, Volume::Tet};
-    case 92: return {64, Volume::Hexahedron};
-    case 93: return {125, Volume::Hexahedron};
-    default: return {};
+    case 1:
+      return {2};
+    case 2:
+      return {3};
+    case 3:
+      return {4};
+    case 4:
+      return {4, Volume::Tet};
+    case 5:
+      return {8, Volume::Hexahedron};
+    case 6:
+      return {6, Volume::Prism};
+    case 7:
+      return {5, Volume::Pyramid};
+    case 8:
+      return {3};
+    case 9:
+      return {6};
+    case 10:
+      return {9};
+    case 11:
+      return {10, Volume::Tet};
+    case 12:
+      return {27, Volume::Hexahedron};
+    case 13:
+      return {18, Volume::Prism};
+    case 14:
+      return {14, Volume::Pyramid};
+    case 15:
+      return {1};
+    case 16:
+      return {8};
+    case 17:
+      return {20, Volume::Hexahedron};
+    case 18:
+      return {15, Volume::Prism};
+    case 19:
+      return {13, Volume::Pyramid};
+    case 20:
+      return {9};
+    case 21:
+      return {10};
+    case 22:
+      return {12};
+    case 23:
+      return {15};
+    case 24:
+      return {15};
+    case 25:
+      return {21};
+    case 26:
+      return {4};
+    case 27:
+      return {5};
+    case 28:
+      return {6};
+    case 29:
+      return {20, Volume::Tet};
+    case 30:
+      return {35, Volume::Tet};
+    case 31:
+      return {56, Volume::Tet};
+    case 92:
+      return {64, Volume::Hexahedron};
+    case 93:
+      return {125, Volume::Hexahedron};
+    default:
+      return {};
   }
 }
 
 // Tets one cell of kind `v` splits into.
 size_t tetsPerCell(Volume v) {
   switch (v) {
-    case Volume::Tet: return 1;
-    case Volume::Hexahedron: return 6;
-    case Volume::Prism: return 3;
-    case Volume::Pyramid: return 2;
-    default: return 0;
+    case Volume::Tet:
+      return 1;
+    case Volume::Hexahedron:
+      return 6;
+    case Volume::Prism:
+      return 3;
+    case Volume::Pyramid:
+      return 2;
+    default:
+      return 0;
   }
 }
 
@@ -256,11 +295,16 @@ void reserveCells(GmshMesh& out, Volume v, uint64_t cells) {
 
 int cornerCount(Volume v) {
   switch (v) {
-    case Volume::Tet: return 4;
-    case Volume::Hexahedron: return 8;
-    case Volume::Prism: return 6;
-    case Volume::Pyramid: return 5;
-    default: return 0;
+    case Volume::Tet:
+      return 4;
+    case Volume::Hexahedron:
+      return 8;
+    case Volume::Prism:
+      return 6;
+    case Volume::Pyramid:
+      return 5;
+    default:
+      return 0;
   }
 }
 
@@ -389,8 +433,9 @@ class MshParser {
     } else if (version == "4.1") {
       m_version = 4;
     } else if (version == "4" || version == "4.0") {
-      m_c.fail("MSH version 4.0 is not read (2.2 and 4.1 are; 'gmsh FILE -save -format msh41' "
-               "converts)");
+      m_c.fail(
+          "MSH version 4.0 is not read (2.2 and 4.1 are; 'gmsh FILE -save -format msh41' "
+          "converts)");
     } else {
       m_c.fail("unknown MSH version '" + shown(version) + "' (2.2 and 4.1 are read)");
     }
@@ -404,9 +449,9 @@ class MshParser {
       m_c.binary = true;  // errors name byte offsets from here on
       const int32_t one = m_c.raw<int32_t>("endianness check");
       if (one != 1) {
-        m_c.fail(one == 0x01000000 ? "a big-endian binary file (only little-endian is read)"
-                                   : "binary endianness check is " + std::to_string(one) +
-                                         ", expected 1");
+        m_c.fail(one == 0x01000000
+                     ? "a big-endian binary file (only little-endian is read)"
+                     : "binary endianness check is " + std::to_string(one) + ", expected 1");
       }
     }
     m_c.expect("$EndMeshFormat");
@@ -414,7 +459,7 @@ class MshParser {
 
   void readPhysicalNames() {
     const int64_t count = m_c.integer("physical name count", 0, kMaxInt);
-    m_c.checkFits(uint64_t(count), 6, "physical names");
+    m_c.checkFits(uint64_t(count), 4, "physical names");
     for (int64_t i = 0; i < count; ++i) {
       const int64_t dim = m_c.integer("physical dimension", 0, 3);
       const int64_t tag = m_c.integer("physical tag", -kMaxInt, kMaxInt);
@@ -511,7 +556,7 @@ class MshParser {
     const int64_t count = size("node count");
     size("minimum node tag", kMaxTag);
     size("maximum node tag", kMaxTag);
-    m_c.checkFits(uint64_t(count), m_binary ? 8 + 24 : 8, "nodes");
+    m_c.checkFits(uint64_t(count), m_binary ? m_dataSize + 24 : 8, "nodes");
     m_c.checkFits(uint64_t(blocks), m_binary ? 12 + m_dataSize : 8, "node blocks");
     m_tags.resize(size_t(count));
     m_out.points.resize(size_t(count));
@@ -561,7 +606,7 @@ class MshParser {
   void readElements2() {
     const int64_t count = m_c.integer("element count", 0, kMaxCount);
     if (m_binary) m_c.skipPastNewline();
-    m_c.checkFits(uint64_t(count), m_binary ? 16 : 10, "elements");
+    m_c.checkFits(uint64_t(count), 8, "elements");  // "1 15 0 1\n"; binary: 2 ints
     if (!m_binary) {
       for (int64_t e = 0; e < count; ++e) {
         const int64_t tag = m_c.integer("element tag", 0, kMaxTag);
@@ -832,8 +877,7 @@ std::vector<MeshRegion> meshRegions(const GmshMesh& mesh) {
 
 TetMesh gmshToTetMesh(GmshMesh mesh, const std::string& field, const std::string& source) {
   if (mesh.tets.empty())
-    throw std::runtime_error(source +
-                             ": no 3-D cells (tetrahedra, hexahedra, prisms or pyramids)");
+    throw std::runtime_error(source + ": no 3-D cells (tetrahedra, hexahedra, prisms or pyramids)");
   std::string chosen;
   auto scalars = selectField(mesh.fields, field, mesh.points.size(), source, &chosen);
   try {

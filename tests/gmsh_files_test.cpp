@@ -4,6 +4,8 @@
 // (python3-meshio: hexahedra, prisms, pyramids, point data), cross-checked with Gmsh's
 // own reader (volumes from its Jacobians, element counts, node data by tag), with the VTK
 // reader on the same mesh, and with analytic volumes and fields. Then hostile files.
+#include "io/gmsh_files.h"
+
 #include <gmsh.h>
 #include <gtest/gtest.h>
 
@@ -18,7 +20,6 @@
 #include <string>
 #include <vector>
 
-#include "io/gmsh_files.h"
 #include "io/mesh_reader.h"
 #include "io/vtk_xml.h"
 #include "test_support.h"
@@ -48,11 +49,14 @@ int run(const std::string& command, const fs::path& log) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
-// The gmsh program's output formats: file suffix and its command-line switches.
+// The gmsh program's output formats: file suffix, and the .geo lines that save one (the
+// options of `gmsh -format msh22|msh41|mesh [-bin]`). One gmsh run saves all five.
 const std::vector<std::pair<std::string, std::string>> kFormats = {
-    {"22.msh", "-format msh22"}, {"22b.msh", "-format msh22 -bin"},
-    {"41.msh", "-format msh41"}, {"41b.msh", "-format msh41 -bin"},
-    {".mesh", "-format mesh"}};
+    {"22.msh", "Mesh.MshFileVersion = 2.2; Mesh.Binary = 0;"},
+    {"22b.msh", "Mesh.MshFileVersion = 2.2; Mesh.Binary = 1;"},
+    {"41.msh", "Mesh.MshFileVersion = 4.1; Mesh.Binary = 0;"},
+    {"41b.msh", "Mesh.MshFileVersion = 4.1; Mesh.Binary = 1;"},
+    {".mesh", ""}};
 
 // Two boxes sharing the face x = 1: [0,1]x[0,2]x[0,3] (volume 6) and [1,3]x[0,2]x[0,3]
 // (volume 12), physical volumes 7 "left" and 8 "right"; tetrahedra.
@@ -86,18 +90,19 @@ struct Generated {
   std::string error;  // empty when every file was written
 };
 
-// Writes NAME.geo and meshes it into NAME22.msh … NAME.mesh with the gmsh program.
+// Writes NAME.geo, meshes it in 3-D and saves NAME22.msh … NAME.mesh, in one gmsh run.
 Generated meshWithGmsh(const std::string& name, const char* geo) {
   const fs::path geoPath = dir() / (name + ".geo");
-  spit(geoPath, geo);
-  for (const auto& [suffix, switches] : kFormats) {
-    const fs::path out = dir() / (name + suffix);
-    const fs::path log = dir() / (name + suffix + ".log");
-    if (run("gmsh -3 -v 2 '" + geoPath.string() + "' " + switches + " -o '" + out.string() + "'",
-            log) != 0 ||
-        !fs::exists(out))
-      return {"gmsh " + switches + " on " + name + ".geo failed:\n" + slurp(log)};
-  }
+  std::string script = std::string(geo) + "Mesh 3;\n";
+  for (const auto& [suffix, options] : kFormats)
+    script += options + " Save \"" + (dir() / (name + suffix)).string() + "\";\n";
+  spit(geoPath, script);
+  const fs::path log = dir() / (name + ".log");
+  if (run("gmsh -v 2 -parse_and_exit '" + geoPath.string() + "'", log) != 0)
+    return {"gmsh on " + name + ".geo failed:\n" + slurp(log)};
+  for (const auto& [suffix, options] : kFormats)
+    if (!fs::exists(dir() / (name + suffix)))
+      return {"gmsh did not write " + name + suffix + ":\n" + slurp(log)};
   return {};
 }
 
@@ -192,9 +197,10 @@ Generated writeNodeDataWithLibGmsh() {
     std::vector<std::string> models;
     gmsh::model::list(models);
     gmsh::view::addHomogeneousModelData(view, 0, models[0], "NodeData", tags, values);
-    for (const auto& [suffix, version, binary] :
-         {std::tuple{"22.msh", 2.2, 0}, {"22b.msh", 2.2, 1}, {"41.msh", 4.1, 0},
-          {"41b.msh", 4.1, 1}}) {
+    for (const auto& [suffix, version, binary] : {std::tuple{"22.msh", 2.2, 0},
+                                                  {"22b.msh", 2.2, 1},
+                                                  {"41.msh", 4.1, 0},
+                                                  {"41b.msh", 4.1, 1}}) {
       gmsh::option::setNumber("Mesh.MshFileVersion", version);
       gmsh::option::setNumber("Mesh.Binary", binary);
       gmsh::view::write(view, (dir() / (std::string("nodes") + suffix)).string());
@@ -230,10 +236,9 @@ class GmshFilesTest : public ::testing::Test {
     if (s_error.empty()) s_error = meshWithGmsh("hexes", kHexes).error;
     if (s_error.empty()) s_error = meshWithGmsh("prisms", kPrisms).error;
     if (s_error.empty()) s_error = writeNodeDataWithLibGmsh().error;
-    if (s_error.empty() &&
-        run("/usr/bin/python3 '" + std::string(TET_SOURCE_DIR) + "/tests/write_with_meshio.py' '" +
-                dir().string() + "'",
-            dir() / "meshio.log") != 0)
+    if (s_error.empty() && run("/usr/bin/python3 '" + std::string(TET_SOURCE_DIR) +
+                                   "/tests/write_with_meshio.py' '" + dir().string() + "'",
+                               dir() / "meshio.log") != 0)
       s_error = "tests/write_with_meshio.py failed:\n" + slurp(dir() / "meshio.log");
   }
   void SetUp() override { ASSERT_TRUE(s_error.empty()) << s_error; }
@@ -245,7 +250,7 @@ std::string GmshFilesTest::s_error;
 TEST_F(GmshFilesTest, TwoBoxesGiveTheSameMeshInEveryFormat) {
   const GmshMesh reference = readGmshFile((dir() / "boxes22.msh").string());
   ASSERT_GT(reference.tets.size(), 100u);
-  for (const auto& [suffix, switches] : kFormats) {
+  for (const auto& [suffix, options] : kFormats) {
     SCOPED_TRACE(suffix);
     const std::string path = (dir() / ("boxes" + suffix)).string();
     const GmshMesh m = readGmshFile(path);
@@ -273,10 +278,9 @@ TEST_F(GmshFilesTest, TwoBoxesGiveTheSameMeshInEveryFormat) {
 }
 
 TEST_F(GmshFilesTest, AgreesWithGmshsOwnReader) {
-  for (const std::string name :
-       {"boxes22.msh", "boxes22b.msh", "boxes41.msh", "boxes41b.msh", "hexes22.msh",
-        "hexes41b.msh", "prisms22b.msh", "prisms41.msh", "mixed22.msh", "mixed22b.msh",
-        "mixed41.msh", "mixed41b.msh"}) {
+  for (const std::string name : {"boxes22.msh", "boxes22b.msh", "boxes41.msh", "boxes41b.msh",
+                                 "hexes22.msh", "hexes41b.msh", "prisms22b.msh", "prisms41.msh",
+                                 "mixed22.msh", "mixed22b.msh", "mixed41.msh", "mixed41b.msh"}) {
     SCOPED_TRACE(name);
     const GmshView gmsh = readWithLibGmsh(dir() / name);
     const GmshMesh ours = readGmshFile((dir() / name).string());
@@ -293,12 +297,14 @@ TEST_F(GmshFilesTest, AgreesWithGmshsOwnReader) {
 TEST_F(GmshFilesTest, HexahedraAndPrismsSplitConformingly) {
   for (const std::string name : {"hexes", "prisms"}) {
     std::vector<std::array<std::array<double, 3>, 4>> first;
-    for (const auto& [suffix, switches] : kFormats) {
+    for (const auto& [suffix, options] : kFormats) {
       if (name == "prisms" && suffix == ".mesh") continue;  // gmsh's Medit writer drops prisms
       SCOPED_TRACE(name + suffix);
       const std::string path = (dir() / (name + suffix)).string();
       const GmshMesh file = readGmshFile(path);
-      if (name == "hexes") EXPECT_EQ(file.cellCount, 27u);
+      if (name == "hexes") {
+        EXPECT_EQ(file.cellCount, 27u);
+      }
       EXPECT_EQ(file.tets.size(), file.cellCount * (name == "hexes" ? 6 : 3));
       const TetMesh mesh = gmshToTetMesh(file, "", path);
       EXPECT_NEAR(mesh.totalVolume(), 2.0, 1e-12);
@@ -359,8 +365,11 @@ TEST_F(GmshFilesTest, MeshioMixedCellsMatchTheVtkReader) {
     if (name == "mixed.mesh") {
       EXPECT_EQ(mesh.scalarName(), "zero");  // Medit files carry no point data
     } else {
-      const TetMesh temperature = readMesh(path, {.field = "temperature"});
-      const TetMesh vy = readMesh(path, {.field = "velocity:1"});
+      MeshReadOptions options;
+      options.field = "temperature";
+      const TetMesh temperature = readMesh(path, options);
+      options.field = "velocity:1";
+      const TetMesh vy = readMesh(path, options);
       for (size_t i = 0; i < mesh.vertexCount(); ++i) {
         const glm::dvec3 p = mesh.positions()[i];
         EXPECT_NEAR(temperature.scalars()[i], p.x + 2 * p.y + 3 * p.z, 1e-12);
@@ -425,7 +434,7 @@ TEST_F(GmshFilesTest, HostileFilesGiveOneLineErrors) {
   auto check = [&](const std::string& ext, const std::string& bytes, const std::string& what) {
     expectOneLineError(bad / ("case" + std::to_string(n++) + ext), bytes, what);
   };
-  for (const auto& [suffix, switches] : kFormats) {
+  for (const auto& [suffix, options] : kFormats) {
     const std::string ext = fs::path(suffix).extension().string();
     const std::string good = slurp(dir() / ("boxes" + suffix));
     for (const double cut : {0.0, 0.01, 0.2, 0.5, 0.8, 0.95, 0.999})
@@ -466,8 +475,7 @@ TEST_F(GmshFilesTest, HostileFilesGiveOneLineErrors) {
         "4.1 huge node count");
   check(".msh", replaceLineAfter(a41, "$Elements", "1 2000000000 1 2000000000"),
         "4.1 huge element count (libgmsh aborts on this one)");
-  check(".msh", replaceLineAfter(a41, "$Entities", "0 0 0 999999999999"),
-        "4.1 huge entity count");
+  check(".msh", replaceLineAfter(a41, "$Entities", "0 0 0 999999999999"), "4.1 huge entity count");
   {
     // Binary 4.1: the $Nodes header's node count (second size_t) set to 2^40.
     std::string s = b41;
@@ -536,15 +544,19 @@ TEST_F(GmshFilesTest, HostileFilesGiveOneLineErrors) {
 TEST_F(GmshFilesTest, CheckAndRenderFromTheCommandLine) {
   const fs::path log = dir() / "cli.log";
   const std::string exe = std::string("'") + TET_BINARY + "'";
-  ASSERT_EQ(run(exe + " check '" + (dir() / "boxes41b.msh").string() + "'", log), 0)
-      << slurp(log);
+  ASSERT_EQ(run(exe + " check '" + (dir() / "boxes41b.msh").string() + "'", log), 0) << slurp(log);
   const std::string report = slurp(log);
   EXPECT_NE(report.find("VALID"), std::string::npos) << report;
   EXPECT_NE(report.find("7 'left'"), std::string::npos) << report;
   EXPECT_NE(report.find("8 'right'"), std::string::npos) << report;
+  ASSERT_EQ(run(exe + " check '" + (dir() / "boxes22.msh").string() + "' --json -", log), 0)
+      << slurp(log);
+  const std::string json = slurp(log);
+  EXPECT_NE(json.find("\"regions\""), std::string::npos) << json;
+  EXPECT_NE(json.find("\"right\""), std::string::npos) << json;
   const fs::path image = dir() / "boxes.png";
-  ASSERT_EQ(run(exe + " render '" + (dir() / "nodes41b.msh").string() + "' --size 64x48 --out '" +
-                    image.string() + "' --quiet",
+  ASSERT_EQ(run(exe + " render '" + (dir() / "nodes41b.msh").string() +
+                    "' --size 64x48 --threads 1 --out '" + image.string() + "' --quiet",
                 log),
             0)
       << slurp(log);
