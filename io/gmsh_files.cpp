@@ -379,7 +379,8 @@ void appendCell(Volume kind, const uint32_t* v, int region, GmshMesh& out) {
 // The state of one .msh parse.
 class MshParser {
  public:
-  MshParser(std::string_view bytes, const std::string& source) : m_c(bytes, source, false) {}
+  MshParser(std::string_view bytes, const std::string& source)
+      : m_c(bytes, source, false), m_sparseBudget(bytes.size()) {}
 
   GmshMesh parse() {
     bool first = true;
@@ -405,6 +406,7 @@ class MshParser {
         if (m_haveNodes) m_c.fail("a second $Nodes section");
         m_version == 4 ? readNodes4() : readNodes2();
         m_table.build(m_tags, m_c);
+        m_sparseBudget += 9 * uint64_t(m_out.points.size());
         m_haveNodes = true;
       } else if (name == "$Elements") {
         if (!m_haveNodes) m_c.fail("$Elements before $Nodes");
@@ -704,6 +706,17 @@ class MshParser {
       if (f.name == name) name += "_step" + std::to_string(step);
     for (const auto& f : m_out.fields)
       if (f.name == name) name += "_" + std::to_string(m_out.fields.size());
+    // A field holds a value for every node, listed or not. Values the file does not list
+    // are paid from a budget the size of the file (plus one 9-component field), so that
+    // many sparse sections cannot make a small file allocate without bound.
+    const uint64_t points = m_out.points.size();
+    const uint64_t missing =
+        uint64_t(entries) < points ? (points - uint64_t(entries)) * components : 0;
+    if (missing > m_sparseBudget)
+      m_c.fail("$NodeData '" + shown(name) + "' lists " + std::to_string(entries) + " of " +
+               std::to_string(points) +
+               " nodes: too many sparse node data sections for the size of the file");
+    m_sparseBudget -= missing;
     PointField field{name, int(components), {}};
     field.values.assign(m_out.points.size() * size_t(components), 0.0);
     for (int64_t e = 0; e < entries; ++e) {
@@ -729,6 +742,7 @@ class MshParser {
   std::vector<uint64_t> m_tags;
   NodeTable m_table;
   std::map<int, int> m_volumeRegion;  // 4.1: volume entity tag → its first physical tag
+  uint64_t m_sparseBudget;            // node data values that may still go unlisted
 };
 
 // Medit keywords: the element sections (corners per record, then a reference) and the

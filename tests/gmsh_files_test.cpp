@@ -535,6 +535,16 @@ TEST_F(GmshFilesTest, HostileFilesGiveOneLineErrors) {
         "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n3\n1 0 0 0\n2 1 0 0\n3 0 1 0\n$EndNodes\n"
         "$Elements\n1\n1 2 0 1 2 3\n$EndElements\n",
         "no 3-D cells");
+  {
+    // 20 000 nodes, then 3000 node data sections of one value each: filled out, 4.3 GB.
+    std::ostringstream text;
+    text << "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n20000\n";
+    for (int i = 1; i <= 20000; ++i) text << i << " " << i % 7 << " " << i % 11 << " " << i << "\n";
+    text << "$EndNodes\n$Elements\n1\n1 4 0 1 2 3 4\n$EndElements\n";
+    for (int k = 0; k < 3000; ++k)
+      text << "$NodeData\n1\n\"f\"\n0\n3\n" << k << "\n9\n1\n1 0 0 0 0 0 0 0 0 0\n$EndNodeData\n";
+    check(".msh", text.str(), "many sparse node data sections");
+  }
   check(".msh",
         "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n2\n1 0 0 0\n1 1 0 0\n$EndNodes\n"
         "$Elements\n0\n$EndElements\n",
