@@ -26,6 +26,11 @@
 
 namespace fs = std::filesystem;
 
+// libgmsh 4.8 leaks a few bytes per prism basis it builds (ClosureGen::getFaceClosurePrism,
+// seen by LeakSanitizer in the sanitizer build): its leaks, not ours, are suppressed. The
+// hook is read by LeakSanitizer only; other builds ignore it.
+extern "C" const char* __lsan_default_suppressions() { return "leak:libgmsh.so\n"; }
+
 namespace tet {
 namespace {
 
