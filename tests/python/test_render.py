@@ -107,6 +107,30 @@ def test_render_of_a_file_equals_the_cli_image(tetrender, tmp_path):
                                   image)
 
 
+@pytest.mark.parametrize("file_format", ["gmsh22", "gmsh", "medit"])
+def test_render_of_a_gmsh_or_medit_file_equals_the_cli_image(tetrender, tmp_path, file_format):
+    # A .msh (2.2 and 4.1) or Medit .mesh written by meshio, read by tetrender's reader from
+    # Python and from the command line: the same pixels; and the same as the numpy mesh.
+    points, tets, scalars = grid_mesh(5)
+    suffix = ".mesh" if file_format == "medit" else ".msh"
+    path = tmp_path / ("grid" + suffix)
+    data = {} if file_format == "medit" else {"f": scalars}
+    meshio.write(str(path), meshio.Mesh(points, [("tetra", tets)], point_data=data),
+                 file_format=file_format)
+    out = tmp_path / "cli.exr"
+    run_cli("render", path, "--size", "40x30", "--out", out, "--quiet", "--view", "iso")
+    mesh = tetrender.read(path)
+    assert mesh.tet_count == len(tets)
+    image = tetrender.render(mesh, size=(40, 30), view="iso")
+    np.testing.assert_array_equal(image[..., :3], tetrender.read_image(out)[..., :3])
+    assert mesh.total_volume == pytest.approx(1.0, rel=1e-12)
+    if data:  # (Medit files carry no point data: their scalar is constant, the image empty)
+        assert image[..., 3].max() > 0.1  # the view shows the mesh
+        from_arrays = tetrender.render(tetrender.Mesh(points, tets, scalars), size=(40, 30),
+                                       view="iso")
+        np.testing.assert_array_equal(from_arrays, image)
+
+
 def test_alpha_is_one_minus_transmittance(tetrender):
     # Over two backgrounds the written RGB differ by T·(b1 − b0): A must equal 1 − T.
     mesh = tetrender.Mesh(*grid_mesh(5))
