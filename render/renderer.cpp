@@ -29,11 +29,16 @@ Image render(const Camera& camera, const SegmentSource& source, const Integrator
   const size_t tileCount = size_t(tilesX) * tilesY;
   tbb::enumerable_thread_specific<Scratch> scratch;
   std::atomic<size_t> done{0};
+  std::atomic<bool> skipped{false};
   // The one parallel loop of the renderer: tiles, in any order, on any thread; one virtual
   // call per tile into the source, which streams each ray into its compositor.
   tbb::parallel_for(tbb::blocked_range<size_t>(0, tileCount, 1), [&](auto range) {
     Scratch& s = scratch.local();
     for (size_t t = range.begin(); t != range.end(); ++t) {
+      if (settings.cancel && settings.cancel->load(std::memory_order_relaxed)) {
+        skipped.store(true, std::memory_order_relaxed);
+        return;
+      }
       const int tx = int(t % tilesX), ty = int(t / tilesX);
       const TileRect tile{tx * kTile, ty * kTile, std::min(width, (tx + 1) * kTile),
                           std::min(height, (ty + 1) * kTile)};
@@ -45,6 +50,7 @@ Image render(const Camera& camera, const SegmentSource& source, const Integrator
   if (stats) {
     *stats = TraceStats{};
     stats->rays = uint64_t(width) * height;
+    stats->cancelled = skipped.load();
     for (const Scratch& s : scratch) {
       stats->segments += s.counts.segments;
       stats->integrated += s.counts.integrated;

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <vector>
@@ -19,6 +20,10 @@ struct RenderSettings {
   /// Called after each finished tile with (tiles done, tiles in all), from whichever worker
   /// finished it; may be empty. Must be thread-safe.
   std::function<void(size_t, size_t)> progress;
+  /// Polled before each tile; once it reads true, the tiles not yet started are skipped
+  /// (left transparent, C = 0, T = 1) and TraceStats::cancelled is set. May be null. Lets
+  /// an interactive caller drop a frame that a newer request has made stale.
+  const std::atomic<bool>* cancel = nullptr;
 };
 
 /// What a trace did.
@@ -28,6 +33,7 @@ struct TraceStats {
   uint64_t integrated = 0;  ///< crossings integrated before early termination stopped a ray
   uint64_t steps = 0;       ///< tets a walk stepped through, visible or not (0 for lists)
   double traceSeconds = 0.0;
+  bool cancelled = false;  ///< RenderSettings::cancel stopped the render: the image is partial
 };
 
 /// Traces every pixel: streams its crossings from `source` front to back (a list source

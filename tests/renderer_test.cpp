@@ -115,6 +115,56 @@ TEST(Renderer, SameImageWhateverTheThreadCount) {
   EXPECT_GT(sum, 10.0);  // the scene is not empty
 }
 
+// The cancellation hook of an interactive viewer: once the flag is raised, no further tile
+// starts; the tiles already done are exactly those of the full render, the rest stay
+// transparent, and the stats say the image is partial.
+TEST(Renderer, CancelFlagStopsBeforeTheNextTile) {
+  const TetMesh mesh = boxMesh({9, 8, 7}, {1, 1, 1}, GridSplit::kAlt5, [](const glm::dvec3& p) {
+    return std::sin(p.x) * std::cos(0.7 * p.y) + 0.1 * p.z;
+  });
+  const TransferFunction tf({{-1.0, {1, 1, 1}}}, {{-1.0, 0.5}});  // every pixel that hits: A > 0
+  CameraSpec spec;
+  spec.eye = {4, 3.5, 30};
+  spec.target = {4, 3.5, 3};
+  spec.width = 96;  // 6 × 6 tiles of 16, all of them on the mesh
+  spec.height = 96;
+  spec.fovDeg = 10;
+  const Camera camera(spec);
+  const auto source = makeSegmentSource(BackendKind::kWalk, mesh, camera, tf);
+  const Integrator integrator = makeIntegrator({IntegratorKind::kExact, 8, 0.5}, tf);
+  RenderSettings settings;
+  TraceStats fullStats;
+  const Image full = render(camera, *source, integrator, settings, &fullStats);
+  EXPECT_FALSE(fullStats.cancelled);
+
+  std::atomic<bool> cancel{false};
+  settings.cancel = &cancel;
+  settings.progress = [&cancel](size_t done, size_t) {
+    if (done == 3) cancel = true;
+  };
+  TraceStats stats;
+  Image partial;
+  tbb::task_arena(1).execute(
+      [&] { partial = render(camera, *source, integrator, settings, &stats); });
+  EXPECT_TRUE(stats.cancelled);
+  int tilesDone = 0, tilesEmpty = 0;
+  for (int ty = 0; ty < 6; ++ty)
+    for (int tx = 0; tx < 6; ++tx) {
+      bool same = true, empty = true;
+      for (int y = ty * 16; y < ty * 16 + 16; ++y)
+        for (int x = tx * 16; x < tx * 16 + 16; ++x)
+          for (int c = 0; c < 4; ++c) {
+            same = same && partial.pixel(x, y)[c] == full.pixel(x, y)[c];
+            empty = empty && partial.pixel(x, y)[c] == 0.0f;
+          }
+      ASSERT_TRUE(same || empty) << "tile " << tx << "," << ty;
+      tilesDone += same && !empty;
+      tilesEmpty += empty;
+    }
+  EXPECT_EQ(tilesDone, 3);
+  EXPECT_EQ(tilesEmpty, 33);
+}
+
 TEST(Renderer, EarlyTerminationErrorStaysBelowTheThreshold) {
   const TetMesh mesh =
       boxMesh({6, 6, 6}, {1, 1, 1}, GridSplit::kKuhn6, [](const glm::dvec3& p) { return p.z; });
