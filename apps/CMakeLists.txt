@@ -13,12 +13,32 @@ add_library(tet_app STATIC
   mesh_cmd.cpp
   bench_cmd.cpp
   svg_plot.cpp
+  view_cmd.cpp
+  http_server.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp
 )
 set_source_files_properties(default_scene.cpp PROPERTIES OBJECT_DEPENDS
   "${PROJECT_SOURCE_DIR}/meshes/fuel_64x64x64_uint8.raw")
 target_compile_definitions(tet_app PRIVATE
   TET_FUEL_RAW="${PROJECT_SOURCE_DIR}/meshes/fuel_64x64x64_uint8.raw")
 target_link_libraries(tet_app PUBLIC tet_render tet_io nlohmann_json::nlohmann_json TBB::tbb)
+
+# The viewer's page (apps/web/), compiled into the binary so that it runs from anywhere,
+# offline; and its HTTP server, cpp-httplib (Debian's build: a shared library, found by
+# pkg-config), used by http_server.cpp only.
+set(TET_WEB_FILES index.html viewer.js viewer.css presets.json)
+list(TRANSFORM TET_WEB_FILES PREPEND "${CMAKE_CURRENT_SOURCE_DIR}/web/" OUTPUT_VARIABLE _web_paths)
+list(JOIN TET_WEB_FILES "|" _web_names)
+add_custom_command(
+  OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp
+  COMMAND ${CMAKE_COMMAND} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp
+    -DBASE=${CMAKE_CURRENT_SOURCE_DIR}/web "-DFILES=${_web_names}"
+    -P ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
+  DEPENDS ${_web_paths} ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
+  COMMENT "Embedding the viewer's page (apps/web/)" VERBATIM)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib>=0.11)
+target_link_libraries(tet_app PRIVATE PkgConfig::HTTPLIB)
 
 add_executable(tetrender main.cpp)
 target_link_libraries(tetrender PRIVATE tet_app)

@@ -27,6 +27,9 @@ int meshCommand(const std::vector<std::string>& args);
 /// (docs/conventions.md §7).
 int benchCommand(const std::vector<std::string>& args);
 
+/// `tetrender view`: an interactive viewer served to a web browser (apps/view_cmd.cpp).
+int viewCommand(const std::vector<std::string>& args);
+
 /// Every subcommand, in the order `tetrender --help` lists them.
 const std::vector<CommandEntry>& commands();
 

@@ -16,6 +16,7 @@ const std::vector<CommandEntry>& commands() {
       {"compare", compareCommand, "every backend on one view, disagreements settled exactly"},
       {"check", checkCommand, "check a mesh: orientation, quality, topology (exit 0 valid)"},
       {"mesh", meshCommand, "tetrahedralise a closed surface with TetGen, with a field"},
+      {"view", viewCommand, "interactive viewer in a web browser, with a pixel inspector"},
       {"bench", benchCommand, "speed against error of every integrator on one scene"},
   };
   return kCommands;

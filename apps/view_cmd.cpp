@@ -1,0 +1,704 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+// `tetrender view`: an interactive viewer in the browser. The page (apps/web/, embedded in
+// the binary) asks this server for frames, pixel inspections and the reproducing command
+// line; the server holds the one mesh it was started with and its per-mesh structures.
+#include <oneapi/tbb/global_control.h>
+#include <oneapi/tbb/info.h>
+
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "apps/backend_compare.h"
+#include "apps/commands.h"
+#include "apps/http_server.h"
+#include "apps/scene.h"
+#include "apps/web_assets.h"
+#include "mesh/mesh_check.h"
+#include "render/renderer.h"
+#include "render/walk_mesh.h"
+
+namespace tet {
+namespace {
+
+/// The largest image side a request may ask for (and --size may give).
+constexpr int kMaxViewSide = 4096;
+/// Transfer-function knots a request may carry, per list.
+constexpr size_t kMaxKnots = 256;
+/// Clients (page loads) tracked at once for "one render in flight per client".
+constexpr size_t kMaxClients = 64;
+constexpr int kHistogramBins = 64;
+
+std::vector<cli::OptionSpec> viewOptionSpecs() {
+  auto specs = sceneOptionSpecs();
+  specs.push_back({"port", "N", "TCP port to listen on; 0: a free port chosen by the system", "0"});
+  specs.push_back({"listen", "ADDR",
+                   "address to listen on; anything but 127.0.0.1 is reachable from elsewhere "
+                   "(a warning is printed; the token is then all that guards the viewer)",
+                   "127.0.0.1"});
+  specs.push_back({"help", "", "show this help", ""});
+  return specs;
+}
+
+/// A request the viewer refuses: 400 with this one-line reason.
+struct BadRequest {
+  std::string reason;
+};
+
+std::string randomToken() {
+  unsigned char bytes[24];
+  std::ifstream urandom("/dev/urandom", std::ios::binary);
+  if (!urandom.read(reinterpret_cast<char*>(bytes), sizeof bytes))
+    throw std::runtime_error("/dev/urandom: cannot read the access token's random bytes");
+  static const char* kHex = "0123456789abcdef";
+  std::string token;
+  for (unsigned char b : bytes) {
+    token += kHex[b >> 4];
+    token += kHex[b & 15];
+  }
+  return token;
+}
+
+/// Compares in time that depends on the lengths only, not on where the texts differ.
+bool sameToken(const std::string& given, const std::string& token) {
+  if (given.size() != token.size()) return false;
+  unsigned char diff = 0;
+  for (size_t i = 0; i < token.size(); ++i) diff |= static_cast<unsigned char>(given[i] ^ token[i]);
+  return diff == 0;
+}
+
+std::string num(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+std::string vec3Text(const glm::dvec3& v) { return num(v.x) + "," + num(v.y) + "," + num(v.z); }
+
+std::vector<double> numberList(const std::string& name, const std::string& text, size_t maxCount) {
+  std::vector<double> values;
+  size_t start = 0;
+  if (text.empty()) throw BadRequest{"parameter '" + name + "' is empty"};
+  while (start <= text.size()) {
+    const size_t comma = std::min(text.find(',', start), text.size());
+    const auto v = cli::parseDouble(text.substr(start, comma - start));
+    if (!v)
+      throw BadRequest{"parameter '" + name + "': '" + text.substr(start, comma - start) +
+                       "' is not a finite number"};
+    values.push_back(*v);
+    if (values.size() > maxCount)
+      throw BadRequest{"parameter '" + name + "': more than " + std::to_string(maxCount) +
+                       " numbers"};
+    start = comma + 1;
+  }
+  return values;
+}
+
+/// The query of one request, each name at most once and only from the names allowed.
+class Query {
+ public:
+  Query(const std::vector<std::pair<std::string, std::string>>& params,
+        const std::set<std::string>& allowed) {
+    for (const auto& [name, value] : params) {
+      if (!allowed.count(name)) throw BadRequest{"unknown parameter '" + name + "'"};
+      if (!m_values.emplace(name, value).second)
+        throw BadRequest{"parameter '" + name + "' given twice"};
+    }
+  }
+  std::optional<std::string> text(const std::string& name) const {
+    auto it = m_values.find(name);
+    if (it == m_values.end()) return std::nullopt;
+    return it->second;
+  }
+  std::optional<double> number(const std::string& name, double lo, double hi) const {
+    auto t = text(name);
+    if (!t) return std::nullopt;
+    const auto v = cli::parseDouble(*t);
+    if (!v || *v < lo || *v > hi)
+      throw BadRequest{"parameter '" + name + "': '" + *t + "' is not a number in [" + num(lo) +
+                       ", " + num(hi) + "]"};
+    return v;
+  }
+  std::optional<int> integer(const std::string& name, int lo, int hi) const {
+    auto t = text(name);
+    if (!t) return std::nullopt;
+    char* end = nullptr;
+    errno = 0;
+    const long v = std::strtol(t->c_str(), &end, 10);
+    if (t->empty() || *end != '\0' || errno != 0 || v < lo || v > hi)
+      throw BadRequest{"parameter '" + name + "': '" + *t + "' is not an integer in [" +
+                       std::to_string(lo) + ", " + std::to_string(hi) + "]"};
+    return int(v);
+  }
+  std::optional<glm::dvec3> vec3(const std::string& name) const {
+    auto t = text(name);
+    if (!t) return std::nullopt;
+    const auto v = numberList(name, *t, 3);
+    if (v.size() != 3) throw BadRequest{"parameter '" + name + "': '" + *t + "' is not X,Y,Z"};
+    return glm::dvec3(v[0], v[1], v[2]);
+  }
+
+ private:
+  std::map<std::string, std::string> m_values;
+};
+
+/// Everything one frame or pixel request asks for.
+struct ViewRequest {
+  CameraSpec camera;
+  BackendKind backend = BackendKind::kWalk;
+  IntegratorSettings integrator;
+  double termination = 0.0;
+  glm::dvec3 background{0.0};
+  TransferFunction tf = TransferFunction::ramp(0.0, 1.0);
+  std::string client;
+  int x = -1, y = -1;
+};
+
+const std::set<std::string> kViewParams = {
+    "token",   "client",     "eye",     "target", "up",          "fov",   "ortho",  "size",
+    "backend", "integrator", "samples", "unit",   "termination", "color", "opacity"};
+
+/// One client's requests: a newer one raises the older one's flag and waits for it.
+struct ClientSlot {
+  std::mutex inFlight;
+  std::mutex flagMutex;
+  std::shared_ptr<std::atomic<bool>> current;
+};
+
+struct MeshSummary {
+  nlohmann::json check;
+  std::vector<uint64_t> histogram;
+};
+
+class ViewServer {
+ public:
+  ViewServer(Scene scene, std::vector<std::string> readerArgs, std::string meshPath)
+      : m_scene(std::move(scene)),
+        m_readerArgs(std::move(readerArgs)),
+        m_meshPath(std::move(meshPath)),
+        m_token(randomToken()) {
+    try {
+      m_walkMesh = std::make_shared<const WalkMesh>(m_scene.mesh);
+      m_scene.source.walkMesh = m_walkMesh;
+    } catch (const std::invalid_argument& e) {
+      m_walkUnavailable = e.what();
+    }
+    summarise();
+  }
+
+  const std::string& token() const { return m_token; }
+
+  HttpResponse handle(const HttpRequest& request) {
+    // The token first: without it, nothing, not even whether a path exists.
+    std::string given;
+    for (const auto& [name, value] : request.params)
+      if (name == "token") given = value;
+    if (!sameToken(given, m_token))
+      return {403, "text/plain; charset=utf-8", "missing or wrong token\n", {}};
+    try {
+      if (request.path == "/" || request.path == "/index.html") return page();
+      if (request.path == "/api/info") return json(info(Query(request.params, {"token"})));
+      if (request.path == "/api/render") return frame(parseView(request.params, false));
+      if (request.path == "/api/pixel") return json(inspect(parseView(request.params, true)));
+      if (request.path == "/api/scene") return json(sceneCommand(parseView(request.params, false)));
+      if (request.path.size() > 1) {
+        if (auto asset = findWebAsset(request.path.substr(1)))
+          return {200, std::string(asset->contentType), std::string(asset->bytes), {}};
+      }
+      return {404, "text/plain; charset=utf-8", "no such page: " + request.path + "\n", {}};
+    } catch (const BadRequest& e) {
+      return {400, "text/plain; charset=utf-8", e.reason + "\n", {}};
+    }
+  }
+
+ private:
+  static HttpResponse json(const nlohmann::json& j) {
+    return {200, "application/json", j.dump(), {}};
+  }
+
+  HttpResponse page() const {
+    auto asset = findWebAsset("index.html");
+    std::string html(asset->bytes);
+    for (size_t at; (at = html.find("__TOKEN__")) != std::string::npos;)
+      html.replace(at, 9, m_token);
+    HttpResponse r{200, "text/html; charset=utf-8", std::move(html), {}};
+    r.headers = {{"Content-Security-Policy",
+                  "default-src 'self'; img-src 'self' blob: data:; style-src 'self'; "
+                  "script-src 'self'; connect-src 'self'"},
+                 {"Referrer-Policy", "no-referrer"}};
+    return r;
+  }
+
+  void summarise() {
+    const MeshReport r = checkMesh(m_scene.mesh);
+    m_summary.check = {{"valid", r.valid()},
+                       {"defects", r.defectCount()},
+                       {"vertices", r.vertexCount},
+                       {"tets", r.tetCount},
+                       {"inverted", r.invertedTets.count},
+                       {"zero_volume", r.zeroVolumeTets.count},
+                       {"min_dihedral_deg", r.quality.minDihedralDeg},
+                       {"max_dihedral_deg", r.quality.maxDihedralDeg},
+                       {"slivers", r.quality.slivers},
+                       {"duplicate_vertices", r.duplicateVertices.count},
+                       {"non_manifold_faces", r.nonManifoldFaces.count},
+                       {"non_conforming_faces", r.nonConformingFaces.count},
+                       {"boundary_closed", r.boundaryClosed()},
+                       {"boundary_manifold", r.boundaryManifold()},
+                       {"components", r.components},
+                       {"seconds", r.seconds}};
+    m_summary.histogram.assign(kHistogramBins, 0);
+    const double lo = m_scene.mesh.scalarMin(), hi = m_scene.mesh.scalarMax();
+    for (double s : m_scene.mesh.scalars()) {
+      if (!std::isfinite(s)) continue;
+      const int bin = hi > lo ? int((s - lo) / (hi - lo) * kHistogramBins) : 0;
+      ++m_summary.histogram[std::clamp(bin, 0, kHistogramBins - 1)];
+    }
+  }
+
+  static nlohmann::json tfJson(const TransferFunction& tf) {
+    std::vector<double> rgb, points;
+    for (const auto& k : tf.colorKnots()) rgb.insert(rgb.end(), {k.s, k.rgb.r, k.rgb.g, k.rgb.b});
+    for (const auto& k : tf.opacityKnots()) points.insert(points.end(), {k.s, k.alpha, 0.5, 0.0});
+    return nlohmann::json::array({{{"Name", "tetrender view"},
+                                   {"ColorSpace", "RGB"},
+                                   {"RGBPoints", rgb},
+                                   {"Points", points}}});
+  }
+
+  nlohmann::json info(const Query&) const {
+    const CameraSpec& c = m_scene.camera;
+    const Bounds& b = m_scene.mesh.bounds();
+    nlohmann::json backends = nlohmann::json::array();
+    for (BackendKind k : kAllBackends) {
+      nlohmann::json entry = {{"name", backendName(k)}, {"available", true}};
+      if (k == BackendKind::kWalk && !m_walkUnavailable.empty())
+        entry = {{"name", backendName(k)}, {"available", false}, {"reason", m_walkUnavailable}};
+      backends.push_back(entry);
+    }
+    return {{"mesh", m_scene.meshLabel},
+            {"vertices", m_scene.mesh.vertexCount()},
+            {"tets", m_scene.mesh.tetCount()},
+            {"field", m_scene.mesh.scalarName()},
+            {"bounds_min", {b.lo.x, b.lo.y, b.lo.z}},
+            {"bounds_max", {b.hi.x, b.hi.y, b.hi.z}},
+            {"scalar_min", m_scene.mesh.scalarMin()},
+            {"scalar_max", m_scene.mesh.scalarMax()},
+            {"histogram", m_summary.histogram},
+            {"check", m_summary.check},
+            {"max_side", kMaxViewSide},
+            {"camera",
+             {{"eye", {c.eye.x, c.eye.y, c.eye.z}},
+              {"target", {c.target.x, c.target.y, c.target.z}},
+              {"up", {c.up.x, c.up.y, c.up.z}},
+              {"fov", c.fovDeg},
+              {"ortho", c.orthographic ? c.heightWorld : 0.0},
+              {"width", c.width},
+              {"height", c.height}}},
+            {"backend", backendName(m_scene.backend)},
+            {"backends", backends},
+            {"integrator", integratorName(m_scene.integrator.kind)},
+            {"samples", m_scene.integrator.samples},
+            {"unit_distance", m_scene.integrator.unitDistance},
+            {"termination", m_scene.render.termination},
+            {"background", {m_scene.background.r, m_scene.background.g, m_scene.background.b}},
+            {"transfer_function", tfJson(m_scene.tf)}};
+  }
+
+  ViewRequest parseView(const std::vector<std::pair<std::string, std::string>>& params,
+                        bool pixel) const {
+    std::set<std::string> allowed = kViewParams;
+    if (pixel) allowed.insert({"x", "y"});
+    const Query q(params, allowed);
+    ViewRequest r;
+    r.camera = m_scene.camera;
+    r.backend = m_scene.backend;
+    r.integrator = m_scene.integrator;
+    r.termination = m_scene.render.termination;
+    r.background = m_scene.background;
+    r.tf = m_scene.tf;
+    if (auto c = q.text("client")) {
+      const bool ok =
+          !c->empty() && c->size() <= 40 && std::all_of(c->begin(), c->end(), [](char ch) {
+            return std::isalnum(static_cast<unsigned char>(ch)) || ch == '-' || ch == '_';
+          });
+      if (!ok) throw BadRequest{"parameter 'client': '" + *c + "' is not 1 to 40 of [A-Za-z0-9_-]"};
+      r.client = *c;
+    }
+    if (auto v = q.vec3("eye")) r.camera.eye = *v;
+    if (auto v = q.vec3("target")) r.camera.target = *v;
+    if (auto v = q.vec3("up")) r.camera.up = *v;
+    if (auto v = q.number("fov", 1e-3, 179.0)) r.camera.fovDeg = *v;
+    if (auto v = q.number("ortho", 0.0, 1e300)) {
+      r.camera.orthographic = *v > 0.0;
+      if (*v > 0.0) r.camera.heightWorld = *v;
+    }
+    if (auto s = q.text("size")) {
+      const size_t xPos = s->find('x');
+      const auto w =
+          xPos == std::string::npos ? std::nullopt : cli::parseDouble(s->substr(0, xPos));
+      const auto h =
+          xPos == std::string::npos ? std::nullopt : cli::parseDouble(s->substr(xPos + 1));
+      if (!w || !h || *w != std::floor(*w) || *h != std::floor(*h) || *w < 1 || *h < 1)
+        throw BadRequest{"parameter 'size': '" + *s + "' is not WxH"};
+      if (*w > kMaxViewSide || *h > kMaxViewSide)
+        throw BadRequest{"parameter 'size': " + *s + " is larger than the limit of " +
+                         std::to_string(kMaxViewSide) + "x" + std::to_string(kMaxViewSide)};
+      r.camera.width = int(*w);
+      r.camera.height = int(*h);
+    }
+    try {
+      Camera check(r.camera);
+    } catch (const std::invalid_argument& e) {
+      throw BadRequest{std::string("camera: ") + e.what()};
+    }
+    if (auto b = q.text("backend")) {
+      auto kind = parseBackendKind(*b);
+      if (!kind)
+        throw BadRequest{"parameter 'backend': '" + *b + "' is not projection, bvh or walk"};
+      r.backend = *kind;
+    }
+    if (auto i = q.text("integrator")) {
+      auto kind = parseIntegratorKind(*i);
+      if (!kind)
+        throw BadRequest{"parameter 'integrator': '" + *i +
+                         "' is not samples, exact or preintegrated"};
+      r.integrator.kind = *kind;
+    }
+    if (auto n = q.integer("samples", 1, 1024)) r.integrator.samples = *n;
+    if (auto u = q.number("unit", 0.0, 1e300)) {
+      if (!(*u > 0.0)) throw BadRequest{"parameter 'unit': must be positive"};
+      r.integrator.unitDistance = *u;
+    }
+    if (auto t = q.number("termination", 0.0, 1.0)) r.termination = *t;
+    const auto color = q.text("color"), opacity = q.text("opacity");
+    if (color || opacity) {
+      std::vector<ColorKnot> colorKnots = r.tf.colorKnots();
+      std::vector<OpacityKnot> opacityKnots = r.tf.opacityKnots();
+      if (color) {
+        const auto v = numberList("color", *color, 4 * kMaxKnots);
+        if (v.size() % 4 != 0) throw BadRequest{"parameter 'color': not a list of s,r,g,b knots"};
+        colorKnots.clear();
+        for (size_t k = 0; k < v.size(); k += 4)
+          colorKnots.push_back({v[k], {v[k + 1], v[k + 2], v[k + 3]}});
+      }
+      if (opacity) {
+        const auto v = numberList("opacity", *opacity, 2 * kMaxKnots);
+        if (v.size() % 2 != 0) throw BadRequest{"parameter 'opacity': not a list of s,alpha knots"};
+        opacityKnots.clear();
+        for (size_t k = 0; k < v.size(); k += 2) opacityKnots.push_back({v[k], v[k + 1]});
+      }
+      try {
+        r.tf = TransferFunction(std::move(colorKnots), std::move(opacityKnots));
+      } catch (const std::invalid_argument& e) {
+        throw BadRequest{std::string("transfer function: ") + e.what()};
+      }
+    }
+    if (pixel) {
+      const auto x = q.integer("x", 0, r.camera.width - 1);
+      const auto y = q.integer("y", 0, r.camera.height - 1);
+      if (!x || !y) throw BadRequest{"parameters 'x' and 'y' are needed"};
+      r.x = *x;
+      r.y = *y;
+    }
+    return r;
+  }
+
+  /// Raises the flag of the client's request in flight, waits for it to end, and returns
+  /// the slot (locked) with this request's own flag.
+  struct Turn {
+    std::shared_ptr<ClientSlot> slot;
+    std::unique_lock<std::mutex> lock;
+    std::shared_ptr<std::atomic<bool>> cancel;
+  };
+  Turn takeTurn(const std::string& client) {
+    Turn turn;
+    turn.cancel = std::make_shared<std::atomic<bool>>(false);
+    if (client.empty()) return turn;  // no client id: nothing to cancel or wait for
+    {
+      std::lock_guard<std::mutex> lock(m_clientsMutex);
+      auto it = m_clients.find(client);
+      if (it == m_clients.end()) {
+        if (m_clients.size() >= kMaxClients) {
+          for (auto i = m_clients.begin(); i != m_clients.end();)
+            i = i->second.use_count() == 1 ? m_clients.erase(i) : std::next(i);
+        }
+        if (m_clients.size() >= kMaxClients) throw BadRequest{"too many clients at once"};
+        it = m_clients.emplace(client, std::make_shared<ClientSlot>()).first;
+      }
+      turn.slot = it->second;
+    }
+    {
+      std::lock_guard<std::mutex> lock(turn.slot->flagMutex);
+      if (turn.slot->current) turn.slot->current->store(true);
+      turn.slot->current = turn.cancel;
+    }
+    turn.lock = std::unique_lock<std::mutex>(turn.slot->inFlight);
+    return turn;
+  }
+
+  std::unique_ptr<SegmentSource> makeSource(BackendKind kind, const Camera& camera,
+                                            const TransferFunction& tf) const {
+    if (kind == BackendKind::kWalk && !m_walkUnavailable.empty())
+      throw BadRequest{"backend walk: " + m_walkUnavailable};
+    try {
+      return makeSegmentSource(kind, m_scene.mesh, camera, tf, m_scene.source);
+    } catch (const BackendUnavailable& e) {
+      throw BadRequest{std::string("backend ") + backendName(kind) + ": " + e.what()};
+    }
+  }
+
+  static double msSince(std::chrono::steady_clock::time_point start) {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+        .count();
+  }
+
+  HttpResponse frame(const ViewRequest& r) {
+    const Turn turn = takeTurn(r.client);
+    const auto start = std::chrono::steady_clock::now();
+    if (turn.cancel->load()) return {409, "text/plain; charset=utf-8", "superseded\n", {}};
+    const Camera camera(r.camera);
+    const auto source = makeSource(r.backend, camera, r.tf);
+    const Integrator integrator = makeIntegrator(r.integrator, r.tf);
+    const double prepareMs = msSince(start);
+    RenderSettings settings;
+    settings.termination = r.termination;
+    settings.cancel = turn.cancel.get();
+    TraceStats stats;
+    const Image image = render(camera, *source, integrator, settings, &stats);
+    if (stats.cancelled)
+      return {409, "text/plain; charset=utf-8", "superseded by a newer request\n", {}};
+    // RGBA8, C + T·background as the PNG that `render` writes (linear values, clamped).
+    const std::vector<float> rgb = image.composited(r.background);
+    std::string body(size_t(image.width) * image.height * 4, '\xff');
+    for (size_t i = 0; i < size_t(image.width) * image.height; ++i)
+      for (int c = 0; c < 3; ++c)
+        body[i * 4 + c] = char(std::lround(std::clamp(rgb[i * 3 + c], 0.0f, 1.0f) * 255.0f));
+    const SourceStats& s = source->stats();
+    HttpResponse res{200, "application/octet-stream", std::move(body), {}};
+    res.headers = {{"X-Width", std::to_string(image.width)},
+                   {"X-Height", std::to_string(image.height)},
+                   {"X-Frame-Ms", num(msSince(start))},
+                   {"X-Prepare-Ms", num(prepareMs)},
+                   {"X-Trace-Ms", num(stats.traceSeconds * 1e3)},
+                   {"X-Crossings", std::to_string(stats.segments)},
+                   {"X-Crossings-Integrated", std::to_string(stats.integrated)},
+                   {"X-Tets-Kept", std::to_string(s.tetsKept)},
+                   {"X-Culled-Opacity", std::to_string(s.tetsCulledOpacity)},
+                   {"X-Culled-View", std::to_string(s.tetsCulledView)},
+                   {"X-Culled-Degenerate", std::to_string(s.tetsCulledDegenerate)},
+                   {"X-Backend", source->name()}};
+    return res;
+  }
+
+  nlohmann::json inspect(const ViewRequest& r) {
+    const Turn turn = takeTurn(r.client);
+    const Camera camera(r.camera);
+    const Integrator integrator = makeIntegrator(r.integrator, r.tf);
+    RenderSettings settings;
+    settings.termination = r.termination;
+    std::vector<std::unique_ptr<SegmentSource>> sources;
+    nlohmann::json backends = nlohmann::json::array(), unavailable = nlohmann::json::array();
+    for (BackendKind kind : kAllBackends) {
+      std::unique_ptr<SegmentSource> source;
+      try {
+        source = makeSource(kind, camera, r.tf);
+      } catch (const BadRequest& e) {
+        unavailable.push_back(e.reason);
+        continue;
+      } catch (const std::invalid_argument& e) {
+        unavailable.push_back(std::string(backendName(kind)) + ": " + e.what());
+        continue;
+      }
+      const PixelTrace trace = tracePixel(*source, integrator, settings, r.x, r.y);
+      nlohmann::json crossings = nlohmann::json::array();
+      double t = 1.0;
+      for (size_t i = 0; i < trace.segments.size(); ++i) {
+        const Segment& seg = trace.segments[i];
+        const SegmentRadiance& rad = trace.radiance[i];
+        const bool composited = t >= settings.termination;
+        const glm::dvec3 added = composited ? t * rad.color : glm::dvec3(0.0);
+        crossings.push_back({{"tet", seg.tet},
+                             {"t_enter", seg.tEnter},
+                             {"t_exit", seg.tExit},
+                             {"s_enter", seg.sEnter},
+                             {"s_exit", seg.sExit},
+                             {"opacity", 1.0 - rad.transmittance},
+                             {"color", {rad.color.r, rad.color.g, rad.color.b}},
+                             {"transmittance_before", t},
+                             {"contributed", {added.r, added.g, added.b}},
+                             {"composited", composited}});
+        if (composited) t *= rad.transmittance;
+      }
+      const glm::dvec3 value = trace.color + trace.transmittance * r.background;
+      backends.push_back({{"backend", source->name()},
+                          {"crossings", crossings},
+                          {"color", {value.r, value.g, value.b}},
+                          {"alpha", 1.0 - trace.transmittance}});
+      sources.push_back(std::move(source));
+    }
+    std::vector<const SegmentSource*> pointers;
+    for (const auto& s : sources) pointers.push_back(s.get());
+    const CrossingComparison cmp = compareCrossings(m_scene.mesh, camera, pointers, 1 << 16,
+                                                    TileRect{r.x, r.y, r.x + 1, r.y + 1});
+    nlohmann::json disagreements = nlohmann::json::array();
+    for (const CrossingDisagreement& d : cmp.listed) {
+      nlohmann::json foundBy = nlohmann::json::array(), lengths = nlohmann::json::object();
+      for (size_t b = 0; b < cmp.backends.size(); ++b) {
+        if (d.foundBy & (1u << b)) foundBy.push_back(cmp.backends[b]);
+        lengths[cmp.backends[b]] = d.lengths[b];
+      }
+      disagreements.push_back({{"tet", d.tet},
+                               {"found_by", foundBy},
+                               {"lengths", lengths},
+                               {"exact", exactContactName(d.exact.contact)},
+                               {"exact_t_enter", d.exact.tEnter},
+                               {"exact_t_exit", d.exact.tExit},
+                               {"exact_length", d.exactLength()}});
+    }
+    const Ray ray = camera.pixelRay(r.x, r.y);
+    return {{"x", r.x},
+            {"y", r.y},
+            {"ray_origin", {ray.origin.x, ray.origin.y, ray.origin.z}},
+            {"ray_dir", {ray.dir.x, ray.dir.y, ray.dir.z}},
+            {"backends", backends},
+            {"unavailable", unavailable},
+            {"disagreements", disagreements},
+            {"agree", cmp.agrees()},
+            {"summary", cmp.summary()}};
+  }
+
+  /// The `tetrender render` command line that reproduces the view (the transfer function
+  /// goes to a file beside it, named in --tf).
+  nlohmann::json sceneCommand(const ViewRequest& r) const {
+    const std::string tfFile = "tetrender-view-tf.json";
+    std::vector<std::string> args = {"render"};
+    if (!m_meshPath.empty()) args.push_back(m_meshPath);
+    args.insert(args.end(), m_readerArgs.begin(), m_readerArgs.end());
+    const CameraSpec& c = r.camera;
+    args.insert(args.end(),
+                {"--eye", vec3Text(c.eye), "--target", vec3Text(c.target), "--up", vec3Text(c.up)});
+    if (c.orthographic)
+      args.insert(args.end(), {"--ortho-height", num(c.heightWorld)});
+    else
+      args.insert(args.end(), {"--fov", num(c.fovDeg)});
+    args.insert(args.end(),
+                {"--size", std::to_string(c.width) + "x" + std::to_string(c.height), "--backend",
+                 backendName(r.backend), "--integrator", integratorName(r.integrator.kind),
+                 "--samples", std::to_string(r.integrator.samples), "--unit-distance",
+                 num(r.integrator.unitDistance), "--termination", num(r.termination),
+                 "--background", vec3Text(r.background), "--tf", tfFile});
+    std::string line = "tetrender";
+    for (const auto& a : args)
+      line += " " + (a.find_first_of(" '\"$\\") == std::string::npos ? a : "'" + a + "'");
+    return {{"args", args},
+            {"command", line},
+            {"transfer_function_file", tfFile},
+            {"transfer_function", tfJson(r.tf)}};
+  }
+
+  Scene m_scene;
+  std::vector<std::string> m_readerArgs;
+  std::string m_meshPath;
+  std::string m_token;
+  std::shared_ptr<const WalkMesh> m_walkMesh;
+  std::string m_walkUnavailable;
+  MeshSummary m_summary;
+  std::mutex m_clientsMutex;
+  std::map<std::string, std::shared_ptr<ClientSlot>> m_clients;
+};
+
+volatile std::sig_atomic_t g_stopSignal = 0;
+extern "C" void onStopSignal(int sig) { g_stopSignal = sig; }
+
+}  // namespace
+
+int viewCommand(const std::vector<std::string>& words) {
+  const auto specs = viewOptionSpecs();
+  const cli::Args args(words, specs, 1);
+  if (args.has("help")) {
+    std::cout << cli::helpText(
+        "tetrender view [MESH] [render options] [--port N] [--listen ADDR]",
+        "Serves an interactive viewer of MESH (or the default scene) to a web browser: orbit,\n"
+        "pan and zoom with the mouse (a coarse frame while dragging, full size when still),\n"
+        "a transfer-function editor over the field's histogram, backend and integrator\n"
+        "choice, and a pixel inspector that lists the crossings of a pixel's ray for every\n"
+        "backend, disagreements settled by the exact test (as compare --pixel). Prints the\n"
+        "URL to open, http://127.0.0.1:PORT/?token=..., on one line; every request needs that\n"
+        "random token (403 otherwise). Listens on 127.0.0.1 only unless --listen is given;\n"
+        "serves only its own page and this one mesh; frames larger than 4096x4096 are\n"
+        "refused (400). Over SSH: ssh -L 8080:127.0.0.1:8080 HOST, run with --port 8080 there,\n"
+        "open the URL here. SIGINT or SIGTERM (Ctrl-C) stops it.",
+        specs);
+    return 0;
+  }
+  if (auto size = args.getSize("size");
+      size && (size->first > kMaxViewSide || size->second > kMaxViewSide))
+    throw std::runtime_error("--size: " + *args.get("size") +
+                             " is larger than the viewer's limit of " +
+                             std::to_string(kMaxViewSide) + "x" + std::to_string(kMaxViewSide));
+  const int port = args.getInt("port", 0, 65535).value_or(0);
+  const std::string address = args.get("listen").value_or("127.0.0.1");
+
+  std::vector<std::string> readerArgs;
+  for (const char* name : {"field", "dims", "type", "split", "spacing", "origin"})
+    if (auto v = args.get(name))
+      readerArgs.insert(readerArgs.end(), {std::string("--") + name, *v});
+  if (args.has("no-cull")) readerArgs.push_back("--no-cull");
+
+  Scene scene = loadScene(args);
+  const int threads = scene.threads > 0 ? scene.threads : tbb::info::default_concurrency();
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(threads));
+  const std::string meshPath = args.positional().empty() ? "" : args.positional()[0];
+  std::cerr << "tetrender view: " << scene.meshLabel << ", " << scene.mesh.tetCount()
+            << " tets; checking the mesh and building the walk\n";
+  ViewServer viewer(std::move(scene), readerArgs, meshPath);
+  HttpServer server([&viewer](const HttpRequest& r) { return viewer.handle(r); });
+  const int bound = server.bind(address, port);
+  if (address != "127.0.0.1" && address != "localhost" && address != "::1")
+    std::cerr << "tetrender view: warning: listening on " << address
+              << ", reachable from other machines; anyone with the URL can use the viewer\n";
+  const std::string host = address == "0.0.0.0" || address == "::" ? "127.0.0.1" : address;
+  std::printf("http://%s:%d/?token=%s\n",
+              host.find(':') != std::string::npos ? ("[" + host + "]").c_str() : host.c_str(),
+              bound, viewer.token().c_str());
+  std::fflush(stdout);
+
+  struct sigaction action {};
+  action.sa_handler = onStopSignal;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+  std::atomic<bool> served{false};
+  std::thread watcher([&server, &served] {
+    while (!served.load() && g_stopSignal == 0)
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    server.stop();
+  });
+  const bool ok = server.serve();
+  served = true;
+  watcher.join();
+  if (g_stopSignal != 0) {
+    std::cerr << "tetrender view: stopped (" << strsignal(g_stopSignal) << ")\n";
+    return 0;
+  }
+  if (!ok)
+    throw std::runtime_error("the HTTP server on " + address + ":" + std::to_string(bound) +
+                             " failed");
+  return 0;
+}
+
+}  // namespace tet
