@@ -337,13 +337,15 @@ WalkSource::WalkSource(std::shared_ptr<const WalkMesh> walk, const Camera& camer
     : RaySegmentSource(camera), m_walk(std::move(walk)) {
   const auto start = std::chrono::steady_clock::now();
   const TetMesh& mesh = m_walk->mesh();
+  auto visibility = std::make_shared<Visibility>();
+  std::vector<uint16_t>& flags = visibility->flags;
   const auto visible = contributionMask(mesh, tf, options.cull, m_stats);
-  m_flags.resize(mesh.tetCount());
+  flags.resize(mesh.tetCount());
   uint64_t kept = 0;
   for (size_t t = 0; t < mesh.tetCount(); ++t) {
     const bool flat = m_walk->flat(uint32_t(t));
-    m_flags[t] = uint16_t(rankCode(m_walk->record(uint32_t(t)).v) | (visible[t] ? kVisible : 0) |
-                          (flat ? kFlat : 0));
+    flags[t] = uint16_t(rankCode(m_walk->record(uint32_t(t)).v) | (visible[t] ? kVisible : 0) |
+                        (flat ? kFlat : 0));
     kept += visible[t] != 0;
   }
   m_stats.tetsKept = kept;
@@ -352,7 +354,7 @@ WalkSource::WalkSource(std::shared_ptr<const WalkMesh> walk, const Camera& camer
   // reaching a visible tet from outside that region, through a face, an edge or a vertex,
   // enters one of these.
   std::vector<uint8_t> separating(mesh.vertexCount(), 0);
-  const auto inRegion = [&](uint32_t t) { return (m_flags[t] & (kFlat | kVisible)) == kVisible; };
+  const auto inRegion = [&](uint32_t t) { return (flags[t] & (kFlat | kVisible)) == kVisible; };
   for (uint32_t t = 0; t < mesh.tetCount(); ++t) {
     if (!inRegion(t)) continue;
     const auto& rec = m_walk->record(t);
@@ -370,14 +372,36 @@ WalkSource::WalkSource(std::shared_ptr<const WalkMesh> walk, const Camera& camer
     if (separating[v[0]] || separating[v[1]] || separating[v[2]] || separating[v[3]])
       entryTets.push_back(t);
   }
-  m_entry = std::make_unique<EntryBvh>(mesh, std::move(entryTets));
+  visibility->entry = std::make_unique<EntryBvh>(mesh, std::move(entryTets));
+  m_visibility = std::move(visibility);
+  m_flags = m_visibility->flags.data();
+  m_entry = m_visibility->entry.get();
   m_stepBound = uint64_t(mesh.tetCount()) * 2 + 1024;
-  m_sharedOrigin = !camera.orthographic();
-  if (m_sharedOrigin) m_eyeTets = locate(camera.eye());
+  m_stats.memoryBytes = m_walk->memoryBytes() + m_visibility->flags.capacity() * sizeof(uint16_t) +
+                        m_entry->memoryBytes();
+  startView(camera);
   m_stats.buildSeconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  m_stats.memoryBytes =
-      m_walk->memoryBytes() + m_flags.capacity() * sizeof(uint16_t) + m_entry->memoryBytes();
+}
+
+WalkSource::WalkSource(const WalkSource& sameTf, const Camera& camera)
+    : RaySegmentSource(camera),
+      m_walk(sameTf.m_walk),
+      m_visibility(sameTf.m_visibility),
+      m_flags(sameTf.m_flags),
+      m_entry(sameTf.m_entry),
+      m_stepBound(sameTf.m_stepBound),
+      m_stats(sameTf.m_stats) {
+  const auto start = std::chrono::steady_clock::now();
+  startView(camera);
+  m_stats.buildSeconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+void WalkSource::startView(const Camera& camera) {
+  m_sharedOrigin = !camera.orthographic();
+  m_eyeTets.clear();
+  if (m_sharedOrigin) m_eyeTets = locate(camera.eye());
 }
 
 WalkSource::~WalkSource() = default;

@@ -40,6 +40,11 @@ class WalkSource final : public RaySegmentSource {
   /// `walk` may be shared between views; the mesh and transfer function must outlive it.
   WalkSource(std::shared_ptr<const WalkMesh> walk, const Camera& camera, const TransferFunction& tf,
              const SourceOptions& options);
+  /// Another view of `sameTf`'s mesh under the same transfer function and culling: shares
+  /// its per-transfer-function part (the visibility flags and the entry BVH, most of the
+  /// build time) and redoes only the per-view part (the tets that hold the eye). For an
+  /// interactive viewer, where the camera moves far more often than the transfer function.
+  WalkSource(const WalkSource& sameTf, const Camera& camera);
   ~WalkSource() override;
   WalkSource(const WalkSource&) = delete;
   WalkSource& operator=(const WalkSource&) = delete;
@@ -60,11 +65,18 @@ class WalkSource final : public RaySegmentSource {
 
  private:
   struct Walker;
+  /// What depends on the mesh and the transfer function only.
+  struct Visibility {
+    std::vector<uint16_t> flags;  // per tet: face-order code, visible, flat
+    std::unique_ptr<EntryBvh> entry;
+  };
+  void startView(const Camera& camera);
   std::shared_ptr<const WalkMesh> m_walk;
-  std::unique_ptr<EntryBvh> m_entry;
-  std::vector<uint16_t> m_flags;    // per tet: face-order code, visible, flat
-  bool m_sharedOrigin = false;      // perspective: every ray starts at the eye
-  std::vector<uint32_t> m_eyeTets;  // ... and these tets may hold it
+  std::shared_ptr<const Visibility> m_visibility;
+  const uint16_t* m_flags = nullptr;  // m_visibility->flags
+  const EntryBvh* m_entry = nullptr;  // m_visibility->entry
+  bool m_sharedOrigin = false;        // perspective: every ray starts at the eye
+  std::vector<uint32_t> m_eyeTets;    // ... and these tets may hold it
   uint64_t m_stepBound = 0;
   SourceStats m_stats;
 };

@@ -196,5 +196,33 @@ TEST(WalkSource, SameImageWhateverTheThreadCount) {
   EXPECT_EQ(one.rgba, two.rgba);
 }
 
+// A source built from another view's (the viewer's fast path when only the camera moves)
+// renders each new view exactly as a source built from scratch for it: from outside, from
+// inside the mesh (the eye's tets are per view) and orthographic.
+TEST(WalkSource, SharedTransferFunctionPartGivesTheSameImageForANewView) {
+  const TetMesh mesh = twoBlocks();
+  const auto walkMesh = std::make_shared<const WalkMesh>(mesh);
+  const Camera first = perspective({-6.0, 1.3, 1.7}, {10.0, 1.6, 1.4}, 24, 25.0);
+  const WalkSource base(walkMesh, first, kVisible, SourceOptions{});
+  const Integrator integ = makeIntegrator({IntegratorKind::kExact, 8, 0.5, 128}, kVisible);
+  CameraSpec ortho = perspective({3.5, 9.0, 1.5}, {3.5, 1.5, 1.5}, 24, 25.0).spec();
+  ortho.up = {0, 0, 1};
+  ortho.orthographic = true;
+  ortho.heightWorld = 5.0;
+  for (const Camera& next : {perspective({12.0, -4.0, 6.0}, {3.5, 1.5, 1.5}, 24, 30.0),
+                             perspective({1.4, 1.6, 1.3}, {9.0, 1.5, 1.5}, 24, 60.0),  // inside
+                             Camera(ortho)}) {
+    const WalkSource shared(base, next);
+    const WalkSource fresh(walkMesh, next, kVisible, SourceOptions{});
+    TraceStats a, b;
+    const Image one = render(next, shared, integ, RenderSettings{}, &a);
+    const Image two = render(next, fresh, integ, RenderSettings{}, &b);
+    EXPECT_EQ(one.rgba, two.rgba);
+    EXPECT_EQ(a.segments, b.segments);
+    EXPECT_GT(a.segments, 0u);
+    EXPECT_EQ(shared.stats().tetsKept, fresh.stats().tetsKept);
+  }
+}
+
 }  // namespace
 }  // namespace tet
