@@ -30,6 +30,7 @@
 #include "mesh/mesh_check.h"
 #include "render/renderer.h"
 #include "render/walk_mesh.h"
+#include "render/walk_source.h"
 
 namespace tet {
 namespace {
@@ -450,10 +451,41 @@ class ViewServer {
     return turn;
   }
 
-  std::unique_ptr<SegmentSource> makeSource(BackendKind kind, const Camera& camera,
-                                            const TransferFunction& tf) const {
-    if (kind == BackendKind::kWalk && !m_walkUnavailable.empty())
-      throw BadRequest{"backend walk: " + m_walkUnavailable};
+  static bool sameTransferFunction(const TransferFunction& a, const TransferFunction& b) {
+    const auto& ca = a.colorKnots();
+    const auto& cb = b.colorKnots();
+    const auto& oa = a.opacityKnots();
+    const auto& ob = b.opacityKnots();
+    return ca.size() == cb.size() && oa.size() == ob.size() &&
+           std::equal(ca.begin(), ca.end(), cb.begin(),
+                      [](const ColorKnot& x, const ColorKnot& y) {
+                        return x.s == y.s && x.rgb == y.rgb;
+                      }) &&
+           std::equal(oa.begin(), oa.end(), ob.begin(),
+                      [](const OpacityKnot& x, const OpacityKnot& y) {
+                        return x.s == y.s && x.alpha == y.alpha;
+                      });
+  }
+
+  /// The backend for one view. The walk keeps its per-transfer-function part (visibility
+  /// flags, entry BVH) from the last view with the same transfer function, so that a
+  /// camera move rebuilds only the per-view part.
+  std::shared_ptr<const SegmentSource> makeSource(BackendKind kind, const Camera& camera,
+                                                  const TransferFunction& tf) {
+    if (kind == BackendKind::kWalk) {
+      if (!m_walkUnavailable.empty()) throw BadRequest{"backend walk: " + m_walkUnavailable};
+      std::shared_ptr<const WalkSource> base;
+      {
+        std::lock_guard<std::mutex> lock(m_walkCacheMutex);
+        if (m_walkCache && sameTransferFunction(m_walkCacheTf, tf)) base = m_walkCache;
+      }
+      if (base) return std::make_shared<const WalkSource>(*base, camera);
+      auto fresh = std::make_shared<const WalkSource>(m_walkMesh, camera, tf, m_scene.source);
+      std::lock_guard<std::mutex> lock(m_walkCacheMutex);
+      m_walkCache = fresh;
+      m_walkCacheTf = tf;
+      return fresh;
+    }
     try {
       return makeSegmentSource(kind, m_scene.mesh, camera, tf, m_scene.source);
     } catch (const BackendUnavailable& e) {
@@ -510,10 +542,10 @@ class ViewServer {
     const Integrator integrator = makeIntegrator(r.integrator, r.tf);
     RenderSettings settings;
     settings.termination = r.termination;
-    std::vector<std::unique_ptr<SegmentSource>> sources;
+    std::vector<std::shared_ptr<const SegmentSource>> sources;
     nlohmann::json backends = nlohmann::json::array(), unavailable = nlohmann::json::array();
     for (BackendKind kind : kAllBackends) {
-      std::unique_ptr<SegmentSource> source;
+      std::shared_ptr<const SegmentSource> source;
       try {
         source = makeSource(kind, camera, r.tf);
       } catch (const BadRequest& e) {
@@ -617,6 +649,9 @@ class ViewServer {
   std::shared_ptr<const WalkMesh> m_walkMesh;
   std::string m_walkUnavailable;
   MeshSummary m_summary;
+  std::mutex m_walkCacheMutex;
+  std::shared_ptr<const WalkSource> m_walkCache;
+  TransferFunction m_walkCacheTf = TransferFunction::ramp(0.0, 1.0);
   std::mutex m_clientsMutex;
   std::map<std::string, std::shared_ptr<ClientSlot>> m_clients;
 };

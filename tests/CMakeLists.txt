@@ -77,3 +77,17 @@ tet_test(walk_source_test tet_render)
 tet_test(adversarial_rays_test tet_io TBB::tbb)
 tet_test(ray_tet_robustness_test tet_io)
 tet_test(hostile_inputs_test tet_app)
+
+# The viewer in a real browser (issue 12): tests/browser/viewer_test.mjs drives Debian's
+# Chromium (headless) with playwright-core against `tetrender view` on a free port.
+# scripts/install-deps.sh installs Chromium and Node.js and runs `npm ci` in tests/browser/
+# (node_modules, git-ignored). The test fails, saying so, when any of them is missing.
+find_program(TET_NODE NAMES node nodejs)
+if(NOT TET_NODE)
+  set(TET_NODE node)
+endif()
+add_test(NAME viewer_browser
+  COMMAND "${TET_NODE}" "${PROJECT_SOURCE_DIR}/tests/browser/viewer_test.mjs"
+    --tetrender "$<TARGET_FILE:tetrender>" --out "${CMAKE_CURRENT_BINARY_DIR}/browser"
+    --size 256x256 --frames 5)
+set_tests_properties(viewer_browser PROPERTIES TIMEOUT 600 LABELS browser)

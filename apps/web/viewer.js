@@ -665,6 +665,8 @@ async function start() {
     installPresets(presets);
     installTfEditor();
     installSave();
+    viewer.requestFrame = requestFrame;
+    viewer.orbit = orbit;
     drawTf();
     updateOverlay();
     await requestFrame(false);
