@@ -630,7 +630,8 @@ class ViewServer {
     args.insert(args.end(),
                 {"--size", std::to_string(c.width) + "x" + std::to_string(c.height), "--backend",
                  backendName(r.backend), "--integrator", integratorName(r.integrator.kind),
-                 "--samples", std::to_string(r.integrator.samples), "--unit-distance",
+                 "--samples", std::to_string(r.integrator.samples), "--table-size",
+                 std::to_string(r.integrator.tableSize), "--unit-distance",
                  num(r.integrator.unitDistance), "--termination", num(r.termination),
                  "--background", vec3Text(r.background), "--tf", tfFile});
     std::string line = "tetrender";
