@@ -45,15 +45,16 @@ HttpServer::HttpServer(HttpHandler handler) : m_impl(std::make_unique<Impl>()) {
   const HttpHandler* h = &m_impl->handler;
   server.Get(".*",
              [h](const httplib::Request& req, httplib::Response& res) { answer(*h, req, res); });
-  const auto refuse = [](const httplib::Request&, httplib::Response& res) {
-    res.status = 405;
-    res.set_content("only GET is served\n", "text/plain; charset=utf-8");
+  // Every method reaches the handler, which answers the token first (403) and then refuses
+  // what it does not serve (405).
+  const auto any = [h](const httplib::Request& req, httplib::Response& res) {
+    answer(*h, req, res);
   };
-  server.Post(".*", refuse);
-  server.Put(".*", refuse);
-  server.Delete(".*", refuse);
-  server.Patch(".*", refuse);
-  server.Options(".*", refuse);
+  server.Post(".*", any);
+  server.Put(".*", any);
+  server.Delete(".*", any);
+  server.Patch(".*", any);
+  server.Options(".*", any);
 }
 
 HttpServer::~HttpServer() { stop(); }

@@ -29,8 +29,8 @@ struct HttpResponse {
 using HttpHandler = std::function<HttpResponse(const HttpRequest&)>;
 
 /// A small HTTP/1.1 server: cpp-httplib (Debian libcpp-httplib-dev) lives in http_server.cpp
-/// only. GET and HEAD go to the one handler; request bodies are refused (413 beyond 0 bytes
-/// for methods other than GET), other methods get 405.
+/// only. Every request, whatever its method, goes to the one handler; request bodies are
+/// refused (413) before it is called.
 class HttpServer {
  public:
   explicit HttpServer(HttpHandler handler);

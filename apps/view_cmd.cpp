@@ -209,6 +209,8 @@ class ViewServer {
       if (name == "token") given = value;
     if (!sameToken(given, m_token))
       return {403, "text/plain; charset=utf-8", "missing or wrong token\n", {}};
+    if (request.method != "GET" && request.method != "HEAD")
+      return {405, "text/plain; charset=utf-8", "only GET is served\n", {{"Allow", "GET, HEAD"}}};
     try {
       if (request.path == "/" || request.path == "/index.html") return page();
       if (request.path == "/api/info") return json(info(Query(request.params, {"token"})));

@@ -91,3 +91,5 @@ add_test(NAME viewer_browser
     --tetrender "$<TARGET_FILE:tetrender>" --out "${CMAKE_CURRENT_BINARY_DIR}/browser"
     --size 256x256 --frames 5)
 set_tests_properties(viewer_browser PROPERTIES TIMEOUT 600 LABELS browser)
+tet_test(web_assets_test tet_app)
+target_compile_definitions(web_assets_test PRIVATE TET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -94,6 +94,10 @@ try {
     check(r.status === 400 && !r.text.includes('\n') && r.text.includes(word),
           `malformed ${query} -> ${r.status} "${r.text.slice(0, 120)}"`);
   }
+  for (const [path, want] of [['/api/info', 403], [`/api/info?token=${token}`, 405]]) {
+    const r = await fetch(base + path, {method: 'DELETE'});
+    check(r.status === want, `DELETE ${path.replace(token, '<token>')} -> ${r.status} (want ${want})`);
+  }
   const px = await status(`/api/pixel?token=${token}&x=100000&y=0`);
   check(px.status === 400, `pixel outside the image -> ${px.status} "${px.text}"`);
   const nf = await status(`/etc/passwd?token=${token}`);
