@@ -212,14 +212,19 @@ class ViewServer {
     if (request.method != "GET" && request.method != "HEAD")
       return {405, "text/plain; charset=utf-8", "only GET is served\n", {{"Allow", "GET, HEAD"}}};
     try {
-      if (request.path == "/" || request.path == "/index.html") return page();
+      if (request.path == "/" || request.path == "/index.html") {
+        const Query onlyToken(request.params, {"token"});
+        return page();
+      }
       if (request.path == "/api/info") return json(info(Query(request.params, {"token"})));
       if (request.path == "/api/render") return frame(parseView(request.params, false));
       if (request.path == "/api/pixel") return json(inspect(parseView(request.params, true)));
       if (request.path == "/api/scene") return json(sceneCommand(parseView(request.params, false)));
       if (request.path.size() > 1) {
-        if (auto asset = findWebAsset(request.path.substr(1)))
+        if (auto asset = findWebAsset(request.path.substr(1))) {
+          const Query onlyToken(request.params, {"token"});
           return {200, std::string(asset->contentType), std::string(asset->bytes), {}};
+        }
       }
       return {404, "text/plain; charset=utf-8", "no such page: " + request.path + "\n", {}};
     } catch (const BadRequest& e) {

@@ -98,6 +98,10 @@ try {
     const r = await fetch(base + path, {method: 'DELETE'});
     check(r.status === want, `DELETE ${path.replace(token, '<token>')} -> ${r.status} (want ${want})`);
   }
+  for (const path of [`/?token=${token}&dir=/etc`, `/viewer.js?token=${token}&file=x`]) {
+    const r = await status(path);
+    check(r.status === 400, `page and assets take the token only: ${path.replace(token, '<token>')} -> ${r.status} "${r.text}"`);
+  }
   const px = await status(`/api/pixel?token=${token}&x=100000&y=0`);
   check(px.status === 400, `pixel outside the image -> ${px.status} "${px.text}"`);
   const nf = await status(`/etc/passwd?token=${token}`);
