@@ -22,7 +22,7 @@
 #include <sstream>
 #include <thread>
 
-#include "apps/backend_compare.h"
+#include "tetrender/compare.h"
 #include "apps/commands.h"
 #include "apps/http_server.h"
 #include "apps/scene.h"
