@@ -137,3 +137,19 @@ target_compile_definitions(gmsh_files_test PRIVATE TET_MESHES_DIR="${PROJECT_SOU
 add_dependencies(gmsh_files_test tetrender)
 add_test(NAME gmsh_files_test COMMAND gmsh_files_test)
 set_tests_properties(gmsh_files_test PROPERTIES TIMEOUT 300)
+
+# The viewer in a real browser (issue 12): tests/browser/viewer_test.mjs drives Debian's
+# Chromium (headless) with playwright-core against `tetrender view` on a free port.
+# scripts/install-deps.sh installs Chromium and Node.js and runs `npm ci` in tests/browser/
+# (node_modules, git-ignored). The test fails, saying so, when any of them is missing.
+find_program(TET_NODE NAMES node nodejs)
+if(NOT TET_NODE)
+  set(TET_NODE node)
+endif()
+add_test(NAME viewer_browser
+  COMMAND "${TET_NODE}" "${PROJECT_SOURCE_DIR}/tests/browser/viewer_test.mjs"
+    --tetrender "$<TARGET_FILE:tetrender>" --out "${CMAKE_CURRENT_BINARY_DIR}/browser"
+    --size 256x256 --frames 5)
+set_tests_properties(viewer_browser PROPERTIES TIMEOUT 600 LABELS browser)
+tet_test(web_assets_test tet_app)
+target_compile_definitions(web_assets_test PRIVATE TET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -108,7 +108,8 @@ std::string relativePath(const std::string& path, const std::string& baseDir) {
   std::error_code ec;
   const fs::path abs = fs::absolute(path, ec);
   if (ec) return path;
-  const fs::path base = fs::absolute(baseDir.empty() ? "." : baseDir, ec);
+  if (baseDir.empty()) return abs.lexically_normal().string();
+  const fs::path base = fs::absolute(baseDir, ec);
   if (ec) return abs.string();
   const fs::path rel = abs.lexically_normal().lexically_relative(base.lexically_normal());
   return rel.empty() ? abs.string() : rel.string();
@@ -245,7 +246,8 @@ std::string sceneJson(const SceneSpec& spec, const Scene& scene, const std::stri
 }
 
 void writeSceneFile(const std::string& path, const SceneSpec& spec, const Scene& scene) {
-  writeTextFile(path, sceneJson(spec, scene, fs::path(path).parent_path().string()));
+  const fs::path dir = fs::path(path).parent_path();
+  writeTextFile(path, sceneJson(spec, scene, dir.empty() ? "." : dir.string()));
 }
 
 }  // namespace tet

@@ -28,7 +28,7 @@ SceneSpec parseSceneJson(const std::string& text, const std::string& source,
 /// The scene file that reproduces `scene` as rendered: the mesh and reader settings of
 /// `spec`, and every resolved value of `scene` (camera, transfer function inline, unit
 /// distance, ...). Paths are written relative to `baseDir` (the folder of the file it goes
-/// into) when they can be.
+/// into) when they can be; an empty `baseDir` writes them absolute.
 std::string sceneJson(const SceneSpec& spec, const Scene& scene, const std::string& baseDir);
 
 /// Writes sceneJson() to `path` atomically (nothing is left half-written on failure).
