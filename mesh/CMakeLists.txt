@@ -9,6 +9,7 @@ add_library(tet_mesh
   cgal_checks.cpp
   exact_intersection.cpp
   cell_split.cpp
+  kd_partition.cpp
 )
 target_link_libraries(tet_mesh PUBLIC tet_flags glm::glm PRIVATE TBB::tbb CGAL::CGAL)
 # The surface model, and the TetGen front end: the only file that includes <tetgen.h>.

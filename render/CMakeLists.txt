@@ -12,6 +12,7 @@ add_library(tet_render
   preintegrated_integrator.cpp
   image.cpp
   image_metrics.cpp
+  image_composite.cpp
   segment_source.cpp
   cull_mask.cpp
   view_cull.cpp
