@@ -13,6 +13,7 @@ add_library(tet_app STATIC
   mesh_cmd.cpp
   bench_cmd.cpp
   svg_plot.cpp
+  partition_cmd.cpp
 )
 set_source_files_properties(default_scene.cpp PROPERTIES OBJECT_DEPENDS
   "${PROJECT_SOURCE_DIR}/meshes/fuel_64x64x64_uint8.raw")

@@ -27,6 +27,10 @@ int meshCommand(const std::vector<std::string>& args);
 /// (docs/conventions.md §7).
 int benchCommand(const std::vector<std::string>& args);
 
+/// `tetrender partition`: a mesh as K spatially coherent pieces of a .pvtu
+/// (apps/partition_cmd.cpp).
+int partitionCommand(const std::vector<std::string>& args);
+
 /// Every subcommand, in the order `tetrender --help` lists them.
 const std::vector<CommandEntry>& commands();
 

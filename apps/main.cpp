@@ -17,6 +17,7 @@ const std::vector<CommandEntry>& commands() {
       {"check", checkCommand, "check a mesh: orientation, quality, topology (exit 0 valid)"},
       {"mesh", meshCommand, "tetrahedralise a closed surface with TetGen, with a field"},
       {"bench", benchCommand, "speed against error of every integrator on one scene"},
+      {"partition", partitionCommand, "write a mesh as K pieces of a ParaView .pvtu"},
   };
   return kCommands;
 }

@@ -17,6 +17,7 @@ add_library(tet_io
   vtk_dataset.cpp
   vtk_legacy.cpp
   vtk_xml.cpp
+  pvtu.cpp
 )
 target_link_libraries(tet_io PUBLIC tet_mesh tet_render PRIVATE nlohmann_json::nlohmann_json
   OpenImageIO::OpenImageIO pugixml::pugixml ZLIB::ZLIB)

@@ -7,6 +7,7 @@
 
 #include "io/surface_files.h"
 #include "io/surface_mesh.h"
+#include "io/pvtu.h"
 #include "io/tetgen_files.h"
 #include "io/vtk_legacy.h"
 #include "io/vtk_xml.h"
@@ -22,6 +23,7 @@ TetMesh readMesh(const std::string& path, const MeshReadOptions& options) {
   if (surfaceFormatOf(path)) return meshSurfaceFile(path, options.field, options.tetgen).mesh;
   if (ext == ".vtk") return readVtkLegacy(path, options.field, options.raw.split);
   if (ext == ".vtu" || ext == ".vts") return readVtkXml(path, options.field, options.raw.split);
+  if (ext == ".pvtu") return readVtuPieces(readPvtuIndex(path), options.field);
   throw std::runtime_error(path + ": unknown mesh format '" + ext + "'");
 }
 

@@ -328,6 +328,48 @@ std::vector<TetSoup> KdPartition::cut(const TetMesh& mesh) const {
   return out;
 }
 
+int KdPartition::regionOf(const glm::dvec3& p) const {
+  if (m_nodes.empty()) return 0;
+  int n = 0;
+  while (m_nodes[n].below >= 0) {
+    const Node& node = m_nodes[n];
+    n = p[node.plane.axis] <= node.plane.position ? node.below : node.above;
+  }
+  return m_nodes[n].region;
+}
+
+std::vector<TetMesh> KdPartition::pieces(const TetMesh& mesh) const {
+  const int count = std::max(m_regions, 1);
+  std::vector<std::vector<Tet>> tets(static_cast<size_t>(count));
+  for (size_t t = 0; t < mesh.tetCount(); ++t) {
+    const auto q = mesh.tetPoints(t);
+    tets[size_t(regionOf(0.25 * (q[0] + q[1] + q[2] + q[3])))].push_back(mesh.tets()[t]);
+  }
+  std::vector<TetMesh> out;
+  constexpr uint32_t kUnused = std::numeric_limits<uint32_t>::max();
+  std::vector<uint32_t> local(mesh.vertexCount(), kUnused);
+  for (auto& group : tets) {
+    std::vector<glm::dvec3> positions;
+    std::vector<double> scalars;
+    std::vector<uint32_t> used;
+    for (Tet& t : group) {
+      for (uint32_t& v : t) {
+        if (local[v] == kUnused) {
+          local[v] = uint32_t(positions.size());
+          positions.push_back(mesh.positions()[v]);
+          scalars.push_back(mesh.scalars()[v]);
+          used.push_back(v);
+        }
+        v = local[v];
+      }
+    }
+    for (uint32_t v : used) local[v] = kUnused;
+    out.emplace_back(std::move(positions), std::move(group), std::move(scalars), mesh.scalarName());
+    group = {};
+  }
+  return out;
+}
+
 std::vector<glm::dvec3> sampleCentroids(const TetMesh& mesh, size_t stride) {
   stride = std::max<size_t>(stride, 1);
   std::vector<glm::dvec3> out;

@@ -75,6 +75,14 @@ class KdPartition {
   /// Front to back along a viewing direction (orthographic cameras).
   std::vector<int> visibilityOrderAlong(const glm::dvec3& direction) const;
 
+  /// The region holding point `p` (a point on a split plane: the region below it).
+  int regionOf(const glm::dvec3& p) const;
+
+  /// The tets of `mesh` grouped by the region of their centroid, uncut, each group with only
+  /// the vertices it uses (positions and scalars bit for bit): spatially coherent pieces
+  /// of the same mesh, for writing a parallel file.
+  std::vector<TetMesh> pieces(const TetMesh& mesh) const;
+
   /// Every tet of `mesh` cut exactly into the regions: element r holds region r's tets.
   std::vector<TetSoup> cut(const TetMesh& mesh) const;
 
