@@ -53,6 +53,12 @@ endif()
 add_subdirectory(mesh)
 add_subdirectory(render)
 add_subdirectory(io)
+# MPI (Open MPI from Debian) for sort-last rendering: tet_parallel and tetrender-mpi are
+# built only when it is found; everything else builds without it.
+find_package(MPI COMPONENTS CXX)
+if(MPI_CXX_FOUND)
+  add_subdirectory(parallel)
+endif()
 add_subdirectory(apps)
 
 if(TET_BUILD_TESTS)

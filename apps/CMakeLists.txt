@@ -24,3 +24,10 @@ target_link_libraries(tet_app PUBLIC tet_render tet_io nlohmann_json::nlohmann_j
 add_executable(tetrender main.cpp)
 target_link_libraries(tetrender PRIVATE tet_app)
 install(TARGETS tetrender RUNTIME DESTINATION bin)
+
+# The MPI renderer, a separate executable so that tetrender itself never links MPI.
+if(TARGET tet_parallel)
+  add_executable(tetrender-mpi mpi_main.cpp)
+  target_link_libraries(tetrender-mpi PRIVATE tet_app tet_parallel)
+  install(TARGETS tetrender-mpi RUNTIME DESTINATION bin)
+endif()

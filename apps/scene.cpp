@@ -90,22 +90,29 @@ std::pair<int, int> imageSizeOption(const cli::Args& args) {
 
 Scene loadScene(const cli::Args& args) {
   Scene scene;
-  const auto [width, height] = imageSizeOption(args);  // before any work
+  imageSizeOption(args);  // before any work
   const auto start = std::chrono::steady_clock::now();
   const bool isDefault = args.positional().empty();
   if (isDefault) {
     scene.meshLabel = "default scene (fuel 64³, alt5)";
     scene.mesh = defaultSceneMesh();
-    scene.tf = defaultSceneTransferFunction();
   } else {
     const std::string& path = args.positional()[0];
     scene.meshLabel = path;
     scene.mesh = readMesh(path, meshReadOptions(args));
-    scene.tf = TransferFunction::ramp(scene.mesh.scalarMin(), scene.mesh.scalarMax());
   }
   scene.loadSeconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  applySceneOptions(args, isDefault, scene.mesh.bounds(), scene.mesh.scalarMin(),
+                    scene.mesh.scalarMax(), scene);
+  return scene;
+}
 
+void applySceneOptions(const cli::Args& args, bool isDefault, const Bounds& bounds,
+                       double scalarMin, double scalarMax, Scene& scene) {
+  const auto [width, height] = imageSizeOption(args);
+  scene.tf = isDefault ? defaultSceneTransferFunction()
+                       : TransferFunction::ramp(scalarMin, scalarMax);
   if (auto tf = args.get("tf")) scene.tf = readTransferFunction(*tf);
 
   const double fov = args.getDouble("fov").value_or(30.0);
@@ -113,7 +120,7 @@ Scene loadScene(const cli::Args& args) {
   // ParaView's default view: down −Z with +Y up, the whole bounding box in view.
   scene.camera = isDefault
                      ? defaultSceneCamera(width, height, fov)
-                     : fitCamera(scene.mesh.bounds(), glm::dvec3(0, 0, 1), up, fov, width, height);
+                     : fitCamera(bounds, glm::dvec3(0, 0, 1), up, fov, width, height);
   if (isDefault && args.has("up")) scene.camera.up = up;
   const glm::dvec3 defaultTarget = scene.camera.target;
   const auto eye = args.getVec3("eye");
@@ -148,7 +155,7 @@ Scene loadScene(const cli::Args& args) {
   scene.integrator.samples = args.getInt("samples", 1, 1 << 20).value_or(8);
   scene.integrator.tableSize =
       args.getInt("table-size", 2, PreintegratedIntegrator::kMaxTableSize).value_or(128);
-  const double diag = scene.mesh.bounds().diagonal();
+  const double diag = bounds.diagonal();
   scene.integrator.unitDistance = diag > 0.0 ? diag / 100.0 : 1.0;
   if (auto u = args.getDouble("unit-distance")) {
     if (!(*u > 0.0))
@@ -164,7 +171,6 @@ Scene loadScene(const cli::Args& args) {
   }
   scene.source.cull = !args.has("no-cull");
   scene.threads = args.getInt("threads", 1, 1024).value_or(0);
-  return scene;
 }
 
 }  // namespace tet

@@ -53,6 +53,13 @@ std::pair<int, int> imageSizeOption(const cli::Args& args);
 /// (imageSizeOption) before loading anything.
 Scene loadScene(const cli::Args& args);
 
+/// Applies every option of `args` but the mesh (transfer function, camera, backend,
+/// integrator, …) to `scene`, with the defaults taken from a mesh of these `bounds` and
+/// scalar range (the default scene's own when `isDefault`). loadScene() calls it with the
+/// mesh it loaded; under MPI each process holds one region and passes the whole mesh's.
+void applySceneOptions(const cli::Args& args, bool isDefault, const Bounds& bounds,
+                       double scalarMin, double scalarMax, Scene& scene);
+
 /// A camera that shows the whole of `bounds`: looking at its centre from `direction`
 /// (target → eye), far enough that its bounding sphere fits the field of view.
 CameraSpec fitCamera(const Bounds& bounds, const glm::dvec3& direction, const glm::dvec3& up,

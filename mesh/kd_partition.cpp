@@ -40,8 +40,21 @@ struct Piece {
   }
 };
 
+// At most 3 tets on each side of one cut: a fixed buffer, no allocation per tet.
+struct LocalTets {
+  std::array<std::array<glm::dvec3, 4>, 3> p;
+  std::array<std::array<double, 4>, 3> s;
+  int n = 0;
+  void append(const std::array<glm::dvec3, 4>& q, const std::array<double, 4>& v) {
+    p[n] = q;
+    s[n] = v;
+    ++n;
+  }
+};
+
+template <class Sink>
 void emit(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c, const glm::dvec3& d,
-          double sa, double sb, double sc, double sd, TetSoup& out) {
+          double sa, double sb, double sc, double sd, Sink& out) {
   if (orient3d(a, b, c, d) < 0.0) {
     out.append({a, b, d, c}, {sa, sb, sd, sc});
   } else {
@@ -50,9 +63,11 @@ void emit(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c, const g
 }
 
 // Splits `piece` (a wedge of 6 corners in VTK order, or a pyramid of 5) into tets.
-void emitPiece(const Piece& piece, TetSoup& out) {
+template <class Sink>
+void emitPiece(const Piece& piece, Sink& out) {
   const auto rank = piece.ranks();
-  std::vector<Tet> tets;
+  thread_local std::vector<Tet> tets;
+  tets.clear();
   if (piece.n == 6) {
     splitWedge({rank[0], rank[1], rank[2], rank[3], rank[4], rank[5]}, tets);
   } else {
@@ -70,10 +85,21 @@ void emitPiece(const Piece& piece, TetSoup& out) {
 // The tet's part on one side: `keep` the corners strictly on that side, `on` those on the
 // plane, `other` those strictly on the other side; cut[i][j] is the point on edge
 // keep[i]–other[j].
+struct Corners {
+  int index[4];
+  int n = 0;
+  bool empty() const { return n == 0; }
+  size_t size() const { return size_t(n); }
+  int operator[](int i) const { return index[i]; }
+  void push_back(int i) { index[n++] = i; }
+  const int* begin() const { return index; }
+  const int* end() const { return index + n; }
+};
+
+template <class Sink>
 void emitSide(const std::array<glm::dvec3, 4>& p, const std::array<double, 4>& s,
-              const std::vector<int>& keep, const std::vector<int>& on,
-              const std::vector<int>& other, const glm::dvec3 (&cutP)[4][4],
-              const double (&cutS)[4][4], TetSoup& out) {
+              const Corners& keep, const Corners& on, const Corners& other,
+              const glm::dvec3 (&cutP)[4][4], const double (&cutS)[4][4], Sink& out) {
   if (keep.empty()) return;
   if (keep.size() == 1) {  // a tet: the corner, the plane corners and the cut points
     Piece t;
@@ -115,6 +141,33 @@ void emitSide(const std::array<glm::dvec3, 4>& p, const std::array<double, 4>& s
   emitPiece(w, out);
 }
 
+template <class Sink>
+void cutInto(const std::array<glm::dvec3, 4>& p, const std::array<double, 4>& s,
+             const AxisPlane& plane, Sink& below, Sink& above) {
+  Corners lo, hi, on;
+  for (int i = 0; i < 4; ++i) {
+    const double d = p[i][plane.axis] - plane.position;
+    (d < 0.0 ? lo : d > 0.0 ? hi : on).push_back(i);
+  }
+  if (hi.empty()) return below.append(p, s);
+  if (lo.empty()) return above.append(p, s);
+  glm::dvec3 cutP[4][4];
+  double cutS[4][4];
+  for (int a : lo) {
+    for (int b : hi) {
+      // The edge point from its below end a to its above end b, the same in every tet.
+      const double t = (plane.position - p[a][plane.axis]) / (p[b][plane.axis] - p[a][plane.axis]);
+      glm::dvec3 q = p[a] + t * (p[b] - p[a]);
+      q[plane.axis] = plane.position;
+      const double v = s[a] + t * (s[b] - s[a]);
+      cutP[a][b] = cutP[b][a] = q;
+      cutS[a][b] = cutS[b][a] = v;
+    }
+  }
+  emitSide(p, s, lo, on, hi, cutP, cutS, below);
+  emitSide(p, s, hi, on, lo, cutP, cutS, above);
+}
+
 // Open-addressing table from (position, scalar) bits to a vertex number.
 class WeldTable {
  public:
@@ -147,13 +200,17 @@ class WeldTable {
     return bits(a.x) == bits(b.x) && bits(a.y) == bits(b.y) && bits(a.z) == bits(b.z) &&
            bits(sa) == bits(sb);
   }
+  static uint64_t mix(uint64_t h) {  // MurmurHash3's fmix64: every input bit reaches the low bits
+    h ^= h >> 33;
+    h *= 0xff51afd7ed558ccdull;
+    h ^= h >> 33;
+    h *= 0xc4ceb9fe1a85ec53ull;
+    return h ^ (h >> 33);
+  }
   static size_t hash(const glm::dvec3& p, double s) {
-    uint64_t h = 0x9e3779b97f4a7c15ull;
-    for (uint64_t b : {bits(p.x), bits(p.y), bits(p.z), bits(s)}) {
-      h ^= b + 0x9e3779b97f4a7c15ull + (h << 6) + (h >> 2);
-      h *= 0xff51afd7ed558ccdull;
-    }
-    return size_t(h ^ (h >> 33));
+    uint64_t h = 0;
+    for (uint64_t b : {bits(p.x), bits(p.y), bits(p.z), bits(s)}) h = mix(h ^ b) + 0x9e3779b97f4a7c15ull;
+    return size_t(h);
   }
   void grow(const std::vector<glm::dvec3>& positions, const std::vector<double>& scalars) {
     m_slots.assign(m_slots.size() * 2, kEmpty);
@@ -173,6 +230,11 @@ void TetSoup::append(const std::array<glm::dvec3, 4>& p, const std::array<double
   scalars.insert(scalars.end(), s.begin(), s.end());
 }
 
+void cutTet(const std::array<glm::dvec3, 4>& p, const std::array<double, 4>& s,
+            const AxisPlane& plane, TetSoup& below, TetSoup& above) {
+  cutInto(p, s, plane, below, above);
+}
+
 double TetSoup::volume() const {
   double sum = 0.0;
   for (size_t t = 0; t < tetCount(); ++t) {
@@ -190,32 +252,6 @@ double TetSoup::scalarIntegral() const {
     sum += std::abs(orient3d(q[0], q[1], q[2], q[3])) / 6.0 * 0.25 * (v[0] + v[1] + v[2] + v[3]);
   }
   return sum;
-}
-
-void cutTet(const std::array<glm::dvec3, 4>& p, const std::array<double, 4>& s,
-            const AxisPlane& plane, TetSoup& below, TetSoup& above) {
-  std::vector<int> lo, hi, on;
-  for (int i = 0; i < 4; ++i) {
-    const double d = p[i][plane.axis] - plane.position;
-    (d < 0.0 ? lo : d > 0.0 ? hi : on).push_back(i);
-  }
-  if (hi.empty()) return below.append(p, s);
-  if (lo.empty()) return above.append(p, s);
-  glm::dvec3 cutP[4][4];
-  double cutS[4][4];
-  for (int a : lo) {
-    for (int b : hi) {
-      // The edge point from its below end a to its above end b, the same in every tet.
-      const double t = (plane.position - p[a][plane.axis]) / (p[b][plane.axis] - p[a][plane.axis]);
-      glm::dvec3 q = p[a] + t * (p[b] - p[a]);
-      q[plane.axis] = plane.position;
-      const double v = s[a] + t * (s[b] - s[a]);
-      cutP[a][b] = cutP[b][a] = q;
-      cutS[a][b] = cutS[b][a] = v;
-    }
-  }
-  emitSide(p, s, lo, on, hi, cutP, cutS, below);
-  emitSide(p, s, hi, on, lo, cutP, cutS, above);
 }
 
 KdPartition::KdPartition(const Bounds& bounds, std::vector<glm::dvec3> centroids, int regions)
@@ -303,27 +339,21 @@ void KdPartition::cutDown(int n, const std::array<glm::dvec3, 4>& p, const std::
                           std::vector<TetSoup>& out) const {
   const Node& node = m_nodes[n];
   if (node.below < 0) return out[size_t(node.region)].append(p, s);
-  TetSoup below, above;
-  cutTet(p, s, node.plane, below, above);
-  for (size_t t = 0; t < below.tetCount(); ++t) {
-    cutDown(node.below, {below.points[4 * t], below.points[4 * t + 1], below.points[4 * t + 2],
-                         below.points[4 * t + 3]},
-            {below.scalars[4 * t], below.scalars[4 * t + 1], below.scalars[4 * t + 2],
-             below.scalars[4 * t + 3]},
-            out);
-  }
-  for (size_t t = 0; t < above.tetCount(); ++t) {
-    cutDown(node.above, {above.points[4 * t], above.points[4 * t + 1], above.points[4 * t + 2],
-                         above.points[4 * t + 3]},
-            {above.scalars[4 * t], above.scalars[4 * t + 1], above.scalars[4 * t + 2],
-             above.scalars[4 * t + 3]},
-            out);
-  }
+  LocalTets below, above;
+  cutInto(p, s, node.plane, below, above);
+  for (int t = 0; t < below.n; ++t) cutDown(node.below, below.p[t], below.s[t], out);
+  for (int t = 0; t < above.n; ++t) cutDown(node.above, above.p[t], above.s[t], out);
 }
 
 std::vector<TetSoup> KdPartition::cut(const TetMesh& mesh) const {
   std::vector<TetSoup> out(size_t(std::max(m_regions, 1)));
   if (m_nodes.empty()) return out;
+  // Each region's share and a tenth for the cut pieces: fewer reallocations of big arrays.
+  const size_t share = mesh.tetCount() / out.size() + mesh.tetCount() / (10 * out.size()) + 64;
+  for (TetSoup& soup : out) {
+    soup.points.reserve(4 * share);
+    soup.scalars.reserve(4 * share);
+  }
   for (size_t t = 0; t < mesh.tetCount(); ++t) cutDown(0, mesh.tetPoints(t), mesh.tetScalars(t), out);
   return out;
 }

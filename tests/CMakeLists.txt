@@ -78,3 +78,19 @@ tet_test(walk_source_test tet_render)
 tet_test(adversarial_rays_test tet_io TBB::tbb)
 tet_test(ray_tet_robustness_test tet_io)
 tet_test(hostile_inputs_test tet_app)
+
+# tetrender-mpi under Open MPI (issue 13): registered only when MPI was found. The
+# environment lets mpirun run as root in the test and keeps every byte on this machine
+# (shared memory and the loopback interface); TIMEOUT turns a hang into a failure.
+if(TARGET tetrender-mpi)
+  tet_test(mpi_render_test tet_io nlohmann_json::nlohmann_json)
+  add_dependencies(mpi_render_test tetrender tetrender-mpi)
+  target_compile_definitions(mpi_render_test PRIVATE
+    TET_MPI_BINARY="$<TARGET_FILE:tetrender-mpi>" TET_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES
+    "${CMAKE_CURRENT_BINARY_DIR}/mpi_render_test_env.cmake")
+  file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/mpi_render_test_env.cmake"
+    "foreach(t IN LISTS mpi_render_test_TESTS)\n"
+    "  set_tests_properties(\${t} PROPERTIES TIMEOUT 120 ENVIRONMENT \"OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_btl=self,vader;OMPI_MCA_btl_tcp_if_include=lo;OMPI_MCA_oob_tcp_if_include=lo\")\n"
+    "endforeach()\n")
+endif()

@@ -1,0 +1,231 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+// Every MPI call of tetrender: Open MPI (Debian libopenmpi-dev) behind this one file.
+#include "parallel/mpi_comm.h"
+
+#include <mpi.h>
+
+#include <algorithm>
+#include <limits>
+#include <numeric>
+#include <stdexcept>
+
+#include "render/image_composite.h"
+
+namespace tet::mpi {
+namespace {
+
+int worldRank() {
+  int r = 0;
+  MPI_Comm_rank(MPI_COMM_WORLD, &r);
+  return r;
+}
+
+int worldSize() {
+  int n = 1;
+  MPI_Comm_size(MPI_COMM_WORLD, &n);
+  return n;
+}
+
+int checkedCount(uint64_t count, const char* what) {
+  if (count > uint64_t(std::numeric_limits<int>::max()))
+    throw std::runtime_error(std::string(what) + ": " + std::to_string(count) +
+                             " items exceed MPI's int count");
+  return int(count);
+}
+
+// A committed MPI datatype of `n` contiguous doubles or floats, freed on scope exit.
+struct Contiguous {
+  MPI_Datatype type = MPI_DATATYPE_NULL;
+  Contiguous(int n, MPI_Datatype base) {
+    MPI_Type_contiguous(n, base, &type);
+    MPI_Type_commit(&type);
+  }
+  ~Contiguous() { MPI_Type_free(&type); }
+};
+
+// MPI user operation: inout ← in over inout. MPI applies a non-commutative operation in
+// rank order, `in` holding the lower ranks' (front) partial result (MPI 4.0 §6.9.5).
+void overOperation(void* in, void* inout, int* len, MPI_Datatype*) {
+  compositeOverPixels(static_cast<const float*>(in), static_cast<float*>(inout), size_t(*len));
+}
+
+}  // namespace
+
+Session::Session(int& argc, char**& argv) {
+  MPI_Init(&argc, &argv);
+  MPI_Comm_rank(MPI_COMM_WORLD, &m_rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &m_size);
+  MPI_Comm local;
+  MPI_Comm_split_type(MPI_COMM_WORLD, MPI_COMM_TYPE_SHARED, m_rank, MPI_INFO_NULL, &local);
+  MPI_Comm_size(local, &m_localSize);
+  MPI_Comm_free(&local);
+}
+
+Session::~Session() { MPI_Finalize(); }
+
+void agreeOnErrors(const std::string& error) {
+  const int size = worldSize(), rank = worldRank();
+  int mine = error.empty() ? size : rank, first = size;
+  MPI_Allreduce(&mine, &first, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
+  if (first == size) return;
+  // The first failing rank's message goes to every rank: length, then the text.
+  std::string text = rank == first ? error : std::string();
+  int length = int(std::min<size_t>(text.size(), 4096));
+  MPI_Bcast(&length, 1, MPI_INT, first, MPI_COMM_WORLD);
+  text.resize(size_t(length));
+  MPI_Bcast(text.data(), length, MPI_CHAR, first, MPI_COMM_WORLD);
+  throw std::runtime_error("rank " + std::to_string(first) + ": " + text);
+}
+
+GlobalExtent globalExtent(const TetMesh& local) {
+  const double inf = std::numeric_limits<double>::infinity();
+  const bool has = local.vertexCount() > 0;
+  double lo[4] = {local.bounds().lo.x, local.bounds().lo.y, local.bounds().lo.z,
+                  has ? local.scalarMin() : inf};
+  double hi[4] = {local.bounds().hi.x, local.bounds().hi.y, local.bounds().hi.z,
+                  has ? local.scalarMax() : -inf};
+  uint64_t counts[2] = {local.tetCount(), local.vertexCount()};
+  MPI_Allreduce(MPI_IN_PLACE, lo, 4, MPI_DOUBLE, MPI_MIN, MPI_COMM_WORLD);
+  MPI_Allreduce(MPI_IN_PLACE, hi, 4, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
+  MPI_Allreduce(MPI_IN_PLACE, counts, 2, MPI_UINT64_T, MPI_SUM, MPI_COMM_WORLD);
+  GlobalExtent e;
+  e.bounds.lo = {lo[0], lo[1], lo[2]};
+  e.bounds.hi = {hi[0], hi[1], hi[2]};
+  e.scalarMin = lo[3] <= hi[3] ? lo[3] : 0.0;
+  e.scalarMax = lo[3] <= hi[3] ? hi[3] : 0.0;
+  e.tets = counts[0];
+  e.vertices = counts[1];
+  return e;
+}
+
+std::vector<glm::dvec3> allGather(const std::vector<glm::dvec3>& local) {
+  const int size = worldSize();
+  const Contiguous point(3, MPI_DOUBLE);
+  int mine = checkedCount(local.size(), "allGather");
+  std::vector<int> counts(static_cast<size_t>(size)), displs(static_cast<size_t>(size));
+  MPI_Allgather(&mine, 1, MPI_INT, counts.data(), 1, MPI_INT, MPI_COMM_WORLD);
+  uint64_t total = 0;
+  for (int r = 0; r < size; ++r) {
+    displs[r] = checkedCount(total, "allGather");
+    total += uint64_t(counts[r]);
+  }
+  std::vector<glm::dvec3> all(total);
+  MPI_Allgatherv(local.data(), mine, point.type, all.data(), counts.data(), displs.data(),
+                 point.type, MPI_COMM_WORLD);
+  return all;
+}
+
+TetSoup exchange(std::vector<TetSoup>& outgoing, uint64_t& bytesSent) {
+  const int size = worldSize(), rank = worldRank();
+  if (int(outgoing.size()) != size)
+    throw std::invalid_argument("exchange: " + std::to_string(outgoing.size()) +
+                                " soups for " + std::to_string(size) + " ranks");
+  // One send buffer, the other ranks' soups back to back in rank order; this rank's own
+  // soup stays here, uncopied.
+  std::vector<int> sendCounts(static_cast<size_t>(size)), sendDispls(static_cast<size_t>(size));
+  uint64_t total = 0;
+  for (int r = 0; r < size; ++r) {
+    sendDispls[r] = checkedCount(total, "exchange");
+    sendCounts[r] = r == rank ? 0 : checkedCount(outgoing[r].tetCount(), "exchange");
+    total += uint64_t(sendCounts[r]);
+  }
+  bytesSent = total * (4 * sizeof(glm::dvec3) + 4 * sizeof(double));
+  TetSoup send;
+  send.points.reserve(4 * total);
+  send.scalars.reserve(4 * total);
+  for (int r = 0; r < size; ++r) {
+    if (r == rank) continue;
+    send.points.insert(send.points.end(), outgoing[r].points.begin(), outgoing[r].points.end());
+    send.scalars.insert(send.scalars.end(), outgoing[r].scalars.begin(),
+                        outgoing[r].scalars.end());
+    outgoing[r] = TetSoup();
+  }
+  TetSoup recv = std::move(outgoing[size_t(rank)]);
+  outgoing[size_t(rank)] = TetSoup();
+  std::vector<int> recvCounts(static_cast<size_t>(size)), recvDispls(static_cast<size_t>(size));
+  MPI_Alltoall(sendCounts.data(), 1, MPI_INT, recvCounts.data(), 1, MPI_INT, MPI_COMM_WORLD);
+  // Received tets go after this rank's own.
+  const uint64_t own = recv.tetCount();
+  uint64_t received = 0;
+  for (int r = 0; r < size; ++r) {
+    recvDispls[r] = checkedCount(received, "exchange");
+    received += uint64_t(recvCounts[r]);
+  }
+  recv.points.resize(4 * (own + received));
+  recv.scalars.resize(4 * (own + received));
+  const Contiguous tetPoints(12, MPI_DOUBLE), tetScalars(4, MPI_DOUBLE);
+  MPI_Alltoallv(send.points.data(), sendCounts.data(), sendDispls.data(), tetPoints.type,
+                recv.points.data() + 4 * own, recvCounts.data(), recvDispls.data(),
+                tetPoints.type, MPI_COMM_WORLD);
+  MPI_Alltoallv(send.scalars.data(), sendCounts.data(), sendDispls.data(), tetScalars.type,
+                recv.scalars.data() + 4 * own, recvCounts.data(), recvDispls.data(),
+                tetScalars.type, MPI_COMM_WORLD);
+  return recv;
+}
+
+Image composite(const Image& local, const std::vector<int>& order, CompositeMethod method,
+                uint64_t& bytesSent) {
+  const int size = worldSize(), rank = worldRank();
+  if (int(order.size()) != size)
+    throw std::invalid_argument("composite: an order of " + std::to_string(order.size()) +
+                                " ranks for " + std::to_string(size));
+  std::vector<int> position(size_t(size), -1);
+  for (int i = 0; i < size; ++i) position[size_t(order[i])] = i;
+  const int pixels = checkedCount(uint64_t(local.width) * local.height, "composite");
+  const uint64_t imageBytes = uint64_t(pixels) * 4 * sizeof(float);
+  const Contiguous pixel(4, MPI_FLOAT);
+  Image result;
+  if (rank == 0) result = Image(local.width, local.height);
+  if (method == CompositeMethod::kReduce) {
+    // A communicator whose ranks are the visibility order: MPI reduces non-commutative
+    // operations in rank order, front to back.
+    MPI_Comm visibility;
+    MPI_Comm_split(MPI_COMM_WORLD, 0, position[size_t(rank)], &visibility);
+    MPI_Op over;
+    MPI_Op_create(&overOperation, 0, &over);
+    const int root = position[0];
+    MPI_Reduce(local.rgba.data(), rank == 0 ? result.rgba.data() : nullptr, pixels, pixel.type,
+               over, root, visibility);
+    MPI_Op_free(&over);
+    MPI_Comm_free(&visibility);
+    // A tree reduction sends each rank's partial image once, except the root's.
+    bytesSent = position[size_t(rank)] == root ? 0 : imageBytes;
+    return result;
+  }
+  std::vector<float> all;
+  if (rank == 0) all.resize(size_t(size) * size_t(pixels) * 4);
+  MPI_Gather(local.rgba.data(), pixels, pixel.type, all.data(), pixels, pixel.type, 0,
+             MPI_COMM_WORLD);
+  bytesSent = rank == 0 ? 0 : imageBytes;
+  if (rank != 0) return result;
+  // Back to front: result ← layer over result, starting from the backmost.
+  std::fill(result.rgba.begin(), result.rgba.end(), 0.0f);
+  for (int i = size - 1; i >= 0; --i)
+    compositeOverPixels(all.data() + size_t(order[i]) * size_t(pixels) * 4, result.rgba.data(),
+                        size_t(pixels));
+  return result;
+}
+
+std::vector<std::string> gatherText(const std::string& local) {
+  const int size = worldSize(), rank = worldRank();
+  int length = checkedCount(local.size(), "gatherText");
+  std::vector<int> lengths(static_cast<size_t>(size)), displs(static_cast<size_t>(size));
+  MPI_Gather(&length, 1, MPI_INT, lengths.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
+  std::string all;
+  if (rank == 0) {
+    uint64_t total = 0;
+    for (int r = 0; r < size; ++r) {
+      displs[r] = checkedCount(total, "gatherText");
+      total += uint64_t(lengths[r]);
+    }
+    all.resize(total);
+  }
+  MPI_Gatherv(local.data(), length, MPI_CHAR, all.data(), lengths.data(), displs.data(), MPI_CHAR,
+              0, MPI_COMM_WORLD);
+  std::vector<std::string> out;
+  if (rank == 0)
+    for (int r = 0; r < size; ++r) out.push_back(all.substr(size_t(displs[r]), size_t(lengths[r])));
+  return out;
+}
+
+}  // namespace tet::mpi
