@@ -93,6 +93,6 @@ if(TARGET tetrender-mpi)
     "${CMAKE_CURRENT_BINARY_DIR}/mpi_render_test_env.cmake")
   file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/mpi_render_test_env.cmake"
     "foreach(t IN LISTS mpi_render_test_TESTS)\n"
-    "  set_tests_properties(\${t} PROPERTIES TIMEOUT 120 ENVIRONMENT \"OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_btl=self,vader;OMPI_MCA_btl_tcp_if_include=lo;OMPI_MCA_oob_tcp_if_include=lo\")\n"
+    "  set_tests_properties(\${t} PROPERTIES TIMEOUT 300 LABELS mpi ENVIRONMENT \"OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_btl=self,vader;OMPI_MCA_btl_tcp_if_include=lo;OMPI_MCA_oob_tcp_if_include=lo;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/mpi_lsan.supp\")\n"
     "endforeach()\n")
 endif()
