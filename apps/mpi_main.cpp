@@ -125,14 +125,12 @@ int renderMpi(const mpi::Session& session, const std::vector<std::string>& words
   const KdPartition kd(extent.bounds, mpi::allGather(sampleCentroids(local, stride)), ranks);
   uint64_t bytesExchanged = 0;
   Scene scene;
-  const std::string scalarName = local.scalarName();
   if (ranks == 1) {
     scene.mesh = std::move(local);  // one region: the whole mesh, nothing to cut or send
   } else {
-    std::vector<TetSoup> outgoing = kd.cut(local);
+    std::vector<TetMesh> outgoing = kd.cut(local);
     local = TetMesh();
-    TetSoup mine = mpi::exchange(outgoing, bytesExchanged);
-    phase([&] { scene.mesh = weldTetSoup(mine, scalarName); });
+    phase([&] { scene.mesh = mpi::exchange(outgoing, bytesExchanged); });
   }
   const double redistributeSeconds = secondsSince(redistStart);
 

@@ -53,6 +53,8 @@ def main():
     parser.add_argument("--size", default="256x256", help="image size")
     parser.add_argument("--ranks", default="1,2,3,4", help="process counts to run")
     parser.add_argument("--runs", type=int, default=1, help="runs per setting (median)")
+    parser.add_argument("--methods", default="reduce,gather",
+                        help="compositing methods to run for N > 1 (--composite)")
     parser.add_argument("--build", default=os.path.join(ROOT, "build"))
     parser.add_argument("--work", default=None, help="cache of meshes and images")
     parser.add_argument("--json", default=None, help="also write every number here")
@@ -89,27 +91,30 @@ def main():
         "N", "rank", "tets", "read_s", "redist_s", "prep_s", "render_s", "compose_s",
         "sent_MB", "image_MB", "peak_MB"))
     for n in [int(x) for x in args.ranks.split(",")]:
-        image = os.path.join(work, "mpi_%d.exr" % n)
-        runs = []
-        for _ in range(args.runs):
-            stats = os.path.join(work, "mpi_%d.json" % n)
-            run(["mpirun", "-q", "--oversubscribe", "-n", str(n), tetrender_mpi, "render", pvtu,
-                 "--out", image, "--stats", stats, "--quiet"] + view, env=env)
-            runs.append(json.load(open(stats)))
-        results["mpi"][str(n)] = runs
-        for rank in range(n):
-            rows = [r["per_rank"][rank] for r in runs]
+        for method in args.methods.split(",") if n > 1 else ["reduce"]:
+            image = os.path.join(work, "mpi_%d_%s.exr" % (n, method))
+            runs = []
+            for _ in range(args.runs):
+                stats = os.path.join(work, "mpi_%d.json" % n)
+                run(["mpirun", "-q", "--oversubscribe", "-n", str(n), tetrender_mpi, "render",
+                     pvtu, "--out", image, "--stats", stats, "--quiet", "--composite", method]
+                    + view, env=env)
+                runs.append(json.load(open(stats)))
+            results["mpi"]["%d_%s" % (n, method)] = runs
+            for rank in range(n):
+                rows = [r["per_rank"][rank] for r in runs]
 
-            def med(key):
-                return statistics.median(row[key] for row in rows)
-            print("%2d %4d %10d %7.2f %8.2f %7.2f %7.2f %9.3f %10.1f %10.2f %8.0f" % (
-                n, rank, med("tets"), med("read_s"), med("redistribute_s"), med("prepare_s"),
-                med("render_s"), med("composite_s"), med("bytes_sent_redistribute") / 1e6,
-                med("bytes_sent_composite") / 1e6, med("peak_rss_mb")))
-        diff = max_difference(one_image, image)
-        results["mpi"][str(n) + "_max_difference"] = diff
-        print("   N = %d: image differs from one process by at most %s" % (
-            n, "%.2e" % diff))
+                def med(key):
+                    return statistics.median(row[key] for row in rows)
+                print("%2d %4d %10d %7.2f %8.2f %7.2f %7.2f %9.3f %10.1f %10.2f %8.0f  %s" % (
+                    n, rank, med("tets"), med("read_s"), med("redistribute_s"),
+                    med("prepare_s"), med("render_s"), med("composite_s"),
+                    med("bytes_sent_redistribute") / 1e6, med("bytes_sent_composite") / 1e6,
+                    med("peak_rss_mb"), method))
+            diff = max_difference(one_image, image)
+            results["mpi"]["%d_%s_max_difference" % (n, method)] = diff
+            print("   N = %d, %s: image differs from one process by at most %.2e" % (
+                n, method, diff))
     if args.json:
         with open(args.json, "w") as f:
             json.dump(results, f, indent=1)

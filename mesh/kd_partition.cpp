@@ -335,26 +335,51 @@ std::vector<int> KdPartition::visibilityOrderAlong(const glm::dvec3& direction) 
   return order;
 }
 
-void KdPartition::cutDown(int n, const std::array<glm::dvec3, 4>& p, const std::array<double, 4>& s,
-                          std::vector<TetSoup>& out) const {
-  const Node& node = m_nodes[n];
+namespace {
+
+// A region's mesh as it grows: corners welded on insertion.
+struct RegionBuilder {
+  std::vector<glm::dvec3> positions;
+  std::vector<double> scalars;
+  std::vector<Tet> tets;
+  WeldTable table{1024};
+  void append(const std::array<glm::dvec3, 4>& p, const std::array<double, 4>& s) {
+    Tet t;
+    for (int k = 0; k < 4; ++k) t[k] = table.insert(p[k], s[k], positions, scalars);
+    tets.push_back(t);
+  }
+};
+
+void cutDown(const std::vector<KdPartition::Node>& nodes, int n,
+             const std::array<glm::dvec3, 4>& p, const std::array<double, 4>& s,
+             std::vector<RegionBuilder>& out) {
+  const KdPartition::Node& node = nodes[size_t(n)];
   if (node.below < 0) return out[size_t(node.region)].append(p, s);
   LocalTets below, above;
   cutInto(p, s, node.plane, below, above);
-  for (int t = 0; t < below.n; ++t) cutDown(node.below, below.p[t], below.s[t], out);
-  for (int t = 0; t < above.n; ++t) cutDown(node.above, above.p[t], above.s[t], out);
+  for (int t = 0; t < below.n; ++t) cutDown(nodes, node.below, below.p[t], below.s[t], out);
+  for (int t = 0; t < above.n; ++t) cutDown(nodes, node.above, above.p[t], above.s[t], out);
 }
 
-std::vector<TetSoup> KdPartition::cut(const TetMesh& mesh) const {
-  std::vector<TetSoup> out(size_t(std::max(m_regions, 1)));
-  if (m_nodes.empty()) return out;
-  // Each region's share and a tenth for the cut pieces: fewer reallocations of big arrays.
-  const size_t share = mesh.tetCount() / out.size() + mesh.tetCount() / (10 * out.size()) + 64;
-  for (TetSoup& soup : out) {
-    soup.points.reserve(4 * share);
-    soup.scalars.reserve(4 * share);
+}  // namespace
+
+std::vector<TetMesh> KdPartition::cut(const TetMesh& mesh) const {
+  std::vector<RegionBuilder> regions(size_t(std::max(m_regions, 1)));
+  if (!m_nodes.empty()) {
+    // Each region's share and a tenth for the cut pieces: fewer reallocations of big arrays.
+    const size_t share = mesh.tetCount() / regions.size() + mesh.tetCount() / (10 * regions.size());
+    for (RegionBuilder& r : regions) r.tets.reserve(share);
+    for (size_t t = 0; t < mesh.tetCount(); ++t)
+      cutDown(m_nodes, 0, mesh.tetPoints(t), mesh.tetScalars(t), regions);
   }
-  for (size_t t = 0; t < mesh.tetCount(); ++t) cutDown(0, mesh.tetPoints(t), mesh.tetScalars(t), out);
+  std::vector<TetMesh> out;
+  out.reserve(regions.size());
+  for (RegionBuilder& r : regions) {
+    r.table = WeldTable(0);
+    out.emplace_back(std::move(r.positions), std::move(r.tets), std::move(r.scalars),
+                     mesh.scalarName());
+    r = RegionBuilder();
+  }
   return out;
 }
 

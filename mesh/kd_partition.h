@@ -83,14 +83,15 @@ class KdPartition {
   /// of the same mesh, for writing a parallel file.
   std::vector<TetMesh> pieces(const TetMesh& mesh) const;
 
-  /// Every tet of `mesh` cut exactly into the regions: element r holds region r's tets.
-  std::vector<TetSoup> cut(const TetMesh& mesh) const;
+  /// Every tet of `mesh` cut exactly into the regions (cutTet at every plane it straddles):
+  /// element r is region r's mesh, its corners welded as they are added (bit-identical
+  /// position and scalar: one vertex), so pieces of neighbouring tets share vertices and the
+  /// region conforms. Indexed, about 23 bytes a tet, not a soup's 128.
+  std::vector<TetMesh> cut(const TetMesh& mesh) const;
 
  private:
   int build(const Bounds& box, std::vector<glm::dvec3>::iterator first,
             std::vector<glm::dvec3>::iterator last, int regions, int& nextRegion);
-  void cutDown(int node, const std::array<glm::dvec3, 4>& p, const std::array<double, 4>& s,
-               std::vector<TetSoup>& out) const;
 
   std::vector<Node> m_nodes;  ///< m_nodes[0] is the root
   int m_regions = 0;

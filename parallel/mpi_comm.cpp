@@ -115,52 +115,86 @@ std::vector<glm::dvec3> allGather(const std::vector<glm::dvec3>& local) {
   return all;
 }
 
-TetSoup exchange(std::vector<TetSoup>& outgoing, uint64_t& bytesSent) {
+TetMesh exchange(std::vector<TetMesh>& outgoing, uint64_t& bytesSent) {
   const int size = worldSize(), rank = worldRank();
   if (int(outgoing.size()) != size)
     throw std::invalid_argument("exchange: " + std::to_string(outgoing.size()) +
-                                " soups for " + std::to_string(size) + " ranks");
-  // One send buffer, the other ranks' soups back to back in rank order; this rank's own
-  // soup stays here, uncopied.
-  std::vector<int> sendCounts(static_cast<size_t>(size)), sendDispls(static_cast<size_t>(size));
-  uint64_t total = 0;
+                                " meshes for " + std::to_string(size) + " ranks");
+  // Send buffers: the other ranks' meshes back to back in rank order (vertex indices stay
+  // local to each mesh); this rank's own mesh stays here, uncopied.
+  std::vector<int> sendVerts(static_cast<size_t>(size)), sendTets(static_cast<size_t>(size));
+  std::vector<int> vertDispls(static_cast<size_t>(size)), tetDispls(static_cast<size_t>(size));
+  uint64_t verts = 0, tets = 0;
   for (int r = 0; r < size; ++r) {
-    sendDispls[r] = checkedCount(total, "exchange");
-    sendCounts[r] = r == rank ? 0 : checkedCount(outgoing[r].tetCount(), "exchange");
-    total += uint64_t(sendCounts[r]);
+    vertDispls[r] = checkedCount(verts, "exchange");
+    tetDispls[r] = checkedCount(tets, "exchange");
+    sendVerts[r] = r == rank ? 0 : checkedCount(outgoing[r].vertexCount(), "exchange");
+    sendTets[r] = r == rank ? 0 : checkedCount(outgoing[r].tetCount(), "exchange");
+    verts += uint64_t(sendVerts[r]);
+    tets += uint64_t(sendTets[r]);
   }
-  bytesSent = total * (4 * sizeof(glm::dvec3) + 4 * sizeof(double));
-  TetSoup send;
-  send.points.reserve(4 * total);
-  send.scalars.reserve(4 * total);
+  bytesSent = verts * (sizeof(glm::dvec3) + sizeof(double)) + tets * sizeof(Tet);
+  std::vector<glm::dvec3> positions;
+  std::vector<double> scalars;
+  std::vector<Tet> cells;
+  positions.reserve(verts);
+  scalars.reserve(verts);
+  cells.reserve(tets);
   for (int r = 0; r < size; ++r) {
     if (r == rank) continue;
-    send.points.insert(send.points.end(), outgoing[r].points.begin(), outgoing[r].points.end());
-    send.scalars.insert(send.scalars.end(), outgoing[r].scalars.begin(),
-                        outgoing[r].scalars.end());
-    outgoing[r] = TetSoup();
+    const TetMesh& m = outgoing[r];
+    positions.insert(positions.end(), m.positions().begin(), m.positions().end());
+    scalars.insert(scalars.end(), m.scalars().begin(), m.scalars().end());
+    cells.insert(cells.end(), m.tets().begin(), m.tets().end());
+    outgoing[r] = TetMesh();
   }
-  TetSoup recv = std::move(outgoing[size_t(rank)]);
-  outgoing[size_t(rank)] = TetSoup();
-  std::vector<int> recvCounts(static_cast<size_t>(size)), recvDispls(static_cast<size_t>(size));
-  MPI_Alltoall(sendCounts.data(), 1, MPI_INT, recvCounts.data(), 1, MPI_INT, MPI_COMM_WORLD);
-  // Received tets go after this rank's own.
-  const uint64_t own = recv.tetCount();
-  uint64_t received = 0;
+  std::vector<int> recvVerts(static_cast<size_t>(size)), recvTets(static_cast<size_t>(size));
+  MPI_Alltoall(sendVerts.data(), 1, MPI_INT, recvVerts.data(), 1, MPI_INT, MPI_COMM_WORLD);
+  MPI_Alltoall(sendTets.data(), 1, MPI_INT, recvTets.data(), 1, MPI_INT, MPI_COMM_WORLD);
+  std::vector<int> recvVertDispls(static_cast<size_t>(size)),
+      recvTetDispls(static_cast<size_t>(size));
+  uint64_t inVerts = 0, inTets = 0;
   for (int r = 0; r < size; ++r) {
-    recvDispls[r] = checkedCount(received, "exchange");
-    received += uint64_t(recvCounts[r]);
+    recvVertDispls[r] = checkedCount(inVerts, "exchange");
+    recvTetDispls[r] = checkedCount(inTets, "exchange");
+    inVerts += uint64_t(recvVerts[r]);
+    inTets += uint64_t(recvTets[r]);
   }
-  recv.points.resize(4 * (own + received));
-  recv.scalars.resize(4 * (own + received));
-  const Contiguous tetPoints(12, MPI_DOUBLE), tetScalars(4, MPI_DOUBLE);
-  MPI_Alltoallv(send.points.data(), sendCounts.data(), sendDispls.data(), tetPoints.type,
-                recv.points.data() + 4 * own, recvCounts.data(), recvDispls.data(),
-                tetPoints.type, MPI_COMM_WORLD);
-  MPI_Alltoallv(send.scalars.data(), sendCounts.data(), sendDispls.data(), tetScalars.type,
-                recv.scalars.data() + 4 * own, recvCounts.data(), recvDispls.data(),
-                tetScalars.type, MPI_COMM_WORLD);
-  return recv;
+  std::vector<glm::dvec3> inPositions(inVerts);
+  std::vector<double> inScalars(inVerts);
+  std::vector<Tet> inCells(inTets);
+  const Contiguous point(3, MPI_DOUBLE), tet(4, MPI_UINT32_T);
+  MPI_Alltoallv(positions.data(), sendVerts.data(), vertDispls.data(), point.type,
+                inPositions.data(), recvVerts.data(), recvVertDispls.data(), point.type,
+                MPI_COMM_WORLD);
+  MPI_Alltoallv(scalars.data(), sendVerts.data(), vertDispls.data(), MPI_DOUBLE,
+                inScalars.data(), recvVerts.data(), recvVertDispls.data(), MPI_DOUBLE,
+                MPI_COMM_WORLD);
+  MPI_Alltoallv(cells.data(), sendTets.data(), tetDispls.data(), tet.type, inCells.data(),
+                recvTets.data(), recvTetDispls.data(), tet.type, MPI_COMM_WORLD);
+  positions = {};
+  scalars = {};
+  cells = {};
+  std::vector<TetMesh> parts;
+  parts.push_back(std::move(outgoing[size_t(rank)]));
+  outgoing[size_t(rank)] = TetMesh();
+  if (inTets == 0) return std::move(parts[0]);
+  // Each sender's vertex numbers are local to its part: shift them into the concatenation.
+  for (int r = 0; r < size; ++r) {
+    for (int i = 0; i < recvTets[r]; ++i) {
+      Tet& t = inCells[size_t(recvTetDispls[r] + i)];
+      for (uint32_t& v : t) {
+        if (v >= uint32_t(recvVerts[r]))
+          throw std::runtime_error("exchange: rank " + std::to_string(r) + " sent a tet with vertex " +
+                                   std::to_string(v) + " of " + std::to_string(recvVerts[r]));
+        v += uint32_t(recvVertDispls[r]);
+      }
+    }
+  }
+  const std::string name = parts[0].scalarName();
+  parts.emplace_back(std::move(inPositions), std::move(inCells), std::move(inScalars), name);
+  // The vertices on the planes arrive once from every side: weld them into one.
+  return mergeMeshes(parts);
 }
 
 Image composite(const Image& local, const std::vector<int>& order, CompositeMethod method,

@@ -54,10 +54,12 @@ GlobalExtent globalExtent(const TetMesh& local);
 /// Collective: the concatenation, in rank order, of every rank's points.
 std::vector<glm::dvec3> allGather(const std::vector<glm::dvec3>& local);
 
-/// Collective (MPI_Alltoallv): sends outgoing[r] to rank r and returns the tets every rank
-/// sent here: its own soup first (moved, not copied), then the others' in rank order.
-/// outgoing.size() must equal size(); its soups are emptied on the way. `bytesSent` gets the bytes this rank sent to other ranks.
-TetSoup exchange(std::vector<TetSoup>& outgoing, uint64_t& bytesSent);
+/// Collective (MPI_Alltoallv): sends outgoing[r] to rank r (indexed: positions, scalars,
+/// tets) and returns this rank's own mesh merged with everything the others sent, the
+/// vertices that arrive from several sides welded (mergeMeshes). outgoing.size() must equal
+/// size(); its meshes are emptied on the way. `bytesSent` gets the bytes this rank sent to
+/// other ranks.
+TetMesh exchange(std::vector<TetMesh>& outgoing, uint64_t& bytesSent);
 
 /// How partial images are combined.
 enum class CompositeMethod {

@@ -117,37 +117,32 @@ TEST(KdPartition, RegionsConserveVolumeIntegralAndConform) {
   for (int regions = 1; regions <= 5; ++regions) {
     const KdPartition kd(mesh.bounds(), sampleCentroids(mesh, 1), regions);
     ASSERT_EQ(kd.regionCount(), regions);
-    const auto soups = kd.cut(mesh);
-    ASSERT_EQ(int(soups.size()), regions);
-    double v = 0.0, s = 0.0, welded = 0.0;
+    const auto parts = kd.cut(mesh);
+    ASSERT_EQ(int(parts.size()), regions);
+    double v = 0.0, s = 0.0;
     size_t tets = 0;
     for (int r = 0; r < regions; ++r) {
       const Bounds box = kd.regionBox(r);
-      for (const glm::dvec3& q : soups[r].points) {
+      for (const glm::dvec3& q : parts[r].positions()) {
         for (int a = 0; a < 3; ++a) {
           EXPECT_GE(q[a], box.lo[a]);
           EXPECT_LE(q[a], box.hi[a]);
         }
       }
-      v += soups[r].volume();
-      s += soups[r].scalarIntegral();
-      tets += soups[r].tetCount();
-      const TetMesh part = weldTetSoup(soups[r], "scalar");
-      EXPECT_EQ(part.tetCount(), soups[r].tetCount());
-      welded += part.totalVolume();
-      // Conforming: the only faces used once are the region's surface, whose area is the
-      // mesh's surface inside the box plus the cut faces (counted again below).
+      v += parts[r].totalVolume();
+      s += meshIntegral(parts[r]);
+      tets += parts[r].tetCount();
+      // Conforming: with one region, its free faces are exactly the mesh's own.
       if (regions == 1) {
-        EXPECT_NEAR(boundaryArea(part), area, 1e-9 * area);
+        EXPECT_NEAR(boundaryArea(parts[r]), area, 1e-9 * area);
       }
     }
     EXPECT_NEAR(v, volume, 1e-10 * volume) << regions << " regions";
-    EXPECT_NEAR(welded, volume, 1e-10 * volume) << regions << " regions";
     EXPECT_NEAR(s, integral, 1e-10 * std::abs(integral)) << regions << " regions";
     EXPECT_GE(tets, mesh.tetCount());  // no tet lost: each is whole or cut into pieces
     // Balanced by tet count: no region holds more than twice its share.
     for (int r = 0; r < regions; ++r)
-      EXPECT_LE(soups[r].tetCount(), 2 * tets / regions + 10) << "region " << r;
+      EXPECT_LE(parts[r].tetCount(), 2 * tets / regions + 10) << "region " << r;
   }
 }
 
@@ -161,11 +156,11 @@ TEST(KdPartition, WeldedRegionsConformAcrossTheirCuts) {
   const TetMesh mesh = gridToTetMesh(dims, points, scalars, GridSplit::kAlt5);
   for (int regions : {2, 3, 4}) {
     const KdPartition kd(mesh.bounds(), sampleCentroids(mesh, 1), regions);
-    const auto soups = kd.cut(mesh);
+    const auto parts = kd.cut(mesh);
     for (int r = 0; r < regions; ++r) {
       const Bounds box = kd.regionBox(r);
       const glm::dvec3 e = box.extent();
-      const TetMesh part = weldTetSoup(soups[r], "scalar");
+      const TetMesh& part = parts[r];
       EXPECT_NEAR(boundaryArea(part), 2.0 * (e.x * e.y + e.y * e.z + e.z * e.x), 1e-9)
           << regions << " regions, region " << r;
     }
@@ -191,11 +186,20 @@ TEST(KdPartition, VisibilityOrderPutsTheEyesSideFirst) {
   EXPECT_EQ(kd.visibilityOrderAlong({-1, 0, 0}), (std::vector<int>{3, 2, 1, 0}));
 }
 
+TEST(WeldTetSoup, CornersOfNeighboursBecomeShared) {
+  const TetMesh mesh = testMesh();
+  TetSoup soup;
+  for (size_t t = 0; t < mesh.tetCount(); ++t) soup.append(mesh.tetPoints(t), mesh.tetScalars(t));
+  const TetMesh welded = weldTetSoup(soup, "scalar");
+  EXPECT_EQ(welded.vertexCount(), mesh.vertexCount());
+  EXPECT_EQ(welded.tetCount(), mesh.tetCount());
+  EXPECT_NEAR(boundaryArea(welded), boundaryArea(mesh), 1e-12 * boundaryArea(mesh));
+}
+
 TEST(MergeMeshes, SharedPointsOfPiecesBecomeOne) {
   const TetMesh mesh = testMesh();
   const KdPartition kd(mesh.bounds(), sampleCentroids(mesh, 1), 3);
-  std::vector<TetMesh> parts;
-  for (const auto& soup : kd.cut(mesh)) parts.push_back(weldTetSoup(soup, "scalar"));
+  const std::vector<TetMesh> parts = kd.cut(mesh);
   const TetMesh merged = mergeMeshes(parts);
   size_t sum = 0;
   for (const auto& p : parts) sum += p.vertexCount();
