@@ -95,7 +95,8 @@ int renderMpi(const mpi::Session& session, const std::vector<std::string>& words
   std::string label = isDefault ? "default scene (fuel 64³, alt5)" : args.positional()[0];
   phase([&] {
     if (auto c = args.get("composite")) {
-      if (*c == "gather") method = mpi::CompositeMethod::kGather;
+      if (*c == "gather")
+        method = mpi::CompositeMethod::kGather;
       else if (*c != "reduce")
         throw std::runtime_error("--composite: '" + *c + "' is not reduce or gather");
     }
@@ -170,6 +171,7 @@ int renderMpi(const mpi::Session& session, const std::vector<std::string>& words
 
   // Composite front to back in the order of the regions seen from the eye (region r is
   // rank r).
+  mpi::barrier();  // composite_s is the compositing alone, not waiting for the slowest
   const auto compositeStart = std::chrono::steady_clock::now();
   const std::vector<int> order = camera.orthographic() ? kd.visibilityOrderAlong(camera.forward())
                                                        : kd.visibilityOrder(camera.eye());
@@ -225,12 +227,12 @@ int renderMpi(const mpi::Session& session, const std::vector<std::string>& words
     writeJsonFile(*statsPath, j);
   }
   if (!quiet) {
-    std::printf("wrote %s (%dx%d): %s, %llu tets (%llu after cuts) on %d ranks, read %.3f s, "
-                "redistribute %.3f s, render %.3f s, composite %.3f s (rank 0)\n",
-                std::filesystem::absolute(out).lexically_normal().c_str(), camera.width(),
-                camera.height(), label.c_str(), (unsigned long long)extent.tets,
-                (unsigned long long)regionTets, ranks, readSeconds, redistributeSeconds,
-                trace.traceSeconds, compositeSeconds);
+    std::printf(
+        "wrote %s (%dx%d): %s, %llu tets (%llu after cuts) on %d ranks, read %.3f s, "
+        "redistribute %.3f s, render %.3f s, composite %.3f s (rank 0)\n",
+        std::filesystem::absolute(out).lexically_normal().c_str(), camera.width(), camera.height(),
+        label.c_str(), (unsigned long long)extent.tets, (unsigned long long)regionTets, ranks,
+        readSeconds, redistributeSeconds, trace.traceSeconds, compositeSeconds);
   }
   return 0;
 }

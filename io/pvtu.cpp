@@ -28,11 +28,16 @@ void appendBlock(std::ofstream& out, const std::vector<T>& values) {
 std::string xmlEscaped(const std::string& text) {
   std::string out;
   for (char c : text) {
-    if (c == '&') out += "&amp;";
-    else if (c == '<') out += "&lt;";
-    else if (c == '>') out += "&gt;";
-    else if (c == '"') out += "&quot;";
-    else out += c;
+    if (c == '&')
+      out += "&amp;";
+    else if (c == '<')
+      out += "&lt;";
+    else if (c == '>')
+      out += "&gt;";
+    else if (c == '"')
+      out += "&quot;";
+    else
+      out += c;
   }
   return out;
 }
@@ -164,8 +169,9 @@ void writePvtu(const std::string& path, const std::vector<TetMesh>& pieces) {
     out << "<?xml version=\"1.0\"?>\n"
            "<VTKFile type=\"PUnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" "
            "header_type=\"UInt64\">\n  <PUnstructuredGrid GhostLevel=\"0\">\n"
-        << "    <PPointData Scalars=\"" << scalar << "\">\n      <PDataArray type=\"Float64\" Name=\""
-        << scalar << "\"/>\n    </PPointData>\n"
+        << "    <PPointData Scalars=\"" << scalar
+        << "\">\n      <PDataArray type=\"Float64\" Name=\"" << scalar
+        << "\"/>\n    </PPointData>\n"
         << "    <PPoints>\n      <PDataArray type=\"Float64\" NumberOfComponents=\"3\"/>\n"
            "    </PPoints>\n";
     for (const std::string& s : sources) out << "    <Piece Source=\"" << xmlEscaped(s) << "\"/>\n";

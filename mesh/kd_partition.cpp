@@ -105,7 +105,8 @@ void emitSide(const std::array<glm::dvec3, 4>& p, const std::array<double, 4>& s
     Piece t;
     t.add(p[keep[0]], s[keep[0]]);
     for (int o : on) t.add(p[o], s[o]);
-    for (int j = 0; j < int(other.size()); ++j) t.add(cutP[keep[0]][other[j]], cutS[keep[0]][other[j]]);
+    for (int j = 0; j < int(other.size()); ++j)
+      t.add(cutP[keep[0]][other[j]], cutS[keep[0]][other[j]]);
     emit(t.p[0], t.p[1], t.p[2], t.p[3], t.s[0], t.s[1], t.s[2], t.s[3], out);
     return;
   }
@@ -209,7 +210,8 @@ class WeldTable {
   }
   static size_t hash(const glm::dvec3& p, double s) {
     uint64_t h = 0;
-    for (uint64_t b : {bits(p.x), bits(p.y), bits(p.z), bits(s)}) h = mix(h ^ b) + 0x9e3779b97f4a7c15ull;
+    for (uint64_t b : {bits(p.x), bits(p.y), bits(p.z), bits(s)})
+      h = mix(h ^ b) + 0x9e3779b97f4a7c15ull;
     return size_t(h);
   }
   void grow(const std::vector<glm::dvec3>& positions, const std::vector<double>& scalars) {
@@ -350,9 +352,8 @@ struct RegionBuilder {
   }
 };
 
-void cutDown(const std::vector<KdPartition::Node>& nodes, int n,
-             const std::array<glm::dvec3, 4>& p, const std::array<double, 4>& s,
-             std::vector<RegionBuilder>& out) {
+void cutDown(const std::vector<KdPartition::Node>& nodes, int n, const std::array<glm::dvec3, 4>& p,
+             const std::array<double, 4>& s, std::vector<RegionBuilder>& out) {
   const KdPartition::Node& node = nodes[size_t(n)];
   if (node.below < 0) return out[size_t(node.region)].append(p, s);
   LocalTets below, above;
@@ -443,7 +444,8 @@ TetMesh weldTetSoup(const TetSoup& soup, std::string scalarName) {
   WeldTable table(soup.points.size() / 4);
   for (size_t t = 0; t < tets.size(); ++t) {
     for (int k = 0; k < 4; ++k)
-      tets[t][k] = table.insert(soup.points[4 * t + k], soup.scalars[4 * t + k], positions, scalars);
+      tets[t][k] =
+          table.insert(soup.points[4 * t + k], soup.scalars[4 * t + k], positions, scalars);
   }
   return TetMesh(std::move(positions), std::move(tets), std::move(scalars), std::move(scalarName));
 }
@@ -465,7 +467,8 @@ TetMesh mergeMeshes(const std::vector<TetMesh>& meshes) {
     remap.resize(m.vertexCount());
     for (size_t v = 0; v < m.vertexCount(); ++v)
       remap[v] = table.insert(m.positions()[v], m.scalars()[v], positions, scalars);
-    for (const Tet& t : m.tets()) tets.push_back({remap[t[0]], remap[t[1]], remap[t[2]], remap[t[3]]});
+    for (const Tet& t : m.tets())
+      tets.push_back({remap[t[0]], remap[t[1]], remap[t[2]], remap[t[3]]});
   }
   return TetMesh(std::move(positions), std::move(tets), std::move(scalars),
                  meshes.empty() ? "scalar" : meshes[0].scalarName());

@@ -13,8 +13,7 @@
 namespace tet {
 
 /// Tetrahedra with their own corners: 4 points and 4 scalars per tet, no shared vertices.
-/// The form in which tets are cut and sent between processes; weldTetSoup() turns it back
-/// into an indexed TetMesh.
+/// What cutTet() returns; weldTetSoup() turns it back into an indexed TetMesh.
 struct TetSoup {
   std::vector<glm::dvec3> points;  ///< 4 per tet
   std::vector<double> scalars;     ///< 4 per tet, the linear field at each corner

@@ -118,8 +118,8 @@ std::vector<glm::dvec3> allGather(const std::vector<glm::dvec3>& local) {
 TetMesh exchange(std::vector<TetMesh>& outgoing, uint64_t& bytesSent) {
   const int size = worldSize(), rank = worldRank();
   if (int(outgoing.size()) != size)
-    throw std::invalid_argument("exchange: " + std::to_string(outgoing.size()) +
-                                " meshes for " + std::to_string(size) + " ranks");
+    throw std::invalid_argument("exchange: " + std::to_string(outgoing.size()) + " meshes for " +
+                                std::to_string(size) + " ranks");
   // Send buffers: the other ranks' meshes back to back in rank order (vertex indices stay
   // local to each mesh); this rank's own mesh stays here, uncopied.
   std::vector<int> sendVerts(static_cast<size_t>(size)), sendTets(static_cast<size_t>(size));
@@ -167,9 +167,8 @@ TetMesh exchange(std::vector<TetMesh>& outgoing, uint64_t& bytesSent) {
   MPI_Alltoallv(positions.data(), sendVerts.data(), vertDispls.data(), point.type,
                 inPositions.data(), recvVerts.data(), recvVertDispls.data(), point.type,
                 MPI_COMM_WORLD);
-  MPI_Alltoallv(scalars.data(), sendVerts.data(), vertDispls.data(), MPI_DOUBLE,
-                inScalars.data(), recvVerts.data(), recvVertDispls.data(), MPI_DOUBLE,
-                MPI_COMM_WORLD);
+  MPI_Alltoallv(scalars.data(), sendVerts.data(), vertDispls.data(), MPI_DOUBLE, inScalars.data(),
+                recvVerts.data(), recvVertDispls.data(), MPI_DOUBLE, MPI_COMM_WORLD);
   MPI_Alltoallv(cells.data(), sendTets.data(), tetDispls.data(), tet.type, inCells.data(),
                 recvTets.data(), recvTetDispls.data(), tet.type, MPI_COMM_WORLD);
   positions = {};
@@ -185,8 +184,9 @@ TetMesh exchange(std::vector<TetMesh>& outgoing, uint64_t& bytesSent) {
       Tet& t = inCells[size_t(recvTetDispls[r] + i)];
       for (uint32_t& v : t) {
         if (v >= uint32_t(recvVerts[r]))
-          throw std::runtime_error("exchange: rank " + std::to_string(r) + " sent a tet with vertex " +
-                                   std::to_string(v) + " of " + std::to_string(recvVerts[r]));
+          throw std::runtime_error("exchange: rank " + std::to_string(r) +
+                                   " sent a tet with vertex " + std::to_string(v) + " of " +
+                                   std::to_string(recvVerts[r]));
         v += uint32_t(recvVertDispls[r]);
       }
     }
@@ -239,6 +239,8 @@ Image composite(const Image& local, const std::vector<int>& order, CompositeMeth
                         size_t(pixels));
   return result;
 }
+
+void barrier() { MPI_Barrier(MPI_COMM_WORLD); }
 
 std::vector<std::string> gatherText(const std::string& local) {
   const int size = worldSize(), rank = worldRank();

@@ -74,6 +74,10 @@ enum class CompositeMethod {
 Image composite(const Image& local, const std::vector<int>& order, CompositeMethod method,
                 uint64_t& bytesSent);
 
+/// Collective: returns once every rank has called it (MPI_Barrier), so that the phase timed
+/// next does not include waiting for the slowest rank of the last one.
+void barrier();
+
 /// Collective: every rank's text, in rank order, on rank 0 (empty on the others).
 std::vector<std::string> gatherText(const std::string& local);
 

@@ -17,10 +17,9 @@ void compositeOverPixels(const float* front, float* back, size_t count) {
 
 void compositeOver(const Image& front, Image& back) {
   if (front.width != back.width || front.height != back.height)
-    throw std::invalid_argument("compositeOver: a " + std::to_string(front.width) + "x" +
-                                std::to_string(front.height) + " image over a " +
-                                std::to_string(back.width) + "x" + std::to_string(back.height) +
-                                " one");
+    throw std::invalid_argument(
+        "compositeOver: a " + std::to_string(front.width) + "x" + std::to_string(front.height) +
+        " image over a " + std::to_string(back.width) + "x" + std::to_string(back.height) + " one");
   compositeOverPixels(front.rgba.data(), back.rgba.data(), size_t(front.width) * front.height);
 }
 

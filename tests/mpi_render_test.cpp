@@ -51,8 +51,8 @@ class MpiRender : public ::testing::Test {
   }
   // One process: `tetrender render ARGS --alpha --out NAME` (premultiplied C, A in an EXR).
   Image renderOne(const std::string& args, const std::string& name) {
-    const int rc = shell(std::string(TET_BINARY) + " render " + args + " --alpha --quiet --out " +
-                         path(name));
+    const int rc =
+        shell(std::string(TET_BINARY) + " render " + args + " --alpha --quiet --out " + path(name));
     EXPECT_EQ(rc, 0) << m_err;
     return rc == 0 ? readImage(path(name)) : Image();
   }
@@ -140,9 +140,8 @@ TEST_F(MpiRender, PvtuReadInParallelEqualsTheFileItCameFrom) {
     for (const auto& r : stats["per_rank"]) {
       EXPECT_GT(r["tets"].get<uint64_t>(), 187395u / (2 * n));  // balanced regions
       EXPECT_GT(r["peak_rss_mb"].get<double>(), 0.0);
-      EXPECT_TRUE(r.contains("read_s") && r.contains("redistribute_s") &&
-                  r.contains("render_s") && r.contains("composite_s") &&
-                  r.contains("bytes_sent_redistribute"));
+      EXPECT_TRUE(r.contains("read_s") && r.contains("redistribute_s") && r.contains("render_s") &&
+                  r.contains("composite_s") && r.contains("bytes_sent_redistribute"));
     }
   }
 }

@@ -108,9 +108,12 @@ TEST_F(Pvtu, VtkReadsWhatWeWrite) {
 TEST_F(Pvtu, BrokenIndicesFailNamingTheFile) {
   write("none.pvtu",
         "<VTKFile type=\"PUnstructuredGrid\"><PUnstructuredGrid></PUnstructuredGrid></VTKFile>");
-  EXPECT_EQ(errorOf([&] { readPvtuIndex(path("none.pvtu")); }), path("none.pvtu") + ": lists no Piece");
+  EXPECT_EQ(errorOf([&] { readPvtuIndex(path("none.pvtu")); }),
+            path("none.pvtu") + ": lists no Piece");
   write("grid.pvtu", "<VTKFile type=\"UnstructuredGrid\"><UnstructuredGrid/></VTKFile>");
-  EXPECT_NE(errorOf([&] { readPvtuIndex(path("grid.pvtu")); }).find("not a VTKFile of type PUnstructuredGrid"),
+  EXPECT_NE(errorOf([&] {
+              readPvtuIndex(path("grid.pvtu"));
+            }).find("not a VTKFile of type PUnstructuredGrid"),
             std::string::npos);
   write("nosource.pvtu",
         "<VTKFile type=\"PUnstructuredGrid\"><PUnstructuredGrid><Piece Source=\"a.vtu\"/>"
@@ -120,7 +123,8 @@ TEST_F(Pvtu, BrokenIndicesFailNamingTheFile) {
   write("missing.pvtu",
         "<VTKFile type=\"PUnstructuredGrid\"><PUnstructuredGrid><Piece Source=\"gone.vtu\"/>"
         "</PUnstructuredGrid></VTKFile>");
-  EXPECT_EQ(errorOf([&] { readMesh(path("missing.pvtu"), {}); }), path("gone.vtu") + ": no such file");
+  EXPECT_EQ(errorOf([&] { readMesh(path("missing.pvtu"), {}); }),
+            path("gone.vtu") + ": no such file");
   write("cut.pvtu", "<VTKFile type=\"PUnstructuredGrid\"><PUnstr");
   EXPECT_NE(errorOf([&] { readPvtuIndex(path("cut.pvtu")); }).find(path("cut.pvtu") + ": byte "),
             std::string::npos);
