@@ -137,5 +137,33 @@ TEST_F(Pvtu, WritingIntoAMissingFolderWritesNothing) {
   EXPECT_FALSE(fs::exists(path("no")));
 }
 
+TEST_F(Pvtu, PartitionCommandWritesPiecesOrFailsWritingNothing) {
+  auto run = [&](const std::string& args) {
+    const int status = std::system((std::string(TET_BINARY) + " partition " + args + " >" +
+                                    path("out.txt") + " 2>" + path("err.txt"))
+                                       .c_str());
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  };
+  auto err = [&] {
+    std::ifstream in(path("err.txt"));
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const std::string fin = std::string(TET_MESHES_DIR) + "/bluntfin.vts --field Density";
+  EXPECT_NE(run(fin + " --pieces 3 --out " + path("fin.vtu")), 0);
+  EXPECT_EQ(err(), "tetrender: --out: '" + path("fin.vtu") + "' does not end in .pvtu\n");
+  EXPECT_NE(run(fin + " --pieces 0 --out " + path("fin.pvtu")), 0);
+  EXPECT_NE(err().find("--pieces"), std::string::npos);
+  EXPECT_NE(run(fin + " --out " + path("fin.pvtu")), 0);
+  EXPECT_EQ(err(), "tetrender: partition: --pieces K is required\n");
+  EXPECT_FALSE(fs::exists(path("fin.pvtu")));
+  EXPECT_FALSE(fs::exists(path("fin")));
+  ASSERT_EQ(run(fin + " --pieces 6 --quiet --out " + path("fin.pvtu")), 0) << err();
+  const auto index = readPvtuIndex(path("fin.pvtu"));
+  ASSERT_EQ(index.size(), 6u);
+  size_t tets = 0;
+  for (const auto& piece : index) tets += readVtuPieces({piece}, "").tetCount();
+  EXPECT_EQ(tets, bluntFin().tetCount());
+}
+
 }  // namespace
 }  // namespace tet
