@@ -58,6 +58,12 @@ add_subdirectory(mesh)
 add_subdirectory(render)
 add_subdirectory(io)
 add_subdirectory(tetrender)
+# MPI (Open MPI from Debian) for sort-last rendering: tet_parallel and tetrender-mpi are
+# built only when it is found; everything else builds without it.
+find_package(MPI COMPONENTS CXX)
+if(MPI_CXX_FOUND)
+  add_subdirectory(parallel)
+endif()
 add_subdirectory(apps)
 add_subdirectory(package)
 if(TET_BUILD_PYTHON)

@@ -14,6 +14,7 @@ add_library(tet_app STATIC
   view_cmd.cpp
   http_server.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp
+  partition_cmd.cpp
 )
 target_link_libraries(tet_app PUBLIC tet_api TBB::tbb)
 
@@ -37,3 +38,10 @@ target_link_libraries(tet_app PRIVATE PkgConfig::HTTPLIB)
 add_executable(tetrender main.cpp)
 target_link_libraries(tetrender PRIVATE tet_app)
 install(TARGETS tetrender RUNTIME DESTINATION bin)
+
+# The MPI renderer, a separate executable so that tetrender itself never links MPI.
+if(TARGET tet_parallel)
+  add_executable(tetrender-mpi mpi_main.cpp)
+  target_link_libraries(tetrender-mpi PRIVATE tet_app tet_parallel)
+  install(TARGETS tetrender-mpi RUNTIME DESTINATION bin)
+endif()

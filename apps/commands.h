@@ -29,6 +29,9 @@ int benchCommand(const std::vector<std::string>& args);
 
 /// `tetrender view`: an interactive viewer served to a web browser (apps/view_cmd.cpp).
 int viewCommand(const std::vector<std::string>& args);
+/// `tetrender partition`: a mesh as K spatially coherent pieces of a .pvtu
+/// (apps/partition_cmd.cpp).
+int partitionCommand(const std::vector<std::string>& args);
 
 /// Every subcommand, in the order `tetrender --help` lists them.
 const std::vector<CommandEntry>& commands();

@@ -20,6 +20,7 @@ const std::vector<CommandEntry>& commands() {
       {"mesh", meshCommand, "tetrahedralise a closed surface with TetGen, with a field"},
       {"view", viewCommand, "interactive viewer in a web browser, with a pixel inspector"},
       {"bench", benchCommand, "speed against error of every integrator on one scene"},
+      {"partition", partitionCommand, "write a mesh as K pieces of a ParaView .pvtu"},
   };
   return kCommands;
 }

@@ -38,9 +38,13 @@ tet_test(tetgen_mesher_test tet_io)
 tet_test(fields_test tet_io)
 tet_test(mesh_cmd_test tet_io)
 tet_test(cell_split_test tet_mesh)
+tet_test(kd_partition_test tet_render)
 tet_test(vtk_legacy_test tet_io)
 tet_test(vtk_xml_test tet_io ZLIB::ZLIB)
 tet_test(vtk_crosscheck_test tet_io)
+tet_test(pvtu_test tet_io nlohmann_json::nlohmann_json)
+target_compile_definitions(pvtu_test PRIVATE TET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(pvtu_test tetrender)
 tet_test(streaming_readers_test tet_io)
 target_compile_definitions(vtk_crosscheck_test PRIVATE TET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 tet_test(special_functions_test tet_render)
@@ -153,3 +157,18 @@ add_test(NAME viewer_browser
 set_tests_properties(viewer_browser PROPERTIES TIMEOUT 600 LABELS browser)
 tet_test(web_assets_test tet_app)
 target_compile_definitions(web_assets_test PRIVATE TET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# tetrender-mpi under Open MPI (issue 13): registered only when MPI was found. The
+# environment lets mpirun run as root in the test and keeps every byte on this machine
+# (shared memory and the loopback interface); TIMEOUT turns a hang into a failure.
+if(TARGET tetrender-mpi)
+  tet_test(mpi_render_test tet_io nlohmann_json::nlohmann_json)
+  add_dependencies(mpi_render_test tetrender tetrender-mpi)
+  target_compile_definitions(mpi_render_test PRIVATE
+    TET_MPI_BINARY="$<TARGET_FILE:tetrender-mpi>" TET_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES
+    "${CMAKE_CURRENT_BINARY_DIR}/mpi_render_test_env.cmake")
+  file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/mpi_render_test_env.cmake"
+    "foreach(t IN LISTS mpi_render_test_TESTS)\n"
+    "  set_tests_properties(\${t} PROPERTIES TIMEOUT 300 LABELS mpi ENVIRONMENT \"OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_btl=self,vader;OMPI_MCA_btl_tcp_if_include=lo;OMPI_MCA_oob_tcp_if_include=lo;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/mpi_lsan.supp\")\n"
+    "endforeach()\n")
+endif()

@@ -116,6 +116,12 @@ Scene resolveScene(TetMesh mesh, std::string label, const SceneSpec& spec, bool 
 
 Scene resolveSceneFor(const TetMesh& mesh, std::string label, const SceneSpec& spec,
                       bool isDefaultScene) {
+  return resolveSceneForExtent(mesh.bounds(), mesh.scalarMin(), mesh.scalarMax(), std::move(label),
+                               spec, isDefaultScene);
+}
+
+Scene resolveSceneForExtent(const Bounds& bounds, double scalarMin, double scalarMax,
+                            std::string label, const SceneSpec& spec, bool isDefaultScene) {
   validateSceneSpec(spec);
   Scene scene;
   scene.meshLabel = std::move(label);
@@ -126,20 +132,20 @@ Scene resolveSceneFor(const TetMesh& mesh, std::string label, const SceneSpec& s
   else if (isDefaultScene)
     scene.tf = defaultSceneTransferFunction();
   else
-    scene.tf = TransferFunction::ramp(mesh.scalarMin(), mesh.scalarMax());
+    scene.tf = TransferFunction::ramp(scalarMin, scalarMax);
 
   // ParaView's default view of a mesh: down −Z with +Y up, the whole bounding box in view;
   // the default scene has its own oblique camera.
   const int w = spec.width, h = spec.height;
   if (spec.view) {
     const auto [look, up] = viewPresetDirection(*spec.view);
-    scene.camera = fitCamera(mesh.bounds(), -look, spec.up.value_or(up), spec.fovDeg, w, h);
+    scene.camera = fitCamera(bounds, -look, spec.up.value_or(up), spec.fovDeg, w, h);
   } else if (isDefaultScene) {
     scene.camera = defaultSceneCamera(w, h, spec.fovDeg);
     if (spec.up) scene.camera.up = *spec.up;
   } else {
-    scene.camera = fitCamera(mesh.bounds(), glm::dvec3(0, 0, 1),
-                             spec.up.value_or(glm::dvec3(0, 1, 0)), spec.fovDeg, w, h);
+    scene.camera = fitCamera(bounds, glm::dvec3(0, 0, 1), spec.up.value_or(glm::dvec3(0, 1, 0)),
+                             spec.fovDeg, w, h);
   }
   const glm::dvec3 defaultTarget = scene.camera.target;
   if (spec.target) scene.camera.target = *spec.target;
@@ -161,7 +167,7 @@ Scene resolveSceneFor(const TetMesh& mesh, std::string label, const SceneSpec& s
   scene.integrator.kind = spec.integrator;
   scene.integrator.samples = spec.samples;
   scene.integrator.tableSize = spec.tableSize;
-  const double diag = mesh.bounds().diagonal();
+  const double diag = bounds.diagonal();
   scene.integrator.unitDistance = spec.unitDistance.value_or(diag > 0.0 ? diag / 100.0 : 1.0);
   scene.background = spec.background;
   scene.render.termination = spec.termination;

@@ -97,6 +97,12 @@ Scene resolveScene(TetMesh mesh, std::string label, const SceneSpec& spec,
 Scene resolveSceneFor(const TetMesh& mesh, std::string label, const SceneSpec& spec,
                       bool isDefaultScene = false);
 
+/// The same from the extent alone — the bounds and scalar range that the defaults (camera,
+/// ramp, unit distance) are taken from — for a process that holds only part of the mesh
+/// (sort-last rendering over MPI).
+Scene resolveSceneForExtent(const Bounds& bounds, double scalarMin, double scalarMax,
+                            std::string label, const SceneSpec& spec, bool isDefaultScene = false);
+
 /// A camera that shows the whole of `bounds`: looking at its centre from `direction`
 /// (target → eye), far enough that its bounding sphere fits the field of view.
 CameraSpec fitCamera(const Bounds& bounds, const glm::dvec3& direction, const glm::dvec3& up,
