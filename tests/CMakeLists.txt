@@ -115,9 +115,14 @@ if(TET_BUILD_PYTHON)
     "TET_CMAKE=${CMAKE_COMMAND}"
     "MPLBACKEND=Agg")
   if(TET_SANITIZE)
+    # libstdc++ is preloaded too: Python does not link it, so without it ASan's __cxa_throw
+    # interceptor finds no real function and the first C++ exception aborts.
     execute_process(COMMAND "${CMAKE_CXX_COMPILER}" -print-file-name=libasan.so
       OUTPUT_VARIABLE _asan OUTPUT_STRIP_TRAILING_WHITESPACE)
-    list(APPEND _python_env "LD_PRELOAD=${_asan}" "ASAN_OPTIONS=detect_leaks=0:halt_on_error=1")
+    execute_process(COMMAND "${CMAKE_CXX_COMPILER}" -print-file-name=libstdc++.so
+      OUTPUT_VARIABLE _stdcxx OUTPUT_STRIP_TRAILING_WHITESPACE)
+    list(APPEND _python_env "LD_PRELOAD=${_asan}:${_stdcxx}"
+      "ASAN_OPTIONS=detect_leaks=0:halt_on_error=1")
   endif()
   add_test(NAME python_module
     COMMAND "${Python_EXECUTABLE}" -m pytest "${CMAKE_CURRENT_SOURCE_DIR}/python" -q
@@ -165,10 +170,17 @@ if(TARGET tetrender-mpi)
   add_dependencies(mpi_render_test tetrender tetrender-mpi)
   target_compile_definitions(mpi_render_test PRIVATE
     TET_MPI_BINARY="$<TARGET_FILE:tetrender-mpi>" TET_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  # In the sanitizer build, leak checking is off for these tests (ASan's other checks stay
+  # on): Open MPI's plugins are dlopen()ed and unloaded at MPI_Finalize, so what they keep
+  # allocated shows up with "<unknown module>" frames that no suppression can match.
+  set(_mpi_asan "")
+  if(TET_SANITIZE)
+    set(_mpi_asan ";ASAN_OPTIONS=detect_leaks=0:halt_on_error=1:abort_on_error=1")
+  endif()
   set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES
     "${CMAKE_CURRENT_BINARY_DIR}/mpi_render_test_env.cmake")
   file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/mpi_render_test_env.cmake"
     "foreach(t IN LISTS mpi_render_test_TESTS)\n"
-    "  set_tests_properties(\${t} PROPERTIES TIMEOUT 300 LABELS mpi ENVIRONMENT \"OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_btl=self,vader;OMPI_MCA_btl_tcp_if_include=lo;OMPI_MCA_oob_tcp_if_include=lo;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/mpi_lsan.supp\")\n"
+    "  set_tests_properties(\${t} PROPERTIES TIMEOUT 300 LABELS mpi ENVIRONMENT \"OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_btl=self,vader;OMPI_MCA_btl_tcp_if_include=lo;OMPI_MCA_oob_tcp_if_include=lo;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/mpi_lsan.supp${_mpi_asan}\")\n"
     "endforeach()\n")
 endif()
