@@ -52,7 +52,7 @@ CameraSpec latticeView() {
 
 class HostileInputs : public ::testing::TestWithParam<BackendKind> {
  protected:
-  // Renders with the exact integrator and no early termination; skips when the backend is
+  // Renders with the exact integrator and no early termination; fails when the backend is
   // not in this build.
   std::optional<Image> image(const TetMesh& mesh, const CameraSpec& spec,
                              const TransferFunction& tf, double unit, bool cull = true) {
@@ -87,9 +87,9 @@ class HostileInputs : public ::testing::TestWithParam<BackendKind> {
   TransferFunction m_ramp = TransferFunction::ramp(0.0, 24.0);
 };
 
-#define TET_IMAGE_OR_SKIP(var, expr) \
+#define TET_IMAGE_OR_FAIL(var, expr) \
   auto var = (expr);                 \
-  if (!var) GTEST_SKIP() << backendName(GetParam()) << ": not in this build";
+  if (!var) GTEST_FAIL() << backendName(GetParam()) << ": not in this build (every backend is)";
 
 // paper5 cells disagree on the diagonals of the walls they share; a flat tet of the wall's
 // four (coplanar) vertices closes each such wall, which makes the mesh conforming. Flat tets
@@ -108,8 +108,8 @@ TEST_P(HostileInputs, CoplanarFlatTetsClosingPaper5WallsChangeNothing) {
   ASSERT_EQ(closed.zeroVolumeCount(), 48u);
   for (bool cull : {true, false}) {
     for (const CameraSpec& spec : {obliqueView(plain.bounds(), 48), latticeView()}) {
-      TET_IMAGE_OR_SKIP(a, image(plain, spec, m_ramp, 2.0, cull));
-      TET_IMAGE_OR_SKIP(b, image(closed, spec, m_ramp, 2.0, cull));
+      TET_IMAGE_OR_FAIL(a, image(plain, spec, m_ramp, 2.0, cull));
+      TET_IMAGE_OR_FAIL(b, image(closed, spec, m_ramp, 2.0, cull));
       EXPECT_FALSE(hasNaN(*b));
       EXPECT_EQ(maxDifference(*a, *b), 0.0) << "cull " << cull;
     }
@@ -166,8 +166,8 @@ TEST_P(HostileInputs, DegenerateTetsInsideAKuhn6GridRenderAsTheGrid) {
   ASSERT_GE(hostile.zeroVolumeCount(), 3u);
   for (bool cull : {true, false}) {
     for (const CameraSpec& spec : {obliqueView(plain.bounds(), 48), latticeView()}) {
-      TET_IMAGE_OR_SKIP(x, image(plain, spec, m_ramp, 2.0, cull));
-      TET_IMAGE_OR_SKIP(y, image(hostile, spec, m_ramp, 2.0, cull));
+      TET_IMAGE_OR_FAIL(x, image(plain, spec, m_ramp, 2.0, cull));
+      TET_IMAGE_OR_FAIL(y, image(hostile, spec, m_ramp, 2.0, cull));
       EXPECT_FALSE(hasNaN(*y));
       EXPECT_LE(maxDifference(*x, *y), 1e-6) << "cull " << cull;
     }
@@ -196,8 +196,8 @@ TEST_P(HostileInputs, SliverBetweenTwoPyramidsRendersAsTheFlatCase) {
   top.heightWorld = 1.5;
   top.width = top.height = 48;
   for (const CameraSpec& spec : {side, top}) {
-    TET_IMAGE_OR_SKIP(a, image(flat, spec, m_ramp, 0.5));
-    TET_IMAGE_OR_SKIP(b, image(sliver, spec, m_ramp, 0.5));
+    TET_IMAGE_OR_FAIL(a, image(flat, spec, m_ramp, 0.5));
+    TET_IMAGE_OR_FAIL(b, image(sliver, spec, m_ramp, 0.5));
     EXPECT_FALSE(hasNaN(*b));
     EXPECT_LE(maxDifference(*a, *b), 1e-6);
   }
@@ -238,8 +238,8 @@ TEST_P(HostileInputs, TranslatedAndScaledScenesGiveTheSameImage) {
     spec.target = there(spec0.target);
     specBack.eye = back(spec.eye);
     specBack.target = back(spec.target);
-    TET_IMAGE_OR_SKIP(ref, image(TetMesh(returned, sphere.tets(), s), specBack, tf, 0.5));
-    TET_IMAGE_OR_SKIP(img, image(TetMesh(moved, sphere.tets(), s), spec, tf, 0.5 * pl.scale));
+    TET_IMAGE_OR_FAIL(ref, image(TetMesh(returned, sphere.tets(), s), specBack, tf, 0.5));
+    TET_IMAGE_OR_FAIL(img, image(TetMesh(moved, sphere.tets(), s), spec, tf, 0.5 * pl.scale));
     EXPECT_FALSE(hasNaN(*img));
     EXPECT_LE(maxDifference(*ref, *img), 1e-4 / 255.0)
         << "scale " << pl.scale << ", shift " << pl.shift.x;
@@ -283,8 +283,8 @@ TEST_P(HostileValues, NonFiniteScalarsMakeTheirTetsTransparent) {
   const TetMesh without(m_points, kept, s);
   for (bool cull : {true, false}) {
     for (const CameraSpec& spec : {obliqueView(hostile.bounds(), 40), ortho()}) {
-      TET_IMAGE_OR_SKIP(a, image(hostile, spec, m_ramp, 2.0, cull));
-      TET_IMAGE_OR_SKIP(b, image(without, spec, m_ramp, 2.0, cull));
+      TET_IMAGE_OR_FAIL(a, image(hostile, spec, m_ramp, 2.0, cull));
+      TET_IMAGE_OR_FAIL(b, image(without, spec, m_ramp, 2.0, cull));
       EXPECT_FALSE(hasNaN(*a));
       EXPECT_EQ(maxDifference(*a, *b), 0.0) << "cull " << cull;
     }
@@ -295,7 +295,7 @@ TEST_P(HostileValues, NonFiniteScalarsMakeTheirTetsTransparent) {
 // units: A = 1 − exp(−α·4/u) exactly, C = rgb·A.
 TEST_P(HostileValues, OneKnotTransferFunctionIsConstant) {
   const TransferFunction one({{7.0, {0.25, 0.5, 1.0}}}, {{7.0, 0.75}});
-  TET_IMAGE_OR_SKIP(img, image(gridWith(field(linearField)), ortho(), one, 2.0));
+  TET_IMAGE_OR_FAIL(img, image(gridWith(field(linearField)), ortho(), one, 2.0));
   const Camera camera(ortho());
   for (int y = 0; y < 32; ++y) {
     for (int x = 0; x < 32; ++x) {
@@ -321,8 +321,8 @@ TEST_P(HostileValues, OpacityStepAndCoincidentKnotsFollowTheDocumentedRule) {
   const TetMesh onKnot = gridWith(std::vector<double>(m_points.size(), 2.0));
   const Camera camera(ortho());
   for (const TransferFunction* tf : {&step, &triple}) {
-    TET_IMAGE_OR_SKIP(img, image(mesh, ortho(), *tf, 2.0));
-    TET_IMAGE_OR_SKIP(flat, image(onKnot, ortho(), *tf, 2.0));
+    TET_IMAGE_OR_FAIL(img, image(mesh, ortho(), *tf, 2.0));
+    TET_IMAGE_OR_FAIL(flat, image(onKnot, ortho(), *tf, 2.0));
     for (int y = 0; y < 32; ++y) {
       for (int x = 0; x < 32; ++x) {
         const Ray r = camera.pixelRay(x, y);
@@ -340,7 +340,7 @@ TEST_P(HostileValues, OpacityStepAndCoincidentKnotsFollowTheDocumentedRule) {
 TEST_P(HostileValues, ZeroOpacityEverywhereGivesAnEmptyImage) {
   const TransferFunction none({{0.0, {1, 1, 1}}, {24.0, {1, 0, 0}}}, {{0.0, 0.0}, {24.0, 0.0}});
   for (bool cull : {true, false}) {
-    TET_IMAGE_OR_SKIP(img, image(gridWith(field(linearField)), ortho(), none, 2.0, cull));
+    TET_IMAGE_OR_FAIL(img, image(gridWith(field(linearField)), ortho(), none, 2.0, cull));
     for (float v : img->rgba) EXPECT_EQ(v, 0.0f);
   }
 }
@@ -349,12 +349,12 @@ TEST_P(HostileValues, ZeroOpacityEverywhereGivesAnEmptyImage) {
 // the image equals that of the unscaled field with unscaled knots.
 TEST_P(HostileValues, ScalarRangesNear1e300GiveTheUnscaledImage) {
   const auto s = field(linearField);
-  TET_IMAGE_OR_SKIP(ref, image(gridWith(s), obliqueView(gridWith(s).bounds(), 40), m_ramp, 2.0));
+  TET_IMAGE_OR_FAIL(ref, image(gridWith(s), obliqueView(gridWith(s).bounds(), 40), m_ramp, 2.0));
   for (double k : {1e300, 1e-300}) {
     std::vector<double> scaled;
     for (double v : s) scaled.push_back(v * k);
     const TransferFunction tf = TransferFunction::ramp(0.0, 24.0 * k);
-    TET_IMAGE_OR_SKIP(img, image(gridWith(scaled), obliqueView(gridWith(s).bounds(), 40), tf, 2.0));
+    TET_IMAGE_OR_FAIL(img, image(gridWith(scaled), obliqueView(gridWith(s).bounds(), 40), tf, 2.0));
     EXPECT_FALSE(hasNaN(*img)) << "scale " << k;
     EXPECT_LE(maxDifference(*ref, *img), 1e-6) << "scale " << k;
   }
