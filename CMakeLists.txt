@@ -7,6 +7,15 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# ccache (installed by scripts/install-deps.sh), when present: a rebuild compiles only what
+# changed. Paths are hashed relative to the source folder, so another clone of the
+# repository on the same machine shares the cache (its folder is ccache's default, outside
+# the clone). TET_CCACHE=OFF, or a launcher of one's own, turns it off.
+option(TET_CCACHE "Compile through ccache when it is installed" ON)
+find_program(TET_CCACHE_PROGRAM ccache)
+if(TET_CCACHE AND TET_CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CMAKE_COMMAND};-E;env;CCACHE_BASEDIR=${CMAKE_SOURCE_DIR};CCACHE_NOHASHDIR=1;${TET_CCACHE_PROGRAM}")
+endif()
 
 option(TET_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(TET_BUILD_BENCH "Build the benchmarks" ON)

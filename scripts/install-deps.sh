@@ -4,7 +4,7 @@
 # Idempotent: running it again installs nothing new.
 set -euo pipefail
 packages=(
-  g++ cmake ninja-build pkg-config git ca-certificates
+  g++ cmake ninja-build pkg-config git ca-certificates ccache
   # OpenImageIO's CMake export names files from openimageio-tools and python3-imath.
   libtet1.5-dev libcgal-dev libembree-dev libglm-dev libopenimageio-dev libtbb-dev
   libgtest-dev libgmock-dev libbenchmark-dev nlohmann-json3-dev libpugixml-dev zlib1g-dev
