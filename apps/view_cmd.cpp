@@ -608,7 +608,8 @@ class ViewServer {
                                {"exact", exactContactName(d.exact.contact)},
                                {"exact_t_enter", d.exact.tEnter},
                                {"exact_t_exit", d.exact.tExit},
-                               {"exact_length", d.exactLength()}});
+                               {"exact_length", d.exactLength()},
+                               {"class", d.rounding ? "rounding" : "real"}});
     }
     const Ray ray = camera.pixelRay(r.x, r.y);
     return {{"x", r.x},

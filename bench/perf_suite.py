@@ -3,8 +3,9 @@
 """tetrender's performance suite: every backend on every mesh, and VTK's ray cast mapper
 on the same mesh, view and transfer function, in the same run.
 
-usage: perf_suite.py [--tetrender BIN] [--work DIR] [--runs K] [--quick]
-                     [--csv FILE] [--svg FILE] [--backends a,b,c] [--no-vtk]
+usage: perf_suite.py [--tetrender BIN] [--baseline BIN] [--work DIR] [--runs K] [--quick]
+                     [--csv FILE] [--svg FILE] [--backends a,b,c] [--meshes a,b]
+                     [--integrators exact,samples1] [--no-vtk]
 
 Meshes: the default scene (no MESH), Blunt Fin, the TetGen bunny and wave_16/32/64/128:
 VTK's wavelet (vtkRTAnalyticSource, scalar RTData) on N^3 points spanning [-10, 10]^3,
@@ -13,6 +14,11 @@ legacy .vtk into DIR (cached there). Each setting runs K times, interleaved (one
 all settings, then the next), and the table gives medians. A backend that fails (e.g. not
 in this build) is recorded as n/a. VTK renders offscreen under xvfb-run (Debian's xvfb).
 --quick: wave_16 and wave_32 only, K = 1 (the ctest smoke test).
+--baseline BIN: a second tetrender binary (e.g. the commit before a change) runs every
+setting right after this one, interleaved in the same passes, so a speed change is
+measured against its baseline under the same machine load; its rows say "baseline" in the
+"binary" column and "new_over_baseline" gives the trace-time ratio of this binary's row.
+--integrators: exact (the default), samples1 (`samples --samples 1`), samplesN, preintegrated.
 """
 import argparse
 import csv
@@ -32,9 +38,11 @@ THREADS = 2
 SIZE = 512
 WAVE_VIEW = ["--eye", "39,30,35", "--target", "0,0,0", "--up", "0,0,1", "--fov", "30",
              "--unit-distance", "1"]
-COLUMNS = ["mesh", "tets", "backend", "load_s", "prepare_s", "trace_s", "crossings_per_ray",
+COLUMNS = ["mesh", "tets", "binary", "backend", "integrator", "load_s", "prepare_s", "trace_s", "crossings_per_ray",
            "walk_steps_per_ray", "ns_per_step_per_core", "rays_per_s", "peak_rss_mb",
-           "bytes_per_tet", "vtk_first_s", "vtk_later_s", "vtk_later_over_trace"]
+           "bytes_per_tet", "ns_per_crossing_per_core", "walk_fallbacks", "walk_entries",
+           "walk_abandoned", "vtk_first_s", "vtk_later_s", "vtk_later_over_trace",
+           "new_over_baseline"]
 
 # The child that renders with VTK (run under xvfb-run): prints one JSON line.
 VTK_RENDER = r'''
@@ -180,9 +188,16 @@ def scenes(args):
     return out
 
 
-def run_tetrender(args, scene_args, backend, stats):
-    cmd = [args.tetrender, "render"] + scene_args + [
-        "--backend", backend, "--integrator", "exact", "--size", "%dx%d" % (SIZE, SIZE),
+def integrator_args(name):
+    """tetrender flags for an --integrators entry: exact, preintegrated, samplesN."""
+    if name.startswith("samples"):
+        return ["--integrator", "samples", "--samples", name[len("samples"):] or "8"]
+    return ["--integrator", name]
+
+
+def run_tetrender(binary, args, scene_args, backend, integrator, stats):
+    cmd = [binary, "render"] + scene_args + [
+        "--backend", backend] + integrator_args(integrator) + ["--size", "%dx%d" % (SIZE, SIZE),
         "--threads", str(THREADS), "--stats", stats, "--quiet",
         "--out", os.path.join(args.work, "perf_suite.png")]
     done = subprocess.run(cmd, capture_output=True, text=True, encoding="utf-8")
@@ -210,8 +225,8 @@ def median(values):
 
 def rows_from(results, args):
     rows = []
-    for (name, backend), runs in results.items():
-        row = {"mesh": name, "backend": backend}
+    for (name, binary, backend, integrator), runs in results.items():
+        row = {"mesh": name, "binary": binary, "backend": backend, "integrator": integrator}
         if backend == "vtk":
             if not runs:
                 row.update({"vtk_first_s": "n/a", "vtk_later_s": "n/a"})
@@ -222,7 +237,7 @@ def rows_from(results, args):
             rows.append(row)
             continue
         if not runs:
-            row.update({c: "n/a" for c in COLUMNS[3:12]})
+            row.update({c: "n/a" for c in COLUMNS[5:14]})
             rows.append(row)
             continue
         s = runs[0]
@@ -231,6 +246,11 @@ def rows_from(results, args):
             row[key] = median([r[key] for r in runs])
         row["rays_per_s"] = median([r["rays_per_s"] for r in runs])
         row["crossings_per_ray"] = s["segments"] / s["rays"] if s["rays"] else None
+        if s["segments"]:
+            row["ns_per_crossing_per_core"] = row["trace_s"] * s["threads"] * 1e9 / s["segments"]
+        for key in ("walk_fallbacks", "walk_entries", "walk_abandoned"):
+            if key in s:
+                row[key] = s[key]
         if "walk_steps" in s:
             steps = s["walk_steps"]
             row["walk_steps_per_ray"] = steps / s["rays"] if s["rays"] else None
@@ -250,6 +270,14 @@ def rows_from(results, args):
             r["vtk_first_s"], r["vtk_later_s"] = v["vtk_first_s"], v["vtk_later_s"]
             if isinstance(r.get("trace_s"), float) and r["trace_s"] > 0:
                 r["vtk_later_over_trace"] = v["vtk_later_s"] / r["trace_s"]
+    # This binary against the baseline, setting by setting.
+    base = {(r["mesh"], r["backend"], r["integrator"]): r for r in rows
+            if r.get("binary") == "baseline"}
+    for r in rows:
+        b = base.get((r["mesh"], r["backend"], r["integrator"]))
+        if r.get("binary") == "new" and b and isinstance(b.get("trace_s"), float) and \
+                isinstance(r.get("trace_s"), float) and b["trace_s"] > 0:
+            r["new_over_baseline"] = r["trace_s"] / b["trace_s"]
     return rows
 
 
@@ -265,8 +293,10 @@ def write_svg(rows, path):
     """Trace time against tets, log-log, one polyline per backend plus VTK's later render."""
     series = {}
     for r in rows:
-        if r["mesh"].startswith("wave_") or r["backend"] == "vtk":
-            key = "VTK later render" if r["backend"] == "vtk" else r["backend"]
+        if (r["mesh"].startswith("wave_") or r["backend"] == "vtk") and \
+                r.get("binary") != "baseline":
+            key = ("VTK later render" if r["backend"] == "vtk" else
+                   r["backend"] + ("" if r["integrator"] == "exact" else " " + r["integrator"]))
             t = r.get("vtk_later_s") if r["backend"] == "vtk" else r.get("trace_s")
             if isinstance(t, float) and isinstance(r.get("tets"), int) and t > 0:
                 series.setdefault(key, []).append((r["tets"], t, r["mesh"]))
@@ -328,7 +358,8 @@ def check_csv(path, meshes, with_vtk):
     with open(path, encoding="utf-8") as f:
         rows = list(csv.DictReader(f))
     for name in meshes:
-        mine = {r["backend"]: r for r in rows if r["mesh"] == name}
+        mine = {r["backend"]: r for r in rows if r["mesh"] == name and
+                r.get("binary") == "new" and r.get("integrator") == "exact"}
         proj = mine.get("projection")
         if not proj or not all(float(proj[c] or 0) > 0 for c in
                                ("tets", "load_s", "trace_s", "crossings_per_ray", "rays_per_s",
@@ -351,7 +382,11 @@ def main():
     p.add_argument("--quick", action="store_true", help="wave_16 and wave_32 only, K = 1")
     p.add_argument("--csv", default=os.path.join(ROOT, "docs", "perf_suite.csv"))
     p.add_argument("--svg", default=os.path.join(ROOT, "docs", "perf_suite.svg"))
+    p.add_argument("--baseline", help="a second tetrender binary, run interleaved with this one")
     p.add_argument("--backends", default=",".join(BACKENDS))
+    p.add_argument("--meshes", help="only these scenes (default, bluntfin, bunny, wave_N)")
+    p.add_argument("--integrators", default="exact",
+                   help="exact, samples1 (samples --samples 1), samplesN, preintegrated")
     p.add_argument("--no-vtk", action="store_true", help="skip VTK's ray cast mapper")
     p.add_argument("--check", action="store_true",
                    help="read the CSV back and fail unless every mesh has a projection row "
@@ -363,32 +398,43 @@ def main():
     backends = [b for b in args.backends.split(",") if b]
     check_wavelet()
     plan = scenes(args)
+    if args.meshes:
+        wanted = args.meshes.split(",")
+        plan = [p for p in plan if p[0] in wanted]
+        if not plan:
+            sys.exit("--meshes: none of %s is a scene of the suite" % args.meshes)
+    integrators = [i for i in args.integrators.split(",") if i]
+    binaries = [("new", args.tetrender)] + ([("baseline", args.baseline)] if args.baseline else [])
     results = {}
     failures = {}
     stats = os.path.join(args.work, "stats.json")
     for k in range(args.runs):
         for name, scene_args, vtk_mesh, tf in plan:
             for b in backends:
-                if k > 0 and not results.get((name, b)):
-                    continue  # failed on the first pass: n/a
-                s, err = run_tetrender(args, scene_args, b, stats)
-                results.setdefault((name, b), [])
-                if s:
-                    results[(name, b)].append(s)
-                else:
-                    failures[(name, b)] = err
+                for integ in integrators:
+                    for label, binary in binaries:
+                        key = (name, label, b, integ)
+                        if k > 0 and not results.get(key):
+                            continue  # failed on the first pass: n/a
+                        s, err = run_tetrender(binary, args, scene_args, b, integ, stats)
+                        results.setdefault(key, [])
+                        if s:
+                            results[key].append(s)
+                        else:
+                            failures[key] = err
             if vtk_mesh and not args.no_vtk:
-                if k > 0 and not results.get((name, "vtk")):
+                key = (name, "vtk", "vtk", "")
+                if k > 0 and not results.get(key):
                     continue
                 v, err = run_vtk(args, vtk_mesh, tf)
-                results.setdefault((name, "vtk"), [])
+                results.setdefault(key, [])
                 if v:
-                    results[(name, "vtk")].append(v)
+                    results[key].append(v)
                 else:
-                    failures[(name, "vtk")] = err
+                    failures[key] = err
             print("pass %d/%d: %s done" % (k + 1, args.runs, name), file=sys.stderr)
-    for (name, b), err in sorted(failures.items()):
-        print("n/a: %s on %s: %s" % (b, name, err), file=sys.stderr)
+    for (name, label, b, integ), err in sorted(failures.items()):
+        print("n/a: %s %s %s on %s: %s" % (label, b, integ, name, err), file=sys.stderr)
     rows = rows_from(results, args)
     os.makedirs(os.path.dirname(os.path.abspath(args.csv)), exist_ok=True)
     with open(args.csv, "w", newline="", encoding="utf-8") as f:

@@ -54,14 +54,15 @@ tet::Camera benchCamera(int size) {
 }
 
 // A whole tile traced by the walk, one thread; reports ns per step and per crossing.
-// Arg 0: every tet invisible (pure stepping); 1: every tet visible, samples N = 1 (the
-// cheapest integration); 2: every tet visible, exact. Arg 1: grid points per axis.
+// Arg 0: every tet visible, the crossings only collected (the bare step: no integration or
+// compositing); 1: samples N = 1 (the cheapest integration); 2: exact. Arg 1: grid points
+// per axis. A run that steps through nothing is an error, not a number.
 void BM_WalkStep(benchmark::State& state) {
   tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
   const int mode = int(state.range(0));
   const GridCase& g = grid(uint32_t(state.range(1)));
   const tet::TransferFunction tf({{0.0, {1, 0.5, 0.2}}, {1.0, {0.2, 0.5, 1}}},
-                                 {{0.0, mode == 0 ? 0.0 : 0.02}, {1.0, mode == 0 ? 0.0 : 0.02}});
+                                 {{0.0, 0.02}, {1.0, 0.02}});
   const tet::Camera camera = benchCamera(256);
   tet::SourceOptions options;
   options.walkMesh = g.walk;
@@ -75,13 +76,32 @@ void BM_WalkStep(benchmark::State& state) {
   tet::TraceScratch scratch;
   tet::TraceCounts counts;
   const tet::TileRect tile{96, 96, 160, 160};  // 64×64 rays through the middle
+  const auto& rays = dynamic_cast<const tet::RaySegmentSource&>(*source);
+  std::vector<tet::Segment> out;
   for (auto _ : state) {
-    source->traceTile(tile, integrator, 0.0, image, scratch, counts);
-    benchmark::DoNotOptimize(image.rgba.data());
+    if (mode == 0) {
+      for (int y = tile.y0; y < tile.y1; ++y) {
+        for (int x = tile.x0; x < tile.x1; ++x) {
+          out.clear();
+          rays.raySegments(camera.pixelRay(x, y), out);
+          counts.steps += out.size();  // every tet is visible: one crossing per step
+          benchmark::DoNotOptimize(out.data());
+        }
+      }
+    } else {
+      source->traceTile(tile, integrator, 0.0, image, scratch, counts);
+      benchmark::DoNotOptimize(image.rgba.data());
+    }
+  }
+  if (counts.steps == 0) {
+    state.SkipWithError("the walk took no step: nothing was measured");
+    return;
   }
   state.counters["ns_per_step"] = benchmark::Counter(
       double(counts.steps), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["steps_per_ray"] = double(counts.steps) / (double(state.iterations()) * 64 * 64);
+  state.counters["fallbacks_per_ray"] =
+      double(counts.fallbacks) / (double(state.iterations()) * 64 * 64);
 }
 BENCHMARK(BM_WalkStep)->ArgsProduct({{0, 1, 2}, {12, 48}})->Unit(benchmark::kMillisecond);
 

@@ -55,6 +55,9 @@ Image render(const Camera& camera, const SegmentSource& source, const Integrator
       stats->segments += s.counts.segments;
       stats->integrated += s.counts.integrated;
       stats->steps += s.counts.steps;
+      stats->entries += s.counts.entries;
+      stats->fallbacks += s.counts.fallbacks;
+      stats->abandoned += s.counts.abandoned;
     }
     stats->traceSeconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

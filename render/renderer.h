@@ -32,6 +32,9 @@ struct TraceStats {
   uint64_t segments = 0;    ///< crossings found by the backend
   uint64_t integrated = 0;  ///< crossings integrated before early termination stopped a ray
   uint64_t steps = 0;       ///< tets a walk stepped through, visible or not (0 for lists)
+  uint64_t entries = 0;     ///< walk: entry-structure queries
+  uint64_t fallbacks = 0;   ///< walk: tets stepped by the double path
+  uint64_t abandoned = 0;   ///< walk: rays stopped by the step bound
   double traceSeconds = 0.0;
   bool cancelled = false;  ///< RenderSettings::cancel stopped the render: the image is partial
 };

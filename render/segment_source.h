@@ -33,6 +33,9 @@ struct TraceCounts {
   uint64_t segments = 0;    ///< crossings the source produced (a walk stops at termination)
   uint64_t integrated = 0;  ///< crossings integrated and composited
   uint64_t steps = 0;       ///< tets a walk stepped through (visible or not); 0 for lists
+  uint64_t entries = 0;     ///< walk: queries of the entry structure (into the visible region)
+  uint64_t fallbacks = 0;   ///< walk: tets stepped by the double path (edges, vertices)
+  uint64_t abandoned = 0;   ///< walk: rays stopped by the step bound (0 on a sane mesh)
 };
 
 /// Working memory of one tracing thread, reused from tile to tile (the per-ray loop never

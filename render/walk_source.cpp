@@ -10,6 +10,7 @@
 
 #include "render/compositor.h"
 #include "render/entry_bvh.h"
+#include "render/orient2d.h"
 #include "render/ray_tet.h"
 
 namespace tet {
@@ -73,6 +74,68 @@ double maxAbs(const glm::dvec3& v) {
   return std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)});
 }
 
+struct Frame {
+  int kx = 0, ky = 1, kz = 2;
+  double sx = 0.0, sy = 0.0, sz = 1.0;
+  glm::dvec3 origin{0.0};  // a point of the ray near the mesh: t = tOrigin + z'
+  double tOrigin = 0.0;
+  double slack = 0.0;      // how far an exit may fall before its entry by rounding
+};
+struct Slots {
+  uint32_t id[3];
+  double x[3], y[3], z[3], s[3], w[3];
+};
+
+// The ray parameter where the ray (t >= 0) leaves the box, −∞ when it misses it.
+double boxExit(const Ray& ray, const Bounds& box) {
+  constexpr double kMiss = -std::numeric_limits<double>::infinity();
+  if (box.empty()) return kMiss;
+  double lo = 0.0, hi = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 3; ++k) {
+    if (ray.dir[k] == 0.0) {
+      if (ray.origin[k] < box.lo[k] || ray.origin[k] > box.hi[k]) return kMiss;
+      continue;
+    }
+    const double inv = 1.0 / ray.dir[k];
+    double ta = (box.lo[k] - ray.origin[k]) * inv, tb = (box.hi[k] - ray.origin[k]) * inv;
+    if (ta > tb) std::swap(ta, tb);
+    lo = std::max(lo, ta);
+    hi = std::min(hi, tb);
+  }
+  return lo <= hi ? hi : kMiss;
+}
+
+Frame makeFrame(const Ray& ray, const Bounds& bounds, double scale) {
+  Frame f;
+  const glm::dvec3 a = glm::abs(ray.dir);
+  f.kz = a.x > a.y ? (a.x > a.z ? 0 : 2) : (a.y > a.z ? 1 : 2);
+  f.kx = (f.kz + 1) % 3;
+  f.ky = (f.kz + 2) % 3;
+  f.sx = ray.dir[f.kx] / ray.dir[f.kz];
+  f.sy = ray.dir[f.ky] / ray.dir[f.kz];
+  f.sz = 1.0 / ray.dir[f.kz];
+  // The frame's origin where the ray enters the mesh's box (or the ray's own origin when
+  // that is inside or the box is missed): coordinates relative to it stay of the mesh's
+  // size, so rounding scales with the mesh, not with its offset or the eye's distance.
+  double t0 = 0.0;
+  if (!bounds.empty()) {
+    double lo = 0.0, hi = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < 3; ++k) {
+      if (ray.dir[k] == 0.0) continue;
+      const double inv = 1.0 / ray.dir[k];
+      double ta = (bounds.lo[k] - ray.origin[k]) * inv, tb = (bounds.hi[k] - ray.origin[k]) * inv;
+      if (ta > tb) std::swap(ta, tb);
+      lo = std::max(lo, ta);
+      hi = std::min(hi, tb);
+    }
+    if (lo <= hi && std::isfinite(lo)) t0 = lo;
+  }
+  f.tOrigin = t0;
+  f.origin = ray.origin + t0 * ray.dir;
+  f.slack = 64.0 * 0x1p-53 * (scale + std::abs(t0));
+  return f;
+}
+
 }  // namespace
 
 struct WalkSource::Walker {
@@ -81,7 +144,14 @@ struct WalkSource::Walker {
   const Ray& ray;
   bool probe;        // a point-location probe: starts outside the mesh whatever the camera
   double nearScale;  // kNear × the coordinates' magnitude, world units
+  Frame frame;
   uint64_t steps = 0;
+  uint64_t entries = 0;    // entry-structure queries
+  uint64_t fallbacks = 0;  // tets stepped by the double path around an edge or vertex
+  bool abandoned = false;  // the step bound stopped the ray
+  double emitted = -std::numeric_limits<double>::infinity();  // the last crossing's exit
+  double regionExit;   // where the ray leaves the visible region's box (−∞: it misses it)
+  double regionScale;  // that box's size
   // The last tets visited: around an edge or vertex, float crossings of neighbouring tets
   // may overlap by a rounding error, so "ends before the walk position" cannot tell a tet
   // already taken from one still to take; these can.
@@ -104,7 +174,10 @@ struct WalkSource::Walker {
         walk(*s.m_walk),
         ray(r),
         probe(isProbe),
-        nearScale(kNear * (s.m_walk->coordinateScale() + maxAbs(r.origin))) {}
+        nearScale(kNear * (s.m_walk->coordinateScale() + maxAbs(r.origin))),
+        frame(makeFrame(r, s.m_walk->mesh().bounds(), s.m_walk->mesh().bounds().diagonal())),
+        regionExit(boxExit(r, *s.m_entryBounds)),
+        regionScale(s.m_entryBounds->diagonal()) {}
 
   std::array<glm::dvec3, 4> points(const WalkMesh::TetRecord& rec) const {
     return {glm::dvec3(walk.vertex(rec.v[0])), glm::dvec3(walk.vertex(rec.v[1])),
@@ -152,45 +225,6 @@ struct WalkSource::Walker {
     for (int j = 0; j < 4; ++j)
       if (j != face && nearPlane(w, j, t)) return true;
     return false;
-  }
-
-  // The fast step: into the neighbour across cur's exit face, when that is unambiguous.
-  bool stepFast(const WalkTet& cur, WalkTet& next, double tCur) const {
-    const TetClip& c = cur.clip;
-    if (c.exitTie) return false;
-    const int e = c.exitFace;
-    const uint32_t code = walk.record(cur.tet).next[e];
-    if (code >= WalkMesh::kNoNeighbour) return false;
-    if (nearEdges(cur, e, c.tExit)) return false;
-    const uint32_t u = code >> 2;
-    const int g = int(code & 3u);
-    const uint16_t flags = source.m_flags[u];
-    if ((flags & kFlat) || !(flags & kVisible)) return false;  // out of the visible region
-    const auto& rec = walk.record(u);
-    const auto p = points(rec);
-    const auto& order = faceOrders().order[flags & kOrderMask];
-    for (int i = 0; i < 4; ++i) {
-      if (i == g) continue;
-      next.face[i] = evalFace(p[order[i][0]], p[order[i][1]], p[order[i][2]], p[i], ray);
-    }
-    // The shared face: the same canonical plane, so the same n, dist and rate; only the
-    // height is this tet's own (evalFace's expression, with its operands).
-    next.face[g] = cur.face[e];
-    next.face[g].height = glm::dot(next.face[g].n, p[g] - p[order[g][0]]);
-    next.tet = u;
-    next.visible = flags & kVisible;
-    if (!clip(next)) return false;
-    // The step after this one reads the tet across next's exit face: start fetching its
-    // record, flags and the vertex it adds while this crossing is integrated (the walk is
-    // bound by these dependent loads, not by arithmetic, once the mesh leaves the cache).
-    const uint32_t ahead = rec.next[next.clip.exitFace];
-    if (ahead < WalkMesh::kNoNeighbour) {
-      const uint32_t t = ahead >> 2;
-      __builtin_prefetch(&walk.record(t));
-      __builtin_prefetch(&source.m_flags[t]);
-    }
-    return next.clip.enterFace == g && !next.clip.enterTie && next.clip.tEnter == c.tExit &&
-           next.clip.tExit > tCur;
   }
 
   // The tets around the vertices of `tet` that the ray crosses beyond tCur (or within its
@@ -266,8 +300,176 @@ struct WalkSource::Walker {
     chain(out, 0.0);
   }
 
-  // Walks the whole ray, calling visit(w) for each crossed tet in front-to-back order
-  // (only the visible ones unless kAll) until it returns false.
+  // ---- The fast step (per-ray shear frame, 2D exit test on the one new vertex) ----------
+  //
+  // In the ray's shear frame (Woop, Benthin & Wald 2013) the ray is the z axis: a point q
+  // (relative to the frame origin) maps to x' = q_kx − S_x·q_kz, y' = q_ky − S_y·q_kz,
+  // z' = q_kz/d_kz, and z' is the ray parameter. The face the ray entered a tet through is
+  // three slots, counter-clockwise around the ray, with their barycentric weights
+  // w_i = det(slot i+1, slot i+2). A step projects only the tet's fourth vertex D and
+  // decides the exit face from the signs of c_i = det(D, slot i): the ray leaves through
+  // face (D, slot i, slot i+1) when c_i > 0 > c_{i+1} (Maria, Horna & Aveneau 2017; Aman,
+  // Demirci & Güdükbay 2022). D takes the dropped slot, two weights are the c's already
+  // computed, and t and the scalar at the exit are weighted sums (one division).
+  //
+  // Watertight: each sign is exact and antisymmetric (orient2d), and every tet of the ray
+  // projects each vertex by the same operations, so all tets around an edge see the ray on
+  // the same side of it; a face is decided once, by the tet being left, and the next tet
+  // starts from its very slots, so t telescopes: a crossing's exit is the next one's entry,
+  // bit for bit. What the step cannot decide cleanly (an edge parallel to the ray, a face
+  // whose projection has no area, an exit before the entry beyond rounding: a tet whose
+  // projection rounding flipped) goes to the double path (gather) and is counted.
+  // Vertex v in the frame: (x', y', z') and its scalar. The one projection every step and
+  // every face set-up uses, so a vertex has the same 2D position wherever it is met.
+  void project(uint32_t v, double& x, double& y, double& z, double& s) const {
+    const glm::dvec4& p = walk.vertex(v);
+    const double qx = p[frame.kx] - frame.origin[frame.kx];
+    const double qy = p[frame.ky] - frame.origin[frame.ky];
+    const double qz = p[frame.kz] - frame.origin[frame.kz];
+    x = qx - frame.sx * qz;
+    y = qy - frame.sy * qz;
+    z = frame.sz * qz;
+    s = p.w;
+  }
+
+  // Face g of tet u (the face opposite its vertex g) as the slots the ray enters u through:
+  // false unless the exact 2D test puts the ray strictly inside it (else the double path
+  // decides). Gives the scalar where the ray crosses it.
+  bool enterSlots(uint32_t u, int g, Slots& sl, double& sAt) const {
+    const auto& rec = walk.record(u);
+    for (int i = 0, n = 0; i < 4; ++i) {
+      if (i == g) continue;
+      sl.id[n] = rec.v[i];
+      project(rec.v[i], sl.x[n], sl.y[n], sl.z[n], sl.s[n]);
+      ++n;
+    }
+    int sg[3];
+    for (int i = 0; i < 3; ++i) {
+      const int j = (i + 1) % 3, k = (i + 2) % 3;
+      sl.w[i] = orient2d(sl.x[j], sl.y[j], sl.x[k], sl.y[k], sg[i]);
+    }
+    if (sg[0] < 0 && sg[1] < 0 && sg[2] < 0) {  // clockwise: swap slots 1 and 2
+      std::swap(sl.id[1], sl.id[2]);
+      std::swap(sl.x[1], sl.x[2]);
+      std::swap(sl.y[1], sl.y[2]);
+      std::swap(sl.z[1], sl.z[2]);
+      std::swap(sl.s[1], sl.s[2]);
+      for (double& w : sl.w) w = -w;
+      std::swap(sl.w[1], sl.w[2]);
+    } else if (!(sg[0] > 0 && sg[1] > 0 && sg[2] > 0)) {
+      return false;
+    }
+    for (double& w : sl.w) w = std::max(w, 0.0);
+    const double total = sl.w[0] + sl.w[1] + sl.w[2];
+    if (!(total > 0.0)) return false;
+    sAt = (sl.w[0] * sl.s[0] + sl.w[1] * sl.s[1] + sl.w[2] * sl.s[2]) / total;
+    return true;
+  }
+
+  // How a fast run ended.
+  enum class RunEnd { kStopped, kLeft, kFallback };
+
+  // Walks from `from` (a tet the double path found, its crossing already visited) through
+  // its exit face for as long as the fast step decides cleanly, visiting each crossing.
+  // kLeft: the run left the visible region through the inside of a face at tCur (the last
+  // exit computed by the double planes); kFallback: the double path must go on from the
+  // tets around `tet`; kStopped: visit() returned false or the step bound was reached.
+  template <class Visit>
+  RunEnd fastRun(const WalkTet& from, double& tCur, uint32_t& tet, Visit&& visit) {
+    tet = from.tet;
+    if (from.clip.exitTie || from.clip.exitFace < 0) return RunEnd::kFallback;
+    uint32_t code = walk.record(from.tet).next[from.clip.exitFace];
+    if (code >= WalkMesh::kNoNeighbour ||
+        (source.m_flags[code >> 2] & (kFlat | kVisible)) != kVisible)
+      return nearEdges(from, from.clip.exitFace, from.clip.tExit) ? RunEnd::kFallback
+                                                                  : RunEnd::kLeft;
+    uint32_t u = code >> 2;
+    int g = int(code & 3u);
+    Slots sl;
+    double sIn;
+    if (visited(u) || !enterSlots(u, g, sl, sIn)) return RunEnd::kFallback;
+    double tIn = tCur;  // the double path's exit of `from`: contiguous
+    const uint64_t bound = source.m_stepBound;
+    for (int fresh = 0;; ++fresh) {
+      tet = u;
+      const auto& rec = walk.record(u);
+      const uint32_t d = rec.v[g];
+      double dx, dy, dz, ds;
+      project(d, dx, dy, dz, ds);
+      double c[3];
+      int sg[3];
+      for (int i = 0; i < 3; ++i) c[i] = orient2d(dx, dy, sl.x[i], sl.y[i], sg[i]);
+      if (sg[0] == 0 || sg[1] == 0 || sg[2] == 0) return RunEnd::kFallback;
+      // The slot to drop, k, without a branch (each of the three is as likely, so a branch
+      // would mispredict two times in three): c0 > 0 ? (c1 < 0 ? 2 : 0) : (c2 > 0 ? 1 : 0),
+      // read from a table of 2-bit entries indexed by the three signs.
+      const unsigned signs = unsigned(sg[0] > 0) | unsigned(sg[1] > 0) << 1 | unsigned(sg[2] > 0) << 2;
+      const int k = int((0x1908u >> (2 * signs)) & 3u);
+      const int k1 = int((0x09u >> (2 * k)) & 3u), k2 = int((0x12u >> (2 * k)) & 3u);
+      // D takes slot k: the exit face is (slot k+1, slot k+2, D), still counter-clockwise;
+      // its weights are det(slot k+2, D) = −c_{k+2}, det(D, slot k+1) = c_{k+1}, and slot
+      // k's own, which does not change (the slots are discarded if the step falls back).
+      const uint32_t dropped = sl.id[k];
+      sl.id[k] = d, sl.x[k] = dx, sl.y[k] = dy, sl.z[k] = dz, sl.s[k] = ds;
+      sl.w[k1] = std::max(-c[k2], 0.0);
+      sl.w[k2] = std::max(c[k1], 0.0);
+      const double total = sl.w[0] + sl.w[1] + sl.w[2];
+      if (!(total > 0.0)) return RunEnd::kFallback;
+      const double inv = 1.0 / total;
+      double tOut =
+          frame.tOrigin + (sl.w[0] * sl.z[0] + sl.w[1] * sl.z[1] + sl.w[2] * sl.z[2]) * inv;
+      const double sOut = (sl.w[0] * sl.s[0] + sl.w[1] * sl.s[1] + sl.w[2] * sl.s[2]) * inv;
+      if (tOut < tIn) {
+        if (tIn - tOut > frame.slack + 0x1p-50 * tIn) return RunEnd::kFallback;  // flipped
+        tOut = tIn;
+      }
+      // The exit face is the one opposite the dropped vertex (exactly one of the four ids).
+      const int j = int(rec.v[1] == dropped) + 2 * int(rec.v[2] == dropped) + 3 * int(rec.v[3] == dropped);
+      code = rec.next[j];
+      const bool leaves = code >= WalkMesh::kNoNeighbour ||
+                          (source.m_flags[code >> 2] & (kFlat | kVisible)) != kVisible;
+      if (leaves) {
+        // The run's last exit, in double by the planes (the chord keeps their accuracy),
+        // when they agree on the face; else the double path looks around.
+        WalkTet w;
+        if (!evalAll(u, w) || w.clip.exitFace != j || w.clip.exitTie ||
+            nearEdges(w, j, w.clip.tExit))
+          return RunEnd::kFallback;
+        if (++steps > bound) return abandon();
+        remember(u);
+        const double tLast = std::max(w.clip.tExit, tIn);
+        const auto s = walk.mesh().tetScalars(u);
+        if (tLast > tIn &&
+            !visit(Segment{u, tIn, tLast, sIn, interpolateScalar(clipBary(w.clip, tLast), s)}))
+          return RunEnd::kStopped;
+        tCur = tLast;
+        emitted = tLast;
+        return RunEnd::kLeft;
+      }
+      if (++steps > bound) return abandon();
+      remember(u);
+      // A crossing of zero length (through an edge or vertex) is no crossing.
+      if (tOut > tIn && !visit(Segment{u, tIn, tOut, sIn, sOut})) return RunEnd::kStopped;
+      tCur = tIn = tOut;
+      emitted = tOut;
+      sIn = sOut;
+      u = code >> 2;
+      g = int(code & 3u);
+      __builtin_prefetch(&walk.record(u));
+      // Around where the double path handed over, its crossings and the fast ones may
+      // differ on which tets an edge's neighbours are: never take one twice.
+      if (fresh < 4 && visited(u)) return RunEnd::kFallback;
+    }
+  }
+  RunEnd abandon() {
+    abandoned = true;
+    return RunEnd::kStopped;
+  }
+
+  // Walks the whole ray, calling visit(segment) for each crossed tet in front-to-back order
+  // (only the visible ones unless kAll: a probe) until it returns false. Crossings are
+  // contiguous and never overlap: where the double path's crossings overlap the last one
+  // by rounding, they are clipped to start where it ended.
   template <bool kAll, class Visit>
   void run(Visit&& visit) {
     thread_local std::vector<WalkTet> batch;
@@ -281,47 +483,77 @@ struct WalkSource::Walker {
       const std::vector<uint32_t> holders = source.locate(ray.origin);
       startIn(holders, queue);
     }
-    if (queue.empty()) enter(0.0, queue);
+    if (queue.empty()) enterCounted(0.0, queue);
     double tCur = 0.0;
-    WalkTet slot[2];
-    int c = 0;
+    double lastEnter = -std::numeric_limits<double>::infinity();
+    bool fromGather = false;
     while (!queue.empty()) {
       int frontier = -1;
       for (size_t k = 0; k < queue.size(); ++k) {
         const WalkTet& w = queue[k];
         if (visited(w.tet)) continue;  // never counted twice
-        if (++steps > bound) return;   // the step bound: give up on this ray
+        if (++steps > bound) {         // the step bound: give up on this ray
+          abandoned = true;
+          return;
+        }
+        fallbacks += fromGather;
         remember(w.tet);
-        if ((kAll || w.visible) && !visit(w)) return;
+        if (kAll || w.visible) {
+          Segment seg = segment(w);
+          seg.tEnter = std::max(seg.tEnter, emitted);
+          if (seg.tExit > seg.tEnter) {
+            if (!visit(seg)) return;
+            emitted = seg.tExit;
+          }
+        }
         if (w.clip.tExit > tCur || frontier < 0) {
           tCur = std::max(tCur, w.clip.tExit);
           frontier = int(k);
         }
       }
       if (frontier < 0) {
-        enter(tCur, queue);
+        // Every tet found was taken already (by the fast walk, whose t differs from the
+        // planes' by rounding): go on past them, so that the ray always moves forward
+        // (enter() finds only crossings ending after tCur).
+        for (const WalkTet& w : queue) tCur = std::max(tCur, w.clip.tExit);
+        if (!(tCur > lastEnter)) {
+          abandoned = true;  // cannot happen; a guard against a loop all the same
+          return;
+        }
+        lastEnter = tCur;
+        enterCounted(tCur, queue);
+        fromGather = false;
         continue;
       }
-      slot[c] = queue[size_t(frontier)];
       // The hot loop: find the next crossing, integrate, composite, stop early.
-      while (stepFast(slot[c], slot[c ^ 1], tCur)) {
-        c ^= 1;
-        if (++steps > bound) return;  // the step bound: give up on this ray
-        remember(slot[c].tet);
-        if ((kAll || slot[c].visible) && !visit(slot[c])) return;
-        tCur = slot[c].clip.tExit;
-      }
-      const WalkTet& last = slot[c];
-      const uint32_t across = walk.record(last.tet).next[last.clip.exitFace];
-      const bool leaves = across >= WalkMesh::kNoNeighbour ||
-                          (source.m_flags[across >> 2] & (kFlat | kVisible)) != kVisible;
-      if (leaves && !last.clip.exitTie && !nearEdges(last, last.clip.exitFace, last.clip.tExit)) {
-        enter(tCur, queue);  // out of the visible region through the inside of a face
+      uint32_t last = 0;
+      const WalkTet from = queue[size_t(frontier)];
+      const RunEnd end = fastRun(from, tCur, last, visit);
+      if (end == RunEnd::kStopped) return;
+      if (end == RunEnd::kLeft) {
+        enterCounted(tCur, queue);  // out of the visible region through the inside of a face
+        fromGather = false;
       } else {
-        gather(last.tet, tCur, tCur, queue);
-        if (queue.empty()) enter(tCur, queue);
+        gather(last, tCur, tCur, queue);
+        fromGather = true;
+        if (queue.empty()) {
+          enterCounted(tCur, queue);
+          fromGather = false;
+        }
       }
     }
+  }
+  // enter(), unless the ray is past the visible region's box: every tet the entry
+  // structure holds lies in that box, so a ray leaving it never comes back. A crossing
+  // that could start after tFrom within the slack (rounding of the exit) is shorter than
+  // the contract's bound.
+  void enterCounted(double tFrom, std::vector<WalkTet>& out) {
+    if (tFrom >= regionExit - 16.0 * 0x1p-53 * (regionScale + std::abs(tFrom))) {
+      out.clear();
+      return;
+    }
+    ++entries;
+    enter(tFrom, out);
   }
 
   Segment segment(const WalkTet& w) const {
@@ -372,10 +604,13 @@ WalkSource::WalkSource(std::shared_ptr<const WalkMesh> walk, const Camera& camer
     if (separating[v[0]] || separating[v[1]] || separating[v[2]] || separating[v[3]])
       entryTets.push_back(t);
   }
+  for (const uint32_t t : entryTets)
+    for (const uint32_t v : m_walk->record(t).v) visibility->entryBounds.extend(mesh.positions()[v]);
   visibility->entry = std::make_unique<EntryBvh>(mesh, std::move(entryTets));
   m_visibility = std::move(visibility);
   m_flags = m_visibility->flags.data();
   m_entry = m_visibility->entry.get();
+  m_entryBounds = &m_visibility->entryBounds;
   m_stepBound = uint64_t(mesh.tetCount()) * 2 + 1024;
   m_stats.memoryBytes = m_walk->memoryBytes() + m_visibility->flags.capacity() * sizeof(uint16_t) +
                         m_entry->memoryBytes();
@@ -390,6 +625,7 @@ WalkSource::WalkSource(const WalkSource& sameTf, const Camera& camera)
       m_visibility(sameTf.m_visibility),
       m_flags(sameTf.m_flags),
       m_entry(sameTf.m_entry),
+      m_entryBounds(sameTf.m_entryBounds),
       m_stepBound(sameTf.m_stepBound),
       m_stats(sameTf.m_stats) {
   const auto start = std::chrono::steady_clock::now();
@@ -420,10 +656,10 @@ std::vector<uint32_t> WalkSource::locate(const glm::dvec3& q) const {
   const Ray probe{q - reach * dir, dir};
   Walker walker(*this, probe, true);
   std::vector<uint32_t> found;
-  walker.run<true>([&](const WalkTet& w) {
-    if (w.clip.tEnter > reach) return false;
-    if (w.clip.tExit >= reach) found.push_back(w.tet);
-    return w.clip.tExit <= reach;
+  walker.run<true>([&](const Segment& w) {
+    if (w.tEnter > reach) return false;
+    if (w.tExit >= reach) found.push_back(w.tet);
+    return w.tExit <= reach;
   });
   if (found.empty()) return holders;
   // Every tet whose closure holds q shares a vertex with the one found: keep those that
@@ -452,8 +688,8 @@ std::vector<uint32_t> WalkSource::locate(const glm::dvec3& q) const {
 
 void WalkSource::raySegments(const Ray& ray, std::vector<Segment>& out) const {
   Walker walker(*this, ray);
-  walker.run<false>([&](const WalkTet& w) {
-    out.push_back(walker.segment(w));
+  walker.run<false>([&](const Segment& seg) {
+    out.push_back(seg);
     return true;
   });
 }
@@ -469,15 +705,18 @@ void WalkSource::traceTile(const TileRect& tile, const Integrator& integrator, d
             Walker walker(*this, ray);
             uint64_t produced = 0;
             if (compositor.wantsMore()) {
-              walker.run<false>([&](const WalkTet& w) {
+              walker.run<false>([&](const Segment& seg) {
                 ++produced;
-                return compositor.add(walker.segment(w));
+                return compositor.add(seg);
               });
             }
             compositor.store(image.pixel(x, y));
             counts.segments += produced;
             counts.integrated += compositor.integrated();
             counts.steps += walker.steps;
+            counts.entries += walker.entries;
+            counts.fallbacks += walker.fallbacks;
+            counts.abandoned += walker.abandoned;
           }
         }
       },

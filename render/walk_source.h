@@ -69,12 +69,14 @@ class WalkSource final : public RaySegmentSource {
   struct Visibility {
     std::vector<uint16_t> flags;  // per tet: face-order code, visible, flat
     std::unique_ptr<EntryBvh> entry;
+    Bounds entryBounds;  // the box of the entry tets' vertices: the visible region's box
   };
   void startView(const Camera& camera);
   std::shared_ptr<const WalkMesh> m_walk;
   std::shared_ptr<const Visibility> m_visibility;
   const uint16_t* m_flags = nullptr;  // m_visibility->flags
   const EntryBvh* m_entry = nullptr;  // m_visibility->entry
+  const Bounds* m_entryBounds = nullptr;  // m_visibility->entryBounds
   bool m_sharedOrigin = false;        // perspective: every ray starts at the eye
   std::vector<uint32_t> m_eyeTets;    // ... and these tets may hold it
   uint64_t m_stepBound = 0;

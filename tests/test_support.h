@@ -17,9 +17,13 @@
 #include <utility>
 #include <vector>
 
+#include <gtest/gtest.h>
+
 #include "mesh/bounds.h"
 #include "mesh/tet_mesh.h"
+#include "render/image.h"
 #include "render/ray.h"
+#include "render/segment.h"
 
 namespace tet::testing {
 
@@ -104,6 +108,76 @@ inline size_t adversarialRayCount() {
   char* end = nullptr;
   const unsigned long long n = std::strtoull(env, &end, 10);
   return end && *end == '\0' && n > 0 ? size_t(n) : 100000;
+}
+
+/// The rounding bound of the walk's accuracy contract (README "The walk's accuracy
+/// contract", C3): 16·ε·(R + L), ε the unit roundoff of double, R the radius of the mesh's
+/// box, L the ray's length through the mesh.
+inline double contractBound(const Bounds& bounds, double chord) {
+  return 16.0 * 0x1p-53 * (0.5 * bounds.diagonal() + chord);
+}
+
+/// One ray's crossings from the walk (`got`, in the order produced) against a reference
+/// backend's (`ref`, any order), by the contract: C2 — front to back, never overlapping, no
+/// tet twice; C3 — a tet both report starts and ends within `tol` of the reference's; a tet
+/// only one reports is shorter than `tol` (a rounding decision at an edge or vertex).
+inline ::testing::AssertionResult withinContract(const std::vector<Segment>& got,
+                                                 std::vector<Segment> ref, double tol) {
+  for (size_t i = 0; i < got.size(); ++i) {
+    if (!(got[i].tExit >= got[i].tEnter))
+      return ::testing::AssertionFailure() << "crossing " << i << " of tet " << got[i].tet
+                                           << " ends before it starts";
+    if (i > 0 && got[i].tEnter < got[i - 1].tExit)
+      return ::testing::AssertionFailure()
+             << "crossing " << i << " of tet " << got[i].tet << " starts at " << got[i].tEnter
+             << " before the previous one ends at " << got[i - 1].tExit;
+  }
+  std::map<uint32_t, const Segment*> mine;
+  for (const Segment& s : got)
+    if (!mine.emplace(s.tet, &s).second)
+      return ::testing::AssertionFailure() << "tet " << s.tet << " crossed twice";
+  std::map<uint32_t, const Segment*> theirs;
+  for (const Segment& s : ref) theirs.emplace(s.tet, &s);
+  for (const auto& [tet, s] : mine) {
+    const auto it = theirs.find(tet);
+    if (it == theirs.end()) {
+      if (s->length() > tol)
+        return ::testing::AssertionFailure() << "tet " << tet << " crossed for " << s->length()
+                                             << " (tolerance " << tol << "), not in the reference";
+      continue;
+    }
+    const Segment& r = *it->second;
+    if (std::abs(s->tEnter - r.tEnter) > tol || std::abs(s->tExit - r.tExit) > tol)
+      return ::testing::AssertionFailure()
+             << "tet " << tet << " crossed over [" << s->tEnter << ", " << s->tExit
+             << "], the reference [" << r.tEnter << ", " << r.tExit << "] (tolerance " << tol
+             << ")";
+  }
+  for (const auto& [tet, r] : theirs)
+    if (!mine.count(tet) && r->length() > tol)
+      return ::testing::AssertionFailure() << "reference tet " << tet << " crossed for "
+                                           << r->length() << " (tolerance " << tol << ") missed";
+  return ::testing::AssertionSuccess();
+}
+
+/// The image part of the contract (C4): every channel within `maxAbs` and the RMSE over all
+/// channels within `rmse` of the reference image.
+inline ::testing::AssertionResult imagesWithin(const Image& got, const Image& ref, double maxAbs,
+                                               double rmse) {
+  if (got.rgba.size() != ref.rgba.size()) return ::testing::AssertionFailure() << "sizes differ";
+  double worst = 0.0, sum = 0.0;
+  size_t at = 0;
+  for (size_t i = 0; i < got.rgba.size(); ++i) {
+    const double d = std::abs(double(got.rgba[i]) - double(ref.rgba[i]));
+    if (!(d <= worst)) worst = d, at = i;
+    sum += d * d;
+  }
+  const double r = got.rgba.empty() ? 0.0 : std::sqrt(sum / double(got.rgba.size()));
+  if (!(worst <= maxAbs) || !(r <= rmse))
+    return ::testing::AssertionFailure() << "max |difference| " << worst << " at value " << at
+                                         << " (bound " << maxAbs << "), RMSE " << r << " (bound "
+                                         << rmse << ")";
+  return ::testing::AssertionSuccess();
 }
 
 }  // namespace tet::testing

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
-// The neighbour walk against the projection backend: the very same crossings (bit for bit,
-// since both go through clipFromFaces()), in front-to-back order, on meshes and cameras
-// where a walk can go wrong — rays leaving and re-entering a non-convex mesh, cameras
+// The neighbour walk against the projection backend, by the walk's accuracy contract (the
+// same tets and the same t up to the rounding bound, front to back, contiguous, no tet
+// twice; README "The walk's accuracy contract"), on meshes and cameras where a walk can go
+// wrong — rays leaving and re-entering a non-convex mesh, cameras
 // exactly on a vertex, an edge or a face, a face held by three tets, early termination.
 #include "render/walk_source.h"
 
@@ -44,7 +45,8 @@ TetMesh twoBlocks() {
 
 const TransferFunction kVisible({{0.0, {1, 0.5, 0.2}}, {1.0, {0.2, 0.5, 1}}}, {{0.0, 0.3}});
 
-// Every pixel: the walk's crossings equal the projection backend's, sorted, bit for bit.
+// Every pixel: the walk's crossings against the projection backend's, by the contract; and
+// no ray abandoned.
 void expectSameCrossings(const TetMesh& mesh, const Camera& camera, const TransferFunction& tf,
                          int* nonEmpty = nullptr) {
   const auto walk = makeSegmentSource(BackendKind::kWalk, mesh, camera, tf);
@@ -55,17 +57,10 @@ void expectSameCrossings(const TetMesh& mesh, const Camera& camera, const Transf
     for (int x = 0; x < camera.width(); ++x) {
       walk->tileSegments({x, y, x + 1, y + 1}, w);
       proj->tileSegments({x, y, x + 1, y + 1}, p);
-      EXPECT_TRUE(std::is_sorted(w[0].begin(), w[0].end(), segmentBefore))
-          << "walk out of order at pixel " << x << "," << y;
-      std::sort(p[0].begin(), p[0].end(), segmentBefore);
-      ASSERT_EQ(w[0].size(), p[0].size()) << "pixel " << x << "," << y;
-      for (size_t i = 0; i < w[0].size(); ++i) {
-        EXPECT_EQ(w[0][i].tet, p[0][i].tet);
-        EXPECT_EQ(w[0][i].tEnter, p[0][i].tEnter);
-        EXPECT_EQ(w[0][i].tExit, p[0][i].tExit);
-        EXPECT_EQ(w[0][i].sEnter, p[0][i].sEnter);
-        EXPECT_EQ(w[0][i].sExit, p[0][i].sExit);
-      }
+      double chord = 0.0;
+      for (const Segment& s : p[0]) chord += s.length();
+      EXPECT_TRUE(testing::withinContract(w[0], p[0], testing::contractBound(mesh.bounds(), chord)))
+          << "pixel " << x << "," << y;
       count += !w[0].empty();
     }
   }
@@ -171,8 +166,10 @@ TEST(WalkSource, StopsAtEarlyTerminationWithTheSameImage) {
   TraceStats ws, ps;
   const Image a = render(camera, *walk, integ, settings, &ws);
   const Image b = render(camera, *proj, integ, settings, &ps);
-  for (size_t i = 0; i < a.rgba.size(); ++i) ASSERT_EQ(a.rgba[i], b.rgba[i]) << i;
-  EXPECT_EQ(ws.integrated, ps.integrated);
+  EXPECT_TRUE(testing::imagesWithin(a, b, 1e-5, 1e-6));
+  EXPECT_EQ(ws.abandoned, 0u);
+  // Dense enough that every ray stops early: the walk integrates about as many crossings.
+  EXPECT_NEAR(double(ws.integrated), double(ps.integrated), 0.01 * double(ps.integrated));
   // The walk never produced a crossing past termination; the list source gathered them all.
   EXPECT_EQ(ws.segments, ws.integrated);
   EXPECT_LT(ws.segments, ps.segments);

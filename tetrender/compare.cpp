@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <stdexcept>
 
 #include "mesh/option_error.h"
@@ -52,9 +53,32 @@ void keepFirst(std::vector<CrossingDisagreement>& list, size_t n) {
   if (list.size() > n) list.resize(n);
 }
 
+}  // namespace
+
+double roundingBound(const TetMesh& mesh, const Ray& ray, uint32_t tet, double chord) {
+  const double base = 16.0 * 0x1p-53 * (0.5 * mesh.bounds().diagonal() + chord);
+  // A side decided wrongly within δ of an edge gives a crossing up to δ/|n̂·d| long, n̂ the
+  // unit normal of the face the ray grazes.
+  const auto p = mesh.tetPoints(tet);
+  double graze = 1.0;
+  for (int i = 0; i < 4; ++i) {
+    const glm::dvec3& a = p[(i + 1) % 4];
+    const glm::dvec3 n = glm::cross(p[(i + 2) % 4] - a, p[(i + 3) % 4] - a);
+    const double len = glm::length(n);
+    if (len > 0.0) graze = std::min(graze, std::abs(glm::dot(n, ray.dir)) / len);
+  }
+  return base / std::max(graze, 1e-3);
+}
+
+namespace {
+
 void comparePixel(const TetMesh& mesh, const Ray& ray, int x, int y, size_t k, Scratch& s,
                   size_t maxListed) {
   CrossingComparison& c = s.partial;
+  // L of the rounding bound: the ray's length through the mesh, as the backends saw it.
+  double chords[32] = {};
+  for (const Found& f : s.found) chords[f.backend] += f.length;
+  const double chord = *std::max_element(chords, chords + k);
   std::sort(s.found.begin(), s.found.end(), [](const Found& a, const Found& b) {
     return a.tet < b.tet || (a.tet == b.tet && a.backend < b.backend);
   });
@@ -98,6 +122,14 @@ void comparePixel(const TetMesh& mesh, const Ray& ray, int x, int y, size_t k, S
     if (!d.exact.crosses() && d.exact.contact != ExactContact::kMisses &&
         d.exact.contact != ExactContact::kDegenerate)
       ++c.zeroLengthTouches;
+    double longest = d.exactLength();
+    for (const double l : d.lengths) longest = std::max(longest, l);
+    // A touch (the ray within a face or along an edge: the grazing limit, given to one tet
+    // by simulation of simplicity) or lengths within the rounding bound: "rounding".
+    const bool touch = !d.exact.crosses() && d.exact.contact != ExactContact::kMisses &&
+                       d.exact.contact != ExactContact::kDegenerate;
+    d.rounding = touch || longest <= roundingBound(mesh, ray, d.tet, chord);
+    ++(d.rounding ? c.roundingDisagreements : c.realDisagreements);
     if (maxListed > 0) c.listed.push_back(std::move(d));
     i = j;
   }
@@ -107,11 +139,7 @@ void comparePixel(const TetMesh& mesh, const Ray& ray, int x, int y, size_t k, S
 
 }  // namespace
 
-bool CrossingComparison::agrees() const {
-  for (size_t b = 0; b < backends.size(); ++b)
-    if (missedCount[b] != 0 || spuriousCount[b] != 0) return false;
-  return true;
-}
+bool CrossingComparison::agrees() const { return realDisagreements == 0; }
 
 std::string CrossingComparison::summary() const {
   std::string text;
@@ -126,8 +154,9 @@ std::string CrossingComparison::summary() const {
       text += buf;
     }
   }
-  std::snprintf(buf, sizeof buf, "; zero-length touches: %llu",
-                (unsigned long long)zeroLengthTouches);
+  std::snprintf(buf, sizeof buf, "; zero-length touches: %llu; rounding: %llu, real: %llu",
+                (unsigned long long)zeroLengthTouches, (unsigned long long)roundingDisagreements,
+                (unsigned long long)realDisagreements);
   return text + buf;
 }
 
@@ -181,6 +210,8 @@ CrossingComparison compareCrossings(const TetMesh& mesh, const Camera& camera,
     result.pixelsWithDisagreement += c.pixelsWithDisagreement;
     result.disagreements += c.disagreements;
     result.zeroLengthTouches += c.zeroLengthTouches;
+    result.roundingDisagreements += c.roundingDisagreements;
+    result.realDisagreements += c.realDisagreements;
     result.commonCrossings += c.commonCrossings;
     result.maxCommonLengthDifference =
         std::max(result.maxCommonLengthDifference, c.maxCommonLengthDifference);
@@ -226,7 +257,8 @@ std::vector<std::pair<uint32_t, ExactTetIntersection>> exactCrossings(
 
 bool ReferenceCheck::agrees() const {
   for (size_t b = 0; b < missedCount.size(); ++b)
-    if (missedCount[b] != 0 || extraCount[b] != extraTouches[b]) return false;
+    if (missedCount[b] != missedRounding[b] || extraCount[b] != extraTouches[b] + extraRounding[b])
+      return false;
   return true;
 }
 
@@ -239,8 +271,8 @@ ReferenceCheck referenceCheck(const TetMesh& mesh, const Camera& camera,
   const int cols = (camera.width() + stride - 1 - stride / 2) / stride;
   auto fresh = [k] {
     ReferenceCheck r;
-    r.missedCount.assign(k, 0), r.missedLength.assign(k, 0.0);
-    r.extraCount.assign(k, 0), r.extraTouches.assign(k, 0);
+    r.missedCount.assign(k, 0), r.missedLength.assign(k, 0.0), r.missedRounding.assign(k, 0);
+    r.extraCount.assign(k, 0), r.extraTouches.assign(k, 0), r.extraRounding.assign(k, 0);
     return r;
   };
   tbb::enumerable_thread_specific<ReferenceCheck> partial(fresh);
@@ -257,14 +289,20 @@ ReferenceCheck referenceCheck(const TetMesh& mesh, const Camera& camera,
       for (const auto& [tet, e] : reference) r.exactLength += e.tLength;
       for (size_t b = 0; b < k; ++b) {
         sources[b]->tileSegments(TileRect{x, y, x + 1, y + 1}, lists);
-        std::vector<uint32_t> found;
-        for (const Segment& seg : lists[0]) found.push_back(seg.tet);
+        std::vector<std::pair<uint32_t, double>> found;  // tet, length
+        double chord = 0.0;
+        for (const Segment& seg : lists[0]) {
+          found.emplace_back(seg.tet, seg.length());
+          chord += seg.length();
+        }
         std::sort(found.begin(), found.end());
         for (const auto& [tet, e] : reference) {
-          if (!std::binary_search(found.begin(), found.end(), tet))
-            ++r.missedCount[b], r.missedLength[b] += e.tLength;
+          const auto it = std::lower_bound(found.begin(), found.end(), std::pair(tet, -std::numeric_limits<double>::infinity()));
+          if (it != found.end() && it->first == tet) continue;
+          ++r.missedCount[b], r.missedLength[b] += e.tLength;
+          r.missedRounding[b] += e.tLength <= roundingBound(mesh, ray, tet, chord);
         }
-        for (const uint32_t tet : found) {
+        for (const auto& [tet, length] : found) {
           const auto it =
               std::lower_bound(reference.begin(), reference.end(), tet,
                                [](const auto& entry, uint32_t t) { return entry.first < t; });
@@ -274,6 +312,8 @@ ReferenceCheck referenceCheck(const TetMesh& mesh, const Camera& camera,
           if (e.contact == ExactContact::kTouchesFace || e.contact == ExactContact::kTouchesEdge ||
               e.contact == ExactContact::kTouchesPoint)
             ++r.extraTouches[b];
+          else
+            r.extraRounding[b] += length <= roundingBound(mesh, ray, tet, chord);
         }
       }
     }
@@ -288,6 +328,8 @@ ReferenceCheck referenceCheck(const TetMesh& mesh, const Camera& camera,
       total.missedLength[b] += r.missedLength[b];
       total.extraCount[b] += r.extraCount[b];
       total.extraTouches[b] += r.extraTouches[b];
+      total.missedRounding[b] += r.missedRounding[b];
+      total.extraRounding[b] += r.extraRounding[b];
     }
   }
   return total;
@@ -313,7 +355,8 @@ nlohmann::json disagreementJson(const CrossingDisagreement& d, const CrossingCom
           {"exact", exactContactName(d.exact.contact)},
           {"exact_t_enter", d.exact.tEnter},
           {"exact_t_exit", d.exact.tExit},
-          {"exact_length", d.exactLength()}};
+          {"exact_length", d.exactLength()},
+          {"class", d.rounding ? "rounding" : "real"}};
 }
 
 nlohmann::json comparisonJson(const CrossingComparison& c) {
@@ -332,6 +375,8 @@ nlohmann::json comparisonJson(const CrossingComparison& c) {
           {"max_common_length_difference", c.maxCommonLengthDifference},
           {"disagreements", c.disagreements},
           {"zero_length_touches", c.zeroLengthTouches},
+          {"rounding", c.roundingDisagreements},
+          {"real", c.realDisagreements},
           {"missed", missed},
           {"spurious", spurious},
           {"agree", c.agrees()},
@@ -479,8 +524,10 @@ CompareResult compareBackends(const Scene& scene, const TetMesh& mesh,
     for (size_t b = 0; b < result.runs.size(); ++b)
       per[result.runs[b].source->name()] = {{"missed", ref.missedCount[b]},
                                             {"missed_length", ref.missedLength[b]},
+                                            {"missed_rounding", ref.missedRounding[b]},
                                             {"extra", ref.extraCount[b]},
-                                            {"extra_touches", ref.extraTouches[b]}};
+                                            {"extra_touches", ref.extraTouches[b]},
+                                            {"extra_rounding", ref.extraRounding[b]}};
     report["exact_reference"] = {{"stride", options.referenceStride},
                                  {"pixels", ref.pixels},
                                  {"contributing_tets", tets.size()},

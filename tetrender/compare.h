@@ -26,6 +26,10 @@ struct CrossingDisagreement {
   uint32_t foundBy = 0;         ///< bit k set: backend k found it
   std::vector<double> lengths;  ///< per backend: the crossing length it reported (0 if absent)
   ExactTetIntersection exact;   ///< the referee's verdict for this ray and tet
+  /// Class "rounding": a zero-length touch (the ray within a face or along an edge, the
+  /// grazing limit), or every length involved (exact and reported) within roundingBound():
+  /// a decision at an edge or vertex within rounding. Else "real".
+  bool rounding = false;
   /// The exact crossing length in world units: |dir|·(tExit − tEnter) for a crossing,
   /// 0 for a touch or a miss.
   double exactLength() const { return exact.crosses() ? exact.tLength : 0.0; }
@@ -38,6 +42,8 @@ struct CrossingComparison {
   uint64_t pixelsWithDisagreement = 0;
   uint64_t disagreements = 0;      ///< (pixel, tet) pairs not found by every backend
   uint64_t zeroLengthTouches = 0;  ///< ... of which the exact test says: touch, no volume
+  uint64_t roundingDisagreements = 0;  ///< ... of class "rounding" (see CrossingDisagreement)
+  uint64_t realDisagreements = 0;      ///< ... of class "real": the goal is none
   /// Per backend: real crossings (exact: positive length) it did not report, and their
   /// total exact length.
   std::vector<uint64_t> missedCount;
@@ -53,12 +59,19 @@ struct CrossingComparison {
   /// The first disagreements in pixel order (row by row, then tet), at most the cap given.
   std::vector<CrossingDisagreement> listed;
 
-  /// True when every disagreement is a zero-length touch.
+  /// True when no disagreement is of class "real".
   bool agrees() const;
   /// "projection missed N crossings of total length L; bvh missed M of length K; zero-length
   /// touches: Z".
   std::string summary() const;
 };
+
+/// The walk's accuracy contract's rounding bound for a crossing of `tet` on `ray` (README
+/// "The walk's accuracy contract"): 16·ε·(R + L)/max(g, 10⁻³), ε = 2⁻⁵³, R the radius of
+/// the mesh's box, L the ray's length through the mesh (`chord`), g the smallest |n̂·d| over
+/// the tet's faces (a side decided wrongly within δ of an edge gives a crossing up to δ/g
+/// long). A disagreement no longer than this is of class "rounding".
+double roundingBound(const TetMesh& mesh, const Ray& ray, uint32_t tet, double chord);
 
 /// Compares the per-pixel crossing sets of `sources` (all built for `camera`) over the whole
 /// image, tile by tile (16×16, in parallel; memory is bounded by the tiles in flight), and
@@ -86,8 +99,10 @@ struct ReferenceCheck {
   double exactLength = 0.0;
   std::vector<uint64_t> missedCount;  ///< per backend: reference crossings it did not report
   std::vector<double> missedLength;
+  std::vector<uint64_t> missedRounding;  ///< ... of them within roundingBound()
   std::vector<uint64_t> extraCount;    ///< per backend: reported, but not a reference crossing
   std::vector<uint64_t> extraTouches;  ///< ... of which the exact test says: a touch
+  std::vector<uint64_t> extraRounding;  ///< ... the others within roundingBound()
   bool agrees() const;
 };
 

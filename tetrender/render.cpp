@@ -48,6 +48,12 @@ nlohmann::json renderStatsJson(const Scene& scene, const RenderResult& r) {
       {"segments", t.segments},
       {"segments_integrated", t.integrated},
       {"walk_steps", t.steps},
+      {"walk_entries", t.entries},
+      {"walk_fallbacks", t.fallbacks},
+      {"walk_abandoned", t.abandoned},
+      // The kernel's instruction set: the walk is scalar double code built for the
+      // baseline x86-64 target (SSE2); ray packets on wider units are not built yet.
+      {"simd", "sse2"},
       {"rays_per_s", t.traceSeconds > 0 ? t.rays / t.traceSeconds : 0.0},
       {"segments_per_s", t.traceSeconds > 0 ? t.segments / t.traceSeconds : 0.0},
       {"build_s", s.buildSeconds},

@@ -585,11 +585,12 @@ function renderInspector(j) {
   if (j.disagreements.length) {
     const t = el('table');
     const head = el('tr');
-    for (const h of ['tet', 'found by', 'exact test', 'exact t_enter', 'exact t_exit', 'exact length']) head.appendChild(el('th', h));
+    for (const h of ['tet', 'class', 'found by', 'exact test', 'exact t_enter', 'exact t_exit', 'exact length']) head.appendChild(el('th', h));
     t.appendChild(head);
     for (const d of j.disagreements) {
-      const r = el('tr', undefined, 'disagree');
-      for (const v of [d.tet, d.found_by.join(', '), d.exact, fmt(d.exact_t_enter, 12), fmt(d.exact_t_exit, 12), fmt(d.exact_length)])
+      // "rounding": a decision at an edge or vertex within the rounding bound; "real": an error.
+      const r = el('tr', undefined, d.class === 'real' ? 'disagree' : 'rounding');
+      for (const v of [d.tet, d.class, d.found_by.join(', '), d.exact, fmt(d.exact_t_enter, 12), fmt(d.exact_t_exit, 12), fmt(d.exact_length)])
         r.appendChild(el('td', String(v)));
       t.appendChild(r);
     }
