@@ -60,8 +60,23 @@ inline int orient2dExact(double ax, double ay, double bx, double by) {
 
 }  // namespace orient_detail
 
+namespace orient_detail {
+
+// The sign when the filter could not decide: exact, then simulation of simplicity. Kept out
+// of line, so that the filtered path inlines into the walk's step.
+[[gnu::noinline]] inline int orient2dSlow(double ax, double ay, double bx, double by) {
+  const int sign = orient2dExact(ax, ay, bx, by);
+  if (sign != 0) return sign;
+  // Simulation of simplicity: the origin displaced to (ε, ε²) gives
+  // det(a − o, b − o) = det(a, b) + ε·(a.y − b.y) + ε²·(b.x − a.x).
+  return ay > by ? 1 : ay < by ? -1 : bx > ax ? 1 : bx < ax ? -1 : 0;
+}
+
+}  // namespace orient_detail
+
 /// det(a, b) rounded, and its exact sign (see above) in `sign`.
-inline double orient2d(double ax, double ay, double bx, double by, int& sign) {
+[[gnu::always_inline]] inline double orient2d(double ax, double ay, double bx, double by,
+                                              int& sign) {
   // |fl(fl(l) − fl(r)) − (l − r)| <= (2ε + ε²)(|l| + |r|) with ε = 2⁻⁵³; the bound below
   // is larger, and computing it rounds by less than the margin (Shewchuk's ccwerrboundA).
   constexpr double kEps = 0x1p-53;
@@ -71,16 +86,10 @@ inline double orient2d(double ax, double ay, double bx, double by, int& sign) {
   const double bound = kBound * (std::abs(l) + std::abs(r));
   // The filter almost always decides: one well-predicted branch, and the sign itself
   // without a branch (it is as likely + as −, which a branch would mispredict half the time).
-  if (__builtin_expect(std::abs(det) > bound, 1)) {
+  if (__builtin_expect(std::abs(det) > bound, 1))
     sign = int(det > 0.0) - int(det < 0.0);
-  } else {
-    sign = orient_detail::orient2dExact(ax, ay, bx, by);
-    if (sign == 0) {
-      // Simulation of simplicity: the origin displaced to (ε, ε²) gives
-      // det(a − o, b − o) = det(a, b) + ε·(a.y − b.y) + ε²·(b.x − a.x).
-      sign = ay > by ? 1 : ay < by ? -1 : bx > ax ? 1 : bx < ax ? -1 : 0;
-    }
-  }
+  else
+    sign = orient_detail::orient2dSlow(ax, ay, bx, by);
   return det;
 }
 

@@ -78,6 +78,7 @@ struct Frame {
   int kx = 0, ky = 1, kz = 2;
   double sx = 0.0, sy = 0.0, sz = 1.0;
   glm::dvec3 origin{0.0};  // a point of the ray near the mesh: t = tOrigin + z'
+  double ox = 0.0, oy = 0.0, oz = 0.0;  // its coordinates kx, ky, kz
   double tOrigin = 0.0;
   double slack = 0.0;      // how far an exit may fall before its entry by rounding
 };
@@ -132,6 +133,9 @@ Frame makeFrame(const Ray& ray, const Bounds& bounds, double scale) {
   }
   f.tOrigin = t0;
   f.origin = ray.origin + t0 * ray.dir;
+  f.ox = f.origin[f.kx];
+  f.oy = f.origin[f.ky];
+  f.oz = f.origin[f.kz];
   f.slack = 64.0 * 0x1p-53 * (scale + std::abs(t0));
   return f;
 }
@@ -321,15 +325,17 @@ struct WalkSource::Walker {
   // projection rounding flipped) goes to the double path (gather) and is counted.
   // Vertex v in the frame: (x', y', z') and its scalar. The one projection every step and
   // every face set-up uses, so a vertex has the same 2D position wherever it is met.
-  void project(uint32_t v, double& x, double& y, double& z, double& s) const {
-    const glm::dvec4& p = walk.vertex(v);
-    const double qx = p[frame.kx] - frame.origin[frame.kx];
-    const double qy = p[frame.ky] - frame.origin[frame.ky];
-    const double qz = p[frame.kz] - frame.origin[frame.kz];
+  [[gnu::always_inline]] void project(uint32_t v, double& x, double& y, double& z,
+                                      double& s) const {
+    // (glm's operator[] is a switch: index the four doubles directly.)
+    const double* p = &walk.vertex(v).x;
+    const double qx = p[frame.kx] - frame.ox;
+    const double qy = p[frame.ky] - frame.oy;
+    const double qz = p[frame.kz] - frame.oz;
     x = qx - frame.sx * qz;
     y = qy - frame.sy * qz;
     z = frame.sz * qz;
-    s = p.w;
+    s = p[3];
   }
 
   // Face g of tet u (the face opposite its vertex g) as the slots the ray enters u through:
@@ -390,41 +396,51 @@ struct WalkSource::Walker {
     if (visited(u) || !enterSlots(u, g, sl, sIn)) return RunEnd::kFallback;
     double tIn = tCur;  // the double path's exit of `from`: contiguous
     const uint64_t bound = source.m_stepBound;
+    // The entry face in registers: slots A, B, C counter-clockwise around the ray.
+    double ax = sl.x[0], ay = sl.y[0], az = sl.z[0], as = sl.s[0], aw = sl.w[0];
+    double bx = sl.x[1], by = sl.y[1], bz = sl.z[1], bs = sl.s[1], bw = sl.w[1];
+    double cx = sl.x[2], cy = sl.y[2], cz = sl.z[2], cs = sl.s[2], cw = sl.w[2];
+    uint32_t aId = sl.id[0], bId = sl.id[1], cId = sl.id[2];
     for (int fresh = 0;; ++fresh) {
       tet = u;
       const auto& rec = walk.record(u);
       const uint32_t d = rec.v[g];
       double dx, dy, dz, ds;
       project(d, dx, dy, dz, ds);
-      double c[3];
-      int sg[3];
-      for (int i = 0; i < 3; ++i) c[i] = orient2d(dx, dy, sl.x[i], sl.y[i], sg[i]);
-      if (sg[0] == 0 || sg[1] == 0 || sg[2] == 0) return RunEnd::kFallback;
-      // The slot to drop, k, without a branch (each of the three is as likely, so a branch
-      // would mispredict two times in three): c0 > 0 ? (c1 < 0 ? 2 : 0) : (c2 > 0 ? 1 : 0),
-      // read from a table of 2-bit entries indexed by the three signs.
-      const unsigned signs = unsigned(sg[0] > 0) | unsigned(sg[1] > 0) << 1 | unsigned(sg[2] > 0) << 2;
-      const int k = int((0x1908u >> (2 * signs)) & 3u);
-      const int k1 = int((0x09u >> (2 * k)) & 3u), k2 = int((0x12u >> (2 * k)) & 3u);
-      // D takes slot k: the exit face is (slot k+1, slot k+2, D), still counter-clockwise;
-      // its weights are det(slot k+2, D) = −c_{k+2}, det(D, slot k+1) = c_{k+1}, and slot
-      // k's own, which does not change (the slots are discarded if the step falls back).
-      const uint32_t dropped = sl.id[k];
-      sl.id[k] = d, sl.x[k] = dx, sl.y[k] = dy, sl.z[k] = dz, sl.s[k] = ds;
-      sl.w[k1] = std::max(-c[k2], 0.0);
-      sl.w[k2] = std::max(c[k1], 0.0);
-      const double total = sl.w[0] + sl.w[1] + sl.w[2];
+      int sa, sb, sc;
+      const double ca = orient2d(dx, dy, ax, ay, sa);  // c_A = det(D, A)
+      const double cb = orient2d(dx, dy, bx, by, sb);
+      const double cc = orient2d(dx, dy, cx, cy, sc);
+      if ((sa == 0) | (sb == 0) | (sc == 0)) return RunEnd::kFallback;
+      // The exit face is (X, Y, D) with X, Y the slots where the signs turn from + to −:
+      // (A, B) when c_A > 0 > c_B, (B, C) when c_B > 0 > c_C, else (C, A). D goes to the
+      // third slot, so the face stays counter-clockwise, and its weights are
+      // det(Y, D) = −c_Y, det(D, X) = c_X and det(X, Y), the dropped slot's own.
+      const bool dropC = (sa > 0) & (sb < 0);
+      const bool dropA = (!dropC) & (((sa > 0) & (sb > 0)) | ((sa < 0) & (sc < 0)));
+      const uint32_t dropped = dropC ? cId : dropA ? aId : bId;
+      const double wD = dropC ? cw : dropA ? aw : bw;
+      const double cX = dropC ? ca : dropA ? cb : cc, cY = dropC ? cb : dropA ? cc : ca;
+      const double nax = dropC ? ax : dropA ? bx : cx, nbx = dropC ? bx : dropA ? cx : ax;
+      const double nay = dropC ? ay : dropA ? by : cy, nby = dropC ? by : dropA ? cy : ay;
+      const double naz = dropC ? az : dropA ? bz : cz, nbz = dropC ? bz : dropA ? cz : az;
+      const double nas = dropC ? as : dropA ? bs : cs, nbs = dropC ? bs : dropA ? cs : as;
+      const uint32_t naId = dropC ? aId : dropA ? bId : cId, nbId = dropC ? bId : dropA ? cId : aId;
+      ax = nax, ay = nay, az = naz, as = nas, aId = naId, aw = std::max(-cY, 0.0);
+      bx = nbx, by = nby, bz = nbz, bs = nbs, bId = nbId, bw = std::max(cX, 0.0);
+      cx = dx, cy = dy, cz = dz, cs = ds, cId = d, cw = wD;
+      const double total = aw + bw + cw;
       if (!(total > 0.0)) return RunEnd::kFallback;
       const double inv = 1.0 / total;
-      double tOut =
-          frame.tOrigin + (sl.w[0] * sl.z[0] + sl.w[1] * sl.z[1] + sl.w[2] * sl.z[2]) * inv;
-      const double sOut = (sl.w[0] * sl.s[0] + sl.w[1] * sl.s[1] + sl.w[2] * sl.s[2]) * inv;
+      double tOut = frame.tOrigin + (aw * az + bw * bz + cw * cz) * inv;
+      const double sOut = (aw * as + bw * bs + cw * cs) * inv;
       if (tOut < tIn) {
         if (tIn - tOut > frame.slack + 0x1p-50 * tIn) return RunEnd::kFallback;  // flipped
         tOut = tIn;
       }
       // The exit face is the one opposite the dropped vertex (exactly one of the four ids).
-      const int j = int(rec.v[1] == dropped) + 2 * int(rec.v[2] == dropped) + 3 * int(rec.v[3] == dropped);
+      const int j =
+          int(rec.v[1] == dropped) + 2 * int(rec.v[2] == dropped) + 3 * int(rec.v[3] == dropped);
       code = rec.next[j];
       const bool leaves = code >= WalkMesh::kNoNeighbour ||
                           (source.m_flags[code >> 2] & (kFlat | kVisible)) != kVisible;
