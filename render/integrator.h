@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 #pragma once
 
+#include <cstdint>
 #include <glm/glm.hpp>
 #include <optional>
 #include <string_view>
@@ -44,7 +45,14 @@ struct IntegratorSettings {
 class SamplingIntegrator {
  public:
   SamplingIntegrator(const TransferFunction& tf, double unitDistance, int samples);
+  /// Per ray: the knot segments of the last lookups (TransferFunction's values, found
+  /// without a search while the scalar stays in them).
+  struct Cursor {
+    uint32_t color = 0, opacity = 0;
+  };
   SegmentRadiance integrate(const Segment& seg) const;
+  /// The same, bit for bit, starting the lookups from `cursor` and updating it.
+  SegmentRadiance integrate(const Segment& seg, Cursor& cursor) const;
 
  private:
   const TransferFunction* m_tf;

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "mesh/grid.h"
 #include "render/image_metrics.h"
@@ -43,6 +44,31 @@ struct Fixture {
     return render(camera, *source, makeIntegrator(s, tf), r);
   }
 };
+
+// Along a ray the cursor form starts each lookup from the last knot segment: the same
+// colour and transmittance as the stateless form, bit for bit, whatever the knots crossed
+// (steps, duplicated knots, scalars outside the knots, jumps back and forth).
+TEST(SamplingIntegrator, CursorGivesTheStatelessResultsBitForBit) {
+  const TransferFunction tf({{0.0, {0.1, 0.2, 0.9}}, {0.3, {0.5, 0.5, 0.5}}, {0.3, {0.9, 0.1, 0.0}},
+                             {0.7, {0.2, 0.9, 0.3}}, {1.0, {0.9, 0.1, 0.1}}},
+                            {{0.1, 0.0}, {0.4, 0.6}, {0.4, 0.2}, {0.9, 1.0}});
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-0.2, 1.2), len(0.0, 0.5);
+  for (const int n : {1, 3, 8}) {
+    const SamplingIntegrator integ(tf, 0.7, n);
+    SamplingIntegrator::Cursor cursor;
+    double s = u(rng), t = 0.0;
+    for (int i = 0; i < 20000; ++i) {
+      // Mostly small continuous steps (a walk), sometimes a jump (a new ray).
+      const double next = i % 97 == 0 ? u(rng) : s + 0.05 * (u(rng) - 0.5);
+      const Segment seg{0, t, t + len(rng), s, next};
+      const SegmentRadiance a = integ.integrate(seg), b = integ.integrate(seg, cursor);
+      ASSERT_EQ(a.transmittance, b.transmittance) << i;
+      for (int c = 0; c < 3; ++c) ASSERT_EQ(a.color[c], b.color[c]) << i;
+      s = next, t = seg.tExit;
+    }
+  }
+}
 
 TEST(SamplingIntegrator, ConvergesToExactAtFirstOrder) {
   Fixture f;
