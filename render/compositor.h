@@ -9,12 +9,26 @@
 
 namespace tet {
 
+/// The per-ray state an integrator carries from one crossing to the next (its `Cursor`
+/// type, e.g. ExactCursor: the transfer-function interval at the last exit), or an empty
+/// struct for an integrator without one.
+template <class Integ>
+struct IntegratorCursor {
+  struct type {};
+};
+template <class Integ>
+requires requires { typename Integ::Cursor; }
+struct IntegratorCursor<Integ> {
+  using type = typename Integ::Cursor;
+};
+
 /// Front-to-back compositing of one ray (seed paper eq. 4–5 with the colour premultiplied):
 /// C += T·c_seg, T *= T_seg, until T falls below the termination threshold. The consumer
 /// end of the streaming seam: a source hands crossings in front-to-back order to add() and
 /// stops as soon as it returns false, so no crossing past that point is ever computed.
 /// `Integ` is one alternative of the Integrator variant; add() is inlined into the source's
-/// loop (no virtual call per crossing).
+/// loop (no virtual call per crossing). It carries the integrator's per-ray cursor, so that
+/// each crossing starts where the last one left the transfer function.
 template <class Integ>
 class Compositor {
  public:
@@ -25,7 +39,11 @@ class Compositor {
   bool wantsMore() const { return !(m_transmittance < m_termination); }
   /// Integrates and composites one crossing; returns wantsMore() afterwards.
   bool add(const Segment& seg) {
-    const SegmentRadiance r = m_integ->integrate(seg);
+    SegmentRadiance r;
+    if constexpr (requires { typename Integ::Cursor; })
+      r = m_integ->integrate(seg, m_cursor);
+    else
+      r = m_integ->integrate(seg);
     m_color += m_transmittance * r.color;
     m_transmittance *= r.transmittance;
     ++m_integrated;
@@ -46,6 +64,7 @@ class Compositor {
 
  private:
   const Integ* m_integ;
+  [[no_unique_address]] typename IntegratorCursor<Integ>::type m_cursor{};
   double m_termination;
   glm::dvec3 m_color{0.0};
   double m_transmittance = 1.0;

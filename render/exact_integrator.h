@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 #pragma once
 
+#include <cstdint>
 #include <glm/glm.hpp>
 #include <vector>
 
@@ -20,49 +21,85 @@ struct PieceWeights {
   double transmittance = 1.0;
 };
 
-/// Closed-form weights of a linear piece (Williams & Max 1992; Moreland & Angel 2004).
-/// Integrating by parts, C = cf − cb·T + (cb − cf)·J with J = ∫₀¹ exp(−τ(u)) du,
-/// τ(u) = τf·u + b·u², b = (τb − τf)/2. J is erfcx for b > 0 and Dawson's integral for
-/// b < 0 (both evaluated at arguments >= 0, so no overflow), exp(−S)-form for b = 0.
-/// Where those forms cancel (total depth S = (τf + τb)/2 <= 1/2) the weights come from
-/// the power series of exp(−τ(u)), whose coefficients follow q(m+1) = −(τf·q(m) +
-/// 2b·q(m−1))/(m+1) and whose terms have no cancellation: relative accuracy ~1e-15 for
-/// S from 0 up, absolute ~1e-15 everywhere. Inputs must be finite and >= 0.
+/// Total depth S = (τf + τb)/2 up to which integrateLinearPiece() uses the centred series
+/// (fixed terms, no branch, no division); the closed forms above it.
+inline constexpr double kCentredSeriesDepth = 0.4;
+
+/// Weights of a linear piece: τ(u) = τf·u + b·u², b = (τb − τf)/2, J = ∫₀¹ exp(−τ(u)) du;
+/// integrating by parts, front = 1 − J and back = J − T (Williams & Max 1992, the closed
+/// form; Moreland & Angel 2004's Ψ is J). Inputs must be finite and >= 0.
+/// - S <= kCentredSeriesDepth: the series centred on u = ½ (exact_integrator.cpp proves its
+///   bound): front, back and 1 − T each to <= 2e-13 relative (truncation) plus rounding;
+///   the mpmath test measures ~1e-15.
+/// - above: erfcx for b > 0, Dawson's integral for b < 0 (arguments >= 0, no overflow),
+///   the constant-extinction form for |b| <= 1e-15·S; relative ~1e-15 (measured).
 PieceWeights integrateLinearPiece(double tauFront, double tauBack);
+
+/// Where the previous crossing of a ray left the transfer function: the knot interval that
+/// holds its exit scalar. The scalar is continuous across the face two crossings share, so
+/// it is also the next crossing's entry interval, checked with two compares instead of a
+/// binary search over the knots. One per ray, starting kUnknown; a wrong or stale value
+/// (a gap between crossings, another ray's cursor) costs a search, never a wrong result.
+struct ExactCursor {
+  static constexpr uint32_t kUnknown = 0xffffffffu;
+  uint32_t interval = kUnknown;
+};
 
 /// The reference integrator (`exact`): each crossing is split at every transfer-function
 /// knot the scalar passes (TransferFunction::breakpoints()), so that colour and extinction
 /// are linear in t on each piece; each piece is integrated in closed form
 /// (integrateLinearPiece) and the pieces are composited front to back. Equals the integral
-/// of docs/conventions.md §5 to ~1e-14 per channel. At a knot with a step (duplicate knots)
-/// each piece uses the one-sided limit from its own side; a crossing of constant scalar
-/// exactly on a knot takes the value above it, as TransferFunction does.
+/// of docs/conventions.md §5 to ~1e-14 per channel (1e-12 relative, tested against mpmath).
+/// At a knot with a step (duplicate knots) each piece uses the one-sided limit from its own
+/// side; a crossing of constant scalar exactly on a knot takes the value above it, as
+/// TransferFunction does. Every form neither throws nor allocates.
 class ExactIntegrator {
  public:
-  /// Throws std::invalid_argument unless unitDistance is positive and finite.
+  /// The per-ray state a Compositor carries from crossing to crossing.
+  using Cursor = ExactCursor;
+  /// Crossings per integrateBatch() call.
+  static constexpr int kBatch = 8;
+
+  /// Throws std::invalid_argument unless unitDistance is positive and finite. Builds the
+  /// per-interval tables (bounds, colour and extinction in local linear form) once.
   ExactIntegrator(const TransferFunction& tf, double unitDistance);
   /// Colour and transmittance of one crossing; zero length or a non-finite scalar gives
-  /// {0, 1}. Neither throws nor allocates.
+  /// {0, 1}. Searches the knots.
   SegmentRadiance integrate(const Segment& seg) const;
+  /// The same, starting from the ray's cursor and leaving it at the crossing's exit
+  /// interval: bit-identical to integrate(seg) whatever the cursor holds.
+  SegmentRadiance integrate(const Segment& seg, ExactCursor& cursor) const;
+  /// kBatch crossings, lane i with cursor[i] (a ray packet: one ray per lane): out[i] equals
+  /// integrate(seg[i], cursor[i]) to rounding. Lanes whose crossing stays in one knot
+  /// interval with S <= kCentredSeriesDepth go through one branch-free loop over the lanes
+  /// (plain arrays, vectorised by the compiler); the others take the scalar path.
+  void integrateBatch(const Segment* seg, ExactCursor* cursor, SegmentRadiance* out) const;
   /// ∫ σ dt over the crossing, exactly (trapezoids on the knot pieces): the optical depth,
   /// without the rounding of −log(T).
   double opticalDepth(const Segment& seg) const;
 
  private:
-  // Calls f(interval, sa, sb, pieceLength) for each knot piece of the crossing, in order.
-  template <class F>
-  void forEachPiece(const Segment& seg, F&& f) const;
-
-  // Colour and extinction on one open interval between consecutive breakpoints, in the
-  // local form v(s) = v0 + (s − s0)·slope (s0 = the interval's lower breakpoint, so large
-  // scalar offsets cost no precision).
+  // Colour and extinction on one interval between consecutive breakpoints, in the local
+  // form v(s) = v0 + (s − s0)·slope (s0 = the interval's lower breakpoint, so large scalar
+  // offsets cost no precision); lo and hi are its bounds (±inf at the ends).
   struct Interval {
+    double lo = 0.0, hi = 0.0;
     double s0 = 0.0;
-    glm::dvec3 color0{0.0}, colorSlope{0.0};
     double sigma0 = 0.0, sigmaSlope = 0.0;  // extinction α/u, per world length
+    glm::dvec3 color0{0.0}, colorSlope{0.0};
   };
-  size_t intervalAbove(double s) const;  // the interval [b(k−1), b(k)) holding s
-  size_t intervalBelow(double s) const;  // the interval (b(k−1), b(k)] holding s
+
+  // The interval a crossing entering at s, going down (sExit < s) or not, starts in:
+  // [lo, hi) going up or staying, (lo, hi] going down.
+  uint32_t entryInterval(double s, bool down) const;
+  bool holds(uint32_t k, double s, bool down) const {
+    const Interval& in = m_intervals[k];
+    return down ? (in.lo < s && s <= in.hi) : (in.lo <= s && s < in.hi);
+  }
+  // Calls f(interval, sa, sb, pieceLength) for each knot piece of a finite crossing of
+  // positive length, in order, from interval k (entryInterval); returns the last interval.
+  template <class F>
+  uint32_t forEachPiece(const Segment& seg, uint32_t k, F&& f) const;
 
   std::vector<double> m_breaks;       // sorted distinct knot values
   std::vector<Interval> m_intervals;  // m_breaks.size() + 1, interval k below m_breaks[k]

@@ -12,15 +12,25 @@ constexpr int kNodesPerUnit = 32;
 constexpr double kDawsonTableEnd = 12.0;
 constexpr int kDawsonNodes = int(kDawsonTableEnd) * kNodesPerUnit + 1;
 
-// Asymptotic series Σ (−1)ⁿ·(2n−1)!!/(2x²)ⁿ (sign = −1, erfcx) or Σ (2n−1)!!/(2x²)ⁿ
-// (sign = +1, Dawson), summed until the terms stop mattering; valid for x >= 10.
+// 1/k for k = 0 … 31 (entry 0 unused): the series below multiply by these instead of
+// dividing per term.
+constexpr std::array<double, 32> kReciprocal = [] {
+  std::array<double, 32> r{};
+  for (int k = 1; k < 32; ++k) r[k] = 1.0 / k;
+  return r;
+}();
+
+// Asymptotic series Σ_{n=0}^{terms} (−1)ⁿ·(2n−1)!!/(2x²)ⁿ (sign = −1, erfcx) or Σ (2n−1)!!/(2x²)ⁿ
+// (sign = +1, Dawson), a fixed number of terms (no data-dependent exit). The terms fall
+// until n ≈ x², so the remainder is below the first term left out: for erfcx at x >= 26,
+// 8 terms leave 17!!/1352⁹ < 3e-21; for Dawson at x >= 12, 12 terms leave 25!!/288¹³ < 1e-19.
+template <int kTerms>
 double asymptoticSum(double x, double sign) {
   const double inv = 1.0 / (2.0 * x * x);
   double term = 1.0, sum = 1.0;
-  for (int n = 1; n < 40; ++n) {
+  for (int n = 1; n <= kTerms; ++n) {
     term *= sign * (2 * n - 1) * inv;
     sum += term;
-    if (std::abs(term) < 1e-17) break;
   }
   return sum;
 }
@@ -90,7 +100,7 @@ double erfcx(double x) {
     double cur = 2.0 * x0 * prev - 2.0 / kSqrtPi;
     double sum = prev + cur * h, hk = h;
     for (int k = 1; k < 10; ++k) {
-      const double next = 2.0 * (x0 * cur + prev) / (k + 1);
+      const double next = 2.0 * (x0 * cur + prev) * kReciprocal[k + 1];
       hk *= h;
       sum += next * hk;
       prev = cur;
@@ -98,19 +108,20 @@ double erfcx(double x) {
     }
     return sum;
   }
-  return asymptoticSum(x, -1.0) / (x * kSqrtPi);
+  return asymptoticSum<8>(x, -1.0) / (x * kSqrtPi);
 }
 
 double dawson(double x) {
   if (x < 0.0) return -dawson(-x);
   if (x < 0.5) {
-    // D(x) = Σ (−1)ⁿ·2ⁿ·x^(2n+1)/(2n+1)!!: at x < 0.5 the terms fall by 2x²/(2n+3) < 1/6.
+    // D(x) = Σ (−1)ⁿ·2ⁿ·x^(2n+1)/(2n+1)!!: at x < 0.5 the terms fall by 2x²/(2n+3) < 1/6,
+    // and the first one left out, 2¹³·x²⁷/27!! < 0.5¹⁴/27!! < 3e-19, is below 1e-18·D(x).
+    // A fixed 13 terms, reciprocals from the table.
     const double x2 = x * x;
     double term = x, sum = x;
-    for (int n = 1; n < 24; ++n) {
-      term *= -2.0 * x2 / (2 * n + 1);
+    for (int n = 1; n <= 12; ++n) {
+      term *= -2.0 * x2 * kReciprocal[2 * n + 1];
       sum += term;
-      if (std::abs(term) < 1e-17 * sum) break;
     }
     return sum;
   }
@@ -122,7 +133,7 @@ double dawson(double x) {
     double cur = 1.0 - 2.0 * x0 * prev;
     double sum = prev + cur * h, hk = h;
     for (int k = 1; k < 10; ++k) {  // as for erfcx: ten terms reach 1e-17 at |h| <= 1/64
-      const double next = -2.0 * (x0 * cur + prev) / (k + 1);
+      const double next = -2.0 * (x0 * cur + prev) * kReciprocal[k + 1];
       hk *= h;
       sum += next * hk;
       prev = cur;
@@ -130,7 +141,7 @@ double dawson(double x) {
     }
     return sum;
   }
-  return asymptoticSum(x, 1.0) / (2.0 * x);
+  return asymptoticSum<12>(x, 1.0) / (2.0 * x);
 }
 
 }  // namespace tet

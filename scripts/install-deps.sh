@@ -9,6 +9,8 @@ packages=(
   libtet1.5-dev libcgal-dev libembree-dev libglm-dev libopenimageio-dev libtbb-dev
   libgtest-dev libgmock-dev libbenchmark-dev nlohmann-json3-dev libpugixml-dev zlib1g-dev
   openimageio-tools python3-imath clang-14 libclang-rt-14-dev
+  # tests/exact_against_mpmath.py: the exact integrator against 50-digit arithmetic.
+  python3-mpmath
   # VTK itself, for tests/vtk_crosscheck_test: files written by real VTK.
   python3-vtk9
   # bench/perf_suite.py renders with VTK offscreen under xvfb-run.

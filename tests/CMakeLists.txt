@@ -184,3 +184,12 @@ if(TARGET tetrender-mpi)
     "  set_tests_properties(\${t} PROPERTIES TIMEOUT 300 LABELS mpi ENVIRONMENT \"OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_btl=self,vader;OMPI_MCA_btl_tcp_if_include=lo;OMPI_MCA_oob_tcp_if_include=lo;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/mpi_lsan.supp${_mpi_asan}\")\n"
     "endforeach()\n")
 endif()
+
+# ExactIntegrator against mpmath at 50 digits (issue 18): tests/exact_mpmath_cases prints
+# the integrator's results on a case grid, tests/exact_against_mpmath.py recomputes them.
+add_executable(exact_mpmath_cases exact_mpmath_cases.cpp)
+target_link_libraries(exact_mpmath_cases PRIVATE tet_render)
+add_test(NAME exact_against_mpmath
+  COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/exact_against_mpmath.py"
+    "$<TARGET_FILE:exact_mpmath_cases>")
+set_tests_properties(exact_against_mpmath PROPERTIES TIMEOUT 600)

@@ -4,7 +4,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <random>
+
+#include "render/compositor.h"
+#include "tests/legacy_exact_integrator.h"
 
 namespace tet {
 namespace {
@@ -215,9 +219,11 @@ TEST(ExactIntegrator, ThinPieceWeightsHaveTheirFirstOrderLimit) {
 }
 
 TEST(ExactIntegrator, SeriesAndClosedFormsAgreeWhereTheyMeet) {
-  // The switch at total depth 1/2, for rising, falling and constant extinction.
+  // The switch at total depth kCentredSeriesDepth, for rising, falling and constant
+  // extinction.
   for (double r : {0.0, 0.5, 1.0, 2.0, 1e6}) {
-    const double below = 2.0 * std::nextafter(0.5, 0.0), above = 2.0 * std::nextafter(0.5, 1.0);
+    const double below = 2.0 * std::nextafter(kCentredSeriesDepth, 0.0);
+    const double above = 2.0 * std::nextafter(kCentredSeriesDepth, 1.0);
     const PieceWeights a = integrateLinearPiece(below / (1 + r), below * r / (1 + r));
     const PieceWeights b = integrateLinearPiece(above / (1 + r), above * r / (1 + r));
     EXPECT_NEAR(a.front, b.front, 1e-14) << r;
@@ -236,6 +242,158 @@ TEST(ExactIntegrator, NearlyEqualExtinctionMatchesTheConstantForm) {
       EXPECT_NEAR(w.back, jt, 1e-10 * jt) << tau << " " << rel;
     }
   }
+}
+
+// The proven bound of the centred series (exact_integrator.cpp): front and back within
+// 1.1e-13 relative of the true weights, plus rounding. The legacy integrator's series
+// (about u = 0, summed until its terms vanish) is a second reference, ~1e-15 here.
+TEST(ExactIntegrator, CentredSeriesMeetsItsBoundAgainstTheLegacySeries) {
+  std::mt19937_64 rng(18);
+  std::uniform_real_distribution<double> unit01(0.0, 1.0);
+  double worst = 0.0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    // Depths up to the series' limit, the shape from τb = 0 to τf = 0, some tiny.
+    const double depth =
+        kCentredSeriesDepth * (trial % 4 == 0 ? std::pow(unit01(rng), 8.0) : unit01(rng));
+    const double share = trial % 7 == 0 ? double(trial % 2) : unit01(rng);
+    const double tf = 2.0 * depth * share, tb = 2.0 * depth * (1.0 - share);
+    const PieceWeights got = integrateLinearPiece(tf, tb);
+    const PieceWeights want = legacy::integrateLinearPiece(tf, tb);
+    if (want.front + want.back == 0.0) continue;
+    const double ef = std::abs(got.front - want.front) / want.front;
+    const double eb = std::abs(got.back - want.back) / want.back;
+    worst = std::max({worst, ef, eb});
+    ASSERT_LE(ef, 2e-13) << tf << " " << tb;
+    ASSERT_LE(eb, 2e-13) << tf << " " << tb;
+    ASSERT_NEAR(got.transmittance, std::exp(-depth), 4e-16);
+  }
+  EXPECT_GT(worst, 0.0);  // the two series are different computations
+}
+
+TEST(ExactIntegrator, PieceWeightsAreFiniteAndOrderedFromZeroToHugeDepths) {
+  // front >= back/2 (the lemma of the centred series' proof) and front + back = 1 − T.
+  for (double depth = 0.0; depth <= 1e3; depth = depth == 0.0 ? 1e-300 : depth * 3.7) {
+    for (double share : {0.0, 1e-9, 0.25, 0.5, 0.9, 1.0}) {
+      const PieceWeights w = integrateLinearPiece(2 * depth * share, 2 * depth * (1 - share));
+      ASSERT_TRUE(std::isfinite(w.front) && std::isfinite(w.back)) << depth << " " << share;
+      EXPECT_GE(w.front, 0.5 * w.back * (1 - 1e-12)) << depth << " " << share;
+      EXPECT_NEAR(w.front + w.back, -std::expm1(-depth), 1e-15 * (1 + depth)) << depth;
+    }
+  }
+}
+
+// A random transfer function with steps and zero runs, and a ray's chain of crossings:
+// each enters with the scalar the last one left with (a shared face), now and then a gap.
+struct RayChain {
+  TransferFunction tf;
+  std::vector<Segment> segs;
+};
+RayChain randomChain(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> unit01(0.0, 1.0);
+  std::vector<ColorKnot> ck;
+  std::vector<OpacityKnot> ok;
+  double s = 0.0;
+  for (int k = 0; k < 6; ++k) {
+    if (k > 0 && rng() % 4 != 0) s += unit01(rng);
+    ck.push_back({s, {unit01(rng), unit01(rng), unit01(rng)}});
+  }
+  s = 0.0;
+  for (int k = 0; k < 7; ++k) {
+    if (k > 0 && rng() % 4 != 0) s += unit01(rng);
+    ok.push_back({s, rng() % 5 == 0 ? 0.0 : unit01(rng)});
+  }
+  RayChain chain{TransferFunction(ck, ok), {}};
+  const auto& knots = chain.tf.breakpoints();
+  double scalar = -0.2 + 3.5 * unit01(rng), t = 0.0;
+  for (int i = 0; i < 200; ++i) {
+    // A short step, sometimes exactly onto a knot, sometimes constant, sometimes a gap.
+    double next = scalar + 0.3 * (unit01(rng) - 0.5);
+    if (rng() % 8 == 0) next = knots[rng() % knots.size()];
+    if (rng() % 16 == 0) next = scalar;
+    if (rng() % 16 == 0) scalar = -0.2 + 3.5 * unit01(rng);
+    const double length = rng() % 10 == 0 ? 3.0 * unit01(rng) : 0.2 * unit01(rng);
+    chain.segs.push_back({uint32_t(i), t, t + length, scalar, next});
+    t += length, scalar = next;
+  }
+  return chain;
+}
+
+bool sameBits(const SegmentRadiance& a, const SegmentRadiance& b) {
+  return std::memcmp(&a, &b, sizeof a) == 0;
+}
+
+TEST(ExactIntegrator, CursorGivesBitIdenticalResultsToTheSearch) {
+  std::mt19937_64 rng(1812);
+  for (int trial = 0; trial < 50; ++trial) {
+    const RayChain chain = randomChain(rng);
+    const ExactIntegrator exact(chain.tf, 0.3);
+    ExactCursor cursor, stale;
+    for (const Segment& seg : chain.segs) {
+      const SegmentRadiance want = exact.integrate(seg);
+      ASSERT_TRUE(sameBits(exact.integrate(seg, cursor), want)) << trial << " " << seg.tet;
+      // Any cursor at all (a stale or foreign one) gives the same bits.
+      stale.interval = uint32_t(rng() % 12);
+      ASSERT_TRUE(sameBits(exact.integrate(seg, stale), want)) << trial << " " << seg.tet;
+    }
+  }
+}
+
+TEST(ExactIntegrator, CursorLeavesTheExitInterval) {
+  // Knots at 0.2 and 0.6: intervals 0 (below 0.2), 1, 2 (above 0.6).
+  const TransferFunction tf({{0.2, {1, 1, 1}}, {0.6, {1, 1, 1}}}, {{0.2, 0.1}, {0.6, 0.9}});
+  const ExactIntegrator exact(tf, 1.0);
+  ExactCursor cursor;
+  exact.integrate({0, 0.0, 1.0, 0.1, 0.4}, cursor);
+  EXPECT_EQ(cursor.interval, 1u);
+  exact.integrate({0, 1.0, 2.0, 0.4, 0.9}, cursor);
+  EXPECT_EQ(cursor.interval, 2u);
+  exact.integrate({0, 2.0, 3.0, 0.9, 0.05}, cursor);
+  EXPECT_EQ(cursor.interval, 0u);
+}
+
+TEST(ExactIntegrator, BatchEqualsScalar) {
+  std::mt19937_64 rng(88);
+  for (int trial = 0; trial < 50; ++trial) {
+    // Eight rays (lanes), each with its chain and cursor, stepped together.
+    std::vector<RayChain> rays;
+    for (int i = 0; i < ExactIntegrator::kBatch; ++i) rays.push_back(randomChain(rng));
+    // One transfer function for the packet: the first ray's.
+    const ExactIntegrator exact(rays[0].tf, 0.4);
+    ExactCursor batchCursor[ExactIntegrator::kBatch], scalarCursor[ExactIntegrator::kBatch];
+    for (size_t step = 0; step < rays[0].segs.size(); ++step) {
+      Segment segs[ExactIntegrator::kBatch];
+      for (int i = 0; i < ExactIntegrator::kBatch; ++i) segs[i] = rays[i].segs[step];
+      if (step % 13 == 0) segs[step % 8].tExit = segs[step % 8].tEnter;  // an empty lane
+      if (step % 17 == 0) segs[(step + 3) % 8].sExit = NAN;
+      SegmentRadiance out[ExactIntegrator::kBatch];
+      exact.integrateBatch(segs, batchCursor, out);
+      for (int i = 0; i < ExactIntegrator::kBatch; ++i) {
+        const SegmentRadiance want = exact.integrate(segs[i], scalarCursor[i]);
+        ASSERT_NEAR(out[i].transmittance, want.transmittance, 1e-15 * want.transmittance);
+        for (int c = 0; c < 3; ++c)
+          ASSERT_NEAR(out[i].color[c], want.color[c], 1e-15 * want.color[c]) << trial << " " << i;
+        ASSERT_EQ(batchCursor[i].interval, scalarCursor[i].interval);
+      }
+    }
+  }
+}
+
+TEST(ExactIntegrator, CompositorCarriesTheCursor) {
+  std::mt19937_64 rng(5);
+  const RayChain chain = randomChain(rng);
+  const ExactIntegrator exact(chain.tf, 0.5);
+  Compositor compositor(exact, 0.0);
+  glm::dvec3 color(0.0);
+  double trans = 1.0;
+  for (const Segment& seg : chain.segs) {
+    compositor.add(seg);
+    const SegmentRadiance r = exact.integrate(seg);
+    color += trans * r.color;
+    trans *= r.transmittance;
+  }
+  EXPECT_EQ(compositor.color(), color);
+  EXPECT_EQ(compositor.transmittance(), trans);
+  EXPECT_EQ(compositor.integrated(), chain.segs.size());
 }
 
 TEST(ExactIntegrator, RejectsNonPositiveUnitDistance) {
