@@ -7,6 +7,7 @@
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 #include "render/special_functions.h"
 
@@ -28,34 +29,49 @@ constexpr double kSqrtPi = 1.7724538509055160273;
 // >= S/3 (|b| <= S) while its parts are <= S/2 + S/6 in size; and front >= back/2 (below),
 // so front >= (1 − T)/3.
 //
-// Error bound (proof). Keep the terms of degree 2j + l <= kCentredDegree = 9 in S (|b| <= S):
-// 29 coefficients. The rest, R(S) = Σ_{2j+l >= 10} A(j,l)·S^{2j}·|b|^l <= Σ A(j,l)·S^{2j+l},
-// is a sum of positive terms of degree >= 10 in S, so R(S) <= R(S₀)·(S/S₀)^10 for S <= S₀ =
-// kCentredSeriesDepth = 0.4, and R(0.4) = 6.13e-15 (the convergent positive series summed
-// in exact rationals, mpmath, 40 digits). Bounds on the true values, with τ(u) <= S and
-// τ' >= 0 on [0, 1]:
+// Error bound (proof). Keep the terms of degree 2j + l <= D in S (|b| <= S). The rest,
+// R_D(S) = Σ_{2j+l > D} A(j,l)·S^{2j}·|b|^l <= Σ_{2j+l > D} A(j,l)·S^{2j+l}, is a sum of
+// positive terms of degree >= D + 1 in S, so R_D(S) <= R_D(S₀)·(S/S₀)^{D+1} for S <= S₀; the
+// R_D(S₀) below are the convergent positive series summed in exact rationals (mpmath, 40
+// digits). Bounds on the true values, with τ(u) <= S and τ' >= 0 on [0, 1]:
 //   back = ∫ u·τ'·e^{−τ} du >= e^{−S}·∫ u·τ' du = e^{−S}·(S/2 + b/6) >= e^{−S}·S/3;
 //   front >= back/2: the absorption density τ'(u)·e^{−τ(u)} is u·g(u) with g = (τf/u + 2b)
 //   ·e^{−τ} non-increasing, and ∫ ((1 − u)·u − u²/2)·g du >= 0 for every such g >= 0
 //   because the weight's integral from 0 to x, x²(1 − x)/2, is >= 0 (second mean value
 //   theorem).
-// The truncation changes back by H·R(S), so relative to back by at most
-//   3·e^{S/2}·R(S)/S <= 3·e^{0.2}·R(0.4)/0.4 = 5.6e-14,
-// front = (1 − T) − back by the same absolute amount, at most 2·5.6e-14 = 1.1e-13 relative,
-// 1 − T and T not at all. Rounding adds a few ulp per step: each term is computed without
-// cancellation, Σ|terms of Î − 1| <= S/6 + O(S²), and (Î − 1) − p >= S/3, so ~10 ulp in all
-// (the mpmath test measures it: <= 1e-15 of each weight).
-constexpr int kCentredDegree = 9;
-constexpr int kMaxJ = kCentredDegree / 2;  // powers S^{2j}, j = 0 … 4
-constexpr int kMaxL = kCentredDegree;      // powers b^l, l = 0 … 9
+// The truncation changes back by H·R_D(S), so relative to back by at most
+// 3·e^{S/2}·R_D(S)/S <= 3·e^{S₀/2}·R_D(S₀)/S₀; front = (1 − T) − back by the same absolute
+// amount, at most twice that relative; 1 − T and T not at all. Two tiers:
+//   thin:  S <= 1/16, D = 6 (15 coefficients): R = 1.12e-15, back 5.5e-14, front 1.1e-13;
+//   thick: S <= 0.4,  D = 9 (29 coefficients): R = 6.13e-15, back 5.6e-14, front 1.1e-13.
+// expm1(r)/r, r = −S/2, by its Taylor polynomial to r^8 (thin, |r| <= 1/32: remainder
+// < 3e-18 relative) or r^12 (thick, |r| <= 0.2: < 1e-18). Rounding adds a few ulp per step:
+// each term is computed without cancellation, Σ|terms of Î − 1| <= S/6 + O(S²), and
+// (Î − 1) − p >= S/3, so ~10 ulp in all (the mpmath test measures ~1e-15 of each weight).
+constexpr double kThinDepth = 1.0 / 16.0;
 
-// A(j,l) for 2j + l <= 9, zero elsewhere and at (0, 0) (the 1 of Î is taken out). The
+// Σ c[k]·y^k by Estrin's scheme (pairs, then pairs of pairs in y², y⁴ …): a dependency
+// chain of log₂ N multiply–adds instead of Horner's N.
+template <size_t N>
+inline double estrin(const std::array<double, N>& c, double y) {
+  if constexpr (N == 1) {
+    return c[0];
+  } else {
+    std::array<double, (N + 1) / 2> h;
+    for (size_t i = 0; i < N / 2; ++i) h[i] = c[2 * i] + y * c[2 * i + 1];
+    if constexpr (N % 2 == 1) h[N / 2] = c[N - 1];
+    return estrin(h, y * y);
+  }
+}
+
+// A(j, l) for 2j + l <= D, zero elsewhere and at (0, 0) (the 1 of Î is taken out). The
 // products are exact in double (odd numbers up to 19!! over powers of 2), so each
 // coefficient is rounded once, by the division.
-constexpr std::array<std::array<double, kMaxL + 1>, kMaxJ + 1> kCentred = [] {
-  std::array<std::array<double, kMaxL + 1>, kMaxJ + 1> a{};
-  for (int j = 0; j <= kMaxJ; ++j) {
-    for (int l = 0; l + 2 * j <= kCentredDegree; ++l) {
+template <int D>
+constexpr std::array<std::array<double, D + 1>, D / 2 + 1> kCentred = [] {
+  std::array<std::array<double, D + 1>, D / 2 + 1> a{};
+  for (int j = 0; j <= D / 2; ++j) {
+    for (int l = 0; l + 2 * j <= D; ++l) {
       if (j == 0 && l == 0) continue;
       double denominator = 1.0;
       for (int k = 2; k <= 2 * j; ++k) denominator *= k;
@@ -68,28 +84,49 @@ constexpr std::array<std::array<double, kMaxL + 1>, kMaxJ + 1> kCentred = [] {
   return a;
 }();
 
-// The weights by the centred series, for 0 <= S <= kCentredSeriesDepth and |b| <= S. No
-// branch and a fixed number of operations, so that it vectorises across lanes; S = 0 gives
-// {0, 0, 1} exactly.
+// P_l(x) = Σ_j A(j, l)·x^j over the j with 2j + l <= D only (no zero terms).
+template <int D, int L>
+inline double centredColumn(double x) {
+  constexpr int n = (D - L) / 2 + 1;
+  constexpr std::array<double, n> c = [] {
+    std::array<double, n> v{};
+    for (int j = 0; j < n; ++j) v[j] = kCentred<D>[j][L];
+    return v;
+  }();
+  return estrin(c, x);
+}
+
+// Î − 1 = Σ_l b^l·P_l(S²).
+template <int D, size_t... L>
+inline double centredSum(double x, double b, std::index_sequence<L...>) {
+  const std::array<double, D + 1> columns{centredColumn<D, int(L)>(x)...};
+  return estrin(columns, b);
+}
+
+// 1/(k+1)!, k = 0 … N − 1: the Taylor coefficients of expm1(r)/r.
+template <size_t N>
+constexpr std::array<double, N> kExpm1OverR = [] {
+  std::array<double, N> c{};
+  double factorial = 1.0;  // exact: 13! < 2⁵³
+  for (size_t k = 0; k < N; ++k) c[k] = 1.0 / (factorial *= double(k + 1));
+  return c;
+}();
+
+// The weights by the centred series of degree D, for 0 <= S <= S₀ of its tier and |b| <= S,
+// with expm1(r)/r to r^(E−1). No branch and a fixed number of operations, so that it
+// vectorises across lanes; S = 0 gives {0, 0, 1} exactly.
+template <int D, size_t E>
 inline PieceWeights centredWeights(double depth, double b) {
   const double r = -0.5 * depth;
-  const double p = r * expm1OverR(r);  // H − 1
+  const double p = r * estrin(kExpm1OverR<E>, r);  // H − 1
   const double h = 1.0 + p;
-  const double x = depth * depth;
-  std::array<double, kMaxJ + 1> xp;
-  xp[0] = 1.0;
-  for (int j = 1; j <= kMaxJ; ++j) xp[j] = xp[j - 1] * x;
-  // Î − 1 = Σ_l b^l·P_l(S²), the P_l as dot products and the b^l by Horner from the top.
-  double sum = 0.0;
-  for (int l = kMaxL; l >= 0; --l) {
-    double pl = 0.0;
-    for (int j = 0; j <= kMaxJ; ++j) pl += kCentred[j][l] * xp[j];
-    sum = sum * b + pl;
-  }
+  const double sum = centredSum<D>(depth * depth, b, std::make_index_sequence<D + 1>());
   const double back = h * (sum - p);
   const double opacity = -p * (2.0 + p);
   return {opacity - back, back, h * h};
 }
+inline PieceWeights thinWeights(double depth, double b) { return centredWeights<6, 9>(depth, b); }
+inline PieceWeights thickWeights(double depth, double b) { return centredWeights<9, 13>(depth, b); }
 
 // Williams & Max's closed form, for S > kCentredSeriesDepth.
 PieceWeights closedFormWeights(double tauFront, double tauBack, double depth) {
@@ -115,13 +152,20 @@ PieceWeights closedFormWeights(double tauFront, double tauBack, double depth) {
   return {std::max(0.0, 1.0 - j), std::max(0.0, j - t), t};
 }
 
+// The three forms by total depth S: two branches, well predicted on real data (the crossings
+// of a fine mesh are nearly all thin).
+inline PieceWeights pieceWeights(double tauFront, double tauBack) {
+  const double depth = 0.5 * (tauFront + tauBack);  // τ(1), exactly: σ linear in t
+  const double b = 0.5 * (tauBack - tauFront);
+  if (depth <= kThinDepth) return thinWeights(depth, b);
+  if (depth <= kCentredSeriesDepth) return thickWeights(depth, b);
+  return closedFormWeights(tauFront, tauBack, depth);
+}
+
 }  // namespace
 
 PieceWeights integrateLinearPiece(double tauFront, double tauBack) {
-  const double depth = 0.5 * (tauFront + tauBack);  // τ(1), exactly: σ linear in t
-  if (!(depth > 0.0)) return {};
-  if (depth <= kCentredSeriesDepth) return centredWeights(depth, 0.5 * (tauBack - tauFront));
-  return closedFormWeights(tauFront, tauBack, depth);
+  return pieceWeights(tauFront, tauBack);
 }
 
 ExactIntegrator::ExactIntegrator(const TransferFunction& tf, double unitDistance) {
@@ -210,12 +254,24 @@ uint32_t ExactIntegrator::forEachPiece(const Segment& seg, uint32_t k, F&& f) co
 
 namespace {
 
-// A crossing that contributes something: positive length and finite scalars.
+// A crossing that contributes something: positive length and finite scalars (no
+// short-circuit: three compares, one branch).
 bool integrable(const Segment& seg) {
-  return seg.length() > 0.0 && std::isfinite(seg.sEnter) && std::isfinite(seg.sExit);
+  return (seg.length() > 0.0) & std::isfinite(seg.sEnter) & std::isfinite(seg.sExit);
 }
 
 }  // namespace
+
+inline SegmentRadiance ExactIntegrator::onePiece(const Interval& in, double sa, double sb,
+                                                 double pieceLength) {
+  const double sigmaA = std::max(0.0, in.sigma0 + (sa - in.s0) * in.sigmaSlope);
+  const double sigmaB = std::max(0.0, in.sigma0 + (sb - in.s0) * in.sigmaSlope);
+  if (sigmaA == 0.0 && sigmaB == 0.0) return {};  // transparent: T = 1, C = 0
+  const PieceWeights w = pieceWeights(sigmaA * pieceLength, sigmaB * pieceLength);
+  const glm::dvec3 ca = in.color0 + (sa - in.s0) * in.colorSlope;
+  const glm::dvec3 cb = in.color0 + (sb - in.s0) * in.colorSlope;
+  return {w.front * ca + w.back * cb, w.transmittance};
+}
 
 SegmentRadiance ExactIntegrator::integrate(const Segment& seg) const {
   ExactCursor unknown;
@@ -223,77 +279,105 @@ SegmentRadiance ExactIntegrator::integrate(const Segment& seg) const {
 }
 
 SegmentRadiance ExactIntegrator::integrate(const Segment& seg, ExactCursor& cursor) const {
-  SegmentRadiance out;
-  if (!integrable(seg)) return out;
-  const bool down = seg.sExit < seg.sEnter;
+  if (!integrable(seg)) return {};
   uint32_t k = cursor.interval;
-  if (!(k < m_intervals.size() && holds(k, seg.sEnter, down))) k = entryInterval(seg.sEnter, down);
+  if (!(k < m_intervals.size() && holds(k, seg.sEnter, seg.sExit < seg.sEnter)))
+    k = entryInterval(seg.sEnter, seg.sExit < seg.sEnter);
+  // The exit in the entry interval (either way: going down the exit is below the entry,
+  // so <= hi, going up above it, so >= lo): one piece, the common case.
+  const Interval& first = m_intervals[k];
+  if ((first.lo <= seg.sExit) & (seg.sExit <= first.hi)) {
+    cursor.interval = k;
+    return onePiece(first, seg.sEnter, seg.sExit, seg.length());
+  }
+  SegmentRadiance out;
   cursor.interval =
       forEachPiece(seg, k, [&](const Interval& in, double sa, double sb, double pieceLength) {
-        const double sigmaA = std::max(0.0, in.sigma0 + (sa - in.s0) * in.sigmaSlope);
-        const double sigmaB = std::max(0.0, in.sigma0 + (sb - in.s0) * in.sigmaSlope);
-        if (sigmaA == 0.0 && sigmaB == 0.0) return;  // transparent: T = 1, C = 0
-        const PieceWeights w = integrateLinearPiece(sigmaA * pieceLength, sigmaB * pieceLength);
-        const glm::dvec3 ca = in.color0 + (sa - in.s0) * in.colorSlope;
-        const glm::dvec3 cb = in.color0 + (sb - in.s0) * in.colorSlope;
-        out.color += out.transmittance * (w.front * ca + w.back * cb);
-        out.transmittance *= w.transmittance;
+        const SegmentRadiance r = onePiece(in, sa, sb, pieceLength);
+        out.color += out.transmittance * r.color;
+        out.transmittance *= r.transmittance;
       });
   return out;
 }
 
 void ExactIntegrator::integrateBatch(const Segment* seg, ExactCursor* cursor,
                                      SegmentRadiance* out) const {
-  // Lane arrays: the optical depths and end colours of the lanes that are one piece.
-  alignas(64) double tauA[kBatch], tauB[kBatch];
-  alignas(64) double colorA[3][kBatch], colorB[3][kBatch];
-  alignas(64) double front[kBatch], back[kBatch], trans[kBatch], depth[kBatch];
+  // Lane arrays, gathered first (the only per-lane branches: the knot interval), then
+  // computed on in loops over the lanes without branches: the scalar offsets from the
+  // interval's base, the length, the interval's extinction and colour in local form.
+  alignas(64) double sa[kBatch], sb[kBatch], len[kBatch], sigma0[kBatch], sigmaSlope[kBatch];
+  alignas(64) double color0[3][kBatch], colorSlope[3][kBatch];
+  alignas(64) double depth[kBatch], halfB[kBatch], front[kBatch], back[kBatch], trans[kBatch];
+  alignas(64) double color[3][kBatch];
   bool simple[kBatch];
-  for (int i = 0; i < kBatch; ++i) {
+  auto clearLane = [&](int i) {
     simple[i] = false;
-    tauA[i] = tauB[i] = 0.0;
-    for (int c = 0; c < 3; ++c) colorA[c][i] = colorB[c][i] = 0.0;
+    sa[i] = sb[i] = len[i] = sigma0[i] = sigmaSlope[i] = 0.0;
+    for (int c = 0; c < 3; ++c) color0[c][i] = colorSlope[c][i] = 0.0;
+  };
+  for (int i = 0; i < kBatch; ++i) {
     const Segment& s = seg[i];
     if (!integrable(s)) {
+      clearLane(i);
       out[i] = {};
       continue;
     }
-    const bool down = s.sExit < s.sEnter;
     uint32_t k = cursor[i].interval;
-    if (!(k < m_intervals.size() && holds(k, s.sEnter, down))) k = entryInterval(s.sEnter, down);
+    if (!(k < m_intervals.size() && holds(k, s.sEnter, s.sExit < s.sEnter)))
+      k = entryInterval(s.sEnter, s.sExit < s.sEnter);
+    cursor[i].interval = k;
     const Interval& in = m_intervals[k];
-    if (down ? s.sExit < in.lo : s.sExit > in.hi) {  // crosses a knot: the scalar path
-      cursor[i].interval = k;
+    if (!((in.lo <= s.sExit) & (s.sExit <= in.hi))) {  // crosses a knot: the scalar path
+      clearLane(i);
       out[i] = integrate(s, cursor[i]);
       continue;
     }
-    cursor[i].interval = k;
     simple[i] = true;
-    const double length = s.length();
-    const double sa = s.sEnter - in.s0, sb = s.sExit - in.s0;
-    tauA[i] = std::max(0.0, in.sigma0 + sa * in.sigmaSlope) * length;
-    tauB[i] = std::max(0.0, in.sigma0 + sb * in.sigmaSlope) * length;
-    for (int c = 0; c < 3; ++c) {
-      colorA[c][i] = in.color0[c] + sa * in.colorSlope[c];
-      colorB[c][i] = in.color0[c] + sb * in.colorSlope[c];
-    }
+    sa[i] = s.sEnter - in.s0, sb[i] = s.sExit - in.s0, len[i] = s.length();
+    sigma0[i] = in.sigma0, sigmaSlope[i] = in.sigmaSlope;
+    for (int c = 0; c < 3; ++c) color0[c][i] = in.color0[c], colorSlope[c][i] = in.colorSlope[c];
   }
-  // The lane loop: the same operations as integrate() on one piece, no branches. Lanes
-  // too deep for the series (depth > kCentredSeriesDepth) compute garbage here and are
-  // redone below.
+  // The lane loops: the same operations as onePiece(), in the same order (so the same
+  // bits), no branches; a lane left empty above has zero depth and gives {0, 0, 1}. When a
+  // lane is thicker than the thin tier, every lane is computed with both tiers and each
+  // keeps the one onePiece() would use. Lanes too deep for the series (depth >
+  // kCentredSeriesDepth) compute garbage here and are redone below.
+  bool allThin = true;
   for (int i = 0; i < kBatch; ++i) {
-    depth[i] = 0.5 * (tauA[i] + tauB[i]);
-    const PieceWeights w = centredWeights(depth[i], 0.5 * (tauB[i] - tauA[i]));
+    const double tauA = std::max(0.0, sigma0[i] + sa[i] * sigmaSlope[i]) * len[i];
+    const double tauB = std::max(0.0, sigma0[i] + sb[i] * sigmaSlope[i]) * len[i];
+    depth[i] = 0.5 * (tauA + tauB);
+    halfB[i] = 0.5 * (tauB - tauA);
+    allThin &= depth[i] <= kThinDepth;
+  }
+  for (int i = 0; i < kBatch; ++i) {
+    const PieceWeights w = thinWeights(depth[i], halfB[i]);
     front[i] = w.front, back[i] = w.back, trans[i] = w.transmittance;
   }
+  if (!allThin) {
+    alignas(64) double thickFront[kBatch], thickBack[kBatch], thickTrans[kBatch];
+    for (int i = 0; i < kBatch; ++i) {
+      const PieceWeights w = thickWeights(depth[i], halfB[i]);
+      thickFront[i] = w.front, thickBack[i] = w.back, thickTrans[i] = w.transmittance;
+    }
+    for (int i = 0; i < kBatch; ++i) {
+      const bool thin = depth[i] <= kThinDepth;
+      front[i] = thin ? front[i] : thickFront[i];
+      back[i] = thin ? back[i] : thickBack[i];
+      trans[i] = thin ? trans[i] : thickTrans[i];
+    }
+  }
+  for (int c = 0; c < 3; ++c)
+    for (int i = 0; i < kBatch; ++i)
+      color[c][i] = front[i] * (color0[c][i] + sa[i] * colorSlope[c][i]) +
+                    back[i] * (color0[c][i] + sb[i] * colorSlope[c][i]);
   for (int i = 0; i < kBatch; ++i) {
     if (!simple[i]) continue;
     if (depth[i] > kCentredSeriesDepth) {
       out[i] = integrate(seg[i], cursor[i]);
       continue;
     }
-    for (int c = 0; c < 3; ++c) out[i].color[c] = front[i] * colorA[c][i] + back[i] * colorB[c][i];
-    out[i].transmittance = trans[i];
+    out[i] = {{color[0][i], color[1][i], color[2][i]}, trans[i]};
   }
 }
 

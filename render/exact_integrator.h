@@ -94,8 +94,13 @@ class ExactIntegrator {
   uint32_t entryInterval(double s, bool down) const;
   bool holds(uint32_t k, double s, bool down) const {
     const Interval& in = m_intervals[k];
+    // Strictly inside holds either way (no branch on the direction, which is a coin toss
+    // from crossing to crossing); only a scalar exactly on a knot asks which way it goes.
+    if ((in.lo < s) & (s < in.hi)) return true;
     return down ? (in.lo < s && s <= in.hi) : (in.lo <= s && s < in.hi);
   }
+  // Colour and transmittance of one knot piece.
+  static SegmentRadiance onePiece(const Interval& in, double sa, double sb, double pieceLength);
   // Calls f(interval, sa, sb, pieceLength) for each knot piece of a finite crossing of
   // positive length, in order, from interval k (entryInterval); returns the last interval.
   template <class F>
