@@ -7,10 +7,14 @@
 #include <oneapi/tbb/global_control.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <map>
 #include <memory>
 #include <random>
+#include <string>
 
+#include "bench/crossings_file.h"
+#include "bench/legacy_exact_integrator.h"
 #include "mesh/grid.h"
 #include "render/integrator.h"
 #include "render/ray_tet.h"
@@ -132,6 +136,118 @@ void BM_IntegratePerCrossing(benchmark::State& state) {
       double(state.iterations()), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_IntegratePerCrossing)->Arg(0)->Arg(1)->Arg(2);
+
+}  // namespace
+
+namespace {
+
+// The crossings of a real frame (bench/record_crossings.cpp writes them: the perf suite's
+// wave_64 view, every crossing the walk integrates, with the frame's transfer function),
+// from the file named by the environment variable TET_CROSSINGS; null when unset.
+const tet::bench::CrossingsFile* recordedCrossings(std::string& why) {
+  static const std::unique_ptr<tet::bench::CrossingsFile> file = [] {
+    const char* path = std::getenv("TET_CROSSINGS");
+    if (!path || !*path) return std::unique_ptr<tet::bench::CrossingsFile>();
+    return std::make_unique<tet::bench::CrossingsFile>(tet::bench::readCrossingsFile(path));
+  }();
+  if (!file)
+    why =
+        "TET_CROSSINGS is not set: record a frame with bench/record_crossings MESH TF OUT "
+        "and point TET_CROSSINGS at OUT";
+  return file.get();
+}
+
+// Each integrator on every recorded crossing of the frame, ray by ray, composited front to
+// back as the Compositor does; one thread. Arg: 0 the old exact integrator (legacy copy:
+// series about u = 0, binary search per crossing), 1 exact (stateless: search per
+// crossing), 2 exact with the per-ray cursor (what the Compositor does), 3 exact batch
+// (8 neighbouring rays in lockstep, a packet; lanes past a ray's end are empty crossings),
+// 4 samples N = 1, 5 reading the crossings only (the floor: the loop, the compositing and
+// the memory traffic of the fixture). Counter: ns per real crossing.
+void BM_IntegrateRealCrossings(benchmark::State& state) {
+  std::string why;
+  const tet::bench::CrossingsFile* file = recordedCrossings(why);
+  if (!file) {
+    state.SkipWithError(why.c_str());
+    return;
+  }
+  const int mode = int(state.range(0));
+  static const char* const kLabels[] = {"legacy exact", "exact",       "exact + cursor",
+                                        "exact batch",  "samples N=1", "reading only"};
+  state.SetLabel(kLabels[mode]);
+  const tet::TransferFunction tf(file->colour, file->opacity);
+  const tet::legacy::ExactIntegrator legacy(tf, file->unitDistance);
+  const tet::ExactIntegrator exact(tf, file->unitDistance);
+  const tet::SamplingIntegrator samples(tf, file->unitDistance, 1);
+  std::vector<tet::Segment> segs;
+  segs.reserve(file->crossings.size());
+  for (const auto& c : file->crossings) segs.push_back({0, 0.0, c.length, c.sEnter, c.sExit});
+  constexpr int kLanes = tet::ExactIntegrator::kBatch;
+  // Packets: for each group of 8 rays, step-major, 8 crossings a step.
+  std::vector<tet::Segment> packets;
+  std::vector<uint32_t> packetSteps;
+  if (mode == 3) {
+    size_t first = 0;
+    for (size_t r = 0; r < file->perRay.size(); r += kLanes) {
+      size_t start[kLanes];
+      uint32_t count[kLanes] = {}, steps = 0;
+      for (int i = 0; i < kLanes; ++i) {
+        start[i] = first;
+        if (r + i < file->perRay.size()) count[i] = file->perRay[r + i];
+        first += count[i];
+        steps = std::max(steps, count[i]);
+      }
+      for (uint32_t k = 0; k < steps; ++k)
+        for (int i = 0; i < kLanes; ++i)
+          packets.push_back(k < count[i] ? segs[start[i] + k] : tet::Segment{});
+      packetSteps.push_back(steps);
+    }
+  }
+  double sink = 0.0;
+  for (auto _ : state) {
+    if (mode == 3) {
+      const tet::Segment* seg = packets.data();
+      for (const uint32_t steps : packetSteps) {
+        tet::ExactCursor cursor[kLanes];
+        glm::dvec3 color[kLanes] = {};
+        double trans[kLanes] = {1, 1, 1, 1, 1, 1, 1, 1};
+        tet::SegmentRadiance out[kLanes];
+        for (uint32_t k = 0; k < steps; ++k, seg += kLanes) {
+          exact.integrateBatch(seg, cursor, out);
+          for (int i = 0; i < kLanes; ++i) {
+            color[i] += trans[i] * out[i].color;
+            trans[i] *= out[i].transmittance;
+          }
+        }
+        for (int i = 0; i < kLanes; ++i) sink += color[i].g + trans[i];
+      }
+    } else {
+      size_t at = 0;
+      for (const uint32_t count : file->perRay) {
+        glm::dvec3 color(0.0);
+        double trans = 1.0;
+        tet::ExactCursor cursor;
+        for (uint32_t k = 0; k < count; ++k, ++at) {
+          const tet::SegmentRadiance r =
+              mode == 0   ? legacy.integrate(segs[at])
+              : mode == 1 ? exact.integrate(segs[at])
+              : mode == 2 ? exact.integrate(segs[at], cursor)
+              : mode == 4 ? samples.integrate(segs[at])
+                          : tet::SegmentRadiance{glm::dvec3(segs[at].sEnter), segs[at].length()};
+          color += trans * r.color;
+          trans *= r.transmittance;
+        }
+        sink += color.g + trans;
+      }
+    }
+    benchmark::DoNotOptimize(sink);
+  }
+  state.counters["ns_per_crossing"] =
+      benchmark::Counter(double(segs.size()) * double(state.iterations()),
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["crossings"] = double(segs.size());
+}
+BENCHMARK(BM_IntegrateRealCrossings)->DenseRange(0, 5)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
