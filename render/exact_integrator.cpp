@@ -47,7 +47,9 @@ constexpr double kSqrtPi = 1.7724538509055160273;
 // expm1(r)/r, r = −S/2, by its Taylor polynomial to r^8 (thin, |r| <= 1/32: remainder
 // < 3e-18 relative) or r^12 (thick, |r| <= 0.2: < 1e-18). Rounding adds a few ulp per step:
 // each term is computed without cancellation, Σ|terms of Î − 1| <= S/6 + O(S²), and
-// (Î − 1) − p >= S/3, so ~10 ulp in all (the mpmath test measures ~1e-15 of each weight).
+// (Î − 1) − p >= S/3, so ~10 ulp in all. The bound is nearly attained where |b| = S (τf or τb
+// zero): the mpmath test measures 1.4e-14 for front at S = 0.05, τf = 0 (bound there
+// 2.9e-14), and <= 2.9e-14 of any colour channel over its whole grid.
 constexpr double kThinDepth = 1.0 / 16.0;
 
 // Σ c[k]·y^k by Estrin's scheme (pairs, then pairs of pairs in y², y⁴ …): a dependency

@@ -29,8 +29,8 @@ inline constexpr double kCentredSeriesDepth = 0.4;
 /// integrating by parts, front = 1 − J and back = J − T (Williams & Max 1992, the closed
 /// form; Moreland & Angel 2004's Ψ is J). Inputs must be finite and >= 0.
 /// - S <= kCentredSeriesDepth: the series centred on u = ½ (exact_integrator.cpp proves its
-///   bound): front, back and 1 − T each to <= 2e-13 relative (truncation) plus rounding;
-///   the mpmath test measures ~1e-15.
+///   bound): truncation at most 1.1e-13 relative of front and 5.6e-14 of back, none of
+///   T and 1 − T, plus ~10 ulp of rounding; the mpmath test measures <= 2.9e-14.
 /// - above: erfcx for b > 0, Dawson's integral for b < 0 (arguments >= 0, no overflow),
 ///   the constant-extinction form for |b| <= 1e-15·S; relative ~1e-15 (measured).
 PieceWeights integrateLinearPiece(double tauFront, double tauBack);

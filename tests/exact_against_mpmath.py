@@ -88,7 +88,6 @@ def main():
     cases = [json.loads(line) for line in out.splitlines() if line.strip()]
     failures = 0
     worst = {"colour": mp.mpf(0), "1-T": mp.mpf(0), "T": mp.mpf(0)}
-    worst_legacy = mp.mpf(0)
     for n, case in enumerate(cases):
         colour, trans = reference(case)
         got = case["got"]
@@ -101,15 +100,9 @@ def main():
                 failures += 1
                 print("FAIL case %d (%s) %s: relative error %s; case %s" %
                       (n, case["group"], key, mp.nstr(err, 3), json.dumps(case)))
-        if "legacy" in case:
-            old = case["legacy"]
-            worst_legacy = max([worst_legacy] + [rel_error(old[i], colour[i]) for i in range(3)])
     print("%d cases; worst relative error: colour %s, 1 - T %s, T %s" %
           (len(cases), mp.nstr(worst["colour"], 3), mp.nstr(worst["1-T"], 3),
            mp.nstr(worst["T"], 3)))
-    if "legacy" in cases[0]:
-        print("the legacy integrator's worst colour error on the same cases: %s" %
-              mp.nstr(worst_legacy, 3))
     if len(cases) < 500:
         print("FAIL: only %d cases" % len(cases))
         failures += 1

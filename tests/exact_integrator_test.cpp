@@ -8,7 +8,6 @@
 #include <random>
 
 #include "render/compositor.h"
-#include "tests/legacy_exact_integrator.h"
 
 namespace tet {
 namespace {
@@ -244,10 +243,26 @@ TEST(ExactIntegrator, NearlyEqualExtinctionMatchesTheConstantForm) {
   }
 }
 
+// The weights by the power series of exp(−τ(u)) about u = 0 in long double, 80 terms:
+// exp(−τ(u)) = Σ q(m)·uᵐ, (m+1)·q(m+1) = −(τf·q(m) + 2b·q(m−1)), front = −Σ_{m>=1} q(m)/(m+1),
+// back = −Σ_{m>=1} q(m)·m/(m+1) (no cancellation: the first-order terms are >= S/3). A
+// reference for depths up to ~1, to ~1e-18.
+PieceWeights seriesAboutZero(double tauFront, double tauBack) {
+  const long double tf = tauFront, twoB = (long double)tauBack - tf;
+  long double prev = 1.0L, q = -tf, front = 0.0L, back = 0.0L;
+  for (int m = 1; m < 80; ++m) {
+    front -= q / (m + 1);
+    back -= q * m / (m + 1);
+    const long double next = -(tf * q + twoB * prev) / (m + 1);
+    prev = q;
+    q = next;
+  }
+  return {double(front), double(back), double(1.0L - front - back)};
+}
+
 // The proven bound of the centred series (exact_integrator.cpp): front and back within
-// 1.1e-13 relative of the true weights, plus rounding. The legacy integrator's series
-// (about u = 0, summed until its terms vanish) is a second reference, ~1e-15 here.
-TEST(ExactIntegrator, CentredSeriesMeetsItsBoundAgainstTheLegacySeries) {
+// 1.1e-13 relative of the true weights, plus rounding, in both tiers.
+TEST(ExactIntegrator, CentredSeriesMeetsItsBound) {
   std::mt19937_64 rng(18);
   std::uniform_real_distribution<double> unit01(0.0, 1.0);
   double worst = 0.0;
@@ -258,7 +273,7 @@ TEST(ExactIntegrator, CentredSeriesMeetsItsBoundAgainstTheLegacySeries) {
     const double share = trial % 7 == 0 ? double(trial % 2) : unit01(rng);
     const double tf = 2.0 * depth * share, tb = 2.0 * depth * (1.0 - share);
     const PieceWeights got = integrateLinearPiece(tf, tb);
-    const PieceWeights want = legacy::integrateLinearPiece(tf, tb);
+    const PieceWeights want = seriesAboutZero(tf, tb);
     if (want.front + want.back == 0.0) continue;
     const double ef = std::abs(got.front - want.front) / want.front;
     const double eb = std::abs(got.back - want.back) / want.back;

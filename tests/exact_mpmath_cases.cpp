@@ -5,12 +5,12 @@
 // script reads the very same numbers), the colour and transmittance integrate() gives,
 // and the opacity (1 − T, to full relative precision) as the colour of the same crossing
 // under a white transfer function with the same opacity.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <vector>
 
 #include "render/exact_integrator.h"
-#include "tests/legacy_exact_integrator.h"
 
 namespace {
 
@@ -26,7 +26,6 @@ void printCase(const char* group, const std::vector<ColorKnot>& ck,
   const tet::TransferFunction whiteTf(white, ok);
   const tet::SegmentRadiance r = tet::ExactIntegrator(tf, unit).integrate(seg);
   const tet::SegmentRadiance w = tet::ExactIntegrator(whiteTf, unit).integrate(seg);
-  const tet::SegmentRadiance old = tet::legacy::ExactIntegrator(tf, unit).integrate(seg);
   std::printf("{\"group\":\"%s\",\"color\":[", group);
   for (size_t i = 0; i < ck.size(); ++i)
     std::printf("%s[%.17g,%.17g,%.17g,%.17g]", i ? "," : "", ck[i].s, ck[i].rgb.r, ck[i].rgb.g,
@@ -36,10 +35,8 @@ void printCase(const char* group, const std::vector<ColorKnot>& ck,
     std::printf("%s[%.17g,%.17g]", i ? "," : "", ok[i].s, ok[i].alpha);
   std::printf("],\"unit\":%.17g,\"seg\":[%.17g,%.17g,%.17g,%.17g]", unit, seg.tEnter, seg.tExit,
               seg.sEnter, seg.sExit);
-  std::printf(",\"got\":[%.17g,%.17g,%.17g,%.17g],\"opacityGot\":%.17g", r.color.r, r.color.g,
+  std::printf(",\"got\":[%.17g,%.17g,%.17g,%.17g],\"opacityGot\":%.17g}\n", r.color.r, r.color.g,
               r.color.b, r.transmittance, w.color.g);
-  std::printf(",\"legacy\":[%.17g,%.17g,%.17g,%.17g]}\n", old.color.r, old.color.g, old.color.b,
-              old.transmittance);
 }
 
 // Colours at the extremes: the front end's colour in red only, the back end's in green
