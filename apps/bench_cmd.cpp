@@ -289,6 +289,22 @@ int benchCommand(const std::vector<std::string>& words) {
         "bound_levels: preintegrated's stated per-crossing colour error bound, 8-bit "
         "levels, for crossings up to the longest tet edge (%.4g)\n",
         maxCrossing);
+    // The trade-off in one line: which sampling settings `exact` (error 0 by definition)
+    // beats on time as well, and which are faster than it, with the time ratio.
+    const BenchRow& exact = rows.front();
+    std::string faster, slower;
+    for (const BenchRow& r : rows) {
+      if (r.integrator != "samples") continue;
+      char item[64];
+      std::snprintf(item, sizeof item, "%s (%.2fx)", r.label().c_str(),
+                    exact.traceSeconds / r.traceSeconds);
+      std::string& list = exact.traceSeconds <= r.traceSeconds ? faster : slower;
+      list += (list.empty() ? "" : ", ") + std::string(item);
+    }
+    std::printf(
+        "exact against samples (trace time exact/samples): as fast or faster than %s; "
+        "slower than %s\n",
+        faster.empty() ? "none" : faster.c_str(), slower.empty() ? "none" : slower.c_str());
   }
   if (csvPath) writeTextFile(*csvPath, csvText(rows));
   if (plotPath) writeTextFile(*plotPath, plotSvg(scene, camera, rows));
