@@ -36,9 +36,9 @@ constexpr double kSqrtPi = 1.7724538509055160273;
 // digits). Bounds on the true values, with τ(u) <= S and τ' >= 0 on [0, 1]:
 //   back = ∫ u·τ'·e^{−τ} du >= e^{−S}·∫ u·τ' du = e^{−S}·(S/2 + b/6) >= e^{−S}·S/3;
 //   front >= back/2: the absorption density τ'(u)·e^{−τ(u)} is u·g(u) with g = (τf/u + 2b)
-//   ·e^{−τ} non-increasing, and ∫ ((1 − u)·u − u²/2)·g du >= 0 for every such g >= 0
-//   because the weight's integral from 0 to x, x²(1 − x)/2, is >= 0 (second mean value
-//   theorem).
+//   ·e^{−τ} >= 0 and non-increasing (τ' = τf + 2b·u >= 0 on [0, 1], τf >= 0), so with
+//   h(u) = (1 − u)·u − u²/2 and W(x) = ∫₀ˣ h = x²(1 − x)/2 >= 0, integrating by parts,
+//   front − back/2 = ∫ h·g du = [W·g]₀¹ + ∫ W·(−dg) >= 0 (W(1) = 0, W(x)·g(x) → 0 at 0).
 // The truncation changes back by H·R_D(S), so relative to back by at most
 // 3·e^{S/2}·R_D(S)/S <= 3·e^{S₀/2}·R_D(S₀)/S₀; front = (1 − T) − back by the same absolute
 // amount, at most twice that relative; 1 − T and T not at all. Two tiers:
@@ -150,7 +150,8 @@ PieceWeights closedFormWeights(double tauFront, double tauBack, double depth) {
     j = (dawson(tauFront / (2.0 * r)) - t * dawson(tauBack / (2.0 * r))) / r;
   }
   // C = cf·(1 − J) + cb·(J − T): integration by parts of ∫ c·τ'·exp(−τ) du. At S > 0.4,
-  // 1 − J >= 0.15 and J − T >= T·S/3, so the subtractions lose at most a factor ~5.
+  // 1 − J = front >= (1 − T)/3 > 0.1 and J − T = back >= T·S/3, so the subtractions lose at
+  // most a factor ~10 of J's precision (measured against mpmath: <= 5.8e-15).
   return {std::max(0.0, 1.0 - j), std::max(0.0, j - t), t};
 }
 

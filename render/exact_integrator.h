@@ -32,7 +32,7 @@ inline constexpr double kCentredSeriesDepth = 0.4;
 ///   bound): truncation at most 1.1e-13 relative of front and 5.6e-14 of back, none of
 ///   T and 1 − T, plus ~10 ulp of rounding; the mpmath test measures <= 2.9e-14.
 /// - above: erfcx for b > 0, Dawson's integral for b < 0 (arguments >= 0, no overflow),
-///   the constant-extinction form for |b| <= 1e-15·S; relative ~1e-15 (measured).
+///   the constant-extinction form for |b| <= 1e-15·S; <= 5.8e-15 relative (measured).
 PieceWeights integrateLinearPiece(double tauFront, double tauBack);
 
 /// Where the previous crossing of a ray left the transfer function: the knot interval that
