@@ -53,13 +53,18 @@ SegmentRadiance SamplingIntegrator::integrate(const Segment& seg) const {
 }
 
 SegmentRadiance SamplingIntegrator::integrate(const Segment& seg, Cursor& cursor) const {
-  const double piece = seg.length() / m_samples;
+  // (x / 1 and x + (finite)·0 are exact: the divisions are skipped where they change
+  // nothing.)
+  const double piece = m_samples == 1 ? seg.length() : seg.length() / m_samples;
   SegmentRadiance out;
   if (!(piece > 0.0)) return out;
   const auto& opacityKnots = m_tf->opacityKnots();
   const auto& colorKnots = m_tf->colorKnots();
   for (int k = 0; k < m_samples; ++k) {
-    const double s = seg.sEnter + (seg.sExit - seg.sEnter) * (double(k) / m_samples);
+    const double s =
+        k == 0 && std::isfinite(seg.sExit - seg.sEnter)
+            ? seg.sEnter
+            : seg.sEnter + (seg.sExit - seg.sEnter) * (double(k) / m_samples);
     const double alpha = lookupFrom(opacityKnots, s, &OpacityKnot::alpha, cursor.opacity);
     if (alpha <= 0.0) continue;
     const double opacity = -std::expm1(-alpha * m_invUnit * piece);

@@ -411,13 +411,21 @@ struct WalkSource::Walker {
       const double ca = orient2d(dx, dy, ax, ay, sa);  // c_A = det(D, A)
       const double cb = orient2d(dx, dy, bx, by, sb);
       const double cc = orient2d(dx, dy, cx, cy, sc);
-      if ((sa == 0) | (sb == 0) | (sc == 0)) return RunEnd::kFallback;
       // The exit face is (X, Y, D) with X, Y the slots where the signs turn from + to −:
       // (A, B) when c_A > 0 > c_B, (B, C) when c_B > 0 > c_C, else (C, A). D goes to the
       // third slot, so the face stays counter-clockwise, and its weights are
       // det(Y, D) = −c_Y, det(D, X) = c_X and det(X, Y), the dropped slot's own.
-      const bool dropC = (sa > 0) & (sb < 0);
-      const bool dropA = (!dropC) & (((sa > 0) & (sb > 0)) | ((sa < 0) & (sc < 0)));
+      bool dropC = (sa > 0) & (sb < 0);
+      bool dropA = (!dropC) & (((sa > 0) & (sb > 0)) | ((sa < 0) & (sc < 0)));
+      if (__builtin_expect((sa == 0) | (sb == 0) | (sc == 0), 0)) {
+        // D projects onto a slot: their edge is parallel to the ray (a grid seen along an
+        // axis). The two faces holding that edge project to segments, which the ray (off
+        // every edge, by simulation of simplicity) does not meet: it leaves through the
+        // face opposite that slot, which projects onto the entry face itself.
+        if (int(sa == 0) + int(sb == 0) + int(sc == 0) != 1) return RunEnd::kFallback;
+        dropC = sc == 0;
+        dropA = sa == 0;
+      }
       const uint32_t dropped = dropC ? cId : dropA ? aId : bId;
       const double wD = dropC ? cw : dropA ? aw : bw;
       const double cX = dropC ? ca : dropA ? cb : cc, cY = dropC ? cb : dropA ? cc : ca;

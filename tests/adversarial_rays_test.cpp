@@ -292,7 +292,8 @@ class AdversarialRays : public ::testing::TestWithParam<BackendKind> {
         try {
           source = makeSegmentSource(GetParam(), scene.mesh, camera, tf, SourceOptions{true, {}});
         } catch (const BackendUnavailable&) {
-          GTEST_SKIP() << backendName(GetParam()) << ": not in this build";
+          // Every backend is built (Embree is required): a missing one is a failure.
+          FAIL() << backendName(GetParam()) << ": not in this build";
         }
         const int w = camera.width(), h = camera.height();
         std::vector<double> chords(size_t(w) * h, 0.0);

@@ -121,6 +121,37 @@ TEST(WalkSource, CameraExactlyOnAVertexAnEdgeOrAFace) {
   }
 }
 
+// The counters of --stats: no ray is ever abandoned at the step bound, the fast step
+// carries nearly every step (fallbacks only around edges and vertices the rays pass
+// exactly), and entries are counted; from outside, from inside and orthographic along a
+// grid axis (rays in the cell walls).
+TEST(WalkSource, NoRayAbandonedAndFallbacksAreRare) {
+  const TetMesh mesh = twoBlocks();
+  const TetMesh grid = gridMesh({6, 6, 6}, {0, 0, 0}, GridSplit::kKuhn6);
+  CameraSpec ortho = perspective({2.5, 2.5, 12.0}, {2.5, 2.5, 0.0}, 40, 30.0).spec();
+  ortho.orthographic = true;
+  ortho.heightWorld = 5.0;
+  const Integrator integ = makeIntegrator({IntegratorKind::kExact, 8, 0.5, 128}, kVisible);
+  struct Case {
+    const TetMesh* mesh;
+    Camera camera;
+  };
+  for (const Case& c : {Case{&mesh, perspective({-6.0, 1.3, 1.7}, {10.0, 1.6, 1.4}, 40, 25.0)},
+                        Case{&mesh, perspective({1.4, 1.6, 1.3}, {9.0, 1.5, 1.5}, 40, 60.0)},
+                        Case{&grid, Camera(ortho)}}) {
+    const auto walk = makeSegmentSource(BackendKind::kWalk, *c.mesh, c.camera, kVisible);
+    TraceStats stats;
+    RenderSettings settings;
+    settings.termination = 0.0;
+    render(c.camera, *walk, integ, settings, &stats);
+    EXPECT_EQ(stats.abandoned, 0u);
+    EXPECT_GT(stats.steps, 0u);
+    EXPECT_GT(stats.entries, 0u);
+    EXPECT_LT(stats.fallbacks, stats.steps / 10) << stats.fallbacks << " of " << stats.steps;
+    expectSameCrossings(*c.mesh, c.camera, kVisible);
+  }
+}
+
 TEST(WalkSource, LocatesTheTetsThatHoldAPoint) {
   const TetMesh mesh = gridMesh({4, 4, 4}, {0, 0, 0});
   const auto walkMesh = std::make_shared<const WalkMesh>(mesh);

@@ -37,7 +37,8 @@ class WatertightTest : public ::testing::TestWithParam<Case> {
   // All crossings of pixel (x, y): sorted, non-overlapping, summing to the chord.
   void expectWholeChord(const Camera& camera, int x, int y) {
     auto src = source(camera);
-    if (!src) GTEST_SKIP() << backendName(GetParam().backend) << " not in this build";
+    // Every backend is built (Embree is required): a missing one is a failure, not a skip.
+    ASSERT_TRUE(src) << backendName(GetParam().backend) << " not in this build";
     std::vector<std::vector<Segment>> lists(1);
     src->tileSegments(TileRect{x, y, x + 1, y + 1}, lists);
     auto& segs = lists[0];
