@@ -40,10 +40,21 @@ class WalkMesh {
   WalkMesh& operator=(const WalkMesh&) = delete;
 
   const TetMesh& mesh() const { return *m_mesh; }
+  /// The walk's own numbering of tets and vertices ("local"): the mesh's, unless its file
+  /// order is incoherent (consecutive tets far apart: a shuffled or badly ordered mesh),
+  /// when tets and vertices are sorted along a Morton curve at build, so that the walk's
+  /// steps touch neighbouring memory. Records, vertices and flags are by local index;
+  /// meshTet() and localTet() convert.
+  bool reordered() const { return !m_meshTet.empty(); }
+  uint32_t meshTet(uint32_t local) const { return m_meshTet.empty() ? local : m_meshTet[local]; }
+  uint32_t localTet(uint32_t meshTet) const {
+    return m_localTet.empty() ? meshTet : m_localTet[meshTet];
+  }
   const TetRecord& record(uint32_t tet) const { return m_records[tet]; }
-  /// Position (x, y, z) and scalar (w) of vertex `v`: the mesh's very doubles.
+  /// Position (x, y, z) and scalar (w) of local vertex `v`: the mesh's very doubles.
   const glm::dvec4& vertex(uint32_t v) const { return m_vertices[v]; }
-  /// True when crossTet() can never give the tet a crossing (a face of zero height).
+  /// True when the walk's planes can never give the (local) tet a crossing (a face of zero
+  /// height).
   bool flat(uint32_t tet) const { return m_flat[tet] != 0; }
   const std::vector<uint8_t>& flatFlags() const { return m_flat; }
   /// Largest |coordinate| of the mesh: the scale of rounding in its face planes.
@@ -64,6 +75,8 @@ class WalkMesh {
   std::vector<TetRecord> m_records;
   std::vector<glm::dvec4> m_vertices;
   std::vector<uint8_t> m_flat;
+  std::vector<uint32_t> m_meshTet;   // local → mesh tet; empty: the same
+  std::vector<uint32_t> m_localTet;  // mesh → local tet; empty: the same
   double m_coordinateScale = 0.0;
   size_t m_boundaryFaces = 0;
   size_t m_nonManifoldFaces = 0;

@@ -272,8 +272,9 @@ struct WalkSource::Walker {
       WalkTet found{};
       bool any = false;
     } best{this, tFrom, std::numeric_limits<double>::infinity(), {}, false};
-    const EntryBvh::Test test = [](void* user, uint32_t tet) {
+    const EntryBvh::Test test = [](void* user, uint32_t meshTet) {
       auto& b = *static_cast<Best*>(user);
+      const uint32_t tet = b.walker->walk.localTet(meshTet);
       WalkTet w;
       if (b.walker->evalAll(tet, w) && w.clip.tExit > b.tFrom &&
           (w.clip.tEnter < b.tEnter || (w.clip.tEnter == b.tEnter && tet < b.found.tet))) {
@@ -462,9 +463,8 @@ struct WalkSource::Walker {
         if (++steps > bound) return abandon();
         remember(u);
         const double tLast = std::max(w.clip.tExit, tIn);
-        const auto s = walk.mesh().tetScalars(u);
-        if (tLast > tIn &&
-            !visit(Segment{u, tIn, tLast, sIn, interpolateScalar(clipBary(w.clip, tLast), s)}))
+        if (tLast > tIn && !visit(Segment{walk.meshTet(u), tIn, tLast, sIn,
+                                          interpolateScalar(clipBary(w.clip, tLast), scalars(u))}))
           return RunEnd::kStopped;
         tCur = tLast;
         emitted = tLast;
@@ -473,7 +473,8 @@ struct WalkSource::Walker {
       if (++steps > bound) return abandon();
       remember(u);
       // A crossing of zero length (through an edge or vertex) is no crossing.
-      if (tOut > tIn && !visit(Segment{u, tIn, tOut, sIn, sOut})) return RunEnd::kStopped;
+      if (tOut > tIn && !visit(Segment{walk.meshTet(u), tIn, tOut, sIn, sOut}))
+        return RunEnd::kStopped;
       tCur = tIn = tOut;
       emitted = tOut;
       sIn = sOut;
@@ -504,7 +505,7 @@ struct WalkSource::Walker {
     } else if (source.m_sharedOrigin) {
       startIn(source.m_eyeTets, queue);
     } else {
-      const std::vector<uint32_t> holders = source.locate(ray.origin);
+      const std::vector<uint32_t> holders = source.locateLocal(ray.origin);
       startIn(holders, queue);
     }
     if (queue.empty()) enterCounted(0.0, queue);
@@ -580,9 +581,17 @@ struct WalkSource::Walker {
     enter(tFrom, out);
   }
 
+  // The scalars at the (local) tet's vertices.
+  std::array<double, 4> scalars(uint32_t tet) const {
+    const auto& rec = walk.record(tet);
+    return {walk.vertex(rec.v[0]).w, walk.vertex(rec.v[1]).w, walk.vertex(rec.v[2]).w,
+            walk.vertex(rec.v[3]).w};
+  }
+
+  // The crossing record, with the mesh's tet index.
   Segment segment(const WalkTet& w) const {
-    const auto s = walk.mesh().tetScalars(w.tet);
-    return Segment{w.tet, w.clip.tEnter, w.clip.tExit,
+    const auto s = scalars(w.tet);
+    return Segment{walk.meshTet(w.tet), w.clip.tEnter, w.clip.tExit,
                    interpolateScalar(clipBary(w.clip, w.clip.tEnter), s),
                    interpolateScalar(clipBary(w.clip, w.clip.tExit), s)};
   }
@@ -600,9 +609,10 @@ WalkSource::WalkSource(std::shared_ptr<const WalkMesh> walk, const Camera& camer
   uint64_t kept = 0;
   for (size_t t = 0; t < mesh.tetCount(); ++t) {
     const bool flat = m_walk->flat(uint32_t(t));
-    flags[t] = uint16_t(rankCode(m_walk->record(uint32_t(t)).v) | (visible[t] ? kVisible : 0) |
+    const bool shown = visible[m_walk->meshTet(uint32_t(t))] != 0;
+    flags[t] = uint16_t(rankCode(m_walk->record(uint32_t(t)).v) | (shown ? kVisible : 0) |
                         (flat ? kFlat : 0));
-    kept += visible[t] != 0;
+    kept += shown;
   }
   m_stats.tetsKept = kept;
   // Where a ray comes into the visible region: visible tets with a vertex on a face that
@@ -628,8 +638,11 @@ WalkSource::WalkSource(std::shared_ptr<const WalkMesh> walk, const Camera& camer
     if (separating[v[0]] || separating[v[1]] || separating[v[2]] || separating[v[3]])
       entryTets.push_back(t);
   }
-  for (const uint32_t t : entryTets)
-    for (const uint32_t v : m_walk->record(t).v) visibility->entryBounds.extend(mesh.positions()[v]);
+  for (uint32_t& t : entryTets) {
+    for (const uint32_t v : m_walk->record(t).v)
+      visibility->entryBounds.extend(glm::dvec3(m_walk->vertex(v)));
+    t = m_walk->meshTet(t);  // the BVH holds the mesh's tets: its boxes come from the mesh
+  }
   visibility->entry = std::make_unique<EntryBvh>(mesh, std::move(entryTets));
   m_visibility = std::move(visibility);
   m_flags = m_visibility->flags.data();
@@ -661,12 +674,18 @@ WalkSource::WalkSource(const WalkSource& sameTf, const Camera& camera)
 void WalkSource::startView(const Camera& camera) {
   m_sharedOrigin = !camera.orthographic();
   m_eyeTets.clear();
-  if (m_sharedOrigin) m_eyeTets = locate(camera.eye());
+  if (m_sharedOrigin) m_eyeTets = locateLocal(camera.eye());
 }
 
 WalkSource::~WalkSource() = default;
 
 std::vector<uint32_t> WalkSource::locate(const glm::dvec3& q) const {
+  std::vector<uint32_t> tets = locateLocal(q);
+  for (uint32_t& t : tets) t = m_walk->meshTet(t);
+  return tets;
+}
+
+std::vector<uint32_t> WalkSource::locateLocal(const glm::dvec3& q) const {
   const Bounds& bounds = m_walk->mesh().bounds();
   std::vector<uint32_t> holders;
   if (bounds.empty()) return holders;
@@ -682,7 +701,7 @@ std::vector<uint32_t> WalkSource::locate(const glm::dvec3& q) const {
   std::vector<uint32_t> found;
   walker.run<true>([&](const Segment& w) {
     if (w.tEnter > reach) return false;
-    if (w.tExit >= reach) found.push_back(w.tet);
+    if (w.tExit >= reach) found.push_back(m_walk->localTet(w.tet));
     return w.tExit <= reach;
   });
   if (found.empty()) return holders;

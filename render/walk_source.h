@@ -72,13 +72,15 @@ class WalkSource final : public RaySegmentSource {
     Bounds entryBounds;  // the box of the entry tets' vertices: the visible region's box
   };
   void startView(const Camera& camera);
+  /// locate() in the walk's own numbering (WalkMesh::meshTet()).
+  std::vector<uint32_t> locateLocal(const glm::dvec3& q) const;
   std::shared_ptr<const WalkMesh> m_walk;
   std::shared_ptr<const Visibility> m_visibility;
   const uint16_t* m_flags = nullptr;  // m_visibility->flags
   const EntryBvh* m_entry = nullptr;  // m_visibility->entry
   const Bounds* m_entryBounds = nullptr;  // m_visibility->entryBounds
   bool m_sharedOrigin = false;        // perspective: every ray starts at the eye
-  std::vector<uint32_t> m_eyeTets;    // ... and these tets may hold it
+  std::vector<uint32_t> m_eyeTets;    // ... and these (local) tets may hold it
   uint64_t m_stepBound = 0;
   SourceStats m_stats;
 };

@@ -111,18 +111,33 @@ inline size_t adversarialRayCount() {
 }
 
 /// The rounding bound of the walk's accuracy contract (README "The walk's accuracy
-/// contract", C3): 16·ε·(R + L), ε the unit roundoff of double, R the radius of the mesh's
-/// box, L the ray's length through the mesh.
-inline double contractBound(const Bounds& bounds, double chord) {
-  return 16.0 * 0x1p-53 * (0.5 * bounds.diagonal() + chord);
+/// contract", C3) for tet `tet` on `ray`: 16·ε·(R + L)/max(g, 10⁻³), ε the unit roundoff
+/// of double, R the radius of the mesh's box, L the ray's length through the mesh, g the
+/// smallest |n̂·d| of the tet's faces (moving a vertex by δ moves where the ray meets a face
+/// by δ/|n̂·d|: any floating-point method's t is that well conditioned, no better).
+inline double contractBound(const TetMesh& mesh, const Ray& ray, uint32_t tet, double chord) {
+  const auto p = mesh.tetPoints(tet);
+  double graze = 1.0;
+  for (int i = 0; i < 4; ++i) {
+    const glm::dvec3& a = p[(i + 1) % 4];
+    const glm::dvec3 n = glm::cross(p[(i + 2) % 4] - a, p[(i + 3) % 4] - a);
+    const double len = glm::length(n);
+    if (len > 0.0) graze = std::min(graze, std::abs(glm::dot(n, ray.dir)) / len);
+  }
+  return 16.0 * 0x1p-53 * (0.5 * mesh.bounds().diagonal() + chord) / std::max(graze, 1e-3);
 }
 
 /// One ray's crossings from the walk (`got`, in the order produced) against a reference
 /// backend's (`ref`, any order), by the contract: C2 — front to back, never overlapping, no
-/// tet twice; C3 — a tet both report starts and ends within `tol` of the reference's; a tet
-/// only one reports is shorter than `tol` (a rounding decision at an edge or vertex).
+/// tet twice; C3 — a tet both report starts and ends within contractBound() of the
+/// reference's; a tet only one reports is shorter than that (a rounding decision at an
+/// edge or vertex).
 inline ::testing::AssertionResult withinContract(const std::vector<Segment>& got,
-                                                 std::vector<Segment> ref, double tol) {
+                                                 std::vector<Segment> ref, const TetMesh& mesh,
+                                                 const Ray& ray) {
+  double chord = 0.0;
+  for (const Segment& s : ref) chord += s.length();
+  const auto tol = [&](uint32_t tet) { return contractBound(mesh, ray, tet, chord); };
   for (size_t i = 0; i < got.size(); ++i) {
     if (!(got[i].tExit >= got[i].tEnter))
       return ::testing::AssertionFailure() << "crossing " << i << " of tet " << got[i].tet
@@ -141,22 +156,24 @@ inline ::testing::AssertionResult withinContract(const std::vector<Segment>& got
   for (const auto& [tet, s] : mine) {
     const auto it = theirs.find(tet);
     if (it == theirs.end()) {
-      if (s->length() > tol)
+      if (s->length() > tol(tet))
         return ::testing::AssertionFailure() << "tet " << tet << " crossed for " << s->length()
-                                             << " (tolerance " << tol << "), not in the reference";
+                                             << " (tolerance " << tol(tet)
+                                             << "), not in the reference";
       continue;
     }
     const Segment& r = *it->second;
-    if (std::abs(s->tEnter - r.tEnter) > tol || std::abs(s->tExit - r.tExit) > tol)
+    if (std::abs(s->tEnter - r.tEnter) > tol(tet) || std::abs(s->tExit - r.tExit) > tol(tet))
       return ::testing::AssertionFailure()
              << "tet " << tet << " crossed over [" << s->tEnter << ", " << s->tExit
-             << "], the reference [" << r.tEnter << ", " << r.tExit << "] (tolerance " << tol
+             << "], the reference [" << r.tEnter << ", " << r.tExit << "] (tolerance " << tol(tet)
              << ")";
   }
   for (const auto& [tet, r] : theirs)
-    if (!mine.count(tet) && r->length() > tol)
+    if (!mine.count(tet) && r->length() > tol(tet))
       return ::testing::AssertionFailure() << "reference tet " << tet << " crossed for "
-                                           << r->length() << " (tolerance " << tol << ") missed";
+                                           << r->length() << " (tolerance " << tol(tet)
+                                           << ") missed";
   return ::testing::AssertionSuccess();
 }
 

@@ -10,6 +10,8 @@
 #include <oneapi/tbb/global_control.h>
 
 #include <algorithm>
+#include <numeric>
+#include <random>
 
 #include "mesh/grid.h"
 #include "render/compositor.h"
@@ -57,9 +59,7 @@ void expectSameCrossings(const TetMesh& mesh, const Camera& camera, const Transf
     for (int x = 0; x < camera.width(); ++x) {
       walk->tileSegments({x, y, x + 1, y + 1}, w);
       proj->tileSegments({x, y, x + 1, y + 1}, p);
-      double chord = 0.0;
-      for (const Segment& s : p[0]) chord += s.length();
-      EXPECT_TRUE(testing::withinContract(w[0], p[0], testing::contractBound(mesh.bounds(), chord)))
+      EXPECT_TRUE(testing::withinContract(w[0], p[0], mesh, camera.pixelRay(x, y)))
           << "pixel " << x << "," << y;
       count += !w[0].empty();
     }
@@ -149,6 +149,51 @@ TEST(WalkSource, NoRayAbandonedAndFallbacksAreRare) {
     EXPECT_GT(stats.entries, 0u);
     EXPECT_LT(stats.fallbacks, stats.steps / 10) << stats.fallbacks << " of " << stats.steps;
     expectSameCrossings(*c.mesh, c.camera, kVisible);
+  }
+}
+
+// A mesh in random order (tets and vertices shuffled) is walked in a Morton order of its
+// own: the walk reorders it, reports the mesh's own tet indices (checked against the
+// projection backend's tet by tet) and renders the image of the ordered mesh.
+TEST(WalkSource, ReordersAShuffledMeshAndReportsTheMeshsTets) {
+  const TetMesh ordered = gridMesh({20, 20, 20}, {0, 0, 0});
+  std::mt19937_64 rng(3);
+  std::vector<uint32_t> vperm(ordered.vertexCount()), tperm(ordered.tetCount());
+  std::iota(vperm.begin(), vperm.end(), 0u);
+  std::iota(tperm.begin(), tperm.end(), 0u);
+  std::shuffle(vperm.begin(), vperm.end(), rng);
+  std::shuffle(tperm.begin(), tperm.end(), rng);
+  std::vector<glm::dvec3> points(vperm.size());
+  std::vector<double> scalars(vperm.size());
+  for (size_t v = 0; v < vperm.size(); ++v) {
+    points[vperm[v]] = ordered.positions()[v];
+    scalars[vperm[v]] = ordered.scalars()[v];
+  }
+  std::vector<Tet> tets(tperm.size());
+  for (size_t t = 0; t < tperm.size(); ++t) {
+    const Tet& o = ordered.tets()[tperm[t]];
+    tets[t] = {vperm[o[0]], vperm[o[1]], vperm[o[2]], vperm[o[3]]};
+  }
+  const TetMesh shuffled(std::move(points), std::move(tets), std::move(scalars));
+  EXPECT_FALSE(WalkMesh(ordered).reordered());
+  EXPECT_TRUE(WalkMesh(shuffled).reordered());
+  const Camera camera = perspective({-12.0, 7.3, 25.7}, {9.5, 9.5, 9.5}, 24, 40.0);
+  expectSameCrossings(shuffled, camera, kVisible);
+  const Integrator integ = makeIntegrator({IntegratorKind::kExact, 8, 2.0, 128}, kVisible);
+  const auto a = makeSegmentSource(BackendKind::kWalk, shuffled, camera, kVisible);
+  const auto b = makeSegmentSource(BackendKind::kWalk, ordered, camera, kVisible);
+  EXPECT_TRUE(testing::imagesWithin(render(camera, *a, integ, RenderSettings{}),
+                                    render(camera, *b, integ, RenderSettings{}), 1e-5, 1e-6));
+  // locate() answers in the mesh's numbering too: the tets it names hold the point.
+  const glm::dvec3 q(4.3, 5.6, 7.45);
+  const WalkSource walk(std::make_shared<const WalkMesh>(shuffled), camera, kVisible, {});
+  const auto held = walk.locate(q);
+  ASSERT_FALSE(held.empty());
+  for (const uint32_t t : held) {
+    const auto p = shuffled.tetPoints(t);
+    glm::dvec3 lo = p[0], hi = p[0];
+    for (const auto& v : p) lo = glm::min(lo, v), hi = glm::max(hi, v);
+    EXPECT_TRUE(glm::all(glm::lessThanEqual(lo, q)) && glm::all(glm::lessThanEqual(q, hi))) << t;
   }
 }
 
