@@ -324,6 +324,7 @@ struct WalkSource::Walker {
   // bit for bit. What the step cannot decide cleanly (an edge parallel to the ray, a face
   // whose projection has no area, an exit before the entry beyond rounding: a tet whose
   // projection rounding flipped) goes to the double path (gather) and is counted.
+
   // Vertex v in the frame: (x', y', z') and its scalar. The one projection every step and
   // every face set-up uses, so a vertex has the same 2D position wherever it is met.
   [[gnu::always_inline]] void project(uint32_t v, double& x, double& y, double& z,
