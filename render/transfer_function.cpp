@@ -36,15 +36,23 @@ void checkUnit(double v, const char* what, size_t i) {
 }
 
 // Piecewise-linear lookup. upper_bound puts s exactly on a duplicated knot above the step.
+// `hint` (may be null) is the answer of the last lookup, upper_bound's index: while s stays
+// in that knot segment a compare against its ends replaces the search, with the same result.
 template <class Knot, class Value>
-Value lookup(const std::vector<Knot>& knots, double s, Value Knot::*value) {
+Value lookup(const std::vector<Knot>& knots, double s, Value Knot::*value, uint32_t* hint) {
   if (!(s > knots.front().s)) return knots.front().*value;
   if (!(s < knots.back().s)) return knots.back().*value;
-  auto hi = std::upper_bound(knots.begin(), knots.end(), s,
-                             [](double v, const Knot& k) { return v < k.s; });
-  auto lo = hi - 1;
-  const double w = (s - lo->s) / (hi->s - lo->s);
-  return (*lo).*value + w * ((*hi).*value - (*lo).*value);
+  size_t hi = hint ? *hint : 0;
+  if (!(hi > 0 && hi < knots.size() && knots[hi - 1].s <= s && s < knots[hi].s)) {
+    hi = size_t(std::upper_bound(knots.begin(), knots.end(), s,
+                                 [](double v, const Knot& k) { return v < k.s; }) -
+                knots.begin());
+    if (hint) *hint = uint32_t(hi);
+  }
+  const Knot& lo = knots[hi - 1];
+  const Knot& up = knots[hi];
+  const double w = (s - lo.s) / (up.s - lo.s);
+  return lo.*value + w * (up.*value - lo.*value);
 }
 
 }  // namespace
@@ -71,10 +79,20 @@ TransferFunction TransferFunction::ramp(double s0, double s1) {
                           {{s0, 0.0}, {s1, 1.0}});
 }
 
-glm::dvec3 TransferFunction::color(double s) const { return lookup(m_color, s, &ColorKnot::rgb); }
+glm::dvec3 TransferFunction::color(double s) const {
+  return lookup(m_color, s, &ColorKnot::rgb, nullptr);
+}
 
 double TransferFunction::opacity(double s) const {
-  return lookup(m_opacity, s, &OpacityKnot::alpha);
+  return lookup(m_opacity, s, &OpacityKnot::alpha, nullptr);
+}
+
+glm::dvec3 TransferFunction::colorFrom(double s, uint32_t& hint) const {
+  return lookup(m_color, s, &ColorKnot::rgb, &hint);
+}
+
+double TransferFunction::opacityFrom(double s, uint32_t& hint) const {
+  return lookup(m_opacity, s, &OpacityKnot::alpha, &hint);
 }
 
 double TransferFunction::maxOpacity(double s0, double s1) const {

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 #pragma once
 
+#include <cstdint>
 #include <glm/glm.hpp>
 #include <vector>
 
@@ -31,6 +32,10 @@ class TransferFunction {
 
   glm::dvec3 color(double s) const;
   double opacity(double s) const;
+  /// The same values, starting the search from `hint` (a per-ray state, 0 at first) and
+  /// updating it: along a ray the scalar is continuous, so it is almost always right.
+  glm::dvec3 colorFrom(double s, uint32_t& hint) const;
+  double opacityFrom(double s, uint32_t& hint) const;
   /// The largest opacity over [min(s0,s1), max(s0,s1)]: zero means a tet whose scalar
   /// stays in that range is invisible.
   double maxOpacity(double s0, double s1) const;

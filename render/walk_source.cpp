@@ -77,8 +77,8 @@ double maxAbs(const glm::dvec3& v) {
 struct Frame {
   int kx = 0, ky = 1, kz = 2;
   double sx = 0.0, sy = 0.0, sz = 1.0;
-  glm::dvec3 origin{0.0};  // a point of the ray near the mesh: t = tOrigin + z'
-  double ox = 0.0, oy = 0.0, oz = 0.0;  // its coordinates kx, ky, kz
+  // A point of the ray near the mesh (t = tOrigin + z' there): its coordinates kx, ky, kz.
+  double ox = 0.0, oy = 0.0, oz = 0.0;
   double tOrigin = 0.0;
   double slack = 0.0;      // how far an exit may fall before its entry by rounding
 };
@@ -87,14 +87,13 @@ struct Slots {
   double x[3], y[3], z[3], s[3], w[3];
 };
 
-// The ray parameter where the ray (t >= 0) leaves the box, −∞ when it misses it.
-double boxExit(const Ray& ray, const Bounds& box) {
-  constexpr double kMiss = -std::numeric_limits<double>::infinity();
-  if (box.empty()) return kMiss;
-  double lo = 0.0, hi = std::numeric_limits<double>::infinity();
+// Where the ray (t >= 0) is inside the box: [lo, hi], false when it misses it (slabs).
+bool boxSpan(const Ray& ray, const Bounds& box, double& lo, double& hi) {
+  lo = 0.0, hi = std::numeric_limits<double>::infinity();
+  if (box.empty()) return false;
   for (int k = 0; k < 3; ++k) {
     if (ray.dir[k] == 0.0) {
-      if (ray.origin[k] < box.lo[k] || ray.origin[k] > box.hi[k]) return kMiss;
+      if (ray.origin[k] < box.lo[k] || ray.origin[k] > box.hi[k]) return false;
       continue;
     }
     const double inv = 1.0 / ray.dir[k];
@@ -103,7 +102,13 @@ double boxExit(const Ray& ray, const Bounds& box) {
     lo = std::max(lo, ta);
     hi = std::min(hi, tb);
   }
-  return lo <= hi ? hi : kMiss;
+  return lo <= hi;
+}
+
+// The ray parameter where the ray leaves the box, −∞ when it misses it.
+double boxExit(const Ray& ray, const Bounds& box) {
+  double lo, hi;
+  return boxSpan(ray, box, lo, hi) ? hi : -std::numeric_limits<double>::infinity();
 }
 
 Frame makeFrame(const Ray& ray, const Bounds& bounds, double scale) {
@@ -118,24 +123,13 @@ Frame makeFrame(const Ray& ray, const Bounds& bounds, double scale) {
   // The frame's origin where the ray enters the mesh's box (or the ray's own origin when
   // that is inside or the box is missed): coordinates relative to it stay of the mesh's
   // size, so rounding scales with the mesh, not with its offset or the eye's distance.
-  double t0 = 0.0;
-  if (!bounds.empty()) {
-    double lo = 0.0, hi = std::numeric_limits<double>::infinity();
-    for (int k = 0; k < 3; ++k) {
-      if (ray.dir[k] == 0.0) continue;
-      const double inv = 1.0 / ray.dir[k];
-      double ta = (bounds.lo[k] - ray.origin[k]) * inv, tb = (bounds.hi[k] - ray.origin[k]) * inv;
-      if (ta > tb) std::swap(ta, tb);
-      lo = std::max(lo, ta);
-      hi = std::min(hi, tb);
-    }
-    if (lo <= hi && std::isfinite(lo)) t0 = lo;
-  }
+  double t0 = 0.0, t1;
+  if (!boxSpan(ray, bounds, t0, t1) || !std::isfinite(t0)) t0 = 0.0;
   f.tOrigin = t0;
-  f.origin = ray.origin + t0 * ray.dir;
-  f.ox = f.origin[f.kx];
-  f.oy = f.origin[f.ky];
-  f.oz = f.origin[f.kz];
+  const glm::dvec3 origin = ray.origin + t0 * ray.dir;
+  f.ox = origin[f.kx];
+  f.oy = origin[f.ky];
+  f.oz = origin[f.kz];
   f.slack = 64.0 * 0x1p-53 * (scale + std::abs(t0));
   return f;
 }
