@@ -81,6 +81,7 @@ int renderCommand(const std::vector<std::string>& words) {
   const auto pixel = args.getPair("pixel");
   if (!pixel) checkImageWritable(out);  // fail before any work, write nothing
 
+  const uint64_t processBytes = residentBytes();  // before the mesh: code, libraries
   const Scene scene = loadScene(args);
   if (pixel) {
     const ThreadLimit limit(scene.threads);
@@ -98,7 +99,7 @@ int renderCommand(const std::vector<std::string>& words) {
 
   writeImage(out, result.image, scene.background, args.has("alpha"));
   if (auto statsPath = args.get("stats")) {
-    nlohmann::json j = renderStatsJson(scene, result);
+    nlohmann::json j = renderStatsJson(scene, result, processBytes);
     j["peak_rss_mb"] = peakRssMb();
     writeJsonFile(*statsPath, j);
   }

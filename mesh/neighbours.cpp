@@ -72,8 +72,10 @@ FaceNeighbours::FaceNeighbours(const std::vector<Tet>& tets, size_t vertexCount)
   if (n == 0) return;
   m_codes.resize(n);  // every face is written by the pairing below
 
-  // Counting sort of the 4n faces by their smallest vertex: offsets[v] .. offsets[v+1] is
-  // the bucket of faces whose smallest vertex is v. Two atomic increments per tet.
+  // Counting sort by smallest vertex, two entries per tet: `2·t` in the bucket of its
+  // smallest vertex stands for the three faces that hold it, `2·t + 1` in the bucket of
+  // its second smallest for the face opposite the smallest (8 bytes a tet, not 16 for one
+  // entry per face). offsets[v] .. offsets[v+1] is the bucket of vertex v.
   std::vector<uint32_t> cursor(vertexCount + 1, 0);
   const auto tetRange = tbb::blocked_range<size_t>(0, n, 1 << 14);
   std::atomic<bool> outOfRange = false;
@@ -85,32 +87,31 @@ FaceNeighbours::FaceNeighbours(const std::vector<Tet>& tets, size_t vertexCount)
         continue;
       }
       const MinVertices m = minVertices(v);
-      std::atomic_ref<uint32_t>(cursor[m.lowest]).fetch_add(3, std::memory_order_relaxed);
+      std::atomic_ref<uint32_t>(cursor[m.lowest]).fetch_add(1, std::memory_order_relaxed);
       std::atomic_ref<uint32_t>(cursor[m.second]).fetch_add(1, std::memory_order_relaxed);
     }
   });
   if (outOfRange) throwOutOfRange();
-  std::vector<uint64_t> offsets(vertexCount + 1, 0);
+  // 2n <= 2^31 entries (kMaxTets): 32-bit offsets.
+  std::vector<uint32_t> offsets(vertexCount + 1, 0);
   for (size_t v = 0; v < vertexCount; ++v) {
     offsets[v + 1] = offsets[v] + cursor[v];
     cursor[v] = 0;
   }
   // Not zero-filled: every slot is written once below (pages are touched in parallel).
-  const std::unique_ptr<uint32_t[]> bucket(new uint32_t[4 * n]);
+  const std::unique_ptr<uint32_t[]> bucket(new uint32_t[2 * n]);
   tbb::parallel_for(tetRange, [&](const tbb::blocked_range<size_t>& r) {
     for (size_t t = r.begin(); t != r.end(); ++t) {
-      const Tet& v = tets[t];
-      const MinVertices m = minVertices(v);
-      uint64_t slot =
-          offsets[m.lowest] +
-          std::atomic_ref<uint32_t>(cursor[m.lowest]).fetch_add(3, std::memory_order_relaxed);
-      for (int k = 0; k < 4; ++k)
-        if (k != m.lowestSlot) bucket[slot++] = uint32_t(4 * t + k);
-      slot = offsets[m.second] +
-             std::atomic_ref<uint32_t>(cursor[m.second]).fetch_add(1, std::memory_order_relaxed);
-      bucket[slot] = uint32_t(4 * t + m.lowestSlot);
+      const MinVertices m = minVertices(tets[t]);
+      bucket[offsets[m.lowest] +
+             std::atomic_ref<uint32_t>(cursor[m.lowest]).fetch_add(1, std::memory_order_relaxed)] =
+          uint32_t(2 * t);
+      bucket[offsets[m.second] +
+             std::atomic_ref<uint32_t>(cursor[m.second]).fetch_add(1, std::memory_order_relaxed)] =
+          uint32_t(2 * t + 1);
     }
   });
+  std::vector<uint32_t>().swap(cursor);
 
   // Pair equal faces inside each bucket. Sorting by (face, code) makes the pairing and the
   // non-manifold list independent of the order the parallel fill produced.
@@ -121,13 +122,23 @@ FaceNeighbours::FaceNeighbours(const std::vector<Tet>& tets, size_t vertexCount)
         BucketCounts& acc = perThread.local();
         auto& scratch = acc.scratch;
         for (size_t v = r.begin(); v != r.end(); ++v) {
-          const uint64_t begin = offsets[v], end = offsets[v + 1];
+          const uint32_t begin = offsets[v], end = offsets[v + 1];
           if (begin == end) continue;
           scratch.clear();
-          for (uint64_t i = begin; i < end; ++i) {
-            const uint32_t c = bucket[i];
-            const FaceVertices f = sortedFace(tets[c >> 2], int(c & 3u));
-            scratch.emplace_back((uint64_t(f[1]) << 32) | f[2], c);
+          const auto add = [&](const Tet& tet, uint32_t t, int face) {
+            const FaceVertices f = sortedFace(tet, face);
+            scratch.emplace_back((uint64_t(f[1]) << 32) | f[2], 4 * t + uint32_t(face));
+          };
+          for (uint32_t i = begin; i < end; ++i) {
+            const uint32_t t = bucket[i] >> 1;
+            const Tet& tet = tets[t];
+            const int lowestSlot = minVertices(tet).lowestSlot;
+            if (bucket[i] & 1u) {
+              add(tet, t, lowestSlot);
+            } else {
+              for (int k = 0; k < 4; ++k)
+                if (k != lowestSlot) add(tet, t, k);
+            }
           }
           std::sort(scratch.begin(), scratch.end());
           for (size_t i = 0; i < scratch.size();) {

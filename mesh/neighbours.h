@@ -3,6 +3,7 @@
 
 #include <array>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "mesh/tet_mesh.h"
@@ -72,7 +73,9 @@ class FaceNeighbours {
     return c >= kNonManifold ? -1 : int(c & 3u);
   }
   /// All codes, one array of four per tet.
-  const std::vector<std::array<uint32_t, 4>>& codes() const { return m_codes; }
+  const std::vector<std::array<uint32_t, 4>>& codes() const& { return m_codes; }
+  /// The codes moved out of a structure about to be dropped (no copy of 16 bytes a tet).
+  std::vector<std::array<uint32_t, 4>> codes() && { return std::move(m_codes); }
 
   /// Faces held by exactly one tet.
   size_t boundaryFaceCount() const { return m_boundaryFaceCount; }

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <glm/glm.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "mesh/bounds.h"
@@ -68,6 +69,13 @@ class TetMesh {
   /// reports inverted tets as they were read) while rendering only sees positive tets.
   const std::vector<uint32_t>& reorientedTets() const { return m_reorientedTets; }
   size_t nonFiniteScalarCount() const { return m_nonFiniteScalarCount; }
+  /// The mesh's arrays by name and their bytes, as held (capacity, not size).
+  std::vector<std::pair<std::string, uint64_t>> memory() const {
+    return {{"mesh_tets", m_tets.capacity() * sizeof(Tet)},
+            {"mesh_positions", m_positions.capacity() * sizeof(glm::dvec3)},
+            {"mesh_scalars", m_scalars.capacity() * sizeof(double)},
+            {"mesh_reoriented", m_reorientedTets.capacity() * sizeof(uint32_t)}};
+  }
 
  private:
   std::vector<glm::dvec3> m_positions;

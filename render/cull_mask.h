@@ -1,7 +1,10 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 #pragma once
 
+#include <array>
 #include <cstdint>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "mesh/tet_mesh.h"
@@ -17,7 +20,14 @@ struct SourceStats {
   uint64_t tetsCulledView = 0;        ///< behind the camera or off-screen
   uint64_t tetsKept = 0;              ///< entered the backend's structure
   double buildSeconds = 0.0;          ///< time to build the structure (included in "prepare")
-  uint64_t memoryBytes = 0;           ///< size of the structure
+  uint64_t memoryBytes = 0;           ///< size of the structure: the sum of `memory`
+  /// The structure's arrays by name and their bytes (beside the mesh's own).
+  std::vector<std::pair<std::string, uint64_t>> memory;
+  void setMemory(std::vector<std::pair<std::string, uint64_t>> arrays) {
+    memory = std::move(arrays);
+    memoryBytes = 0;
+    for (const auto& entry : memory) memoryBytes += entry.second;
+  }
 };
 
 /// The tets that can contribute under `tf`: positive volume, finite scalars, and a
@@ -26,10 +36,13 @@ struct SourceStats {
 std::vector<uint32_t> contributingTets(const TetMesh& mesh, const TransferFunction& tf, bool cull,
                                        SourceStats& stats);
 
-/// The same decision as one flag per tet (1: can contribute), for a source that visits
-/// every tet and must know cheaply which ones to integrate (the walk). Rebuilt per
-/// transfer function; one byte per tet. Counts into `stats` like contributingTets().
-std::vector<uint8_t> contributionMask(const TetMesh& mesh, const TransferFunction& tf, bool cull,
-                                      SourceStats& stats);
+/// The two halves of that decision, for a source that keeps the per-mesh half (the walk):
+/// whether tet `i` occupies space (exact orientation, positive volume), which holds for
+/// every transfer function ...
+bool occupiesSpace(const TetMesh& mesh, uint32_t i);
+/// ... and whether scalars `s` at a tet's vertices can show under `tf` (finite, with a
+/// positive opacity somewhere over their range), which is all a transfer-function edit
+/// changes.
+bool opacityReaches(const TransferFunction& tf, const std::array<double, 4>& s);
 
 }  // namespace tet

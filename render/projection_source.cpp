@@ -102,9 +102,10 @@ ProjectionSource::ProjectionSource(const TetMesh& mesh, const Camera& camera,
       }
     }
   }
-  m_stats.memoryBytes = m_screen.size() * sizeof(ScreenPoint) +
-                        m_binStart.size() * sizeof(uint32_t) +
-                        m_binTets.size() * (sizeof(uint32_t) + sizeof(Box));
+  m_stats.setMemory({{"projection_screen", m_screen.capacity() * sizeof(ScreenPoint)},
+                     {"projection_bins", m_binStart.capacity() * sizeof(uint32_t) +
+                                             m_binTets.capacity() * sizeof(uint32_t) +
+                                             m_binBoxes.capacity() * sizeof(Box)}});
   m_stats.buildSeconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }

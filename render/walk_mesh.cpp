@@ -2,15 +2,17 @@
 #include "render/walk_mesh.h"
 
 #include <oneapi/tbb/parallel_for.h>
+#include <oneapi/tbb/parallel_reduce.h>
 #include <oneapi/tbb/parallel_sort.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <stdexcept>
 #include <string>
 
-#include "mesh/neighbours.h"
+#include "render/cull_mask.h"
 #include "render/ray_tet.h"
 
 namespace tet {
@@ -52,30 +54,39 @@ bool incoherentOrder(const TetMesh& mesh) {
 
 }  // namespace
 
-WalkMesh::WalkMesh(const TetMesh& mesh) : m_mesh(&mesh) {
+WalkMesh::WalkMesh(const TetMesh& mesh)
+    : m_mesh(&mesh),
+      m_tets(mesh.tets().data()),
+      m_positions(mesh.positions().data()),
+      m_scalars(mesh.scalars().data()) {
   const auto start = std::chrono::steady_clock::now();
   const size_t n = mesh.tetCount();
-  const auto& positions = mesh.positions();
+  const size_t nv = mesh.vertexCount();
+  const auto blocks = [](size_t count) { return tbb::blocked_range<size_t>(0, count, 1 << 14); };
   // The walk's numbering: the mesh's, or both sorted along a Morton curve.
-  std::vector<Tet> reorderedTets;
   std::vector<uint32_t> vertexOrder;  // local → mesh vertex
   if (incoherentOrder(mesh)) {
     const Bounds& box = mesh.bounds();
-    const size_t nv = mesh.vertexCount();
+    const auto& positions = mesh.positions();
     std::vector<std::pair<uint64_t, uint32_t>> keys(nv);
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, nv, 1 << 14), [&](auto r) {
+    tbb::parallel_for(blocks(nv), [&](auto r) {
       for (size_t v = r.begin(); v != r.end(); ++v)
         keys[v] = {mortonKey(positions[v], box), uint32_t(v)};
     });
     tbb::parallel_sort(keys.begin(), keys.end());
     vertexOrder.resize(nv);
     std::vector<uint32_t> localVertex(nv);
+    m_ownPositions.resize(nv);
+    m_ownScalars.resize(nv);
     for (size_t i = 0; i < nv; ++i) {
-      vertexOrder[i] = keys[i].second;
-      localVertex[keys[i].second] = uint32_t(i);
+      const uint32_t v = keys[i].second;
+      vertexOrder[i] = v;
+      localVertex[v] = uint32_t(i);
+      m_ownPositions[i] = positions[v];
+      m_ownScalars[i] = mesh.scalars()[v];
     }
     std::vector<std::pair<uint64_t, uint32_t>> tetKeys(n);
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1 << 14), [&](auto r) {
+    tbb::parallel_for(blocks(n), [&](auto r) {
       for (size_t t = r.begin(); t != r.end(); ++t) {
         const auto p = mesh.tetPoints(t);
         tetKeys[t] = {mortonKey(0.25 * (p[0] + p[1] + p[2] + p[3]), box), uint32_t(t)};
@@ -84,96 +95,100 @@ WalkMesh::WalkMesh(const TetMesh& mesh) : m_mesh(&mesh) {
     tbb::parallel_sort(tetKeys.begin(), tetKeys.end());
     m_meshTet.resize(n);
     m_localTet.resize(n);
-    reorderedTets.resize(n);
+    m_ownTets.resize(n);
     for (size_t i = 0; i < n; ++i) {
       const uint32_t t = tetKeys[i].second;
       m_meshTet[i] = t;
       m_localTet[t] = uint32_t(i);
       const Tet& v = mesh.tets()[t];
-      reorderedTets[i] = {localVertex[v[0]], localVertex[v[1]], localVertex[v[2]], localVertex[v[3]]};
+      m_ownTets[i] = {localVertex[v[0]], localVertex[v[1]], localVertex[v[2]], localVertex[v[3]]};
     }
+    m_tets = m_ownTets.data();
+    m_positions = m_ownPositions.data();
+    m_scalars = m_ownScalars.data();
   }
-  const std::vector<Tet>& tets = m_meshTet.empty() ? mesh.tets() : reorderedTets;
-  const auto point = [&](uint32_t v) -> const glm::dvec3& {
-    return positions[vertexOrder.empty() ? v : vertexOrder[v]];
-  };
-  m_vertices.resize(mesh.vertexCount());
-  for (size_t v = 0; v < mesh.vertexCount(); ++v) {
-    const uint32_t from = vertexOrder.empty() ? uint32_t(v) : vertexOrder[v];
-    m_vertices[v] = glm::dvec4(positions[from], mesh.scalars()[from]);
-    for (int c = 0; c < 3; ++c)
-      m_coordinateScale = std::max(m_coordinateScale, std::abs(positions[from][c]));
-  }
+  const std::vector<Tet>& tets = reordered() ? m_ownTets : mesh.tets();
+  m_coordinateScale = tbb::parallel_reduce(
+      blocks(nv), 0.0,
+      [&](auto r, double scale) {
+        for (size_t v = r.begin(); v != r.end(); ++v)
+          for (int c = 0; c < 3; ++c) scale = std::max(scale, std::abs(m_positions[v][c]));
+        return scale;
+      },
+      [](double a, double b) { return std::max(a, b); });
 
-  m_records.resize(n);
-  m_flat.assign(n, 0);
   // The very test clipTet() starts with: a face of zero (or NaN) height means the tet never
   // yields a crossing. Such tets occupy no space and are left out of the walk's topology.
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1 << 14), [&](auto r) {
-    for (size_t t = r.begin(); t != r.end(); ++t) {
-      const Tet& v = tets[t];
-      const std::array<glm::dvec3, 4> p{point(v[0]), point(v[1]), point(v[2]), point(v[3])};
-      for (int i = 0; i < 4; ++i) {
-        const auto f = canonicalFace(v, i);
-        const glm::dvec3 nrm = glm::cross(p[f[1]] - p[f[0]], p[f[2]] - p[f[0]]);
-        if (!(glm::dot(nrm, p[i] - p[f[0]]) != 0.0)) m_flat[t] = 1;
-      }
+  // The volume test of every backend's culling is per mesh too: done here, once.
+  m_shape.resize(n);
+  m_flatCount = tbb::parallel_reduce(
+      blocks(n), size_t(0),
+      [&](auto r, size_t count) {
+        for (size_t t = r.begin(); t != r.end(); ++t) {
+          const Tet& v = tets[t];
+          const std::array<glm::dvec3, 4> p{m_positions[v[0]], m_positions[v[1]],
+                                            m_positions[v[2]], m_positions[v[3]]};
+          bool flat = false;
+          for (int i = 0; i < 4; ++i) {
+            const auto f = canonicalFace(v, i);
+            const glm::dvec3 nrm = glm::cross(p[f[1]] - p[f[0]], p[f[2]] - p[f[0]]);
+            flat |= !(glm::dot(nrm, p[i] - p[f[0]]) != 0.0);
+          }
+          const bool volume = tet::occupiesSpace(mesh, meshTet(uint32_t(t)));
+          m_shape[t] = uint8_t((flat ? kFlatShape : 0) | (volume ? 0 : kNoVolume));
+          count += flat;
+        }
+        return count;
+      },
+      std::plus<>());
+
+  // Faces are paired among the tets that occupy space; with none flat, the codes of the
+  // mesh's own tets are the walk's, moved and not copied.
+  std::vector<Tet> solid;
+  std::vector<uint32_t> original;  // solid index → local index
+  if (m_flatCount > 0) {
+    solid.reserve(n - m_flatCount);
+    original.reserve(n - m_flatCount);
+    for (size_t t = 0; t < n; ++t) {
+      if (flat(uint32_t(t))) continue;
+      solid.push_back(tets[t]);
+      original.push_back(uint32_t(t));
     }
-  });
-  for (size_t t = 0; t < n; ++t) m_flatCount += m_flat[t];
-  {
-    // Faces are paired among the tets that occupy space; with none flat, the mesh's own
-    // list serves.
-    std::vector<Tet> solid;
-    std::vector<uint32_t> original;  // solid index → mesh index
-    if (m_flatCount > 0) {
-      solid.reserve(n - m_flatCount);
-      original.reserve(n - m_flatCount);
-      for (size_t t = 0; t < n; ++t) {
-        if (m_flat[t]) continue;
-        solid.push_back(tets[t]);
-        original.push_back(uint32_t(t));
-      }
-    }
-    const FaceNeighbours neighbours(m_flatCount > 0 ? solid : tets, mesh.vertexCount());
-    m_boundaryFaces = neighbours.boundaryFaceCount();
-    m_nonManifoldFaces = neighbours.nonManifoldFaces().size();
-    if (m_nonManifoldFaces > 0) {
-      // Three or more tets of positive volume on one face overlap: crossings along a ray
-      // then overlap too, which a walk through faces cannot order. Refuse rather than
-      // draw a wrong image.
-      const NonManifoldFace& f = neighbours.nonManifoldFaces().front();
-      const uint32_t first = meshTet(m_flatCount > 0 ? original[f.firstTet] : f.firstTet);
-      const auto meshVertex = [&](uint32_t v) { return vertexOrder.empty() ? v : vertexOrder[v]; };
-      throw std::invalid_argument(
-          "walk backend: " + std::to_string(m_nonManifoldFaces) +
-          " faces are held by more than two tets (the first, vertices " +
-          std::to_string(meshVertex(f.vertices[0])) + "," +
-          std::to_string(meshVertex(f.vertices[1])) + "," +
-          std::to_string(meshVertex(f.vertices[2])) + ", by " + std::to_string(f.tetCount) + " tets from tet " +
-          std::to_string(first) + "); the projection and bvh backends render such meshes");
-    }
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1 << 14), [&](auto r) {
-      for (size_t t = r.begin(); t != r.end(); ++t) {
-        TetRecord& rec = m_records[t];
-        rec.v = tets[t];
-        rec.next.fill(kNoNeighbour);
-      }
-    });
-    const size_t solidCount = neighbours.tetCount();
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, solidCount, 1 << 14), [&](auto r) {
+  }
+  FaceNeighbours neighbours(m_flatCount > 0 ? solid : tets, nv);
+  m_boundaryFaces = neighbours.boundaryFaceCount();
+  m_nonManifoldFaces = neighbours.nonManifoldFaces().size();
+  if (m_nonManifoldFaces > 0) {
+    // Three or more tets of positive volume on one face overlap: crossings along a ray
+    // then overlap too, which a walk through faces cannot order. Refuse rather than draw a
+    // wrong image.
+    const NonManifoldFace& f = neighbours.nonManifoldFaces().front();
+    const uint32_t first = meshTet(m_flatCount > 0 ? original[f.firstTet] : f.firstTet);
+    const auto meshVertex = [&](uint32_t v) { return vertexOrder.empty() ? v : vertexOrder[v]; };
+    throw std::invalid_argument(
+        "walk backend: " + std::to_string(m_nonManifoldFaces) +
+        " faces are held by more than two tets (the first, vertices " +
+        std::to_string(meshVertex(f.vertices[0])) + "," +
+        std::to_string(meshVertex(f.vertices[1])) + "," +
+        std::to_string(meshVertex(f.vertices[2])) + ", by " + std::to_string(f.tetCount) +
+        " tets from tet " + std::to_string(first) +
+        "); the projection and bvh backends render such meshes");
+  }
+  if (m_flatCount == 0) {
+    m_next = std::move(neighbours).codes();
+  } else {
+    // Back from the solid tets' numbering to the walk's; flat tets have no neighbours.
+    m_next.assign(n, Codes{kNoNeighbour, kNoNeighbour, kNoNeighbour, kNoNeighbour});
+    tbb::parallel_for(blocks(solid.size()), [&](auto r) {
       for (size_t k = r.begin(); k != r.end(); ++k) {
-        const uint32_t t = m_flatCount > 0 ? original[k] : uint32_t(k);
         for (int f = 0; f < 4; ++f) {
           const uint32_t c = neighbours.code(uint32_t(k), f);
-          if (c >= FaceNeighbours::kNonManifold) continue;
-          const uint32_t across = m_flatCount > 0 ? original[c >> 2] : c >> 2;
-          m_records[t].next[f] = (across << 2) | (c & 3u);
+          if (c < FaceNeighbours::kNonManifold)
+            m_next[original[k]][f] = (original[c >> 2] << 2) | (c & 3u);
         }
       }
     });
   }
-
   m_buildSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
@@ -183,18 +198,33 @@ void WalkMesh::star(uint32_t start, uint32_t v, std::vector<uint32_t>& out, size
   const size_t first = out.size();
   out.push_back(start);
   for (size_t i = first; i < out.size() && out.size() - first < limit; ++i) {
-    const TetRecord& rec = m_records[out[i]];
+    const Tet& ids = tet(out[i]);
+    const Codes& codes = next(out[i]);
     for (int f = 0; f < 4; ++f) {
-      if (rec.v[f] == v || rec.next[f] >= kNoNeighbour) continue;  // face f lacks v
-      const uint32_t other = rec.next[f] >> 2;
+      if (ids[f] == v || codes[f] >= kNoNeighbour) continue;  // face f lacks v
+      const uint32_t other = codes[f] >> 2;
       if (std::find(out.begin() + first, out.end(), other) == out.end()) out.push_back(other);
     }
   }
 }
 
+std::vector<std::pair<std::string, uint64_t>> WalkMesh::memory() const {
+  std::vector<std::pair<std::string, uint64_t>> arrays{
+      {"walk_neighbours", m_next.capacity() * sizeof(Codes)},
+      {"walk_shape", m_shape.capacity()}};
+  if (reordered()) {
+    arrays.emplace_back("walk_order", (m_meshTet.capacity() + m_localTet.capacity()) * sizeof(uint32_t));
+    arrays.emplace_back("walk_tets", m_ownTets.capacity() * sizeof(Tet));
+    arrays.emplace_back("walk_vertices", m_ownPositions.capacity() * sizeof(glm::dvec3) +
+                                             m_ownScalars.capacity() * sizeof(double));
+  }
+  return arrays;
+}
+
 uint64_t WalkMesh::memoryBytes() const {
-  return m_records.capacity() * sizeof(TetRecord) + m_vertices.capacity() * sizeof(glm::dvec4) +
-         m_flat.capacity() + (m_meshTet.capacity() + m_localTet.capacity()) * sizeof(uint32_t);
+  uint64_t total = 0;
+  for (const auto& [name, bytes] : memory()) total += bytes;
+  return total;
 }
 
 }  // namespace tet

@@ -2,13 +2,17 @@
 #include "render/walk_source.h"
 
 #include <oneapi/tbb/parallel_for.h>
+#include <oneapi/tbb/parallel_reduce.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <limits>
 
 #include "render/compositor.h"
+#include "render/cull_mask.h"
 #include "render/entry_bvh.h"
 #include "render/orient2d.h"
 #include "render/ray_tet.h"
@@ -177,20 +181,19 @@ struct WalkSource::Walker {
         regionExit(boxExit(r, *s.m_entryBounds)),
         regionScale(s.m_entryBounds->diagonal()) {}
 
-  std::array<glm::dvec3, 4> points(const WalkMesh::TetRecord& rec) const {
-    return {glm::dvec3(walk.vertex(rec.v[0])), glm::dvec3(walk.vertex(rec.v[1])),
-            glm::dvec3(walk.vertex(rec.v[2])), glm::dvec3(walk.vertex(rec.v[3]))};
+  std::array<glm::dvec3, 4> points(const Tet& v) const {
+    return {walk.position(v[0]), walk.position(v[1]), walk.position(v[2]), walk.position(v[3])};
   }
 
   bool clip(WalkTet& w) const {
     // Asked only for a face parallel to the ray in float (rare): its canonical vertices.
     const auto faceVertices = [&](int i) {
       const uint16_t flags = source.m_flags[w.tet];
-      const auto& rec = walk.record(w.tet);
+      const Tet& v = walk.tet(w.tet);
       const auto& order = faceOrders().order[flags & kOrderMask];
-      return std::array<glm::dvec3, 3>{glm::dvec3(walk.vertex(rec.v[order[i][0]])),
-                                       glm::dvec3(walk.vertex(rec.v[order[i][1]])),
-                                       glm::dvec3(walk.vertex(rec.v[order[i][2]]))};
+      return std::array<glm::dvec3, 3>{walk.position(v[order[i][0]]),
+                                       walk.position(v[order[i][1]]),
+                                       walk.position(v[order[i][2]])};
     };
     return w.visible ? clipFromFaces<true>(w.face, ray, w.clip, faceVertices)
                      : clipFromFaces<false>(w.face, ray, w.clip, faceVertices);
@@ -200,8 +203,7 @@ struct WalkSource::Walker {
   bool evalAll(uint32_t tet, WalkTet& w) const {
     const uint16_t flags = source.m_flags[tet];
     if (flags & kFlat) return false;
-    const auto& rec = walk.record(tet);
-    const auto p = points(rec);
+    const auto p = points(walk.tet(tet));
     const auto& order = faceOrders().order[flags & kOrderMask];
     for (int i = 0; i < 4; ++i)
       w.face[i] = evalFace(p[order[i][0]], p[order[i][1]], p[order[i][2]], p[i], ray);
@@ -232,8 +234,8 @@ struct WalkSource::Walker {
     // (const: reads the recent list, changes nothing)
     thread_local std::vector<uint32_t> around;
     around.clear();
-    const auto& rec = walk.record(tet);
-    for (int k = 0; k < 4; ++k) walk.star(tet, rec.v[k], around, kStarLimit);
+    const Tet& v = walk.tet(tet);
+    for (int k = 0; k < 4; ++k) walk.star(tet, v[k], around, kStarLimit);
     std::sort(around.begin(), around.end());
     around.erase(std::unique(around.begin(), around.end()), around.end());
     out.clear();
@@ -324,25 +326,25 @@ struct WalkSource::Walker {
   [[gnu::always_inline]] void project(uint32_t v, double& x, double& y, double& z,
                                       double& s) const {
     // (glm's operator[] is a switch: index the four doubles directly.)
-    const double* p = &walk.vertex(v).x;
+    const double* p = &walk.position(v).x;
     const double qx = p[frame.kx] - frame.ox;
     const double qy = p[frame.ky] - frame.oy;
     const double qz = p[frame.kz] - frame.oz;
     x = qx - frame.sx * qz;
     y = qy - frame.sy * qz;
     z = frame.sz * qz;
-    s = p[3];
+    s = walk.scalar(v);
   }
 
   // Face g of tet u (the face opposite its vertex g) as the slots the ray enters u through:
   // false unless the exact 2D test puts the ray strictly inside it (else the double path
   // decides). Gives the scalar where the ray crosses it.
   bool enterSlots(uint32_t u, int g, Slots& sl, double& sAt) const {
-    const auto& rec = walk.record(u);
+    const Tet& v = walk.tet(u);
     for (int i = 0, n = 0; i < 4; ++i) {
       if (i == g) continue;
-      sl.id[n] = rec.v[i];
-      project(rec.v[i], sl.x[n], sl.y[n], sl.z[n], sl.s[n]);
+      sl.id[n] = v[i];
+      project(v[i], sl.x[n], sl.y[n], sl.z[n], sl.s[n]);
       ++n;
     }
     int sg[3];
@@ -380,7 +382,7 @@ struct WalkSource::Walker {
   RunEnd fastRun(const WalkTet& from, double& tCur, uint32_t& tet, Visit&& visit) {
     tet = from.tet;
     if (from.clip.exitTie || from.clip.exitFace < 0) return RunEnd::kFallback;
-    uint32_t code = walk.record(from.tet).next[from.clip.exitFace];
+    uint32_t code = walk.next(from.tet)[from.clip.exitFace];
     if (code >= WalkMesh::kNoNeighbour ||
         (source.m_flags[code >> 2] & (kFlat | kVisible)) != kVisible)
       return nearEdges(from, from.clip.exitFace, from.clip.tExit) ? RunEnd::kFallback
@@ -399,8 +401,8 @@ struct WalkSource::Walker {
     uint32_t aId = sl.id[0], bId = sl.id[1], cId = sl.id[2];
     for (int fresh = 0;; ++fresh) {
       tet = u;
-      const auto& rec = walk.record(u);
-      const uint32_t d = rec.v[g];
+      const Tet& ids = walk.tet(u);
+      const uint32_t d = ids[g];
       double dx, dy, dz, ds;
       project(d, dx, dy, dz, ds);
       int sa, sb, sc;
@@ -444,8 +446,8 @@ struct WalkSource::Walker {
       }
       // The exit face is the one opposite the dropped vertex (exactly one of the four ids).
       const int j =
-          int(rec.v[1] == dropped) + 2 * int(rec.v[2] == dropped) + 3 * int(rec.v[3] == dropped);
-      code = rec.next[j];
+          int(ids[1] == dropped) + 2 * int(ids[2] == dropped) + 3 * int(ids[3] == dropped);
+      code = walk.next(u)[j];
       const bool leaves = code >= WalkMesh::kNoNeighbour ||
                           (source.m_flags[code >> 2] & (kFlat | kVisible)) != kVisible;
       if (leaves) {
@@ -475,7 +477,8 @@ struct WalkSource::Walker {
       sIn = sOut;
       u = code >> 2;
       g = int(code & 3u);
-      __builtin_prefetch(&walk.record(u));
+      __builtin_prefetch(&walk.tet(u));
+      __builtin_prefetch(&walk.next(u));
       // Around where the double path handed over, its crossings and the fast ones may
       // differ on which tets an edge's neighbours are: never take one twice.
       if (fresh < 4 && visited(u)) return RunEnd::kFallback;
@@ -578,9 +581,8 @@ struct WalkSource::Walker {
 
   // The scalars at the (local) tet's vertices.
   std::array<double, 4> scalars(uint32_t tet) const {
-    const auto& rec = walk.record(tet);
-    return {walk.vertex(rec.v[0]).w, walk.vertex(rec.v[1]).w, walk.vertex(rec.v[2]).w,
-            walk.vertex(rec.v[3]).w};
+    const Tet& v = walk.tet(tet);
+    return {walk.scalar(v[0]), walk.scalar(v[1]), walk.scalar(v[2]), walk.scalar(v[3])};
   }
 
   // The crossing record, with the mesh's tet index.
@@ -597,55 +599,106 @@ WalkSource::WalkSource(std::shared_ptr<const WalkMesh> walk, const Camera& camer
     : RaySegmentSource(camera), m_walk(std::move(walk)) {
   const auto start = std::chrono::steady_clock::now();
   const TetMesh& mesh = m_walk->mesh();
+  const WalkMesh& wm = *m_walk;
+  const uint32_t n = uint32_t(mesh.tetCount());
+  const auto blocks = [](uint32_t count) { return tbb::blocked_range<uint32_t>(0, count, 1 << 14); };
   auto visibility = std::make_shared<Visibility>();
   std::vector<uint16_t>& flags = visibility->flags;
-  const auto visible = contributionMask(mesh, tf, options.cull, m_stats);
-  flags.resize(mesh.tetCount());
-  uint64_t kept = 0;
-  for (size_t t = 0; t < mesh.tetCount(); ++t) {
-    const bool flat = m_walk->flat(uint32_t(t));
-    const bool shown = visible[m_walk->meshTet(uint32_t(t))] != 0;
-    flags[t] = uint16_t(rankCode(m_walk->record(uint32_t(t)).v) | (shown ? kVisible : 0) |
-                        (flat ? kFlat : 0));
-    kept += shown;
-  }
-  m_stats.tetsKept = kept;
+  // Only what the transfer function changes is decided here: whether each tet's scalar
+  // range has opacity (the volume test is the walk mesh's, per mesh).
+  struct Counts {
+    uint64_t kept = 0, degenerate = 0, invisible = 0;
+    Counts operator+(const Counts& o) const {
+      return {kept + o.kept, degenerate + o.degenerate, invisible + o.invisible};
+    }
+  };
+  flags.resize(n);
+  const Counts counts = tbb::parallel_reduce(
+      blocks(n), Counts{},
+      [&](auto r, Counts c) {
+        for (uint32_t t = r.begin(); t != r.end(); ++t) {
+          const Tet& v = wm.tet(t);
+          bool shown = true;
+          if (options.cull) {
+            const bool solid = wm.occupiesSpace(t);
+            shown = solid && opacityReaches(tf, {wm.scalar(v[0]), wm.scalar(v[1]),
+                                                 wm.scalar(v[2]), wm.scalar(v[3])});
+            c.degenerate += !solid;
+            c.invisible += solid && !shown;
+          }
+          c.kept += shown;
+          flags[t] = uint16_t(rankCode(v) | (shown ? kVisible : 0) | (wm.flat(t) ? kFlat : 0));
+        }
+        return c;
+      },
+      std::plus<>());
+  m_stats.tetsTotal = n;
+  m_stats.tetsKept = counts.kept;
+  m_stats.tetsCulledDegenerate = counts.degenerate;
+  m_stats.tetsCulledOpacity = counts.invisible;
   // Where a ray comes into the visible region: visible tets with a vertex on a face that
   // separates it from the rest (no tet across, or an invisible or zero-volume one). A ray
   // reaching a visible tet from outside that region, through a face, an edge or a vertex,
   // enters one of these.
   std::vector<uint8_t> separating(mesh.vertexCount(), 0);
   const auto inRegion = [&](uint32_t t) { return (flags[t] & (kFlat | kVisible)) == kVisible; };
-  for (uint32_t t = 0; t < mesh.tetCount(); ++t) {
-    if (!inRegion(t)) continue;
-    const auto& rec = m_walk->record(t);
-    for (int f = 0; f < 4; ++f) {
-      const uint32_t across = rec.next[f];
-      if (across < WalkMesh::kNoNeighbour && inRegion(across >> 2)) continue;
-      for (int k = 0; k < 4; ++k)
-        if (k != f) separating[rec.v[k]] = 1;
+  tbb::parallel_for(blocks(n), [&](auto r) {
+    for (uint32_t t = r.begin(); t != r.end(); ++t) {
+      if (!inRegion(t)) continue;
+      const Tet& v = wm.tet(t);
+      const WalkMesh::Codes& next = wm.next(t);
+      for (int f = 0; f < 4; ++f) {
+        if (next[f] < WalkMesh::kNoNeighbour && inRegion(next[f] >> 2)) continue;
+        for (int k = 0; k < 4; ++k)
+          if (k != f) std::atomic_ref<uint8_t>(separating[v[k]]).store(1, std::memory_order_relaxed);
+      }
     }
-  }
+  });
+  // The entry tets in the walk's order, gathered per block in parallel and joined in order.
+  constexpr uint32_t kBlock = 1 << 16;
+  std::vector<std::vector<uint32_t>> perBlock((n + kBlock - 1) / kBlock);
+  tbb::parallel_for(uint32_t(0), uint32_t(perBlock.size()), [&](uint32_t b) {
+    for (uint32_t t = b * kBlock, end = std::min(n, t + kBlock); t < end; ++t) {
+      if (!inRegion(t)) continue;
+      const Tet& v = wm.tet(t);
+      if (separating[v[0]] || separating[v[1]] || separating[v[2]] || separating[v[3]])
+        perBlock[b].push_back(t);
+    }
+  });
+  size_t entryCount = 0;
+  for (const auto& block : perBlock) entryCount += block.size();
   std::vector<uint32_t> entryTets;
-  for (uint32_t t = 0; t < mesh.tetCount(); ++t) {
-    if (!inRegion(t)) continue;
-    const Tet& v = m_walk->record(t).v;
-    if (separating[v[0]] || separating[v[1]] || separating[v[2]] || separating[v[3]])
-      entryTets.push_back(t);
+  entryTets.reserve(entryCount);
+  for (auto& block : perBlock) {
+    entryTets.insert(entryTets.end(), block.begin(), block.end());
+    std::vector<uint32_t>().swap(block);
   }
-  for (uint32_t& t : entryTets) {
-    for (const uint32_t v : m_walk->record(t).v)
-      visibility->entryBounds.extend(glm::dvec3(m_walk->vertex(v)));
-    t = m_walk->meshTet(t);  // the BVH holds the mesh's tets: its boxes come from the mesh
-  }
+  visibility->entryBounds = tbb::parallel_reduce(
+      tbb::blocked_range<size_t>(0, entryTets.size(), 1 << 14), Bounds{},
+      [&](auto r, Bounds box) {
+        for (size_t i = r.begin(); i != r.end(); ++i)
+          for (const uint32_t v : wm.tet(entryTets[i])) box.extend(wm.position(v));
+        return box;
+      },
+      [](Bounds a, const Bounds& b) {
+        if (!b.empty()) {
+          a.extend(b.lo);
+          a.extend(b.hi);
+        }
+        return a;
+      });
+  // The BVH holds the mesh's tets: its boxes come from the mesh.
+  for (uint32_t& t : entryTets) t = wm.meshTet(t);
   visibility->entry = std::make_unique<EntryBvh>(mesh, std::move(entryTets));
   m_visibility = std::move(visibility);
   m_flags = m_visibility->flags.data();
   m_entry = m_visibility->entry.get();
   m_entryBounds = &m_visibility->entryBounds;
   m_stepBound = uint64_t(mesh.tetCount()) * 2 + 1024;
-  m_stats.memoryBytes = m_walk->memoryBytes() + m_visibility->flags.capacity() * sizeof(uint16_t) +
-                        m_entry->memoryBytes();
+  auto arrays = m_walk->memory();
+  arrays.emplace_back("walk_flags", m_visibility->flags.capacity() * sizeof(uint16_t));
+  arrays.emplace_back("walk_entry_bvh", m_entry->memoryBytes());
+  m_stats.setMemory(std::move(arrays));
   startView(camera);
   m_stats.buildSeconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -704,16 +757,16 @@ std::vector<uint32_t> WalkSource::locateLocal(const glm::dvec3& q) const {
   // hold q up to a generous tolerance (the per-ray crossing test decides exactly).
   std::vector<uint32_t> around;
   for (const uint32_t t : found)
-    for (int k = 0; k < 4; ++k) m_walk->star(t, m_walk->record(t).v[k], around, kStarLimit);
+    for (int k = 0; k < 4; ++k) m_walk->star(t, m_walk->tet(t)[k], around, kStarLimit);
   std::sort(around.begin(), around.end());
   around.erase(std::unique(around.begin(), around.end()), around.end());
   const Ray at{q, dir};
   for (const uint32_t t : around) {
     if (m_flags[t] & kFlat) continue;
-    const auto& rec = m_walk->record(t);
+    const Tet& v = m_walk->tet(t);
     const auto& order = faceOrders().order[m_flags[t] & kOrderMask];
     std::array<glm::dvec3, 4> p;
-    for (int k = 0; k < 4; ++k) p[k] = glm::dvec3(m_walk->vertex(rec.v[k]));
+    for (int k = 0; k < 4; ++k) p[k] = m_walk->position(v[k]);
     bool inside = true;
     for (int i = 0; i < 4 && inside; ++i) {
       const FaceEval e = evalFace(p[order[i][0]], p[order[i][1]], p[order[i][2]], p[i], at);

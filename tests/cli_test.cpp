@@ -2,6 +2,7 @@
 // The tetrender executable on bad input: one line on stderr naming the problem, a non-zero
 // exit, and no output file.
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <sys/wait.h>
 
 #include <algorithm>
@@ -79,6 +80,29 @@ TEST_F(CliTest, DefaultSceneRendersAndSaysWhere) {
         "\"samples\"", "\"threads\"", "\"load_s\"", "\"prepare_s\"", "\"trace_s\"", "\"rays\"",
         "\"segments\"", "\"peak_rss_mb\""})
     EXPECT_NE(text.str().find(key), std::string::npos) << key;
+}
+
+// "memory" names every array the render held: the mesh's once (the walk reads it, holds
+// no copy of its own), the walk's 16 bytes a tet of neighbours, and what the process held
+// before the mesh; their sum is the peak resident memory within 10%.
+TEST_F(CliTest, StatsCountEveryArrayOfTheWalk) {
+  const RunResult r = run("render --size 64x48 --backend walk --out small.png --stats stats.json");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  std::ifstream in(path("stats.json"));
+  const auto stats = nlohmann::json::parse(in);
+  const auto& memory = stats.at("memory");
+  const uint64_t tets = stats.at("tets"), vertices = stats.at("vertices");
+  EXPECT_EQ(memory.at("mesh_tets").get<uint64_t>(), 16 * tets);
+  EXPECT_EQ(memory.at("mesh_positions").get<uint64_t>(), 24 * vertices);
+  EXPECT_EQ(memory.at("walk_neighbours").get<uint64_t>(), 16 * tets);
+  EXPECT_FALSE(memory.contains("walk_tets"));
+  EXPECT_FALSE(memory.contains("walk_vertices"));
+  EXPECT_GT(memory.at("process_at_start").get<uint64_t>(), 0u);
+  double sum = 0.0;
+  for (const auto& [name, bytes] : memory.items()) sum += bytes.get<double>();
+  EXPECT_NEAR(stats.at("memory_mb").get<double>(), sum / (1024.0 * 1024.0), 1e-6);
+  const double peak = stats.at("peak_rss_mb");
+  EXPECT_NEAR(peak, stats.at("memory_mb").get<double>(), 0.1 * peak);
 }
 
 TEST_F(CliTest, MissingMeshFile) { expectCleanFailure("render nowhere.raw", "nowhere.raw"); }

@@ -10,6 +10,7 @@
 #include <oneapi/tbb/global_control.h>
 
 #include <algorithm>
+#include <map>
 #include <numeric>
 #include <random>
 
@@ -177,6 +178,19 @@ TEST(WalkSource, ReordersAShuffledMeshAndReportsTheMeshsTets) {
   const TetMesh shuffled(std::move(points), std::move(tets), std::move(scalars));
   EXPECT_FALSE(WalkMesh(ordered).reordered());
   EXPECT_TRUE(WalkMesh(shuffled).reordered());
+  // One copy of the mesh: beside it the walk holds 16 bytes a tet of neighbour codes and
+  // one of shape flags; only a reordered mesh adds its own tets, vertices and numbering.
+  const auto arrays = [](const TetMesh& m) {
+    std::map<std::string, uint64_t> named;
+    for (const auto& [name, bytes] : WalkMesh(m).memory()) named[name] = bytes;
+    return named;
+  };
+  const auto plain = arrays(ordered), sorted = arrays(shuffled);
+  const uint64_t n = ordered.tetCount(), nv = ordered.vertexCount();
+  EXPECT_EQ(plain, (std::map<std::string, uint64_t>{{"walk_neighbours", 16 * n}, {"walk_shape", n}}));
+  EXPECT_EQ(sorted.at("walk_tets"), 16 * n);
+  EXPECT_EQ(sorted.at("walk_vertices"), 32 * nv);
+  EXPECT_EQ(sorted.at("walk_order"), 8 * n);
   const Camera camera = perspective({-12.0, 7.3, 25.7}, {9.5, 9.5, 9.5}, 24, 40.0);
   expectSameCrossings(shuffled, camera, kVisible);
   const Integrator integ = makeIntegrator({IntegratorKind::kExact, 8, 2.0, 128}, kVisible);

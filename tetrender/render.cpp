@@ -28,10 +28,22 @@ RenderResult renderScene(const Scene& scene, const TetMesh& mesh,
   return result;
 }
 
-nlohmann::json renderStatsJson(const Scene& scene, const RenderResult& r) {
+nlohmann::json renderStatsJson(const Scene& scene, const RenderResult& r, uint64_t processBytes) {
   const SourceStats& s = r.source;
   const TraceStats& t = r.trace;
+  nlohmann::json memory = nlohmann::json::object();
+  uint64_t total = 0;
+  const auto count = [&](const std::string& name, uint64_t bytes) {
+    memory[name] = bytes;
+    total += bytes;
+  };
+  if (processBytes > 0) count("process_at_start", processBytes);
+  for (const auto& [name, bytes] : scene.mesh.memory()) count(name, bytes);
+  for (const auto& [name, bytes] : s.memory) count(name, bytes);
+  count("image", r.image.rgba.capacity() * sizeof(float));
   return {
+      {"memory", memory},
+      {"memory_mb", double(total) / (1024.0 * 1024.0)},
       {"mesh", scene.meshLabel},
       {"vertices", scene.mesh.vertexCount()},
       {"tets", scene.mesh.tetCount()},

@@ -33,6 +33,10 @@ RenderResult renderScene(const Scene& scene, const TetMesh& mesh,
 
 /// The `--stats` JSON of a render (docs/conventions.md §8), without peak memory (the caller
 /// knows what its process holds).
-nlohmann::json renderStatsJson(const Scene& scene, const RenderResult& result);
+/// With `"memory"`: every array the render held by name (the mesh's, the backend's, the
+/// image) and `processBytes`, what the process held before it read the mesh (code,
+/// libraries, runtime), so that `"memory_mb"`, their sum, accounts for the peak RSS.
+nlohmann::json renderStatsJson(const Scene& scene, const RenderResult& result,
+                               uint64_t processBytes = 0);
 
 }  // namespace tet

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 #pragma once
 
+#include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -8,6 +9,8 @@ namespace tet {
 
 /// Peak resident memory of this process in MiB.
 double peakRssMb();
+/// Resident memory of this process now, in bytes (0 if unknown).
+uint64_t residentBytes();
 
 /// Writes `json` to `path` (pretty-printed) via a temporary file and a rename, so a
 /// failure never leaves a half-written file. Throws std::runtime_error on failure.
