@@ -21,4 +21,4 @@ add_library(tet_io
   pvtu.cpp
 )
 target_link_libraries(tet_io PUBLIC tet_mesh tet_render PRIVATE nlohmann_json::nlohmann_json
-  OpenImageIO::OpenImageIO pugixml::pugixml ZLIB::ZLIB)
+  OpenImageIO::OpenImageIO pugixml::pugixml ZLIB::ZLIB TBB::tbb)

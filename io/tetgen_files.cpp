@@ -53,11 +53,10 @@ void readEle(TextReader& r, TetGenFiles& out) {
   r.checkCountFits(uint64_t(count), 2 * tokens, "tetrahedra");
   reserveHuge(out.tets, size_t(count));
   out.tets.resize(size_t(count));
-  for (int64_t t = 0; t < count; ++t) {
-    r.requireLine("tetrahedron", uint64_t(t));
-    r.requireTokens(tokens, "a tetrahedron");
-    for (int k = 0; k < 4; ++k) out.tets[t][k] = nodeIndex(r, 1 + k, out, "node");
-  }
+  r.parseRecords(0, uint64_t(count), "tetrahedron", [&](const TextReader& line, uint64_t t) {
+    line.requireTokens(tokens, "a tetrahedron");
+    for (int k = 0; k < 4; ++k) out.tets[t][k] = nodeIndex(line, 1 + k, out, "node");
+  });
   requireEnd(r, count, "tetrahedra");
 }
 
@@ -97,29 +96,33 @@ void readNodeSection(TextReader& r, TetGenFiles& out) {
     reserveHuge(f.values, size_t(count));
     f.values.resize(size_t(count));
   }
-  for (int64_t i = 0; i < count; ++i) {
-    r.requireLine("point", uint64_t(i));
-    r.requireTokens(tokens, "a point");
-    const int64_t number = r.integer(0, "point number", std::numeric_limits<int64_t>::min(),
-                                     std::numeric_limits<int64_t>::max());
-    if (i == 0) {
-      // TetGen's rule: the first point's number decides the base of every index.
-      out.firstIndex = number == 0 ? 0 : 1;
-    }
-    if (number != out.firstIndex + i) {
+  const auto point = [&](const TextReader& line, uint64_t i) {
+    line.requireTokens(tokens, "a point");
+    const int64_t number = line.integer(0, "point number", std::numeric_limits<int64_t>::min(),
+                                        std::numeric_limits<int64_t>::max());
+    if (number != out.firstIndex + int64_t(i)) {
       std::ostringstream msg;
-      msg << "point number " << number << ", expected " << out.firstIndex + i
+      msg << "point number " << number << ", expected " << out.firstIndex + int64_t(i)
           << " (numbers run consecutively from the first)";
-      r.fail(msg.str());
+      line.fail(msg.str());
     }
-    out.points[i] = {r.number(1, "x"), r.number(2, "y"), r.number(3, "z")};
+    out.points[i] = {line.number(1, "x"), line.number(2, "y"), line.number(3, "z")};
     for (int64_t a = 0; a < attributes; ++a)
-      fields[a].values[i] = r.number(4 + a, fields[a].name, false);
+      fields[a].values[i] = line.number(4 + a, fields[a].name, false);
     if (markers)
       fields.back().values[i] =
-          double(r.integer(4 + attributes, "boundary marker", std::numeric_limits<int>::min(),
-                           std::numeric_limits<int>::max()));
-  }
+          double(line.integer(4 + attributes, "boundary marker", std::numeric_limits<int>::min(),
+                              std::numeric_limits<int>::max()));
+  };
+  // TetGen's rule: the first point's number decides the base of every index.
+  r.requireLine("point", 0);
+  r.requireTokens(tokens, "a point");
+  out.firstIndex = r.integer(0, "point number", std::numeric_limits<int64_t>::min(),
+                             std::numeric_limits<int64_t>::max()) == 0
+                       ? 0
+                       : 1;
+  point(r, 0);
+  r.parseRecords(1, uint64_t(count), "point", point);
   out.fields = std::move(fields);
 }
 

@@ -1,11 +1,14 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 #include "io/text_reader.h"
 
+#include <oneapi/tbb/parallel_for.h>
+
 #include <algorithm>
 #include <array>
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <exception>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -41,16 +44,137 @@ void TextReader::fillLine() {
     const size_t local = m_pos - m_base;
     if (m_text.find('\n', local) != std::string_view::npos) return;
     if (m_base + m_text.size() >= m_size) return;  // the last line, without a break
-    // Drop what was read (the tokens of the previous line go with it), read on.
-    m_buffer.erase(0, local);
-    m_base = m_pos;
-    const size_t kept = m_buffer.size();
-    const size_t want = std::min(std::max(kWindow, 2 * kept), m_size - m_base) - kept;
-    m_buffer.resize(kept + want);
-    const size_t got = std::fread(m_buffer.data() + kept, 1, want, m_file);
-    m_buffer.resize(kept + got);
+    fillBytes(std::max(kWindow, 2 * (m_text.size() - local)));
+  }
+}
+
+void TextReader::fillBytes(size_t bytes) {
+  if (!m_file) return;
+  const size_t local = m_pos - m_base;
+  bytes = std::min(bytes, m_size - m_pos);
+  if (m_text.size() - local >= bytes) return;
+  // Drop what was read (the tokens of the previous line go with it), read on.
+  m_buffer.erase(0, local);
+  m_base = m_pos;
+  const size_t kept = m_buffer.size();
+  m_buffer.resize(bytes);
+  size_t have = kept;
+  while (have < bytes) {
+    const size_t got = std::fread(m_buffer.data() + have, 1, bytes - have, m_file);
     if (got == 0) throw std::runtime_error(m_source + ": read failed");
-    m_text = m_buffer;
+    have += got;
+  }
+  m_text = m_buffer;
+}
+
+void TextReader::parseRecords(uint64_t from, uint64_t to, const char* what,
+                              const RecordParser& parse) {
+  // Blocks of ~16 MB are cut at line breaks into pieces of ~256 KB. A first parallel pass
+  // counts each piece's lines and records (so each knows its first line number and record
+  // index), a second parses them; a piece stops at its first error, and the earliest
+  // failing record's error is the one thrown.
+  constexpr size_t kBlock = size_t(16) << 20, kPiece = size_t(256) << 10;
+  uint64_t done = from;
+  while (done < to) {
+    fillBytes(kBlock);
+    std::string_view block = m_text.substr(m_pos - m_base);
+    if (m_pos + block.size() < m_size) {
+      const size_t cut = block.rfind('\n');
+      block = cut == std::string_view::npos ? std::string_view() : block.substr(0, cut + 1);
+    }
+    if (block.size() < 2 * kPiece) {  // the end of the text, or one huge line: one by one
+      requireLine(what, done);
+      parse(*this, done++);
+      continue;
+    }
+    struct Piece {
+      std::string_view text;
+      size_t offset = 0;        // in the whole text
+      uint64_t lines = 0, records = 0;
+      uint64_t firstLine = 0, firstRecord = 0, take = 0;
+      uint64_t failedAt = UINT64_MAX;  // record index of the first error
+      std::exception_ptr error;
+      size_t endOffset = 0, lastLine = 0, lastLineStart = 0;
+      std::string_view lastText;
+      std::vector<std::string_view> lastTokens;
+    };
+    std::vector<Piece> pieces;
+    for (size_t at = 0; at < block.size();) {
+      size_t end = std::min(block.size(), at + kPiece);
+      if (end < block.size()) {
+        const size_t nl = block.find('\n', end - 1);
+        end = nl == std::string_view::npos ? block.size() : nl + 1;
+      }
+      Piece piece;
+      piece.text = block.substr(at, end - at);
+      piece.offset = m_pos + at;
+      pieces.push_back(std::move(piece));
+      at = end;
+    }
+    tbb::parallel_for(size_t(0), pieces.size(), [&](size_t i) {
+      Piece& piece = pieces[i];
+      for (size_t at = 0; at < piece.text.size();) {
+        size_t end = piece.text.find('\n', at);
+        if (end == std::string_view::npos) end = piece.text.size();
+        std::string_view line = piece.text.substr(at, end - at);
+        if (m_hashComments) line = line.substr(0, line.find('#'));
+        piece.records += std::any_of(line.begin(), line.end(), [](char c) {
+          return !kSeparator[static_cast<unsigned char>(c)];
+        });
+        ++piece.lines;
+        at = end + 1;
+      }
+    });
+    uint64_t line = m_nextLine, record = done;
+    for (Piece& piece : pieces) {
+      piece.firstLine = line;
+      piece.firstRecord = record;
+      piece.take = std::min<uint64_t>(piece.records, to - record);
+      line += piece.lines;
+      record += piece.take;
+    }
+    tbb::parallel_for(size_t(0), pieces.size(), [&](size_t i) {
+      Piece& piece = pieces[i];
+      if (piece.take == 0) return;
+      TextReader reader(piece.text, m_source, m_hashComments);
+      reader.m_base = piece.offset;
+      reader.m_pos = piece.offset;
+      reader.m_size = piece.offset + piece.text.size();
+      reader.m_nextLine = piece.firstLine;
+      uint64_t k = piece.firstRecord;
+      try {
+        for (uint64_t j = 0; j < piece.take; ++j, ++k) {
+          reader.nextLine();
+          parse(reader, k);
+        }
+      } catch (...) {
+        piece.failedAt = k;
+        piece.error = std::current_exception();
+      }
+      piece.endOffset = reader.m_pos;
+      piece.lastLine = reader.m_line;
+      piece.lastLineStart = reader.m_lineStart;
+      piece.lastText = reader.m_lineText;
+      piece.lastTokens = std::move(reader.m_tokens);
+    });
+    const Piece* last = nullptr;
+    for (const Piece& piece : pieces) {
+      if (piece.error) std::rethrow_exception(piece.error);  // pieces are in record order
+      if (piece.take > 0) last = &piece;
+    }
+    if (!last) {  // only blank lines and comments
+      m_pos += block.size();
+      m_nextLine = line;
+      continue;
+    }
+    // On the last record taken (views into the window, which stays until the next read).
+    m_pos = last->endOffset;
+    m_line = last->lastLine;
+    m_nextLine = last->lastLine + 1;
+    m_lineStart = last->lastLineStart;
+    m_lineText = last->lastText;
+    m_tokens = last->lastTokens;
+    done = record;
   }
 }
 

@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <functional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -27,6 +28,15 @@ class TextReader {
   void requireLine(const std::string& what);
   /// requireLine() for "`what` `index`", building the message only when it is needed.
   void requireLine(const char* what, uint64_t index);
+
+  /// Parses the next records (lines with tokens), numbered k = from .. to − 1, as the calls
+  /// requireLine(what, k) and parse(*this, k) for each k in turn would, but in parallel over blocks of
+  /// lines: `parse(record, k)` gets a reader on record k (its line, tokens and errors as
+  /// here) and must write only what belongs to record k. Throws what the one-by-one loop
+  /// would throw first: the error of the earliest record that fails, or the end of the
+  /// file before record k. Afterwards the reader is on the last record.
+  using RecordParser = std::function<void(const TextReader& record, uint64_t k)>;
+  void parseRecords(uint64_t from, uint64_t to, const char* what, const RecordParser& parse);
 
   /// 1-based number of the current line (at the end: the last line).
   size_t lineNumber() const { return m_line; }
@@ -61,6 +71,8 @@ class TextReader {
  private:
   /// Makes the window hold a whole line from m_pos (or the rest of the file).
   void fillLine();
+  /// Makes the window hold `bytes` from m_pos (or the rest of the file).
+  void fillBytes(size_t bytes);
 
   std::string_view m_text;  // the window: bytes [m_base, m_base + m_text.size())
   size_t m_base = 0;

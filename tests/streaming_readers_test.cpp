@@ -8,6 +8,7 @@
 #include <functional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "io/tetgen_files.h"
 #include "io/vtk_legacy.h"
@@ -127,6 +128,59 @@ TEST(StreamingReaders, LargeTetGenFilesReadAsInMemory) {
   EXPECT_NE(streamedError.find(":" + std::to_string(n + 1) + ": "), std::string::npos)
       << streamedError;
   EXPECT_EQ(streamedError, inMemoryError);
+}
+
+// The records of a large file are parsed in parallel, in pieces: each must still know its
+// line numbers and record indices, and the error thrown must be the first one a line-by-line
+// reader meets. Expected values and line numbers are worked out here from how the file is
+// written (a comment after every 997th record, a blank line after every 1009th), not from
+// the reader.
+TEST(StreamingReaders, ParallelRecordsKeepLinesIndicesAndTheFirstError) {
+  const uint32_t n = 500000;  // ~20 MB of .ele: more than one 16 MB block
+  const std::string node = "4 3 0 0\n0 0 0 0\n1 1 0 0\n2 0 1 0\n3 0 0 1\n";
+  std::vector<uint64_t> lineOf(n);  // 1-based line of tet record c
+  const auto ele = [&](int64_t badAt, const std::string& badToken, int64_t tailOff) {
+    std::string text = std::to_string(n + tailOff) + " 4 0\n";
+    uint64_t line = 1;
+    for (uint32_t c = 0; c < n; ++c) {
+      lineOf[c] = ++line;
+      const std::string last = int64_t(c) == badAt ? badToken : std::to_string((c + 3) % 4);
+      text += std::to_string(c) + " " + std::to_string(c % 4) + " " + std::to_string((c + 1) % 4) +
+              " " + std::to_string((c + 2) % 4) + " " + last + "\n";
+      if (c % 997 == 0) text += "# a comment, line " + std::to_string(++line) + "\n";
+      if (c % 1009 == 0) text += "\n", ++line;
+    }
+    return text;
+  };
+  const fs::path dir = testing::scratchDir("tet_parallel_");
+  const fs::path nodePath = testing::writeFileIn(dir, "m.node", node);
+  const std::string elePath = (dir / "m.ele").string();
+  testing::writeFileIn(dir, "m.ele", ele(-1, "", 0));
+  const TetGenFiles files = readTetGenFiles(nodePath.string());
+  ASSERT_EQ(files.tets.size(), n);
+  for (uint32_t c = 0; c < n; ++c)
+    ASSERT_EQ(files.tets[c], (Tet{c % 4, (c + 1) % 4, (c + 2) % 4, (c + 3) % 4})) << c;
+
+  // Two bad records far apart: the earlier one is reported, on its own line.
+  std::string text = ele(123457, "x", 0);
+  const size_t second = text.find("\n" + std::to_string(400001) + " ");
+  text.replace(text.find(' ', second + 1), 2, " 9");  // node 9 of 4: out of range
+  testing::writeFileIn(dir, "m.ele", text);
+  EXPECT_EQ(errorOf([&] { readTetGenFiles(nodePath.string()); }),
+            elePath + ":" + std::to_string(lineOf[123457]) + ": node 'x' is not a whole number");
+  text = ele(-1, "", 0);
+  text.replace(text.find(' ', text.find("\n" + std::to_string(400001) + " ") + 1), 2, " 9");
+  testing::writeFileIn(dir, "m.ele", text);
+  EXPECT_EQ(errorOf([&] { readTetGenFiles(nodePath.string()); }),
+            elePath + ":" + std::to_string(lineOf[400001]) +
+                ": node 9 is out of range: there are 4 nodes numbered from 0");
+
+  // A header promising more records than the file holds: the first missing one is named.
+  testing::writeFileIn(dir, "m.ele", ele(-1, "", 3));
+  const std::string missing = errorOf([&] { readTetGenFiles(nodePath.string()); });
+  EXPECT_NE(missing.find("unexpected end of file, expected tetrahedron " + std::to_string(n)),
+            std::string::npos)
+      << missing;
 }
 
 }  // namespace
