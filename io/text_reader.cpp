@@ -117,10 +117,15 @@ void TextReader::parseRecords(uint64_t from, uint64_t to, const char* what,
         size_t end = piece.text.find('\n', at);
         if (end == std::string_view::npos) end = piece.text.size();
         std::string_view line = piece.text.substr(at, end - at);
-        if (m_hashComments) line = line.substr(0, line.find('#'));
-        piece.records += std::any_of(line.begin(), line.end(), [](char c) {
-          return !kSeparator[static_cast<unsigned char>(c)];
-        });
+        // Most records start with a digit: only other lines need a scan for a token.
+        if (!line.empty() && line[0] >= '0' && line[0] <= '9') {
+          ++piece.records;
+        } else {
+          if (m_hashComments) line = line.substr(0, line.find('#'));
+          piece.records += std::any_of(line.begin(), line.end(), [](char c) {
+            return !kSeparator[static_cast<unsigned char>(c)];
+          });
+        }
         ++piece.lines;
         at = end + 1;
       }
