@@ -27,6 +27,7 @@
 #include "apps/scene.h"
 #include "apps/web_assets.h"
 #include "mesh/mesh_check.h"
+#include "render/image.h"
 #include "render/renderer.h"
 #include "render/walk_mesh.h"
 #include "render/walk_source.h"
@@ -42,6 +43,9 @@ constexpr int kMaxViewSide = 4096;
 constexpr size_t kMaxKnots = 256;
 /// Clients (page loads) tracked at once for "one render in flight per client".
 constexpr size_t kMaxClients = 64;
+/// Renders (frames and pixel inspections) in flight at once, over every client: more would
+/// only share the same cores and hold more frames in memory. Beyond it: 503.
+constexpr int kMaxRenders = 4;
 constexpr int kHistogramBins = 64;
 
 std::vector<cli::OptionSpec> viewOptionSpecs() {
@@ -58,6 +62,32 @@ std::vector<cli::OptionSpec> viewOptionSpecs() {
 /// A request the viewer refuses: 400 with this one-line reason.
 struct BadRequest {
   std::string reason;
+};
+
+/// A request the viewer cannot take now (renders in flight, memory): 503 with this reason.
+struct Busy {
+  std::string reason;
+};
+
+/// One of the kMaxRenders places for a render in flight, held for the render's duration.
+class RenderSlot {
+ public:
+  explicit RenderSlot(std::atomic<int>& inFlight) : m_inFlight(inFlight), m_count(++inFlight) {
+    if (m_count > kMaxRenders) {
+      --m_inFlight;
+      throw Busy{"busy: " + std::to_string(kMaxRenders) +
+                 " renders in flight, the viewer's limit; try again"};
+    }
+  }
+  ~RenderSlot() { --m_inFlight; }
+  RenderSlot(const RenderSlot&) = delete;
+  RenderSlot& operator=(const RenderSlot&) = delete;
+  /// Renders in flight when this one started, itself included.
+  int count() const { return m_count; }
+
+ private:
+  std::atomic<int>& m_inFlight;
+  const int m_count;
 };
 
 std::string randomToken() {
@@ -231,6 +261,8 @@ class ViewServer {
       return {404, "text/plain; charset=utf-8", "no such page: " + request.path + "\n", {}};
     } catch (const BadRequest& e) {
       return {400, "text/plain; charset=utf-8", e.reason + "\n", {}};
+    } catch (const Busy& e) {
+      return {503, "text/plain; charset=utf-8", e.reason + "\n", {{"Retry-After", "1"}}};
     }
   }
 
@@ -310,6 +342,7 @@ class ViewServer {
             {"histogram", m_summary.histogram},
             {"check", m_summary.check},
             {"max_side", kMaxViewSide},
+            {"max_renders", kMaxRenders},
             {"camera",
              {{"eye", {c.eye.x, c.eye.y, c.eye.z}},
               {"target", {c.target.x, c.target.y, c.target.z}},
@@ -502,6 +535,16 @@ class ViewServer {
     }
   }
 
+  /// The image, its render buffers and the response body, or 503 before any of them.
+  static void requireFrameMemory(int width, int height) {
+    try {
+      requireMemory(uint64_t(width) * uint64_t(height) * (kRenderBytesPerPixel + 16),
+                    "frame " + std::to_string(width) + "x" + std::to_string(height));
+    } catch (const std::runtime_error& e) {
+      throw Busy{e.what()};
+    }
+  }
+
   static double msSince(std::chrono::steady_clock::time_point start) {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
         .count();
@@ -511,6 +554,8 @@ class ViewServer {
     const Turn turn = takeTurn(r.client);
     const auto start = std::chrono::steady_clock::now();
     if (turn.cancel->load()) return {409, "text/plain; charset=utf-8", "superseded\n", {}};
+    const RenderSlot slot(m_rendersInFlight);
+    requireFrameMemory(r.camera.width, r.camera.height);
     const Camera camera(r.camera);
     const auto source = makeSource(r.backend, camera, r.tf);
     const Integrator integrator = makeIntegrator(r.integrator, r.tf);
@@ -531,6 +576,7 @@ class ViewServer {
     const SourceStats& s = source->stats();
     HttpResponse res{200, "application/octet-stream", std::move(body), {}};
     res.headers = {{"X-Width", std::to_string(image.width)},
+                   {"X-Renders-In-Flight", std::to_string(slot.count())},
                    {"X-Height", std::to_string(image.height)},
                    {"X-Frame-Ms", num(msSince(start))},
                    {"X-Prepare-Ms", num(prepareMs)},
@@ -547,6 +593,7 @@ class ViewServer {
 
   nlohmann::json inspect(const ViewRequest& r) {
     const Turn turn = takeTurn(r.client);
+    const RenderSlot slot(m_rendersInFlight);
     const Camera camera(r.camera);
     const Integrator integrator = makeIntegrator(r.integrator, r.tf);
     RenderSettings settings;
@@ -677,6 +724,7 @@ class ViewServer {
   TransferFunction m_walkCacheTf = TransferFunction::ramp(0.0, 1.0);
   std::mutex m_clientsMutex;
   std::map<std::string, std::shared_ptr<ClientSlot>> m_clients;
+  std::atomic<int> m_rendersInFlight{0};
 };
 
 volatile std::sig_atomic_t g_stopSignal = 0;

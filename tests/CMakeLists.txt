@@ -160,6 +160,25 @@ add_test(NAME viewer_browser
     --tetrender "$<TARGET_FILE:tetrender>" --out "${CMAKE_CURRENT_BINARY_DIR}/browser"
     --size 256x256 --frames 5)
 set_tests_properties(viewer_browser PROPERTIES TIMEOUT 600 LABELS browser)
+# The viewer under load (issue 20): the real `tetrender view` on 127.0.0.1 with many clients,
+# silent and byte-at-a-time connections; one ctest entry (one scenario), label "viewer".
+# The server's RSS must stay under its start + 4 large frames + a slack: 64 MB, or in a
+# sanitizer build 256 MB with ASan's quarantine of freed blocks cut from 256 MB to 16 MB (its
+# other options those of the sanitize test preset), since ASan's allocator also keeps
+# redzones and per-thread caches.
+add_executable(viewer_load_test viewer_load_test.cpp)
+target_link_libraries(viewer_load_test PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
+set(_viewer_rss_slack 64)
+set(_viewer_env "")
+if(TET_SANITIZE)
+  set(_viewer_rss_slack 256)
+  set(_viewer_env "ASAN_OPTIONS=halt_on_error=1:abort_on_error=1:detect_leaks=1:detect_stack_use_after_return=1:strict_init_order=1:quarantine_size_mb=16")
+endif()
+target_compile_definitions(viewer_load_test PRIVATE TET_MESHES_DIR="${PROJECT_SOURCE_DIR}/meshes"
+  TET_BINARY="$<TARGET_FILE:tetrender>" TET_VIEWER_RSS_SLACK_MB=${_viewer_rss_slack})
+add_dependencies(viewer_load_test tetrender)
+add_test(NAME viewer_load COMMAND viewer_load_test)
+set_tests_properties(viewer_load PROPERTIES TIMEOUT 180 LABELS viewer ENVIRONMENT "${_viewer_env}")
 tet_test(web_assets_test tet_app)
 target_compile_definitions(web_assets_test PRIVATE TET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # tetrender-mpi under Open MPI (issue 13): registered only when MPI was found. The
