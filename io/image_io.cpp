@@ -1,9 +1,14 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 #include "io/image_io.h"
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
+#include <fcntl.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <stdexcept>
 
@@ -18,6 +23,34 @@ bool isFloatFormat(const std::string& path) {
   return ext == ".exr" || ext == ".hdr" || ext == ".pfm";
 }
 
+std::runtime_error systemError(const std::string& path, const std::string& what) {
+  return std::runtime_error(path + ": " + what + ": " + std::strerror(errno));
+}
+
+/// Writes `bytes` to a new file `tmp`, every write and the final flush to the disk checked
+/// (a full disk fails here, not silently later); removes `tmp` on failure.
+void writeFileBytes(const std::filesystem::path& tmp, const std::vector<unsigned char>& bytes,
+                    const std::string& target) {
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd < 0) throw systemError(target, "cannot write");
+  for (size_t at = 0; at < bytes.size();) {
+    const ssize_t n = ::write(fd, bytes.data() + at, bytes.size() - at);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const auto error = systemError(target, "write failed");
+      ::close(fd);
+      std::filesystem::remove(tmp);
+      throw error;
+    }
+    at += size_t(n);
+  }
+  if (::fsync(fd) != 0 || ::close(fd) != 0) {
+    const auto error = systemError(target, "write failed");
+    std::filesystem::remove(tmp);
+    throw error;
+  }
+}
+
 }  // namespace
 
 void checkImageWritable(const std::string& path) {
@@ -26,6 +59,13 @@ void checkImageWritable(const std::string& path) {
   const auto dir = std::filesystem::path(path).parent_path();
   if (!dir.empty() && !std::filesystem::is_directory(dir))
     throw std::runtime_error(path + ": folder '" + dir.string() + "' does not exist");
+  // The temporary file writeImage() will write, created and removed: the folder's
+  // permissions, a read-only or pseudo file system, all answered before any work.
+  const auto probe = temporaryBeside(path);
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd < 0) throw systemError(path, "cannot write in its folder");
+  ::close(fd);
+  std::filesystem::remove(probe);
 }
 
 void writeImage(const std::string& path, const Image& image, const glm::dvec3& background,
@@ -48,6 +88,10 @@ void writeImage(const std::string& path, const Image& image, const glm::dvec3& b
   OIIO::ImageSpec spec(image.width, image.height, channels,
                        isFloatFormat(path) ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8);
   if (alpha) spec.alpha_channel = 3;  // premultiplied, as OIIO assumes by default
+  // Encoded in memory where the format allows, and written by writeFileBytes(): OIIO's PNG
+  // writer does not report a failed write (a full disk left a truncated file behind).
+  OIIO::Filesystem::IOVecOutput memory;
+  const bool inMemory = out->supports("ioproxy") && out->set_ioproxy(&memory);
   if (!out->open(tmp.string(), spec))
     throw std::runtime_error(path + ": cannot write: " + out->geterror());
   const bool ok = out->write_image(OIIO::TypeDesc::FLOAT, pixels.data());
@@ -57,6 +101,7 @@ void writeImage(const std::string& path, const Image& image, const glm::dvec3& b
     std::filesystem::remove(tmp, ec);
     throw std::runtime_error(path + ": write failed: " + out->geterror());
   }
+  if (inMemory) writeFileBytes(tmp, memory.buffer(), path);
   commitTemporary(tmp, target);
 }
 
