@@ -3,11 +3,17 @@
 #include "parallel/mpi_comm.h"
 
 #include <mpi.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
+#include <condition_variable>
+#include <fstream>
 #include <limits>
+#include <mutex>
 #include <numeric>
 #include <stdexcept>
+#include <thread>
 
 #include "render/image_composite.h"
 
@@ -49,7 +55,49 @@ void overOperation(void* in, void* inout, int* len, MPI_Datatype*) {
   compositeOverPixels(static_cast<const float*>(in), static_cast<float*>(inout), size_t(*len));
 }
 
+// Whether process `pid` has ended: gone, or a zombie that mpirun has not reaped yet.
+bool processEnded(int pid) {
+  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+  std::string text;
+  if (!std::getline(stat, text)) return true;
+  const size_t paren = text.rfind(')');
+  return paren == std::string::npos || paren + 2 >= text.size() || text[paren + 2] == 'Z' ||
+         text[paren + 2] == 'X';
+}
+
 }  // namespace
+
+struct Session::Watchdog {
+  std::vector<int> ranks, pids;  ///< the ranks on this machine and their processes
+  int self = 0;
+  std::mutex mutex;
+  std::condition_variable wake;
+  bool stopping = false;
+  std::thread thread;
+
+  void watch() {
+    std::unique_lock<std::mutex> lock(mutex);
+    while (!wake.wait_for(lock, std::chrono::milliseconds(100), [this] { return stopping; })) {
+      for (size_t i = 0; i < ranks.size(); ++i)
+        if (ranks[i] != self && processEnded(pids[i])) lost(i);
+    }
+  }
+
+  // The lowest rank here still alive says which one was lost; every rank here leaves now
+  // (_exit: MPI_Finalize would wait for the lost rank).
+  [[noreturn]] void lost(size_t which) {
+    int speaker = self;
+    for (size_t i = 0; i < ranks.size(); ++i)
+      if (!processEnded(pids[i])) speaker = std::min(speaker, ranks[i]);
+    if (speaker == self) {
+      const std::string line = "tetrender-mpi: rank " + std::to_string(ranks[which]) +
+                               ": lost (process " + std::to_string(pids[which]) +
+                               " ended while the job ran)\n";
+      [[maybe_unused]] const ssize_t n = ::write(2, line.data(), line.size());
+    }
+    ::_exit(1);
+  }
+};
 
 Session::Session(int& argc, char**& argv) {
   MPI_Init(&argc, &argv);
@@ -58,10 +106,27 @@ Session::Session(int& argc, char**& argv) {
   MPI_Comm local;
   MPI_Comm_split_type(MPI_COMM_WORLD, MPI_COMM_TYPE_SHARED, m_rank, MPI_INFO_NULL, &local);
   MPI_Comm_size(local, &m_localSize);
+  m_watchdog = std::make_unique<Watchdog>();
+  m_watchdog->self = m_rank;
+  m_watchdog->ranks.resize(size_t(m_localSize));
+  m_watchdog->pids.resize(size_t(m_localSize));
+  int pid = int(::getpid());
+  MPI_Allgather(&m_rank, 1, MPI_INT, m_watchdog->ranks.data(), 1, MPI_INT, local);
+  MPI_Allgather(&pid, 1, MPI_INT, m_watchdog->pids.data(), 1, MPI_INT, local);
   MPI_Comm_free(&local);
+  m_watchdog->thread = std::thread([w = m_watchdog.get()] { w->watch(); });
 }
 
-Session::~Session() { MPI_Finalize(); }
+Session::~Session() {
+  // Stopped before MPI_Finalize: a rank that has finished and exited is not lost.
+  {
+    std::lock_guard<std::mutex> lock(m_watchdog->mutex);
+    m_watchdog->stopping = true;
+  }
+  m_watchdog->wake.notify_all();
+  m_watchdog->thread.join();
+  MPI_Finalize();
+}
 
 void agreeOnErrors(const std::string& error) {
   const int size = worldSize(), rank = worldRank();

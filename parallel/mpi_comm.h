@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <glm/glm.hpp>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -15,6 +16,13 @@ namespace tet::mpi {
 /// The MPI library's lifetime for this process: MPI_Init in the constructor,
 /// MPI_Finalize in the destructor. The only code of tetrender that includes <mpi.h> is
 /// parallel/mpi_comm.cpp; everything here works on MPI_COMM_WORLD.
+///
+/// In between, a watchdog thread looks every 100 ms at the other ranks on this machine
+/// (their process ids, exchanged at the start): when one has died (killed, crashed), the
+/// lowest surviving rank here prints one line naming it, "tetrender-mpi: rank R: lost
+/// (process P ended while the job ran)", and every rank here exits with status 1 at once,
+/// rather than wait in a collective call for a rank that is gone. Ranks on other machines
+/// are not watched; mpirun stops the job when one of them dies.
 class Session {
  public:
   Session(int& argc, char**& argv);
@@ -28,9 +36,11 @@ class Session {
   int localSize() const { return m_localSize; }
 
  private:
+  struct Watchdog;
   int m_rank = 0;
   int m_size = 1;
   int m_localSize = 1;
+  std::unique_ptr<Watchdog> m_watchdog;
 };
 
 /// Collective: every rank says whether its last phase failed (`error` non-empty). When any

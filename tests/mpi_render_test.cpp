@@ -3,19 +3,24 @@
 // loopback only; see tests/CMakeLists.txt): N = 1 … 4 processes render the same image as
 // one `tetrender render` process, within 1e-4 per channel (exact integrator, no early
 // termination); a .pvtu read in parallel renders as the file it came from; a rank that
-// cannot read its piece stops every rank with one message.
+// cannot read its piece, a rank killed while rendering, an output on a full or read-only
+// file system stop every rank with one message.
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
+#include <thread>
 
 #include "io/image_io.h"
 
@@ -25,6 +30,12 @@ namespace {
 namespace fs = std::filesystem;
 
 const std::string kMeshes = TET_MESHES_DIR;
+
+// `mpirun -n N tetrender-mpi render ARGS`.
+std::string mpiCommand(int n, const std::string& args) {
+  return std::string(TET_MPIEXEC) + " -q --oversubscribe -n " + std::to_string(n) + " " +
+         TET_MPI_BINARY + " render " + args;
+}
 
 class MpiRender : public ::testing::Test {
  protected:
@@ -58,8 +69,15 @@ class MpiRender : public ::testing::Test {
   }
   // N processes: `mpirun -n N tetrender-mpi render ARGS --alpha --out NAME`.
   int runMpi(int n, const std::string& args, const std::string& name) {
-    return shell(std::string(TET_MPIEXEC) + " -q --oversubscribe -n " + std::to_string(n) + " " +
-                 TET_MPI_BINARY + " render " + args + " --alpha --quiet --out " + path(name));
+    return shell(mpiCommand(n, args + " --alpha --quiet --out " + path(name)));
+  }
+  // The lines of stderr that tetrender-mpi wrote (not its progress lines).
+  std::vector<std::string> errorLines() const {
+    std::vector<std::string> lines;
+    std::istringstream in(m_err);
+    for (std::string line; std::getline(in, line);)
+      if (line.rfind("tetrender-mpi: ", 0) == 0) lines.push_back(line);
+    return lines;
   }
   Image renderMpi(int n, const std::string& args, const std::string& name) {
     const int rc = runMpi(n, args, name);
@@ -161,6 +179,159 @@ TEST_F(MpiRender, ARankThatCannotReadItsPieceStopsEveryRankWithOneMessage) {
   EXPECT_NE(m_err.find("tetrender-mpi: rank 1: "), std::string::npos) << m_err;
   EXPECT_NE(m_err.find("fin_1.vtu"), std::string::npos) << m_err;
   EXPECT_EQ(std::count(m_err.begin(), m_err.end(), '\n'), 1) << m_err;
+}
+
+using Clock = std::chrono::steady_clock;
+
+// The process of rank `rank` of the job mpirun `parent` started: its child whose
+// environment holds OMPI_COMM_WORLD_RANK=rank; -1 if there is none.
+pid_t rankProcess(pid_t parent, int rank) {
+  const std::string want = "OMPI_COMM_WORLD_RANK=" + std::to_string(rank);
+  for (const auto& entry : fs::directory_iterator("/proc")) {
+    const std::string name = entry.path().filename();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream stat(entry.path() / "stat");
+    std::string text;
+    std::getline(stat, text);
+    const size_t paren = text.rfind(')');
+    if (paren == std::string::npos) continue;
+    std::istringstream fields(text.substr(paren + 2));
+    char state;
+    pid_t ppid = 0;
+    fields >> state >> ppid;
+    if (ppid != parent) continue;
+    std::ifstream environ(entry.path() / "environ");
+    for (std::string var; std::getline(environ, var, '\0');)
+      if (var == want) return pid_t(std::stol(name));
+  }
+  return -1;
+}
+
+// Waits for `pid` until `deadline`; its exit status, or -1 (then it is killed) on timeout.
+int waitUntil(pid_t pid, Clock::time_point deadline) {
+  int status = 0;
+  while (::waitpid(pid, &status, WNOHANG) == 0) {
+    if (Clock::now() > deadline) {
+      ::kill(pid, SIGKILL);
+      ::waitpid(pid, &status, 0);
+      return -1;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+// Kills rank `victim` of 3 with SIGKILL once rank 0 reports tracing (its progress lines),
+// and expects every rank to stop within 30 s with one line naming the lost rank.
+void killRankWhileRendering(int victim, const std::string& out) {
+  const std::string command =
+      mpiCommand(3, kMeshes + "/bluntfin.vts --field Density --size 512x512 "
+                                         "--integrator samples --samples 32 --termination 0 "
+                                         "--out " + out) +
+      " 2>" + out + ".err";
+  const pid_t mpirun = ::fork();
+  if (mpirun == 0) {
+    ::execl("/bin/sh", "sh", "-c", ("exec " + command).c_str(), nullptr);
+    ::_exit(127);
+  }
+  const auto started = Clock::now();
+  std::string err;
+  int early = 0;
+  while (err.find("tracing") == std::string::npos && ::waitpid(mpirun, &early, WNOHANG) == 0 &&
+         Clock::now() - started < std::chrono::minutes(2)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    std::ifstream in(out + ".err");
+    err.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  const pid_t pid = rankProcess(mpirun, victim);
+  if (pid <= 0) waitUntil(mpirun, Clock::now());
+  ASSERT_GT(pid, 0) << "no process for rank " << victim << " while tracing; stderr: " << err;
+  ASSERT_EQ(::kill(pid, SIGKILL), 0);
+  const auto killed = Clock::now();
+  const int status = waitUntil(mpirun, killed + std::chrono::seconds(30));
+  const double seconds = std::chrono::duration<double>(Clock::now() - killed).count();
+  std::printf("rank %d of 3 killed while tracing: mpirun exited with %d after %.2f s\n", victim,
+              status, seconds);
+  EXPECT_NE(status, -1) << "the job was still running 30 s after rank " << victim << " died";
+  EXPECT_NE(status, 0);
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST_F(MpiRender, RankKilledWhileRenderingStopsEveryRankWithOneLine) {
+  for (int victim : {1, 0}) {
+    killRankWhileRendering(victim, path("never.png"));
+    m_err = slurp(path("never.png.err"));
+    const auto lines = errorLines();
+    ASSERT_EQ(lines.size(), 1u) << m_err;
+    EXPECT_EQ(lines[0].rfind("tetrender-mpi: rank " + std::to_string(victim) + ": lost (process ", 0),
+              0u)
+        << lines[0];
+  }
+}
+
+TEST_F(MpiRender, AMissingPieceOnOneRankStopsEveryRankWithOneMessage) {
+  ASSERT_EQ(shell(std::string(TET_BINARY) + " partition " + kMeshes +
+                  "/bluntfin.vts --field Density --pieces 3 --quiet --out " + path("fin.pvtu")),
+            0)
+      << m_err;
+  fs::remove(m_dir / "fin" / "fin_2.vtu");  // read by rank 2 of 3 only
+  const auto start = Clock::now();
+  EXPECT_NE(runMpi(3, path("fin.pvtu") + kExact, "never.png"), 0);
+  EXPECT_LT(std::chrono::duration<double>(Clock::now() - start).count(), 30.0);
+  const auto lines = errorLines();
+  ASSERT_EQ(lines.size(), 1u) << m_err;
+  EXPECT_EQ(lines[0].rfind("tetrender-mpi: rank 2: ", 0), 0u) << lines[0];
+  EXPECT_NE(lines[0].find("fin_2.vtu"), std::string::npos) << lines[0];
+  EXPECT_FALSE(fs::exists(path("never.png")));
+}
+
+TEST_F(MpiRender, OutputOnDevFullIsOneLineAndNothingWritten) {
+  EXPECT_NE(shell(mpiCommand(2, " --size 32x32 --out /dev/full")), 0);
+  const auto lines = errorLines();
+  ASSERT_EQ(lines.size(), 1u) << m_err;
+  EXPECT_EQ(lines[0], "tetrender-mpi: rank 0: /dev/full: no image writer for this file extension");
+}
+
+// A small tmpfs mounted on a folder of the test, in a mount namespace of its own (unshare
+// -m, so nothing outside sees it): a real full or read-only file system for --out.
+class MpiOutputFileSystem : public MpiRender {
+ protected:
+  void SetUp() override {
+    MpiRender::SetUp();
+    if (std::system("unshare -m true >/dev/null 2>&1") != 0)
+      GTEST_SKIP() << "mounting a tmpfs needs a mount namespace (unshare -m): not permitted here";
+    fs::create_directories(m_dir / "disk");
+  }
+  // mpirun on 2 ranks writing disk/NAME with the tmpfs mounted `-o OPTIONS` on disk/; stdout
+  // gets "left: " and the files the folder holds afterwards.
+  int runOnTmpfs(const std::string& options, const std::string& name) {
+    const std::string disk = path("disk");
+    return shell("unshare -m sh -c 'mount -t tmpfs -o " + options + " tmpfs " + disk + " && " +
+                 mpiCommand(2, " --size 256x256 --quiet --out " + disk + "/" + name) +
+                 "; rc=$?; echo left: $(ls -A " + disk + "); exit $rc'");
+  }
+};
+
+TEST_F(MpiOutputFileSystem, FullDiskIsOneLineAndNoPartialImage) {
+  for (const char* name : {"x.png", "x.exr"}) {
+    EXPECT_NE(runOnTmpfs("size=16k", name), 0) << name;
+    const auto lines = errorLines();
+    ASSERT_EQ(lines.size(), 1u) << m_err;
+    EXPECT_NE(lines[0].find(std::string("/disk/") + name + ": write failed: No space left on device"),
+              std::string::npos)
+        << lines[0];
+    EXPECT_EQ(m_out, "left:\n") << "a partial image is left behind";
+  }
+}
+
+TEST_F(MpiOutputFileSystem, ReadOnlyFolderIsOneLineBeforeAnyWork) {
+  EXPECT_NE(runOnTmpfs("ro,size=16k", "x.png"), 0);
+  const auto lines = errorLines();
+  ASSERT_EQ(lines.size(), 1u) << m_err;
+  EXPECT_NE(lines[0].find("/disk/x.png: cannot write in its folder: Read-only file system"),
+            std::string::npos)
+      << lines[0];
+  EXPECT_EQ(m_out, "left:\n");
 }
 
 TEST_F(MpiRender, BadOptionStopsEveryRankWithOneMessage) {
