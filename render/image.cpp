@@ -1,8 +1,10 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 #include "render/image.h"
 
+#include <sys/resource.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -21,9 +23,7 @@ std::string humanBytes(uint64_t bytes) {
   return text;
 }
 
-}  // namespace
-
-std::optional<uint64_t> availableMemoryBytes() {
+std::optional<uint64_t> systemMemoryAvailable() {
   std::ifstream meminfo("/proc/meminfo");
   std::string key;
   uint64_t kib = 0;
@@ -33,6 +33,28 @@ std::optional<uint64_t> availableMemoryBytes() {
   const long pages = ::sysconf(_SC_AVPHYS_PAGES), pageSize = ::sysconf(_SC_PAGESIZE);
   if (pages > 0 && pageSize > 0) return uint64_t(pages) * uint64_t(pageSize);
   return std::nullopt;
+}
+
+// Under an address-space limit (ulimit -v, prlimit --as) an allocation fails once the
+// process's mappings reach it, whatever the system has free: the limit less VmSize.
+std::optional<uint64_t> addressSpaceLeft() {
+  rlimit limit{};
+  if (::getrlimit(RLIMIT_AS, &limit) != 0 || limit.rlim_cur == RLIM_INFINITY) return std::nullopt;
+  std::ifstream status("/proc/self/status");
+  for (std::string line; std::getline(status, line);)
+    if (line.rfind("VmSize:", 0) == 0) {
+      const uint64_t mapped = std::stoull(line.substr(7)) * 1024;
+      return limit.rlim_cur > mapped ? uint64_t(limit.rlim_cur) - mapped : 0;
+    }
+  return std::nullopt;
+}
+
+}  // namespace
+
+std::optional<uint64_t> availableMemoryBytes() {
+  const auto system = systemMemoryAvailable(), space = addressSpaceLeft();
+  if (system && space) return std::min(*system, *space);
+  return system ? system : space;
 }
 
 void requireMemory(uint64_t bytes, const std::string& what) {

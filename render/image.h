@@ -12,8 +12,10 @@ namespace tet {
 /// Bytes one pixel of an Image holds: C.r, C.g, C.b and A as floats.
 inline constexpr uint64_t kImageBytesPerPixel = 4 * sizeof(float);
 
-/// Memory the system can still give this process, in bytes: MemAvailable of /proc/meminfo,
-/// or else the free physical pages (sysconf); nullopt when neither is known.
+/// Memory the system can still give this process, in bytes: MemAvailable of /proc/meminfo
+/// (or else the free physical pages, sysconf), and under an address-space limit (RLIMIT_AS:
+/// ulimit -v, prlimit --as) no more than the limit less what the process has mapped;
+/// nullopt when nothing is known.
 std::optional<uint64_t> availableMemoryBytes();
 
 /// Throws std::runtime_error, one line naming `what`, the bytes needed and the bytes
