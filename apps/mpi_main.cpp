@@ -161,6 +161,7 @@ int renderMpi(const mpi::Session& session, const std::vector<std::string>& words
       partial = Image(camera.width(), camera.height());
       return;
     }
+    checkMeshMemory(scene.mesh, "the region of " + label);
     const auto source =
         makeSegmentSource(scene.backend, scene.mesh, camera, scene.tf, scene.source);
     const Integrator integrator = makeIntegrator(scene.integrator, scene.tf);

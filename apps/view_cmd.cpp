@@ -223,6 +223,7 @@ class ViewServer {
         m_readerArgs(std::move(readerArgs)),
         m_meshPath(std::move(meshPath)),
         m_token(randomToken()) {
+    checkMeshMemory(m_scene.mesh, m_scene.meshLabel);  // refused at the start, not mid-session
     try {
       m_walkMesh = std::make_shared<const WalkMesh>(m_scene.mesh);
       m_scene.source.walkMesh = m_walkMesh;

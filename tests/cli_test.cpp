@@ -38,9 +38,10 @@ class CliTest : public ::testing::Test {
     std::ofstream(path(name), std::ios::binary) << text;
   }
 
-  RunResult run(const std::string& args) const {
-    const std::string cmd = "cd '" + m_dir.string() + "' && '" TET_BINARY "' " + args + " >'" +
-                            path("stdout.txt") + "' 2>'" + path("stderr.txt") + "'";
+  // `prefix` goes before the command in the same shell (e.g. "ulimit -v N && ").
+  RunResult run(const std::string& args, const std::string& prefix = "") const {
+    const std::string cmd = "cd '" + m_dir.string() + "' && " + prefix + "'" TET_BINARY "' " +
+                            args + " >'" + path("stdout.txt") + "' 2>'" + path("stderr.txt") + "'";
     const int status = std::system(cmd.c_str());
     RunResult r;
     r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -156,6 +157,34 @@ TEST_F(CliTest, ImageTooLargeForMemoryIsRefusedUpFront) {
   EXPECT_NE(compare.exitCode, 0);
   EXPECT_NE(compare.err.find("65536x65536"), std::string::npos) << compare.err;
   EXPECT_EQ(std::count(compare.err.begin(), compare.err.end(), '\n'), 1) << compare.err;
+}
+
+// A 128³ volume: 10,241,915 tets whose render structures need 1.4 GB (kStructureBytesPerTet),
+// under an address-space limit of 1.4 GB (ulimit -v, a real limit: every mapping counts)
+// that the mesh itself (about 300 MB) fits in. Refused after reading and before any
+// structure is built, by render and, at its start, by view; not a bad_alloc, not a crash.
+TEST_F(CliTest, MeshTooLargeForMemoryIsRefusedUpFront) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "ASan maps terabytes of shadow memory: no address-space limit can be set "
+                  "under it (the release build runs this test)";
+#endif
+  std::string volume(size_t(128) * 128 * 128, '\0');
+  for (size_t i = 0; i < volume.size(); ++i) volume[i] = char(i * 7 % 251);
+  write("big_128x128x128_uint8.raw", volume);
+  const std::string limit = "ulimit -v 1400000 && ";
+  for (const char* command : {"render big_128x128x128_uint8.raw --size 16x16 --out out.png",
+                              "view big_128x128x128_uint8.raw --port 0"}) {
+    const RunResult r = run(command, limit);
+    EXPECT_NE(r.exitCode, 0) << command;
+    EXPECT_NE(r.err.find("big_128x128x128_uint8.raw (10241915 tets, 2097152 vertices; 128 "
+                         "bytes a tet and 32 a vertex for its render structures) needs "
+                         "1378073984 bytes (1.4 GB) but only "),
+              std::string::npos)
+        << command << ": " << r.err;
+    EXPECT_EQ(r.err.find("bad_alloc"), std::string::npos) << r.err;
+    EXPECT_EQ(r.out.find("http://"), std::string::npos) << "the viewer started: " << r.out;
+  }
+  EXPECT_FALSE(fs::exists(path("out.png")));
 }
 
 // stderr is a file here, not a terminal: progress comes as plain lines, one per tenth at

@@ -334,6 +334,35 @@ TEST_F(MpiOutputFileSystem, ReadOnlyFolderIsOneLineBeforeAnyWork) {
   EXPECT_EQ(m_out, "left:\n");
 }
 
+// Rank 1 of 2 under an address-space limit of 1.3 GB (ulimit -v): its region of a 128³
+// volume, 5,258,054 tets, fits, but its render structures (708 MB) do not; every rank stops
+// with one line from rank 1's check, before any structure is built.
+TEST_F(MpiRender, ARegionTooLargeForOneRanksMemoryStopsEveryRankWithOneLine) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "ASan maps terabytes of shadow memory: no address-space limit can be set "
+                  "under it (the release build runs this test)";
+#endif
+  std::string volume(size_t(128) * 128 * 128, '\0');
+  for (size_t i = 0; i < volume.size(); ++i) volume[i] = char(i * 7 % 251);
+  std::ofstream(path("big_128x128x128_uint8.raw"), std::ios::binary) << volume;
+  const std::string args = std::string(TET_MPI_BINARY) + " render " +
+                           path("big_128x128x128_uint8.raw") + " --size 16x16 --quiet --out " +
+                           path("never.png");
+  EXPECT_NE(shell(std::string(TET_MPIEXEC) + " -q --oversubscribe -n 1 " + args +
+                  " : -n 1 sh -c 'ulimit -v 1300000 && exec " + args + "'"),
+            0);
+  const auto lines = errorLines();
+  ASSERT_EQ(lines.size(), 1u) << m_err;
+  EXPECT_EQ(lines[0].rfind("tetrender-mpi: rank 1: the region of " +
+                               path("big_128x128x128_uint8.raw") +
+                               " (5258054 tets, 1097472 vertices; 128 bytes a tet and 32 a vertex "
+                               "for its render structures) needs 708150016 bytes",
+                           0),
+            0u)
+      << lines[0];
+  EXPECT_FALSE(fs::exists(path("never.png")));
+}
+
 TEST_F(MpiRender, BadOptionStopsEveryRankWithOneMessage) {
   const int rc = runMpi(2, " --backend nonsense --size 32x32", "never.png");
   EXPECT_NE(rc, 0);

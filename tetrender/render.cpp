@@ -16,6 +16,7 @@ RenderResult renderScene(const Scene& scene, const TetMesh& mesh,
   result.threads = limit.threads();
   const auto start = std::chrono::steady_clock::now();
   const Camera camera(scene.camera);
+  checkMeshMemory(mesh, scene.meshLabel);
   const auto source = makeSegmentSource(scene.backend, mesh, camera, scene.tf, scene.source);
   const Integrator integrator = makeIntegrator(scene.integrator, scene.tf);
   result.prepareSeconds =

@@ -68,6 +68,15 @@ void checkImageSize(int width, int height) {
   }
 }
 
+void checkMeshMemory(const TetMesh& mesh, const std::string& label) {
+  const uint64_t tets = mesh.tetCount(), vertices = mesh.vertexCount();
+  requireMemory(tets * kStructureBytesPerTet + vertices * kStructureBytesPerVertex,
+                label + " (" + std::to_string(tets) + " tets, " + std::to_string(vertices) +
+                    " vertices; " + std::to_string(kStructureBytesPerTet) + " bytes a tet and " +
+                    std::to_string(kStructureBytesPerVertex) +
+                    " a vertex for its render structures)");
+}
+
 void validateSceneSpec(const SceneSpec& spec) {
   checkImageSize(spec.width, spec.height);
   if (!(spec.fovDeg > 0.0 && spec.fovDeg < 180.0))

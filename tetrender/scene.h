@@ -78,6 +78,17 @@ inline constexpr uint64_t kRenderBytesPerPixel = 3 * kImageBytesPerPixel;
 /// available, before any work (OptionError "size").
 void checkImageSize(int width, int height);
 
+/// Memory the backends' per-mesh structures (face neighbours, the walk's records and
+/// vertices, culling flags, bounding volume hierarchies) take at most beyond the mesh
+/// itself: measured on the default scene without culling (bvh 112 bytes a tet, walk 67,
+/// projection under 25), rounded up.
+inline constexpr uint64_t kStructureBytesPerTet = 128;
+inline constexpr uint64_t kStructureBytesPerVertex = 32;
+
+/// Refuses a mesh whose render structures cannot fit in the memory available, before any
+/// of them is built: std::runtime_error, one line naming `label`, its size and the bytes.
+void checkMeshMemory(const TetMesh& mesh, const std::string& label);
+
 /// Checks the settings of `spec` that need no mesh (sizes, counts, ranges). Throws
 /// OptionError naming the setting (the keys of docs/conventions.md §8's scene file).
 void validateSceneSpec(const SceneSpec& spec);
