@@ -83,8 +83,9 @@ struct Session::Watchdog {
     }
   }
 
-  // The lowest rank here still alive says which one was lost; every rank here leaves now
-  // (_exit: MPI_Finalize would wait for the lost rank).
+  // The lowest rank here still alive says which one was lost, and stays half a second, so that
+  // the others (they look every 100 ms) see it alive and keep silent; every rank here leaves
+  // with status 1 (_exit: MPI_Finalize would wait for the lost rank).
   [[noreturn]] void lost(size_t which) {
     int speaker = self;
     for (size_t i = 0; i < ranks.size(); ++i)
@@ -94,6 +95,7 @@ struct Session::Watchdog {
                                ": lost (process " + std::to_string(pids[which]) +
                                " ended while the job ran)\n";
       [[maybe_unused]] const ssize_t n = ::write(2, line.data(), line.size());
+      std::this_thread::sleep_for(std::chrono::milliseconds(500));
     }
     ::_exit(1);
   }
