@@ -6,6 +6,7 @@
 // idle sockets can keep the workers from the clients that have asked something.
 #include "apps/http_server.h"
 
+#include <fcntl.h>
 #include <httplib.h>
 #include <netdb.h>
 #include <poll.h>
@@ -142,7 +143,9 @@ class LobbyServer : public httplib::Server {
  public:
   LobbyServer() {
     new_task_queue = [] { return new Immediately; };
-    if (::pipe(m_wake) != 0) throw std::runtime_error("cannot create the HTTP server's pipe");
+    // Non-blocking: when the pipe is full, the lobby is awake already.
+    if (::pipe2(m_wake, O_NONBLOCK | O_CLOEXEC) != 0)
+      throw std::runtime_error("cannot create the HTTP server's pipe");
     m_threads.emplace_back([this] { lobby(); });
     for (size_t i = 0; i < kWorkers; ++i) m_threads.emplace_back([this] { work(); });
   }
