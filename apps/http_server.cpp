@@ -163,6 +163,10 @@ class LobbyServer : public httplib::Server {
     ::close(m_wake[1]);
   }
 
+  /// httplib listens with a backlog of 5: a burst of connections beyond it waits for the
+  /// client's SYN to be sent again, a second later. listen() again sets the kernel's limit.
+  void widenBacklog() { ::listen(svr_sock_, SOMAXCONN); }
+
  private:
   bool process_and_close_socket(socket_t sock) override {
     Connection c;
@@ -333,6 +337,7 @@ int HttpServer::bind(const std::string& address, int port) {
   if (bound <= 0)
     throw std::runtime_error("cannot listen on " + address + ":" + std::to_string(port) +
                              " (address not local, or port in use)");
+  server.widenBacklog();
   return bound;
 }
 

@@ -302,10 +302,15 @@ void runClient(const Viewer& viewer, int id, Tally& tally) {
   }
 }
 
-/// Keeps kSilent connections open that never send a byte, reopening those the viewer drops.
-void holdSilent(int port, const std::atomic<bool>& done, std::atomic<int>& reopened) {
+/// Keeps kSilent connections open that never send a byte, reopening those the viewer drops;
+/// `opened` counts the first kSilent that connected.
+void holdSilent(int port, const std::atomic<bool>& done, std::atomic<int>& opened,
+                std::atomic<int>& reopened) {
   std::vector<int> fds;
-  for (int i = 0; i < kSilent; ++i) fds.push_back(connectTo(port));
+  for (int i = 0; i < kSilent; ++i) {
+    fds.push_back(connectTo(port));
+    if (fds.back() >= 0) ++opened;
+  }
   while (!done) {
     std::vector<pollfd> polls;
     for (int fd : fds) polls.push_back({fd, POLLIN, 0});
@@ -365,10 +370,13 @@ TEST(ViewerLoad, ManyClientsSilentAndSlowConnectionsAreAllAnsweredInTime) {
   });
   // The 64 held open for the whole run.
   std::atomic<bool> done{false};
-  std::atomic<int> reopened{0};
+  std::atomic<int> opened{0}, reopened{0};
   Tally tally;
-  std::thread silent(holdSilent, viewer.port(), std::cref(done), std::ref(reopened));
-  std::this_thread::sleep_for(milliseconds(200));
+  std::thread silent(holdSilent, viewer.port(), std::cref(done), std::ref(opened),
+                     std::ref(reopened));
+  for (const auto start = Clock::now(); opened < kSilent && Clock::now() - start < kDeadline;)
+    std::this_thread::sleep_for(milliseconds(10));
+  EXPECT_EQ(opened, kSilent) << "silent connections that could connect";
 
   // /api/info every 200 ms, and the server's threads and memory.
   double slowestInfo = 0.0;
