@@ -80,8 +80,8 @@ void checkImageSize(int width, int height);
 
 /// Memory the backends' per-mesh structures (face neighbours, the walk's records and
 /// vertices, culling flags, bounding volume hierarchies) take at most beyond the mesh
-/// itself: measured on the default scene without culling (bvh 112 bytes a tet, walk 67,
-/// projection under 25), rounded up.
+/// itself: measured on the default scene without culling at commit e4d78ab (bvh 112 bytes
+/// a tet, walk 67, projection under 25), rounded up.
 inline constexpr uint64_t kStructureBytesPerTet = 128;
 inline constexpr uint64_t kStructureBytesPerVertex = 32;
 
