@@ -161,7 +161,8 @@ add_test(NAME viewer_browser
     --size 256x256 --frames 5)
 set_tests_properties(viewer_browser PROPERTIES TIMEOUT 600 LABELS browser)
 # The viewer under load (issue 20): the real `tetrender view` on 127.0.0.1 with many clients,
-# silent and byte-at-a-time connections; one ctest entry (one scenario), label "viewer".
+# silent and byte-at-a-time connections, and a frame refused (503) under an address-space
+# limit; one ctest entry for both (each starts its own viewer), label "viewer".
 # The server's RSS must stay under its start + 4 large frames + a slack: 64 MB, or in a
 # sanitizer build 256 MB with ASan's quarantine of freed blocks cut from 256 MB to 16 MB (its
 # other options those of the sanitize test preset), since ASan's allocator also keeps

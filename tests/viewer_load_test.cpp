@@ -13,6 +13,7 @@
 #include <netinet/in.h>
 #include <poll.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -88,6 +89,7 @@ class Viewer {
     ::waitpid(m_pid, &status, 0);
     return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   }
+  pid_t pid() const { return m_pid; }
   const std::string& url() const { return m_url; }
   int port() const { return m_port; }
   const std::string& token() const { return m_token; }
@@ -433,6 +435,31 @@ TEST(ViewerLoad, ManyClientsSilentAndSlowConnectionsAreAllAnsweredInTime) {
   EXPECT_GT(tally.statuses[409], 0) << "no newer frame cancelled an older one";
   EXPECT_TRUE(loneClosed) << "a connection that sent nothing was still open after "
                           << loneSeconds << " s";
+  EXPECT_EQ(viewer.stop(), 0);
+}
+
+// The running viewer's address space limited (prlimit(2), as `prlimit --pid P --as=N`) to
+// what it has mapped + 256 MB: a 4096x4096 frame (64 bytes a pixel, 1 GB) is then refused
+// with 503 and the bytes it needs, while a small frame is still drawn.
+TEST(ViewerLoad, FrameTooLargeForMemoryIs503WithTheBytes) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "ASan maps terabytes of shadow memory: no address-space limit can be set "
+                  "under it (the release build runs this test)";
+#endif
+  Viewer viewer({TET_BINARY, "view", std::string(TET_MESHES_DIR) + "/star.off", "--size",
+                 "64x64", "--threads", "2", "--port", "0"});
+  ASSERT_GT(viewer.port(), 0) << "no URL from tetrender view: '" << viewer.url() << "'";
+  Connection c(viewer.port());
+  const std::string frame = "/api/render?token=" + viewer.token() + "&client=big&size=";
+  ASSERT_EQ(c.get(frame + "64x64").status, 200);
+  const rlim_t mapped = rlim_t(viewer.status("VmSize")) * 1024;
+  const rlimit limit{mapped + (rlim_t(256) << 20), mapped + (rlim_t(256) << 20)};
+  ASSERT_EQ(::prlimit(viewer.pid(), RLIMIT_AS, &limit, nullptr), 0);
+  const Reply big = c.get(frame + "4096x4096");
+  EXPECT_EQ(big.status, 503) << big.body;
+  EXPECT_EQ(big.body.rfind("frame 4096x4096 needs 1073741824 bytes (1.1 GB) but only ", 0), 0u)
+      << big.body;
+  EXPECT_EQ(c.get(frame + "64x64").status, 200);
   EXPECT_EQ(viewer.stop(), 0);
 }
 
