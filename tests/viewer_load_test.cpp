@@ -7,7 +7,8 @@
 // client that sends its requests a byte at a time, and a watcher that asks /api/info every
 // 200 ms and reads the server's /proc/PID/status. Then a burst of large frames from more
 // clients than the viewer renders at once. Every request must be answered within
-// kDeadline with 200, 400, 403, 409 or 503 (the last four with a one-line reason).
+// kDeadline with 200, 400, 403, 409 or 503 (the last four with a one-line reason). And a
+// frame too large for the viewer's memory (its address space lowered) is a 503 with bytes.
 #include <arpa/inet.h>
 #include <gtest/gtest.h>
 #include <netinet/in.h>
