@@ -1,8 +1,7 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 #include "io/image_io.h"
 
-#include <OpenImageIO/filesystem.h>
-#include <OpenImageIO/imageio.h>
+#include <dlfcn.h>
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -10,9 +9,13 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
+#include <memory>
+#include <mutex>
 #include <stdexcept>
+#include <vector>
 
 #include "io/atomic_file.h"
+#include "io/image_plugin.h"
 
 namespace tet {
 namespace {
@@ -29,12 +32,12 @@ std::runtime_error systemError(const std::string& path, const std::string& what)
 
 /// Writes `bytes` to a new file `tmp`, every write and the final flush to the disk checked
 /// (a full disk fails here, not silently later); removes `tmp` on failure.
-void writeFileBytes(const std::filesystem::path& tmp, const std::vector<unsigned char>& bytes,
+void writeFileBytes(const std::filesystem::path& tmp, const unsigned char* bytes, size_t size,
                     const std::string& target) {
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
   if (fd < 0) throw systemError(target, "cannot write");
-  for (size_t at = 0; at < bytes.size();) {
-    const ssize_t n = ::write(fd, bytes.data() + at, bytes.size() - at);
+  for (size_t at = 0; at < size;) {
+    const ssize_t n = ::write(fd, bytes + at, size - at);
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) {
       const auto error = systemError(target, "write failed");
@@ -51,11 +54,64 @@ void writeFileBytes(const std::filesystem::path& tmp, const std::vector<unsigned
   }
 }
 
+// The plugin's functions, opened once (io/image_plugin.h says why it is a plugin).
+struct Plugin {
+  decltype(&tet_image_can_write) canWrite = nullptr;
+  decltype(&tet_image_write) write = nullptr;
+  decltype(&tet_image_read) read = nullptr;
+  decltype(&tet_image_free) release = nullptr;
+};
+
+// Where the plugin may be: beside the library or program holding this code (installed:
+// <libdir>/tetrender/ next to libtetrender.so, or from <prefix>/bin), then the build tree's
+// and the configured install's own paths.
+std::vector<std::filesystem::path> pluginCandidates() {
+  std::vector<std::filesystem::path> out;
+  Dl_info info{};
+  if (dladdr(reinterpret_cast<void*>(&pluginCandidates), &info) && info.dli_fname) {
+    const std::filesystem::path here = std::filesystem::path(info.dli_fname).parent_path();
+    out.push_back(here / "tetrender" / TET_IMAGE_PLUGIN_NAME);
+    out.push_back(here / ".." / "lib" / "tetrender" / TET_IMAGE_PLUGIN_NAME);
+  }
+  out.emplace_back(TET_IMAGE_PLUGIN_BUILD_PATH);
+  out.emplace_back(TET_IMAGE_PLUGIN_INSTALL_PATH);
+  return out;
+}
+
+const Plugin& plugin() {
+  static Plugin loaded;
+  static std::string failure;
+  static std::once_flag once;
+  std::call_once(once, [] {
+    std::string tried;
+    for (const auto& path : pluginCandidates()) {
+      void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+      if (!handle) {
+        if (std::filesystem::exists(path)) tried += std::string(" ") + dlerror() + ";";
+        continue;
+      }
+      loaded.canWrite = reinterpret_cast<decltype(loaded.canWrite)>(dlsym(handle, "tet_image_can_write"));
+      loaded.write = reinterpret_cast<decltype(loaded.write)>(dlsym(handle, "tet_image_write"));
+      loaded.read = reinterpret_cast<decltype(loaded.read)>(dlsym(handle, "tet_image_read"));
+      loaded.release = reinterpret_cast<decltype(loaded.release)>(dlsym(handle, "tet_image_free"));
+      if (loaded.canWrite && loaded.write && loaded.read && loaded.release) return;
+      tried += " " + path.string() + " lacks the image functions;";
+      loaded = Plugin{};
+    }
+    failure = "image support (" + std::string(TET_IMAGE_PLUGIN_NAME) +
+              ", OpenImageIO) not found beside the program or in " + TET_IMAGE_PLUGIN_INSTALL_PATH +
+              tried;
+  });
+  if (!loaded.write) throw std::runtime_error(failure);
+  return loaded;
+}
+
 }  // namespace
 
 void checkImageWritable(const std::string& path) {
-  auto out = OIIO::ImageOutput::create(path);
-  if (!out) throw std::runtime_error(path + ": no image writer for this file extension");
+  char error[512];
+  if (plugin().canWrite(path.c_str(), error, sizeof error) != 0)
+    throw std::runtime_error(path + ": " + error);
   const auto dir = std::filesystem::path(path).parent_path();
   if (!dir.empty() && !std::filesystem::is_directory(dir))
     throw std::runtime_error(path + ": folder '" + dir.string() + "' does not exist");
@@ -80,43 +136,41 @@ void writeImage(const std::string& path, const Image& image, const glm::dvec3& b
   }
   for (float& v : pixels) v = std::clamp(v, 0.0f, 1.0f);
 
-  // Same folder, so the rename is atomic; keep the extension, OIIO picks the format by it.
+  // Same folder, so the rename is atomic; keep the extension, the writer goes by it.
   const std::filesystem::path target(path);
   const std::filesystem::path tmp = temporaryBeside(target);
-  auto out = OIIO::ImageOutput::create(tmp.string());
-  if (!out) throw std::runtime_error(path + ": no image writer for this file extension");
-  OIIO::ImageSpec spec(image.width, image.height, channels,
-                       isFloatFormat(path) ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8);
-  if (alpha) spec.alpha_channel = 3;  // premultiplied, as OIIO assumes by default
-  // Encoded in memory where the format allows, and written by writeFileBytes(): OIIO's PNG
-  // writer does not report a failed write (a full disk left a truncated file behind).
-  OIIO::Filesystem::IOVecOutput memory;
-  const bool inMemory = out->supports("ioproxy") && out->set_ioproxy(&memory);
-  if (!out->open(tmp.string(), spec))
-    throw std::runtime_error(path + ": cannot write: " + out->geterror());
-  const bool ok = out->write_image(OIIO::TypeDesc::FLOAT, pixels.data());
-  const bool closed = out->close();
-  if (!ok || !closed) {
+  const Plugin& p = plugin();
+  unsigned char* bytes = nullptr;
+  size_t size = 0;
+  char error[512];
+  if (p.write(tmp.c_str(), image.width, image.height, channels, isFloatFormat(path),
+              pixels.data(), &bytes, &size, error, sizeof error) != 0) {
     std::error_code ec;
     std::filesystem::remove(tmp, ec);
-    throw std::runtime_error(path + ": write failed: " + out->geterror());
+    throw std::runtime_error(path + ": " + error);
   }
-  if (inMemory) writeFileBytes(tmp, memory.buffer(), path);
+  // Encoded in memory where the format allows, and written by writeFileBytes(): OIIO's PNG
+  // writer does not report a failed write (a full disk left a truncated file behind).
+  if (bytes) {
+    const std::unique_ptr<unsigned char, decltype(p.release)> owned(bytes, p.release);
+    writeFileBytes(tmp, bytes, size, path);
+  }
   commitTemporary(tmp, target);
 }
 
 Image readImage(const std::string& path) {
-  auto in = OIIO::ImageInput::open(path);
-  if (!in) throw std::runtime_error(path + ": cannot read image: " + OIIO::geterror());
-  const OIIO::ImageSpec& spec = in->spec();
-  std::vector<float> data(size_t(spec.width) * spec.height * spec.nchannels);
-  if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, data.data()))
-    throw std::runtime_error(path + ": cannot read image: " + in->geterror());
-  Image image(spec.width, spec.height);
-  for (size_t i = 0; i < size_t(spec.width) * spec.height; ++i) {
+  const Plugin& p = plugin();
+  int width = 0, height = 0, channels = 0;
+  float* data = nullptr;
+  char error[512];
+  if (p.read(path.c_str(), &width, &height, &channels, &data, error, sizeof error) != 0)
+    throw std::runtime_error(path + ": " + error);
+  const std::unique_ptr<float, decltype(p.release)> owned(data, p.release);
+  Image image(width, height);
+  for (size_t i = 0; i < size_t(width) * height; ++i) {
     for (int c = 0; c < 3; ++c)
-      image.rgba[i * 4 + c] = data[i * spec.nchannels + std::min(c, spec.nchannels - 1)];
-    image.rgba[i * 4 + 3] = spec.nchannels >= 4 ? data[i * spec.nchannels + 3] : 1.0f;
+      image.rgba[i * 4 + c] = data[i * channels + std::min(c, channels - 1)];
+    image.rgba[i * 4 + 3] = channels >= 4 ? data[i * channels + 3] : 1.0f;
   }
   return image;
 }

@@ -334,7 +334,7 @@ TEST_F(MpiOutputFileSystem, ReadOnlyFolderIsOneLineBeforeAnyWork) {
   EXPECT_EQ(m_out, "left:\n");
 }
 
-// Rank 1 of 2 under an address-space limit of 1.3 GB (ulimit -v): its region of a 128³
+// Rank 1 of 2 under an address-space limit of 0.8 GB (ulimit -v): its region of a 128³
 // volume, 5,258,054 tets, fits, but its render structures (708 MB) do not; every rank stops
 // with one line from rank 1's check, before any structure is built.
 TEST_F(MpiRender, ARegionTooLargeForOneRanksMemoryStopsEveryRankWithOneLine) {
@@ -349,7 +349,7 @@ TEST_F(MpiRender, ARegionTooLargeForOneRanksMemoryStopsEveryRankWithOneLine) {
                            path("big_128x128x128_uint8.raw") + " --size 16x16 --quiet --out " +
                            path("never.png");
   EXPECT_NE(shell(std::string(TET_MPIEXEC) + " -q --oversubscribe -n 1 " + args +
-                  " : -n 1 sh -c 'ulimit -v 1300000 && exec " + args + "'"),
+                  " : -n 1 sh -c 'ulimit -v 800000 && exec " + args + "'"),
             0);
   const auto lines = errorLines();
   ASSERT_EQ(lines.size(), 1u) << m_err;

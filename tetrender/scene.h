@@ -78,10 +78,11 @@ inline constexpr uint64_t kRenderBytesPerPixel = 3 * kImageBytesPerPixel;
 /// available, before any work (OptionError "size").
 void checkImageSize(int width, int height);
 
-/// Memory the backends' per-mesh structures (face neighbours, the walk's records and
-/// vertices, culling flags, bounding volume hierarchies) take at most beyond the mesh
-/// itself: measured on the default scene without culling at commit e4d78ab (bvh 112 bytes
-/// a tet, walk 67, projection under 25), rounded up.
+/// Memory the backends' per-mesh structures (face neighbours, culling flags, bounding
+/// volume hierarchies) take at most beyond the mesh itself: measured on the default scene
+/// without culling at commit e4d78ab (bvh 112 bytes a tet, walk 67, projection under 25),
+/// rounded up; the walk needs less since it holds no copy of the mesh (about 45 with its
+/// build's temporaries), the bvh backend's 112 still sets the bound.
 inline constexpr uint64_t kStructureBytesPerTet = 128;
 inline constexpr uint64_t kStructureBytesPerVertex = 32;
 

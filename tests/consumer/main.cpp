@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <exception>
 
+#include "io/image_io.h"
 #include "mesh/grid.h"
 #include "render/camera.h"
 #include "render/renderer.h"
@@ -66,6 +67,17 @@ int main() {
     std::printf("consumer: renderScene %s, check %s\n", sameImage ? "same image" : "DIFFERENT",
                 valid ? "VALID" : "INVALID");
     ok = ok && sameImage && valid;
+
+    // Image files, through the installed image plugin: written as 8-bit PNG over a black
+    // background (which leaves the premultiplied colour C) and read back, the pixel within
+    // half a level of what was rendered.
+    tet::writeImage("consumer.png", image, glm::dvec3(0.0), false);
+    const tet::Image back = tet::readImage("consumer.png");
+    bool sameFile = back.width == image.width && back.height == image.height;
+    for (int c = 0; c < 3 && sameFile; ++c)
+      sameFile = std::abs(back.pixel(6, 7)[c] - p[c]) <= 0.5f / 255.0f + 1e-6f;
+    std::printf("consumer: image file %s\n", sameFile ? "read back" : "DIFFERENT");
+    ok = ok && sameFile;
     return ok ? 0 : 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "consumer: %s\n", e.what());

@@ -10,7 +10,8 @@ function(step)
   endif()
 endfunction()
 step("${CMAKE_COMMAND}" --install "${BUILD_DIR}" --prefix "${WORK_DIR}/prefix")
-foreach(f include/tetrender/detail/render/renderer.h lib/cmake/tetrender/tetrenderConfig.cmake
+foreach(f include/tetrender/detail/render/renderer.h include/tetrender/detail/io/image_io.h
+          lib/tetrender/image_oiio.so lib/cmake/tetrender/tetrenderConfig.cmake
           lib/cmake/tetrender/tetrenderConfigVersion.cmake)
   if(NOT EXISTS "${WORK_DIR}/prefix/${f}")
     message(FATAL_ERROR "consumer: ${f} is not installed")
@@ -20,4 +21,8 @@ step("${CMAKE_COMMAND}" -S "${SOURCE_DIR}" -B "${WORK_DIR}/build" -G Ninja
   "-DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix" "-DCMAKE_CXX_COMPILER=${CXX_COMPILER}"
   "-DCMAKE_EXE_LINKER_FLAGS=${EXTRA_FLAGS}" -DCMAKE_BUILD_TYPE=Release)
 step("${CMAKE_COMMAND}" --build "${WORK_DIR}/build")
-step("${WORK_DIR}/build/consumer")
+execute_process(COMMAND "${WORK_DIR}/build/consumer" WORKING_DIRECTORY "${WORK_DIR}"
+  RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "consumer: the consumer failed (${rc})")
+endif()
