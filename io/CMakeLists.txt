@@ -27,7 +27,18 @@ target_link_libraries(tet_io PUBLIC tet_mesh tet_render PRIVATE nlohmann_json::n
 # ~100 MiB resident: image reading and writing is a plugin (io/image_plugin.h), opened on
 # the first image, found beside the program or library, in the build tree, or installed in
 # <libdir>/tetrender/.
+#
+# The sanitizer build links it in instead: there LeakSanitizer's tracer crashes (signal 11
+# in StopTheWorld, GCC 12's libasan) at the exit of a process that opened OpenImageIO's
+# libraries with dlopen and stops soon after, as every command that fails after its early
+# image check does.
 include(GNUInstallDirs)
+if(TET_SANITIZE)
+  target_sources(tet_io PRIVATE image_oiio.cpp)
+  target_link_libraries(tet_io PRIVATE OpenImageIO::OpenImageIO)
+  target_compile_definitions(tet_io PRIVATE TET_IMAGE_LINKED)
+  return()
+endif()
 add_library(tet_image_oiio MODULE image_oiio.cpp)
 target_link_libraries(tet_image_oiio PRIVATE tet_flags OpenImageIO::OpenImageIO)
 target_include_directories(tet_image_oiio PRIVATE "${PROJECT_SOURCE_DIR}")

@@ -62,6 +62,14 @@ struct Plugin {
   decltype(&tet_image_free) release = nullptr;
 };
 
+#if defined(TET_IMAGE_LINKED)
+// The sanitizer build links the plugin's code in (io/CMakeLists.txt says why).
+const Plugin& plugin() {
+  static const Plugin linked{&tet_image_can_write, &tet_image_write, &tet_image_read,
+                             &tet_image_free};
+  return linked;
+}
+#else
 // Where the plugin may be: beside the library or program holding this code (installed:
 // <libdir>/tetrender/ next to libtetrender.so, or from <prefix>/bin), then the build tree's
 // and the configured install's own paths.
@@ -105,6 +113,7 @@ const Plugin& plugin() {
   if (!loaded.write) throw std::runtime_error(failure);
   return loaded;
 }
+#endif
 
 }  // namespace
 

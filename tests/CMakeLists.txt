@@ -97,6 +97,7 @@ add_test(NAME consumer_package
   COMMAND "${CMAKE_COMMAND}" "-DBUILD_DIR=${CMAKE_BINARY_DIR}"
     "-DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer" "-DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer"
     "-DCXX_COMPILER=${CMAKE_CXX_COMPILER}" "-DEXTRA_FLAGS=${_consumer_flags}"
+    "-DIMAGE_PLUGIN=$<IF:$<BOOL:${TET_SANITIZE}>,,lib/tetrender/image_oiio.so>"
     -P "${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake")
 set_tests_properties(consumer_package PROPERTIES TIMEOUT 300)
 

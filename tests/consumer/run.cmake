@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: AGPL-3.0-or-later
-# cmake -DBUILD_DIR=… -DWORK_DIR=… -DSOURCE_DIR=… [-DEXTRA_FLAGS=…] -P run.cmake
+# cmake -DBUILD_DIR=… -DWORK_DIR=… -DSOURCE_DIR=… [-DEXTRA_FLAGS=…] [-DIMAGE_PLUGIN=…] -P run.cmake
 # Installs the build into WORK_DIR/prefix, then configures, builds and runs the consumer
 # project (SOURCE_DIR) against that prefix alone. Fails on the first step that fails.
 file(REMOVE_RECURSE "${WORK_DIR}")
@@ -10,8 +10,10 @@ function(step)
   endif()
 endfunction()
 step("${CMAKE_COMMAND}" --install "${BUILD_DIR}" --prefix "${WORK_DIR}/prefix")
+# IMAGE_PLUGIN: the image plugin's path in the prefix (empty in the sanitizer build, which
+# links it into the library).
 foreach(f include/tetrender/detail/render/renderer.h include/tetrender/detail/io/image_io.h
-          lib/tetrender/image_oiio.so lib/cmake/tetrender/tetrenderConfig.cmake
+          ${IMAGE_PLUGIN} lib/cmake/tetrender/tetrenderConfig.cmake
           lib/cmake/tetrender/tetrenderConfigVersion.cmake)
   if(NOT EXISTS "${WORK_DIR}/prefix/${f}")
     message(FATAL_ERROR "consumer: ${f} is not installed")
