@@ -12,6 +12,8 @@
 #include <sstream>
 #include <string>
 
+#include "address_limit.h"
+
 namespace tet {
 namespace {
 
@@ -192,12 +194,8 @@ TEST_F(CliTest, ImageTooLargeForMemoryIsRefusedUpFront) {
 // that the mesh itself (about 300 MB) fits in. Refused after reading and before any
 // structure is built, by render and, at its start, by view; not a bad_alloc, not a crash.
 TEST_F(CliTest, MeshTooLargeForMemoryIsRefusedUpFront) {
-#if defined(__SANITIZE_ADDRESS__)
-  GTEST_SKIP() << "ASan maps terabytes of shadow memory: no address-space limit can be set "
-                  "under it (the release build runs this test)";
-#endif
-  std::string volume(size_t(128) * 128 * 128, '\0');
-  for (size_t i = 0; i < volume.size(); ++i) volume[i] = char(i * 7 % 251);
+  TET_SKIP_UNDER_ASAN_ADDRESS_LIMIT();
+  const std::string volume = testing::rawVolume(128);
   write("big_128x128x128_uint8.raw", volume);
   const std::string limit = "ulimit -v 1400000 && ";
   for (const char* command : {"render big_128x128x128_uint8.raw --size 16x16 --out out.png",

@@ -22,6 +22,7 @@
 #include <string>
 #include <thread>
 
+#include "address_limit.h"
 #include "io/image_io.h"
 
 namespace tet {
@@ -338,12 +339,8 @@ TEST_F(MpiOutputFileSystem, ReadOnlyFolderIsOneLineBeforeAnyWork) {
 // volume, 5,258,054 tets, fits, but its render structures (708 MB) do not; every rank stops
 // with one line from rank 1's check, before any structure is built.
 TEST_F(MpiRender, ARegionTooLargeForOneRanksMemoryStopsEveryRankWithOneLine) {
-#if defined(__SANITIZE_ADDRESS__)
-  GTEST_SKIP() << "ASan maps terabytes of shadow memory: no address-space limit can be set "
-                  "under it (the release build runs this test)";
-#endif
-  std::string volume(size_t(128) * 128 * 128, '\0');
-  for (size_t i = 0; i < volume.size(); ++i) volume[i] = char(i * 7 % 251);
+  TET_SKIP_UNDER_ASAN_ADDRESS_LIMIT();
+  const std::string volume = testing::rawVolume(128);
   std::ofstream(path("big_128x128x128_uint8.raw"), std::ios::binary) << volume;
   const std::string args = std::string(TET_MPI_BINARY) + " render " +
                            path("big_128x128x128_uint8.raw") + " --size 16x16 --quiet --out " +

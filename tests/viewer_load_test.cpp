@@ -32,6 +32,8 @@
 #include <thread>
 #include <vector>
 
+#include "address_limit.h"
+
 namespace tet {
 namespace {
 
@@ -443,10 +445,7 @@ TEST(ViewerLoad, ManyClientsSilentAndSlowConnectionsAreAllAnsweredInTime) {
 // what it has mapped + 256 MB: a 4096x4096 frame (64 bytes a pixel, 1 GB) is then refused
 // with 503 and the bytes it needs, while a small frame is still drawn.
 TEST(ViewerLoad, FrameTooLargeForMemoryIs503WithTheBytes) {
-#if defined(__SANITIZE_ADDRESS__)
-  GTEST_SKIP() << "ASan maps terabytes of shadow memory: no address-space limit can be set "
-                  "under it (the release build runs this test)";
-#endif
+  TET_SKIP_UNDER_ASAN_ADDRESS_LIMIT();
   Viewer viewer({TET_BINARY, "view", std::string(TET_MESHES_DIR) + "/star.off", "--size",
                  "64x64", "--threads", "2", "--port", "0"});
   ASSERT_GT(viewer.port(), 0) << "no URL from tetrender view: '" << viewer.url() << "'";
