@@ -37,19 +37,19 @@ if(TET_SANITIZE)
   target_sources(tet_io PRIVATE image_oiio.cpp)
   target_link_libraries(tet_io PRIVATE OpenImageIO::OpenImageIO)
   target_compile_definitions(tet_io PRIVATE TET_IMAGE_LINKED)
-  return()
+else()
+  add_library(tet_image_oiio MODULE image_oiio.cpp)
+  target_link_libraries(tet_image_oiio PRIVATE tet_flags OpenImageIO::OpenImageIO)
+  target_include_directories(tet_image_oiio PRIVATE "${PROJECT_SOURCE_DIR}")
+  set(_plugin_dir "${PROJECT_BINARY_DIR}/lib/tetrender")
+  set_target_properties(tet_image_oiio PROPERTIES PREFIX "" OUTPUT_NAME image_oiio
+    LIBRARY_OUTPUT_DIRECTORY "${_plugin_dir}")
+  set(_plugin_name "image_oiio${CMAKE_SHARED_MODULE_SUFFIX}")
+  target_compile_definitions(tet_io PRIVATE
+    TET_IMAGE_PLUGIN_NAME="${_plugin_name}"
+    TET_IMAGE_PLUGIN_BUILD_PATH="${_plugin_dir}/${_plugin_name}"
+    TET_IMAGE_PLUGIN_INSTALL_PATH="${CMAKE_INSTALL_FULL_LIBDIR}/tetrender/${_plugin_name}")
+  # Whatever links tet_io gets the plugin built with it.
+  add_dependencies(tet_io tet_image_oiio)
+  install(TARGETS tet_image_oiio LIBRARY DESTINATION "${CMAKE_INSTALL_LIBDIR}/tetrender")
 endif()
-add_library(tet_image_oiio MODULE image_oiio.cpp)
-target_link_libraries(tet_image_oiio PRIVATE tet_flags OpenImageIO::OpenImageIO)
-target_include_directories(tet_image_oiio PRIVATE "${PROJECT_SOURCE_DIR}")
-set(_plugin_dir "${PROJECT_BINARY_DIR}/lib/tetrender")
-set_target_properties(tet_image_oiio PROPERTIES PREFIX "" OUTPUT_NAME image_oiio
-  LIBRARY_OUTPUT_DIRECTORY "${_plugin_dir}")
-set(_plugin_name "image_oiio${CMAKE_SHARED_MODULE_SUFFIX}")
-target_compile_definitions(tet_io PRIVATE
-  TET_IMAGE_PLUGIN_NAME="${_plugin_name}"
-  TET_IMAGE_PLUGIN_BUILD_PATH="${_plugin_dir}/${_plugin_name}"
-  TET_IMAGE_PLUGIN_INSTALL_PATH="${CMAKE_INSTALL_FULL_LIBDIR}/tetrender/${_plugin_name}")
-# Whatever links tet_io gets the plugin built with it.
-add_dependencies(tet_io tet_image_oiio)
-install(TARGETS tet_image_oiio LIBRARY DESTINATION "${CMAKE_INSTALL_LIBDIR}/tetrender")

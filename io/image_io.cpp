@@ -95,7 +95,7 @@ const Plugin& plugin() {
     for (const auto& path : pluginCandidates()) {
       void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
       if (!handle) {
-        if (std::filesystem::exists(path)) tried += std::string(" ") + dlerror() + ";";
+        if (std::filesystem::exists(path)) tried.append(" ").append(dlerror()).append(";");
         continue;
       }
       loaded.canWrite = reinterpret_cast<decltype(loaded.canWrite)>(dlsym(handle, "tet_image_can_write"));
@@ -103,7 +103,7 @@ const Plugin& plugin() {
       loaded.read = reinterpret_cast<decltype(loaded.read)>(dlsym(handle, "tet_image_read"));
       loaded.release = reinterpret_cast<decltype(loaded.release)>(dlsym(handle, "tet_image_free"));
       if (loaded.canWrite && loaded.write && loaded.read && loaded.release) return;
-      tried += " " + path.string() + " lacks the image functions;";
+      tried.append(" ").append(path.string()).append(" lacks the image functions;");
       loaded = Plugin{};
     }
     failure = "image support (" + std::string(TET_IMAGE_PLUGIN_NAME) +

@@ -20,13 +20,13 @@ struct SourceStats {
   uint64_t tetsCulledView = 0;        ///< behind the camera or off-screen
   uint64_t tetsKept = 0;              ///< entered the backend's structure
   double buildSeconds = 0.0;          ///< time to build the structure (included in "prepare")
-  uint64_t memoryBytes = 0;           ///< size of the structure: the sum of `memory`
   /// The structure's arrays by name and their bytes (beside the mesh's own).
   std::vector<std::pair<std::string, uint64_t>> memory;
-  void setMemory(std::vector<std::pair<std::string, uint64_t>> arrays) {
-    memory = std::move(arrays);
-    memoryBytes = 0;
-    for (const auto& entry : memory) memoryBytes += entry.second;
+  /// Size of the structure: the sum of `memory`.
+  uint64_t memoryBytes() const {
+    uint64_t total = 0;
+    for (const auto& entry : memory) total += entry.second;
+    return total;
   }
 };
 

@@ -208,8 +208,8 @@ EmbreeSource::EmbreeSource(const TetMesh& mesh, const Camera& camera, const Tran
     rtcCommitScene(e.scene);
   }
   e.check("building the BVH");
-  m_stats.setMemory({{"bvh_embree", uint64_t(std::max<int64_t>(0, e.bytes.load()))},
-                     {"bvh_tets", m_kept.capacity() * sizeof(uint32_t)}});
+  m_stats.memory = {{"bvh_embree", uint64_t(std::max<int64_t>(0, e.bytes.load()))},
+                     {"bvh_tets", m_kept.capacity() * sizeof(uint32_t)}};
   m_stats.buildSeconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }

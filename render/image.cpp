@@ -40,16 +40,20 @@ std::optional<uint64_t> systemMemoryAvailable() {
 std::optional<uint64_t> addressSpaceLeft() {
   rlimit limit{};
   if (::getrlimit(RLIMIT_AS, &limit) != 0 || limit.rlim_cur == RLIM_INFINITY) return std::nullopt;
-  std::ifstream status("/proc/self/status");
-  for (std::string line; std::getline(status, line);)
-    if (line.rfind("VmSize:", 0) == 0) {
-      const uint64_t mapped = std::stoull(line.substr(7)) * 1024;
-      return limit.rlim_cur > mapped ? uint64_t(limit.rlim_cur) - mapped : 0;
-    }
-  return std::nullopt;
+  const auto mapped = processStatusBytes("VmSize");
+  if (!mapped) return std::nullopt;
+  return limit.rlim_cur > *mapped ? uint64_t(limit.rlim_cur) - *mapped : 0;
 }
 
 }  // namespace
+
+std::optional<uint64_t> processStatusBytes(const std::string& key) {
+  std::ifstream status("/proc/self/status");
+  const std::string prefix = key + ":";
+  for (std::string line; std::getline(status, line);)
+    if (line.rfind(prefix, 0) == 0) return std::stoull(line.substr(prefix.size())) * 1024;
+  return std::nullopt;
+}
 
 std::optional<uint64_t> availableMemoryBytes() {
   const auto system = systemMemoryAvailable(), space = addressSpaceLeft();

@@ -18,6 +18,10 @@ inline constexpr uint64_t kImageBytesPerPixel = 4 * sizeof(float);
 /// nullopt when nothing is known.
 std::optional<uint64_t> availableMemoryBytes();
 
+/// A "Vm…" figure of this process from /proc/self/status in bytes (`key`: "VmSize",
+/// "VmRSS", "VmHWM", …); nullopt when it cannot be read.
+std::optional<uint64_t> processStatusBytes(const std::string& key);
+
 /// Throws std::runtime_error, one line naming `what`, the bytes needed and the bytes
 /// available, when `bytes` exceed the memory available. Call it before the work starts.
 void requireMemory(uint64_t bytes, const std::string& what);

@@ -102,10 +102,10 @@ ProjectionSource::ProjectionSource(const TetMesh& mesh, const Camera& camera,
       }
     }
   }
-  m_stats.setMemory({{"projection_screen", m_screen.capacity() * sizeof(ScreenPoint)},
+  m_stats.memory = {{"projection_screen", m_screen.capacity() * sizeof(ScreenPoint)},
                      {"projection_bins", m_binStart.capacity() * sizeof(uint32_t) +
                                              m_binTets.capacity() * sizeof(uint32_t) +
-                                             m_binBoxes.capacity() * sizeof(Box)}});
+                                             m_binBoxes.capacity() * sizeof(Box)}};
   m_stats.buildSeconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }

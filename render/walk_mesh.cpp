@@ -221,10 +221,4 @@ std::vector<std::pair<std::string, uint64_t>> WalkMesh::memory() const {
   return arrays;
 }
 
-uint64_t WalkMesh::memoryBytes() const {
-  uint64_t total = 0;
-  for (const auto& [name, bytes] : memory()) total += bytes;
-  return total;
-}
-
 }  // namespace tet

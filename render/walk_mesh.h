@@ -75,7 +75,6 @@ class WalkMesh {
   size_t flatTetCount() const { return m_flatCount; }
   /// The arrays the walk keeps beside the mesh, by name.
   std::vector<std::pair<std::string, uint64_t>> memory() const;
-  uint64_t memoryBytes() const;
   double buildSeconds() const { return m_buildSeconds; }
 
  private:

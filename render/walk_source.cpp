@@ -698,7 +698,7 @@ WalkSource::WalkSource(std::shared_ptr<const WalkMesh> walk, const Camera& camer
   auto arrays = m_walk->memory();
   arrays.emplace_back("walk_flags", m_visibility->flags.capacity() * sizeof(uint16_t));
   arrays.emplace_back("walk_entry_bvh", m_entry->memoryBytes());
-  m_stats.setMemory(std::move(arrays));
+  m_stats.memory = std::move(arrays);
   startView(camera);
   m_stats.buildSeconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

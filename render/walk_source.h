@@ -17,24 +17,25 @@ namespace tet {
 /// nothing past early termination is ever computed (Garrity 1990; Marmitt & Slusallek 2006;
 /// Aman, Demirci & Güdükbay 2022).
 ///
-/// Exactly the crossings of the other backends: every tet's crossing is computed by
-/// clipFromFaces() from the same canonical face planes as crossTet(), and the face a ray
-/// leaves through is the one that gives the crossing's exit. A step is taken on the fast
-/// path only when it is unambiguous — one exit face, the exit point not within rounding
-/// reach of an edge of it, the neighbour entered exactly where this tet is left and crossed
-/// with positive length. Otherwise (edges, vertices, slivers, zero-volume tets, boundary,
-/// non-manifold faces) the walk tests every tet around the vertices of the current one and
-/// goes on with those the ray crosses next, in (entry, tet) order; when none is there the
-/// ray has left the mesh (or a hole) and the entry BVH finds where it comes back in. The
-/// walk position only moves forward, and a tet whose crossing ends before it is never
-/// taken again, so no crossing is counted twice and no ray loops; a step bound per ray
-/// guards the rest. A camera inside the mesh starts in the tets that hold the eye, found
-/// once per view by walking a ray from outside to the eye (point location).
+/// The crossings of the other backends within the walk's accuracy contract (README, "The
+/// walk's accuracy contract"): a step is decided in the ray's shear frame by exact 2D
+/// orientation signs on the one new vertex (walk_source.cpp says how), so t telescopes from
+/// one tet to the next; the entry and the last exit of each run through the mesh come from
+/// the double-precision face planes that crossTet() uses. Where the fast step cannot decide
+/// (a face with no projected area, a flipped projection, boundary and non-manifold faces)
+/// the double path tests every tet around the vertices of the current one and goes on with
+/// those the ray crosses next, in (entry, tet) order; when none is there the ray has left
+/// the mesh (or a hole) and the entry BVH finds where it comes back in. The walk position
+/// only moves forward, and a tet taken recently is never taken again, so no crossing is
+/// counted twice and no ray loops; a step bound per ray guards the rest. A camera inside
+/// the mesh starts in the tets that hold the eye, found once per view by walking a ray from
+/// outside to the eye (point location).
 ///
 /// Empty space costs nothing: the walk moves only through tets visible under the transfer
 /// function. Where the next tet is invisible (or there is none) the ray has left the visible
 /// region, and an EntryBvh over the visible tets that touch that region's boundary — built
-/// per view, with the one-word-per-tet visibility flags — finds where it comes back in.
+/// per transfer function, with the one-word-per-tet visibility flags — finds where it
+/// comes back in.
 class WalkSource final : public RaySegmentSource {
  public:
   /// `walk` may be shared between views; the mesh and transfer function must outlive it.

@@ -467,7 +467,7 @@ CompareResult compareBackends(const Scene& scene, const TetMesh& mesh,
                         {"tets_culled_opacity", s.tetsCulledOpacity},
                         {"tets_culled_view", s.tetsCulledView},
                         {"tets_culled_degenerate", s.tetsCulledDegenerate},
-                        {"structure_mb", double(s.memoryBytes) / (1024.0 * 1024.0)}};
+                        {"structure_mb", double(s.memoryBytes()) / (1024.0 * 1024.0)}};
     if (!pixel) {
       b["trace_s"] = r.trace.traceSeconds;
       b["rays"] = r.trace.rays;

@@ -74,7 +74,7 @@ nlohmann::json renderStatsJson(const Scene& scene, const RenderResult& r, uint64
       {"tets_culled_opacity", s.tetsCulledOpacity},
       {"tets_culled_degenerate", s.tetsCulledDegenerate},
       {"tets_culled_view", s.tetsCulledView},
-      {"structure_mb", double(s.memoryBytes) / (1024.0 * 1024.0)},
+      {"structure_mb", double(s.memoryBytes()) / (1024.0 * 1024.0)},
       {"unit_distance", scene.integrator.unitDistance},
   };
 }
