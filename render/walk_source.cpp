@@ -29,6 +29,9 @@ constexpr uint16_t kFlat = 1u << 9;
 constexpr double kNear = 1e-9;
 // Largest vertex star the fallback gathers (a star is ~20–100 tets in a sane mesh).
 constexpr size_t kStarLimit = 4096;
+// Most invisible tets one run walks through between visible ones before it asks the entry
+// structure instead (bench/perf_suite.py, wave_64: see README "Gaps in the visible region").
+constexpr uint32_t kDarkSteps = 32;
 
 // The rank of each of a tet's vertex ids among the four (ties by position), 2 bits each:
 // canonicalFace()'s order without sorting on the hot path.
@@ -373,18 +376,36 @@ struct WalkSource::Walker {
   // How a fast run ended.
   enum class RunEnd { kStopped, kLeft, kFallback };
 
+  // What the walk does with the tet behind face code `code`, the walk position at `t`,
+  // `dark` invisible tets walked since the last visible one.
+  enum class Ahead { kVisible, kDark, kStop };
+  Ahead ahead(uint32_t code, uint32_t dark, double t) const {
+    if (code >= WalkMesh::kNoNeighbour) return Ahead::kStop;
+    const uint16_t flags = source.m_flags[code >> 2];
+    if (flags & kFlat) return Ahead::kStop;
+    if (flags & kVisible) return Ahead::kVisible;
+    // An invisible tet: walked through (nothing integrated) for up to kDarkSteps tets, as
+    // long as the visible region's box lies ahead; past that the entry structure finds
+    // where the ray comes back.
+    return dark < kDarkSteps && t < regionExit ? Ahead::kDark : Ahead::kStop;
+  }
+
   // Walks from `from` (a tet the double path found, its crossing already visited) through
-  // its exit face for as long as the fast step decides cleanly, visiting each crossing.
-  // kLeft: the run left the visible region through the inside of a face at tCur (the last
-  // exit computed by the double planes); kFallback: the double path must go on from the
-  // tets around `tet`; kStopped: visit() returned false or the step bound was reached.
-  template <class Visit>
+  // its exit face for as long as the fast step decides cleanly, visiting each crossing of a
+  // visible tet (of every tet when kAll). Between visible tets it walks through short runs
+  // of invisible ones (ahead()): a gap of a few tets costs less than an entry query.
+  // kLeft: the run left the visible region at tCur (through the inside of a face, the last
+  // exit computed by the double planes, or at the end of an invisible run); kFallback: the
+  // double path must go on from the tets around `tet`; kStopped: visit() returned false or
+  // the step bound was reached.
+  template <bool kAll, class Visit>
   RunEnd fastRun(const WalkTet& from, double& tCur, uint32_t& tet, Visit&& visit) {
     tet = from.tet;
     if (from.clip.exitTie || from.clip.exitFace < 0) return RunEnd::kFallback;
     uint32_t code = walk.next(from.tet)[from.clip.exitFace];
-    if (code >= WalkMesh::kNoNeighbour ||
-        (source.m_flags[code >> 2] & (kFlat | kVisible)) != kVisible)
+    uint32_t dark = from.visible ? 0 : 1;
+    Ahead next = ahead(code, dark, tCur);
+    if (next == Ahead::kStop)
       return nearEdges(from, from.clip.exitFace, from.clip.tExit) ? RunEnd::kFallback
                                                                   : RunEnd::kLeft;
     uint32_t u = code >> 2;
@@ -401,6 +422,8 @@ struct WalkSource::Walker {
     uint32_t aId = sl.id[0], bId = sl.id[1], cId = sl.id[2];
     for (int fresh = 0;; ++fresh) {
       tet = u;
+      const bool shown = next == Ahead::kVisible;
+      dark = shown ? 0 : dark + 1;
       const Tet& ids = walk.tet(u);
       const uint32_t d = ids[g];
       double dx, dy, dz, ds;
@@ -448,11 +471,10 @@ struct WalkSource::Walker {
       const int j =
           int(ids[1] == dropped) + 2 * int(ids[2] == dropped) + 3 * int(ids[3] == dropped);
       code = walk.next(u)[j];
-      const bool leaves = code >= WalkMesh::kNoNeighbour ||
-                          (source.m_flags[code >> 2] & (kFlat | kVisible)) != kVisible;
-      if (leaves) {
-        // The run's last exit, in double by the planes (the chord keeps their accuracy),
-        // when they agree on the face; else the double path looks around.
+      next = ahead(code, dark, tOut);
+      if (next == Ahead::kStop && shown) {
+        // The visible run's last exit, in double by the planes (the chord keeps their
+        // accuracy), when they agree on the face; else the double path looks around.
         WalkTet w;
         if (!evalAll(u, w) || w.clip.exitFace != j || w.clip.exitTie ||
             nearEdges(w, j, w.clip.tExit))
@@ -470,10 +492,12 @@ struct WalkSource::Walker {
       if (++steps > bound) return abandon();
       remember(u);
       // A crossing of zero length (through an edge or vertex) is no crossing.
-      if (tOut > tIn && !visit(Segment{walk.meshTet(u), tIn, tOut, sIn, sOut}))
-        return RunEnd::kStopped;
+      if ((kAll || shown) && tOut > tIn) {
+        if (!visit(Segment{walk.meshTet(u), tIn, tOut, sIn, sOut})) return RunEnd::kStopped;
+        emitted = tOut;
+      }
       tCur = tIn = tOut;
-      emitted = tOut;
+      if (next == Ahead::kStop) return RunEnd::kLeft;  // the end of an invisible run
       sIn = sOut;
       u = code >> 2;
       g = int(code & 3u);
@@ -551,7 +575,7 @@ struct WalkSource::Walker {
       // The hot loop: find the next crossing, integrate, composite, stop early.
       uint32_t last = 0;
       const WalkTet from = queue[size_t(frontier)];
-      const RunEnd end = fastRun(from, tCur, last, visit);
+      const RunEnd end = fastRun<kAll>(from, tCur, last, visit);
       if (end == RunEnd::kStopped) return;
       if (end == RunEnd::kLeft) {
         enterCounted(tCur, queue);  // out of the visible region through the inside of a face

@@ -31,11 +31,12 @@ namespace tet {
 /// the mesh starts in the tets that hold the eye, found once per view by walking a ray from
 /// outside to the eye (point location).
 ///
-/// Empty space costs nothing: the walk moves only through tets visible under the transfer
-/// function. Where the next tet is invisible (or there is none) the ray has left the visible
-/// region, and an EntryBvh over the visible tets that touch that region's boundary — built
-/// per transfer function, with the one-word-per-tet visibility flags — finds where it
-/// comes back in.
+/// Empty space costs little: only tets visible under the transfer function are integrated.
+/// Where the next tet is invisible the walk goes on through it, integrating nothing, for up
+/// to 32 tets (a step costs a few percent of an entry query); where the gap is longer, or
+/// there is no next tet, the ray has left the visible region, and an EntryBvh over the
+/// visible tets that touch that region's boundary — built per transfer function, with the
+/// one-word-per-tet visibility flags — finds where it comes back in.
 class WalkSource final : public RaySegmentSource {
  public:
   /// `walk` may be shared between views; the mesh and transfer function must outlive it.

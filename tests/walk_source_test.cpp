@@ -10,6 +10,7 @@
 #include <oneapi/tbb/global_control.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <map>
 #include <numeric>
 #include <random>
@@ -151,6 +152,67 @@ TEST(WalkSource, NoRayAbandonedAndFallbacksAreRare) {
     EXPECT_LT(stats.fallbacks, stats.steps / 10) << stats.fallbacks << " of " << stats.steps;
     expectSameCrossings(*c.mesh, c.camera, kVisible);
   }
+}
+
+// Under a transfer function that hides bands of the volume, the walk goes through the short
+// gaps between visible tets tet by tet (nothing integrated there) and asks the entry
+// structure only past longer ones: the crossings are still the projection backend's (by
+// the contract), and so is the image. The bands are a few tets thick where the field's
+// zero set is steep and tens of tets where it is flat, so both ways are taken (checked
+// below on the projection backend's crossings of every tet).
+TEST(WalkSource, WalksThroughGapsInTheVisibleRegion) {
+  const GridDims d{26, 26, 26};
+  auto points = regularGridPoints(d, glm::dvec3(0), {1, 1, 1});
+  std::vector<double> scalars(points.size());
+  for (size_t i = 0; i < points.size(); ++i) {
+    const glm::dvec3 p = points[i];
+    scalars[i] = std::sin(0.45 * p.x + 0.2 * p.z) * std::cos(0.3 * p.y) + 0.02 * p.z - 0.25;
+  }
+  const TetMesh mesh = gridToTetMesh(d, std::move(points), std::move(scalars), GridSplit::kAlt5);
+  // Opacity 0 below the knot at 0: those tets are culled, the rest are visible.
+  const TransferFunction bands({{-1.0, {0.1, 0.2, 0.9}}, {1.0, {0.9, 0.3, 0.1}}},
+                               {{-1.0, 0.0}, {0.0, 0.0}, {0.01, 0.4}, {1.0, 0.4}});
+  const Camera camera = perspective({-14.0, 40.0, 33.0}, {12.5, 12.5, 12.5}, 48, 40.0);
+  // The gaps: runs of tets with no vertex above 0 between visible ones, along every ray.
+  size_t shortest = SIZE_MAX, longest = 0;
+  {
+    const auto every = makeSegmentSource(BackendKind::kProjection, mesh, camera, kVisible);
+    std::vector<std::vector<Segment>> out(1);
+    for (int y = 0; y < camera.height(); ++y) {
+      for (int x = 0; x < camera.width(); ++x) {
+        every->tileSegments({x, y, x + 1, y + 1}, out);
+        std::sort(out[0].begin(), out[0].end(), segmentBefore);
+        size_t gap = 0;
+        bool seen = false;
+        for (const Segment& seg : out[0]) {
+          const Tet& v = mesh.tets()[seg.tet];
+          double top = -1e300;
+          for (const uint32_t i : v) top = std::max(top, mesh.scalars()[i]);
+          if (top > 0.0) {
+            if (seen && gap > 0) shortest = std::min(shortest, gap), longest = std::max(longest, gap);
+            seen = true, gap = 0;
+          } else {
+            ++gap;
+          }
+        }
+      }
+    }
+  }
+  EXPECT_LE(shortest, 4u);
+  EXPECT_GE(longest, 48u);  // longer than the 32 the walk goes through (kDarkSteps)
+  expectSameCrossings(mesh, camera, bands);
+  const Integrator integ = makeIntegrator({IntegratorKind::kExact, 8, 1.0, 128}, bands);
+  RenderSettings settings;
+  settings.termination = 0.0;
+  TraceStats walkStats, projStats;
+  const auto walk = makeSegmentSource(BackendKind::kWalk, mesh, camera, bands);
+  const auto proj = makeSegmentSource(BackendKind::kProjection, mesh, camera, bands);
+  const Image a = render(camera, *walk, integ, settings, &walkStats);
+  const Image b = render(camera, *proj, integ, settings, &projStats);
+  EXPECT_TRUE(testing::imagesWithin(a, b, 1e-5, 1e-6));
+  EXPECT_EQ(walkStats.abandoned, 0u);
+  // Invisible tets were stepped through: steps beyond the crossings integrated.
+  EXPECT_GT(walkStats.steps, walkStats.integrated + walkStats.integrated / 10);
 }
 
 // A mesh in random order (tets and vertices shuffled) is walked in a Morton order of its
