@@ -269,6 +269,45 @@ struct EntryBvh::Embree : EmbreeScene {
 
 namespace {
 
+// The boundary faces as Embree reads them: float vertices relative to the mesh's centre
+// (only those the faces use), three indices a face, in the order whose right-handed normal
+// points out of the tet behind it.
+struct TriangleData {
+  std::vector<float> vertices;  // x, y, z each, and one float more: Embree loads 16 bytes
+  std::vector<uint32_t> indices;
+};
+
+// Keeps only the hits where the ray comes in through the face (against its outward
+// normal), so that the closest hit is the closest entry. Float: a hint like the rest.
+void frontFacesOnly(const RTCFilterFunctionNArguments* args) {
+  const auto* d = static_cast<const TriangleData*>(args->geometryUserPtr);
+  for (unsigned i = 0; i < args->N; ++i) {
+    if (args->valid[i] == 0) continue;
+    const uint32_t* v = &d->indices[3 * size_t(RTCHitN_primID(args->hit, args->N, i))];
+    const float* a = &d->vertices[3 * size_t(v[0])];
+    const float* b = &d->vertices[3 * size_t(v[1])];
+    const float* c = &d->vertices[3 * size_t(v[2])];
+    const float e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+    const float e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    const float n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+                        e1[0] * e2[1] - e1[1] * e2[0]};
+    const float facing = n[0] * RTCRayN_dir_x(args->ray, args->N, i) +
+                         n[1] * RTCRayN_dir_y(args->ray, args->N, i) +
+                         n[2] * RTCRayN_dir_z(args->ray, args->N, i);
+    if (!(facing < 0.0f)) args->valid[i] = 0;
+  }
+}
+
+}  // namespace
+
+struct EntryBvh::Triangles : EmbreeScene {
+  std::vector<Face> faces;
+  TriangleData data;
+  Triangles() : EmbreeScene("walk entry triangles") {}
+};
+
+namespace {
+
 void entryBounds(const RTCBoundsFunctionArguments* args) {
   const auto* e = static_cast<const EntryInput*>(args->geometryUserPtr);
   const auto p = e->mesh->tetPoints((*e->tets)[args->primID]);
@@ -312,7 +351,8 @@ void testEntryCandidate(const RTCIntersectFunctionNArguments* args) {
 
 }  // namespace
 
-EntryBvh::EntryBvh(const TetMesh& mesh, std::vector<uint32_t> tets) : m_tets(std::move(tets)) {
+EntryBvh::EntryBvh(const TetMesh& mesh, std::vector<uint32_t> tets, std::vector<Face> faces)
+    : m_tets(std::move(tets)) {
   const Bounds& bounds = mesh.bounds();
   double radius = 0.0;
   if (!bounds.empty()) {
@@ -347,26 +387,82 @@ EntryBvh::EntryBvh(const TetMesh& mesh, std::vector<uint32_t> tets) : m_tets(std
     rtcCommitScene(e.scene);
   }
   e.check("building");
+  if (faces.empty()) return;
+
+  m_triangles = std::make_unique<Triangles>();
+  Triangles& t = *m_triangles;
+  t.faces = std::move(faces);
+  // Each face's three vertices, ordered so that the normal points away from the fourth
+  // (decided in double; a face is never flat here: its tet occupies space).
+  constexpr uint32_t kUnused = std::numeric_limits<uint32_t>::max();
+  std::vector<uint32_t> local(mesh.vertexCount(), kUnused);
+  std::vector<uint32_t>& indices = t.data.indices;
+  std::vector<float>& vertices = t.data.vertices;
+  indices.reserve(3 * t.faces.size());
+  for (const Face& f : t.faces) {
+    const Tet& v = mesh.tets()[f.tet];
+    uint32_t ids[3];
+    for (uint32_t i = 0, n = 0; i < 4; ++i)
+      if (i != f.face) ids[n++] = v[i];
+    const glm::dvec3 a = mesh.positions()[ids[0]], b = mesh.positions()[ids[1]],
+                     c = mesh.positions()[ids[2]], d = mesh.positions()[v[f.face]];
+    if (glm::dot(glm::cross(b - a, c - a), d - a) > 0.0) std::swap(ids[1], ids[2]);
+    for (const uint32_t id : ids) {
+      if (local[id] == kUnused) {
+        local[id] = uint32_t(vertices.size() / 3);
+        const glm::dvec3 p = mesh.positions()[id] - m_centre;
+        vertices.insert(vertices.end(), {float(p.x), float(p.y), float(p.z)});
+      }
+      indices.push_back(local[id]);
+    }
+  }
+  const size_t vertexCount = vertices.size() / 3;
+  vertices.push_back(0.0f);
+  std::vector<uint32_t>().swap(local);
+  t.check("creating the device");
+  t.scene = rtcNewScene(t.device);
+  rtcSetSceneFlags(t.scene, RTC_SCENE_FLAG_ROBUST);
+  rtcSetSceneBuildQuality(t.scene, RTC_BUILD_QUALITY_MEDIUM);
+  RTCGeometry geometry = rtcNewGeometry(t.device, RTC_GEOMETRY_TYPE_TRIANGLE);
+  rtcSetSharedGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                             vertices.data(), 0, 3 * sizeof(float), vertexCount);
+  rtcSetSharedGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                             indices.data(), 0, 3 * sizeof(uint32_t), t.faces.size());
+  rtcSetGeometryUserData(geometry, &t.data);
+  rtcSetGeometryIntersectFilterFunction(geometry, frontFacesOnly);
+  rtcCommitGeometry(geometry);
+  rtcAttachGeometry(t.scene, geometry);
+  rtcReleaseGeometry(geometry);
+  {
+    FlushDenormals ftz;
+    rtcCommitScene(t.scene);
+  }
+  t.check("building the triangles");
 }
 
 EntryBvh::~EntryBvh() = default;
 
+size_t EntryBvh::faceCount() const { return m_triangles ? m_triangles->faces.size() : 0; }
+
 uint64_t EntryBvh::memoryBytes() const {
-  return uint64_t(std::max<int64_t>(0, m_embree->bytes.load())) +
-         m_tets.capacity() * sizeof(uint32_t);
+  uint64_t bytes = uint64_t(std::max<int64_t>(0, m_embree->bytes.load())) +
+                   m_tets.capacity() * sizeof(uint32_t);
+  if (m_triangles) {
+    const Triangles& t = *m_triangles;
+    bytes += uint64_t(std::max<int64_t>(0, t.bytes.load())) + t.faces.capacity() * sizeof(Face) +
+             t.data.vertices.capacity() * sizeof(float) +
+             t.data.indices.capacity() * sizeof(uint32_t);
+  }
+  return bytes;
 }
 
-void EntryBvh::query(const Ray& ray, double tStart, double tEnd, Test test, void* user) const {
-  if (m_tets.empty() || !(tStart <= tEnd)) return;
-  // Clip to the padded bounds (slab test in double, relative to the centre) and start the
-  // float ray where it enters them: its rounding is then relative to the mesh's size, which
-  // the boxes are padded for, however far the eye.
+bool EntryBvh::clipToBounds(const Ray& ray, double& tStart, double& tEnd) const {
   const glm::dvec3 rel = ray.origin - m_centre;
   const double margin = 2.0 * m_padding;
   for (int a = 0; a < 3; ++a) {
     const double lo = m_lo[a] - margin, hi = m_hi[a] + margin;
     if (ray.dir[a] == 0.0) {
-      if (rel[a] < lo || rel[a] > hi) return;
+      if (rel[a] < lo || rel[a] > hi) return false;
       continue;
     }
     double ta = (lo - rel[a]) / ray.dir[a], tb = (hi - rel[a]) / ray.dir[a];
@@ -374,8 +470,45 @@ void EntryBvh::query(const Ray& ray, double tStart, double tEnd, Test test, void
     tStart = std::max(tStart, ta - margin);
     tEnd = std::min(tEnd, tb + margin);
   }
-  if (!(tStart <= tEnd)) return;
-  const glm::dvec3 o = rel + tStart * ray.dir;
+  return tStart <= tEnd;
+}
+
+bool EntryBvh::firstFace(const Ray& ray, double tStart, Face& hit) const {
+  if (!m_triangles) return false;
+  // From a little before tStart: a face through the very point the ray left the region at
+  // (a zero-volume tet between two visible ones) is met however Embree rounds.
+  double from = tStart - 4.0 * m_padding, to = std::numeric_limits<double>::infinity();
+  if (!clipToBounds(ray, from, to)) return false;
+  const glm::dvec3 o = ray.origin - m_centre + from * ray.dir;
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  RTCRayHit query{};
+  query.ray.org_x = float(o.x);
+  query.ray.org_y = float(o.y);
+  query.ray.org_z = float(o.z);
+  query.ray.dir_x = float(ray.dir.x);
+  query.ray.dir_y = float(ray.dir.y);
+  query.ray.dir_z = float(ray.dir.z);
+  query.ray.tnear = 0.0f;
+  query.ray.tfar = floatAbove(to - from + 4.0 * m_padding);
+  query.ray.mask = 0xFFFFFFFFu;
+  query.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  {
+    FlushDenormals ftz;
+    rtcIntersect1(m_triangles->scene, &context, &query);
+  }
+  if (query.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
+  hit = m_triangles->faces[query.hit.primID];
+  return true;
+}
+
+void EntryBvh::query(const Ray& ray, double tStart, double tEnd, Test test, void* user) const {
+  if (m_tets.empty() || !(tStart <= tEnd)) return;
+  // Clip to the padded bounds (slab test in double, relative to the centre) and start the
+  // float ray where it enters them: its rounding is then relative to the mesh's size, which
+  // the boxes are padded for, however far the eye.
+  if (!clipToBounds(ray, tStart, tEnd)) return;
+  const glm::dvec3 o = ray.origin - m_centre + tStart * ray.dir;
   EntryContext context;
   rtcInitIntersectContext(&context.base);
   context.test = test;

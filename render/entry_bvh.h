@@ -20,14 +20,25 @@ namespace tet {
 /// relative to the centre of the mesh's bounds, which keeps float precision tied to the
 /// mesh's size, not to its distance from the origin. Built once per mesh; immutable and
 /// safe to query from many threads. Embree headers appear only in embree_source.cpp.
+///
+/// Beside the boxes, the faces through which a ray comes into the region — its boundary —
+/// as float triangles in Embree's own closest-hit BVH (robust mode): a query there costs a
+/// fraction of one over the boxes, but its answer is a float one, so it is a hint that the
+/// caller confirms in double and, where it cannot, asks the boxes (firstFace()).
 class EntryBvh {
  public:
   /// The caller's test of candidate `tet`: returns the ray parameter beyond which no
   /// better candidate can lie (the entry of the best crossing so far), +∞ to go on.
   using Test = double (*)(void* user, uint32_t tet);
+  /// Face `face` (the one opposite vertex `face`) of mesh tet `tet`, which lies behind it.
+  struct Face {
+    uint32_t tet = 0;
+    uint32_t face = 0;
+  };
 
-  /// Indexes `tets` of `mesh`. Throws std::runtime_error with Embree's message if it fails.
-  EntryBvh(const TetMesh& mesh, std::vector<uint32_t> tets);
+  /// Indexes `tets` of `mesh` by their boxes and `faces` as triangles. Throws
+  /// std::runtime_error with Embree's message if it fails.
+  EntryBvh(const TetMesh& mesh, std::vector<uint32_t> tets, std::vector<Face> faces = {});
   ~EntryBvh();
   EntryBvh(const EntryBvh&) = delete;
   EntryBvh& operator=(const EntryBvh&) = delete;
@@ -37,16 +48,27 @@ class EntryBvh {
   /// the last call returned.
   void query(const Ray& ray, double tStart, double tEnd, Test test, void* user) const;
 
+  /// The face the float ray meets first from a little before tStart (so that a face at
+  /// tStart itself is met), among those it meets from the front (entering the tet behind);
+  /// false when it meets none or there are no faces. A hint, decided in float.
+  bool firstFace(const Ray& ray, double tStart, Face& hit) const;
+
   size_t tetCount() const { return m_tets.size(); }
+  size_t faceCount() const;
   uint64_t memoryBytes() const;
 
  private:
   struct Embree;
+  struct Triangles;
+  // The ray clipped to the padded bounds: false when it misses them; else [tStart, tEnd]
+  // narrowed to them and the float ray's origin at tStart.
+  bool clipToBounds(const Ray& ray, double& tStart, double& tEnd) const;
   std::vector<uint32_t> m_tets;
   glm::dvec3 m_centre{0.0};
   glm::dvec3 m_lo{0.0}, m_hi{0.0};  // the mesh's bounds, relative to m_centre
   double m_padding = 0.0;
   std::unique_ptr<Embree> m_embree;
+  std::unique_ptr<Triangles> m_triangles;  // null without faces
 };
 
 }  // namespace tet

@@ -57,6 +57,7 @@ Image render(const Camera& camera, const SegmentSource& source, const Integrator
       stats->steps += s.counts.steps;
       stats->entries += s.counts.entries;
       stats->fallbacks += s.counts.fallbacks;
+      stats->faceEntries += s.counts.faceEntries;
       stats->abandoned += s.counts.abandoned;
     }
     stats->traceSeconds =

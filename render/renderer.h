@@ -34,6 +34,7 @@ struct TraceStats {
   uint64_t steps = 0;       ///< tets a walk stepped through, visible or not (0 for lists)
   uint64_t entries = 0;     ///< walk: entry-structure queries
   uint64_t fallbacks = 0;   ///< walk: tets stepped by the double path
+  uint64_t faceEntries = 0; ///< walk: entry queries answered by the boundary triangles
   uint64_t abandoned = 0;   ///< walk: rays stopped by the step bound
   double traceSeconds = 0.0;
   bool cancelled = false;  ///< RenderSettings::cancel stopped the render: the image is partial

@@ -35,6 +35,7 @@ struct TraceCounts {
   uint64_t steps = 0;       ///< tets a walk stepped through (visible or not); 0 for lists
   uint64_t entries = 0;     ///< walk: queries of the entry structure (into the visible region)
   uint64_t fallbacks = 0;   ///< walk: tets stepped by the double path (edges, vertices)
+  uint64_t faceEntries = 0; ///< walk: entry queries answered by the boundary triangles
   uint64_t abandoned = 0;   ///< walk: rays stopped by the step bound (0 on a sane mesh)
 };
 

@@ -152,6 +152,7 @@ struct WalkSource::Walker {
   Frame frame;
   uint64_t steps = 0;
   uint64_t entries = 0;    // entry-structure queries
+  uint64_t faceEntries = 0;  // ... answered by the triangles
   uint64_t fallbacks = 0;  // tets stepped by the double path around an edge or vertex
   bool abandoned = false;  // the step bound stopped the ray
   double emitted = -std::numeric_limits<double>::infinity();  // the last crossing's exit
@@ -263,7 +264,7 @@ struct WalkSource::Walker {
   // Where the ray (re-)enters the mesh after tFrom: the crossing with the least (entry,
   // tet) among the tets touching the boundary, then whatever follows on around it when the
   // entry point is near an edge or vertex.
-  void enter(double tFrom, std::vector<WalkTet>& out) const {
+  void enter(double tFrom, std::vector<WalkTet>& out) {
     struct Best {
       const Walker* walker;
       double tFrom;
@@ -284,6 +285,21 @@ struct WalkSource::Walker {
       return b.tEnter;
     };
     out.clear();
+    // First the triangles: the boundary face the float ray comes in through first. Taken
+    // when the double planes of the tet behind it agree, cleanly (that face, no tie, away
+    // from its edges): then no other tet of the region is entered before it by more than
+    // the triangles' float rounding. Anything else (no face met, a face the planes do not
+    // confirm) asks the boxes, which decide in double as before.
+    EntryBvh::Face face;
+    if (source.m_entry->firstFace(ray, tFrom, face)) {
+      WalkTet w;
+      if (evalAll(walk.localTet(face.tet), w) && w.clip.tExit > tFrom && !w.clip.enterTie &&
+          w.clip.enterFace == int(face.face) && !nearEdges(w, w.clip.enterFace, w.clip.tEnter)) {
+        ++faceEntries;
+        out.push_back(w);
+        return;
+      }
+    }
     source.m_entry->query(ray, tFrom, std::numeric_limits<double>::infinity(), test, &best);
     if (!best.any) return;
     const WalkTet& x = best.found;
@@ -678,24 +694,38 @@ WalkSource::WalkSource(std::shared_ptr<const WalkMesh> walk, const Camera& camer
       }
     }
   });
-  // The entry tets in the walk's order, gathered per block in parallel and joined in order.
+  // The entry tets and the separating faces themselves (the region's boundary, which the
+  // entry structure also holds as triangles), in the walk's order, gathered per block in
+  // parallel and joined in order.
   constexpr uint32_t kBlock = 1 << 16;
   std::vector<std::vector<uint32_t>> perBlock((n + kBlock - 1) / kBlock);
+  std::vector<std::vector<EntryBvh::Face>> facesPerBlock(perBlock.size());
   tbb::parallel_for(uint32_t(0), uint32_t(perBlock.size()), [&](uint32_t b) {
     for (uint32_t t = b * kBlock, end = std::min(n, t + kBlock); t < end; ++t) {
       if (!inRegion(t)) continue;
       const Tet& v = wm.tet(t);
       if (separating[v[0]] || separating[v[1]] || separating[v[2]] || separating[v[3]])
         perBlock[b].push_back(t);
+      const WalkMesh::Codes& next = wm.next(t);
+      for (uint32_t f = 0; f < 4; ++f)
+        if (!(next[f] < WalkMesh::kNoNeighbour && inRegion(next[f] >> 2)))
+          facesPerBlock[b].push_back({wm.meshTet(t), f});
     }
   });
-  size_t entryCount = 0;
+  size_t entryCount = 0, faceCount = 0;
   for (const auto& block : perBlock) entryCount += block.size();
+  for (const auto& block : facesPerBlock) faceCount += block.size();
   std::vector<uint32_t> entryTets;
+  std::vector<EntryBvh::Face> entryFaces;
   entryTets.reserve(entryCount);
+  entryFaces.reserve(faceCount);
   for (auto& block : perBlock) {
     entryTets.insert(entryTets.end(), block.begin(), block.end());
     std::vector<uint32_t>().swap(block);
+  }
+  for (auto& block : facesPerBlock) {
+    entryFaces.insert(entryFaces.end(), block.begin(), block.end());
+    std::vector<EntryBvh::Face>().swap(block);
   }
   visibility->entryBounds = tbb::parallel_reduce(
       tbb::blocked_range<size_t>(0, entryTets.size(), 1 << 14), Bounds{},
@@ -713,7 +743,7 @@ WalkSource::WalkSource(std::shared_ptr<const WalkMesh> walk, const Camera& camer
       });
   // The BVH holds the mesh's tets: its boxes come from the mesh.
   for (uint32_t& t : entryTets) t = wm.meshTet(t);
-  visibility->entry = std::make_unique<EntryBvh>(mesh, std::move(entryTets));
+  visibility->entry = std::make_unique<EntryBvh>(mesh, std::move(entryTets), std::move(entryFaces));
   m_visibility = std::move(visibility);
   m_flags = m_visibility->flags.data();
   m_entry = m_visibility->entry.get();
@@ -831,6 +861,7 @@ void WalkSource::traceTile(const TileRect& tile, const Integrator& integrator, d
             counts.steps += walker.steps;
             counts.entries += walker.entries;
             counts.fallbacks += walker.fallbacks;
+            counts.faceEntries += walker.faceEntries;
             counts.abandoned += walker.abandoned;
           }
         }

@@ -9,9 +9,12 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <numeric>
 #include <random>
 
 #include "mesh/exact_intersection.h"
+#include "mesh/neighbours.h"
+#include "render/entry_bvh.h"
 #include "mesh/grid.h"
 #include "render/renderer.h"
 
@@ -342,6 +345,61 @@ TEST(EmbreeSource, ViewCullingCountsTetsBehindAndBesideTheCamera) {
   // Beside the frustum: far to the camera's left (+y is left when looking along +x, z up).
   EXPECT_TRUE(tetOutsideView(camera, {{e + glm::dvec3(1, 5, 0), e + glm::dvec3(2, 5, 0),
                                        e + glm::dvec3(1, 6, 0), e + glm::dvec3(1, 5, 1)}}));
+}
+
+// The entry structure's triangles against the exact reference: on a jittered grid (every
+// tet indexed by its box, the mesh's boundary faces as triangles), for rays from outside,
+// firstFace() names a boundary face of the tet the ray enters first (exact contacts, the
+// least entry), and nothing for a ray that misses the mesh; from inside the mesh, where the
+// ray only leaves through the boundary, nothing either: faces met from behind do not count.
+TEST(EntryBvh, FirstFaceIsWhereTheRayComesIn) {
+  const TetMesh mesh = makeMesh(kMeshes[3]);
+  const FaceNeighbours neighbours(mesh);
+  std::vector<uint32_t> all(mesh.tetCount());
+  std::iota(all.begin(), all.end(), 0u);
+  std::vector<EntryBvh::Face> boundary;
+  for (uint32_t t = 0; t < mesh.tetCount(); ++t)
+    for (uint32_t f = 0; f < 4; ++f)
+      if (neighbours.code(t, int(f)) == FaceNeighbours::kBoundary) boundary.push_back({t, f});
+  const EntryBvh bvh(mesh, all, boundary);
+  EXPECT_EQ(bvh.faceCount(), boundary.size());
+  int hits = 0, agree = 0, misses = 0;
+  for (const CameraSpec& spec : randomCameras(mesh, 11)) {
+    const Camera camera(spec);
+    const bool inside = spec.fovDeg == 100.0;
+    for (int y = 0; y < camera.height(); ++y) {
+      for (int x = 0; x < camera.width(); ++x) {
+        const Ray ray = camera.pixelRay(x, y);
+        EntryBvh::Face face;
+        const bool found = bvh.firstFace(ray, 0.0, face);
+        if (inside) {
+          EXPECT_FALSE(found) << "pixel " << x << "," << y << ": a face met from inside";
+          continue;
+        }
+        const auto contacts = exactContacts(mesh, ray);
+        double first = INFINITY;
+        std::vector<uint32_t> firstTets;
+        for (const auto& [tet, e] : contacts) {
+          if (!e.crosses()) continue;
+          if (e.tEnter < first) first = e.tEnter, firstTets.clear();
+          if (e.tEnter == first) firstTets.push_back(tet);
+        }
+        if (firstTets.empty()) {
+          misses += !found;
+          continue;
+        }
+        ++hits;
+        ASSERT_TRUE(found) << "pixel " << x << "," << y << " enters the mesh at t = " << first;
+        EXPECT_EQ(neighbours.code(face.tet, int(face.face)), FaceNeighbours::kBoundary);
+        agree += std::find(firstTets.begin(), firstTets.end(), face.tet) != firstTets.end();
+      }
+    }
+  }
+  EXPECT_GT(hits, 500);
+  EXPECT_GT(misses, 100);
+  // A ray through an edge or vertex of the boundary (exactly, or within float rounding) may
+  // be given a neighbour of the first tet: the walk then asks the boxes.
+  EXPECT_GE(agree, hits - hits / 100) << agree << " of " << hits;
 }
 
 TEST(EmbreeSource, EmptySceneGivesNoSegments) {

@@ -62,6 +62,7 @@ nlohmann::json renderStatsJson(const Scene& scene, const RenderResult& r, uint64
       {"segments_integrated", t.integrated},
       {"walk_steps", t.steps},
       {"walk_entries", t.entries},
+      {"walk_face_entries", t.faceEntries},
       {"walk_fallbacks", t.fallbacks},
       {"walk_abandoned", t.abandoned},
       // The kernel's instruction set: the walk is scalar double code built for the
