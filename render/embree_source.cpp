@@ -393,31 +393,46 @@ EntryBvh::EntryBvh(const TetMesh& mesh, std::vector<uint32_t> tets, std::vector<
   Triangles& t = *m_triangles;
   t.faces = std::move(faces);
   // Each face's three vertices, ordered so that the normal points away from the fourth
-  // (decided in double; a face is never flat here: its tet occupies space).
-  constexpr uint32_t kUnused = std::numeric_limits<uint32_t>::max();
-  std::vector<uint32_t> local(mesh.vertexCount(), kUnused);
+  // (decided in double; a face is never flat here: its tet occupies space); then only the
+  // vertices the faces use, renumbered in mesh order. In parallel but for one pass over
+  // the vertices' marks.
+  const size_t faceTotal = t.faces.size();
   std::vector<uint32_t>& indices = t.data.indices;
   std::vector<float>& vertices = t.data.vertices;
-  indices.reserve(3 * t.faces.size());
-  for (const Face& f : t.faces) {
-    const Tet& v = mesh.tets()[f.tet];
-    uint32_t ids[3];
-    for (uint32_t i = 0, n = 0; i < 4; ++i)
-      if (i != f.face) ids[n++] = v[i];
-    const glm::dvec3 a = mesh.positions()[ids[0]], b = mesh.positions()[ids[1]],
-                     c = mesh.positions()[ids[2]], d = mesh.positions()[v[f.face]];
-    if (glm::dot(glm::cross(b - a, c - a), d - a) > 0.0) std::swap(ids[1], ids[2]);
-    for (const uint32_t id : ids) {
-      if (local[id] == kUnused) {
-        local[id] = uint32_t(vertices.size() / 3);
-        const glm::dvec3 p = mesh.positions()[id] - m_centre;
-        vertices.insert(vertices.end(), {float(p.x), float(p.y), float(p.z)});
-      }
-      indices.push_back(local[id]);
+  indices.resize(3 * faceTotal);
+  std::vector<uint8_t> used(mesh.vertexCount(), 0);
+  const auto& positions = mesh.positions();
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, faceTotal, 1 << 12), [&](auto r) {
+    for (size_t i = r.begin(); i != r.end(); ++i) {
+      const Face& f = t.faces[i];
+      const Tet& v = mesh.tets()[f.tet];
+      uint32_t* ids = &indices[3 * i];
+      for (uint32_t k = 0, n = 0; k < 4; ++k)
+        if (k != f.face) ids[n++] = v[k];
+      const glm::dvec3& a = positions[ids[0]];
+      if (glm::dot(glm::cross(positions[ids[1]] - a, positions[ids[2]] - a),
+                   positions[v[f.face]] - a) > 0.0)
+        std::swap(ids[1], ids[2]);
+      for (int k = 0; k < 3; ++k)
+        std::atomic_ref<uint8_t>(used[ids[k]]).store(1, std::memory_order_relaxed);
     }
-  }
-  const size_t vertexCount = vertices.size() / 3;
-  vertices.push_back(0.0f);
+  });
+  std::vector<uint32_t> local(mesh.vertexCount());
+  uint32_t vertexCount = 0;
+  for (size_t v = 0; v < used.size(); ++v) local[v] = used[v] ? vertexCount++ : 0;
+  vertices.resize(3 * size_t(vertexCount) + 1, 0.0f);  // + 1: Embree loads 16 bytes
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, used.size(), 1 << 14), [&](auto r) {
+    for (size_t v = r.begin(); v != r.end(); ++v) {
+      if (!used[v]) continue;
+      const glm::dvec3 p = positions[v] - m_centre;
+      float* out = &vertices[3 * size_t(local[v])];
+      out[0] = float(p.x), out[1] = float(p.y), out[2] = float(p.z);
+    }
+  });
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, indices.size(), 1 << 14), [&](auto r) {
+    for (size_t i = r.begin(); i != r.end(); ++i) indices[i] = local[indices[i]];
+  });
+  std::vector<uint8_t>().swap(used);
   std::vector<uint32_t>().swap(local);
   t.check("creating the device");
   t.scene = rtcNewScene(t.device);
@@ -425,7 +440,7 @@ EntryBvh::EntryBvh(const TetMesh& mesh, std::vector<uint32_t> tets, std::vector<
   rtcSetSceneBuildQuality(t.scene, RTC_BUILD_QUALITY_MEDIUM);
   RTCGeometry geometry = rtcNewGeometry(t.device, RTC_GEOMETRY_TYPE_TRIANGLE);
   rtcSetSharedGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                             vertices.data(), 0, 3 * sizeof(float), vertexCount);
+                             vertices.data(), 0, 3 * sizeof(float), size_t(vertexCount));
   rtcSetSharedGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
                              indices.data(), 0, 3 * sizeof(uint32_t), t.faces.size());
   rtcSetGeometryUserData(geometry, &t.data);

@@ -34,9 +34,11 @@ namespace tet {
 /// Empty space costs little: only tets visible under the transfer function are integrated.
 /// Where the next tet is invisible the walk goes on through it, integrating nothing, for up
 /// to 32 tets (a step costs a few percent of an entry query); where the gap is longer, or
-/// there is no next tet, the ray has left the visible region, and an EntryBvh over the
-/// visible tets that touch that region's boundary — built per transfer function, with the
-/// one-word-per-tet visibility flags — finds where it comes back in.
+/// there is no next tet, the ray has left the visible region, and an EntryBvh — built per
+/// transfer function, with the one-word-per-tet visibility flags — finds where it comes back
+/// in: first the region's boundary faces as float triangles (the face met first, taken when
+/// the double planes of the tet behind it confirm a clean entry through it), else the boxes
+/// of the visible tets that touch the boundary, each candidate clipped in double.
 class WalkSource final : public RaySegmentSource {
  public:
   /// `walk` may be shared between views; the mesh and transfer function must outlive it.
