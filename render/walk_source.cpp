@@ -847,6 +847,13 @@ void WalkSource::traceTile(const TileRect& tile, const Integrator& integrator, d
           for (int x = tile.x0; x < tile.x1; ++x) {
             const Ray ray = camera().pixelRay(x, y);
             Compositor compositor(integ, termination);
+            // A ray that misses the visible region's box crosses nothing visible: no walker
+            // (its frame and bounds cost more than the rest of such a pixel).
+            double lo, hi;
+            if (!boxSpan(ray, *m_entryBounds, lo, hi)) {
+              compositor.store(image.pixel(x, y));
+              continue;
+            }
             Walker walker(*this, ray);
             uint64_t produced = 0;
             if (compositor.wantsMore()) {
