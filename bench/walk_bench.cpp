@@ -183,7 +183,9 @@ const tet::bench::CrossingsFile* recordedCrossings(std::string& why) {
 // crossing), 2 exact with the per-ray cursor (what the Compositor does), 3 exact batch
 // (8 neighbouring rays in lockstep, a packet; lanes past a ray's end are empty crossings),
 // 4 samples N = 1, 5 reading the crossings only (the floor: the loop, the compositing and
-// the memory traffic of the fixture). Counter: ns per real crossing.
+// the memory traffic of the fixture), 6 and 7 the batch as 3 with the portable (SSE2) and the
+// AVX2 kernel (3 uses the widest the CPU has, ExactIntegrator::batchIsa()). Counter: ns per
+// real crossing.
 void BM_IntegrateRealCrossings(benchmark::State& state) {
   std::string why;
   const tet::bench::CrossingsFile* file = recordedCrossings(why);
@@ -192,13 +194,25 @@ void BM_IntegrateRealCrossings(benchmark::State& state) {
     return;
   }
   const int mode = int(state.range(0));
-  static const char* const kLabels[] = {"legacy exact", "exact",       "exact + cursor",
-                                        "exact batch",  "samples N=1", "reading only"};
+  static const char* const kLabels[] = {
+      "legacy exact", "exact",        "exact + cursor",   "exact batch (widest)",
+      "samples N=1",  "reading only", "exact batch SSE2", "exact batch AVX2"};
   state.SetLabel(kLabels[mode]);
+  const bool batch = mode == 3 || mode >= 6;
   const tet::TransferFunction tf(file->colour, file->opacity);
   const tet::legacy::ExactIntegrator legacy(tf, file->unitDistance);
   const tet::ExactIntegrator exact(tf, file->unitDistance);
   const tet::SamplingIntegrator samples(tf, file->unitDistance, 1);
+  const tet::BatchIsa isa = mode == 6   ? tet::BatchIsa::kBaseline
+                            : mode == 7 ? tet::BatchIsa::kAvx2
+                                        : exact.batchIsa();
+  if (!tet::ExactIntegrator::batchIsaSupported(isa)) {
+    state.SkipWithError("this CPU or build has no such batch kernel");
+    return;
+  }
+  if (mode == 3) state.SetLabel(isa == tet::BatchIsa::kAvx512 ? "exact batch (widest: AVX-512)"
+                                : isa == tet::BatchIsa::kAvx2 ? "exact batch (widest: AVX2)"
+                                                              : "exact batch (widest: SSE2)");
   std::vector<tet::Segment> segs;
   segs.reserve(file->crossings.size());
   for (const auto& c : file->crossings) segs.push_back({0, 0.0, c.length, c.sEnter, c.sExit});
@@ -206,7 +220,7 @@ void BM_IntegrateRealCrossings(benchmark::State& state) {
   // Packets: for each group of 8 rays, step-major, 8 crossings a step.
   std::vector<tet::Segment> packets;
   std::vector<uint32_t> packetSteps;
-  if (mode == 3) {
+  if (batch) {
     size_t first = 0;
     for (size_t r = 0; r < file->perRay.size(); r += kLanes) {
       size_t start[kLanes];
@@ -225,7 +239,7 @@ void BM_IntegrateRealCrossings(benchmark::State& state) {
   }
   double sink = 0.0;
   for (auto _ : state) {
-    if (mode == 3) {
+    if (batch) {
       const tet::Segment* seg = packets.data();
       for (const uint32_t steps : packetSteps) {
         tet::ExactCursor cursor[kLanes];
@@ -233,7 +247,7 @@ void BM_IntegrateRealCrossings(benchmark::State& state) {
         double trans[kLanes] = {1, 1, 1, 1, 1, 1, 1, 1};
         tet::SegmentRadiance out[kLanes];
         for (uint32_t k = 0; k < steps; ++k, seg += kLanes) {
-          exact.integrateBatch(seg, cursor, out);
+          exact.integrateBatch(isa, seg, cursor, out);
           for (int i = 0; i < kLanes; ++i) {
             color[i] += trans[i] * out[i].color;
             trans[i] *= out[i].transmittance;
@@ -267,7 +281,7 @@ void BM_IntegrateRealCrossings(benchmark::State& state) {
                          benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["crossings"] = double(segs.size());
 }
-BENCHMARK(BM_IntegrateRealCrossings)->DenseRange(0, 5)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_IntegrateRealCrossings)->DenseRange(0, 7)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

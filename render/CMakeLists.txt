@@ -23,5 +23,26 @@ add_library(tet_render
   renderer.cpp
 )
 target_link_libraries(tet_render PUBLIC tet_mesh TBB::tbb)
+# ExactIntegrator's batch body once more for AVX2 and AVX-512, each unit compiled for its
+# instruction set and called only where the CPU has it (__builtin_cpu_supports): the rest of
+# the build stays baseline x86-64. Contraction stays off (tet_flags), so every kernel gives the
+# scalar path's bits.
+include(CheckCXXCompilerFlag)
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
+  check_cxx_compiler_flag("-mavx2" TET_HAVE_MAVX2)
+  check_cxx_compiler_flag("-mavx512f -mavx512dq -mavx512vl -mprefer-vector-width=512"
+                          TET_HAVE_MAVX512)
+  if(TET_HAVE_MAVX2)
+    target_sources(tet_render PRIVATE exact_integrator_avx2.cpp)
+    set_source_files_properties(exact_integrator_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2")
+    target_compile_definitions(tet_render PRIVATE TET_EXACT_AVX2)
+  endif()
+  if(TET_HAVE_MAVX512)
+    target_sources(tet_render PRIVATE exact_integrator_avx512.cpp)
+    set_source_files_properties(exact_integrator_avx512.cpp PROPERTIES COMPILE_OPTIONS
+      "-mavx512f;-mavx512dq;-mavx512vl;-mprefer-vector-width=512")
+    target_compile_definitions(tet_render PRIVATE TET_EXACT_AVX512)
+  endif()
+endif()
 # Embree stays behind embree_source.cpp: linked privately, its headers nowhere else.
 target_link_libraries(tet_render PRIVATE embree)

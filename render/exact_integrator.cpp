@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "render/exact_kernel.h"
 #include "render/special_functions.h"
 
 namespace tet {
@@ -44,92 +45,12 @@ constexpr double kSqrtPi = 1.7724538509055160273;
 // amount, at most twice that relative; 1 − T and T not at all. Two tiers:
 //   thin:  S <= 1/16, D = 6 (15 coefficients): R = 1.12e-15, back 5.5e-14, front 1.1e-13;
 //   thick: S <= 0.4,  D = 9 (29 coefficients): R = 6.13e-15, back 5.6e-14, front 1.1e-13.
-// expm1(r)/r, r = −S/2, by its Taylor polynomial to r^8 (thin, |r| <= 1/32: remainder
-// < 3e-18 relative) or r^12 (thick, |r| <= 0.2: < 1e-18). Rounding adds a few ulp per step:
+// expm1(r)/r, r = −S/2, by its Taylor polynomial to r^7 (thin, |r| <= 1/32: remainder
+// <= |r|^8/9!·(1 + |r|) < 2.5e-18 relative) or r^12 (thick, |r| <= 0.2: < 1e-18). Rounding adds a few ulp per step:
 // each term is computed without cancellation, Σ|terms of Î − 1| <= S/6 + O(S²), and
 // (Î − 1) − p >= S/3, so ~10 ulp in all. The bound is nearly attained where |b| = S (τf or τb
 // zero): the mpmath test measures 1.4e-14 for front at S = 0.05, τf = 0 (bound there
 // 2.9e-14), and <= 2.9e-14 of any colour channel over its whole grid.
-constexpr double kThinDepth = 1.0 / 16.0;
-
-// Σ c[k]·y^k by Estrin's scheme (pairs, then pairs of pairs in y², y⁴ …): a dependency
-// chain of log₂ N multiply–adds instead of Horner's N.
-template <size_t N>
-inline double estrin(const std::array<double, N>& c, double y) {
-  if constexpr (N == 1) {
-    return c[0];
-  } else {
-    std::array<double, (N + 1) / 2> h;
-    for (size_t i = 0; i < N / 2; ++i) h[i] = c[2 * i] + y * c[2 * i + 1];
-    if constexpr (N % 2 == 1) h[N / 2] = c[N - 1];
-    return estrin(h, y * y);
-  }
-}
-
-// A(j, l) for 2j + l <= D, zero elsewhere and at (0, 0) (the 1 of Î is taken out). The
-// products are exact in double (odd numbers up to 19!! over powers of 2), so each
-// coefficient is rounded once, by the division.
-template <int D>
-constexpr std::array<std::array<double, D + 1>, D / 2 + 1> kCentred = [] {
-  std::array<std::array<double, D + 1>, D / 2 + 1> a{};
-  for (int j = 0; j <= D / 2; ++j) {
-    for (int l = 0; l + 2 * j <= D; ++l) {
-      if (j == 0 && l == 0) continue;
-      double denominator = 1.0;
-      for (int k = 2; k <= 2 * j; ++k) denominator *= k;
-      for (int i = 0; i <= l; ++i) denominator *= j + 0.5 + i;
-      double power = 1.0;
-      for (int k = 0; k < 2 * j + 2 * l + 1; ++k) power *= 0.5;
-      a[j][l] = power / denominator;
-    }
-  }
-  return a;
-}();
-
-// P_l(x) = Σ_j A(j, l)·x^j over the j with 2j + l <= D only (no zero terms).
-template <int D, int L>
-inline double centredColumn(double x) {
-  constexpr int n = (D - L) / 2 + 1;
-  constexpr std::array<double, n> c = [] {
-    std::array<double, n> v{};
-    for (int j = 0; j < n; ++j) v[j] = kCentred<D>[j][L];
-    return v;
-  }();
-  return estrin(c, x);
-}
-
-// Î − 1 = Σ_l b^l·P_l(S²).
-template <int D, size_t... L>
-inline double centredSum(double x, double b, std::index_sequence<L...>) {
-  const std::array<double, D + 1> columns{centredColumn<D, int(L)>(x)...};
-  return estrin(columns, b);
-}
-
-// 1/(k+1)!, k = 0 … N − 1: the Taylor coefficients of expm1(r)/r.
-template <size_t N>
-constexpr std::array<double, N> kExpm1OverR = [] {
-  std::array<double, N> c{};
-  double factorial = 1.0;  // exact: 13! < 2⁵³
-  for (size_t k = 0; k < N; ++k) c[k] = 1.0 / (factorial *= double(k + 1));
-  return c;
-}();
-
-// The weights by the centred series of degree D, for 0 <= S <= S₀ of its tier and |b| <= S,
-// with expm1(r)/r to r^(E−1). No branch and a fixed number of operations, so that it
-// vectorises across lanes; S = 0 gives {0, 0, 1} exactly.
-template <int D, size_t E>
-inline PieceWeights centredWeights(double depth, double b) {
-  const double r = -0.5 * depth;
-  const double p = r * estrin(kExpm1OverR<E>, r);  // H − 1
-  const double h = 1.0 + p;
-  const double sum = centredSum<D>(depth * depth, b, std::make_index_sequence<D + 1>());
-  const double back = h * (sum - p);
-  const double opacity = -p * (2.0 + p);
-  return {opacity - back, back, h * h};
-}
-inline PieceWeights thinWeights(double depth, double b) { return centredWeights<6, 9>(depth, b); }
-inline PieceWeights thickWeights(double depth, double b) { return centredWeights<9, 13>(depth, b); }
-
 // Williams & Max's closed form, for S > kCentredSeriesDepth.
 PieceWeights closedFormWeights(double tauFront, double tauBack, double depth) {
   const double t = std::exp(-depth);
@@ -157,18 +78,38 @@ PieceWeights closedFormWeights(double tauFront, double tauBack, double depth) {
 
 // The three forms by total depth S: two branches, well predicted on real data (the crossings
 // of a fine mesh are nearly all thin).
-inline PieceWeights pieceWeights(double tauFront, double tauBack) {
-  const double depth = 0.5 * (tauFront + tauBack);  // τ(1), exactly: σ linear in t
-  const double b = 0.5 * (tauBack - tauFront);
-  if (depth <= kThinDepth) return thinWeights(depth, b);
-  if (depth <= kCentredSeriesDepth) return thickWeights(depth, b);
-  return closedFormWeights(tauFront, tauBack, depth);
+inline PieceWeights pieceWeights(const PieceDepths& d) {
+  if (d.depth <= kThinDepth) return thinWeights(d.depth, d.halfB);
+  if (d.depth <= kCentredSeriesDepth) return thickWeights(d.depth, d.halfB);
+  return closedFormWeights(d.tauA, d.tauB, d.depth);
+}
+
+// Colour and transmittance of one knot piece [sa, sb] of the interval. The batch body
+// (exact_kernel.h) does the same operations in the same order. Inlined into the cursor's hit
+// path (GCC would otherwise call it: a second call per crossing).
+[[gnu::always_inline]] inline SegmentRadiance onePiece(const ExactIntegrator::Interval& in, double sa, double sb,
+                         double pieceLength) {
+  if (in.transparent) return {};
+  const double da = sa - in.s0, db = sb - in.s0;
+  const PieceWeights w = pieceWeights(pieceDepths(in.sigma0, in.sigmaSlope, da, db, pieceLength));
+  const double opacity = w.front + w.back;
+  const double along = pieceAlong(w.front, w.back, da, db);
+  return {{pieceChannel(opacity, along, in.color0[0], in.colorSlope[0]),
+           pieceChannel(opacity, along, in.color0[1], in.colorSlope[1]),
+           pieceChannel(opacity, along, in.color0[2], in.colorSlope[2])},
+          w.transmittance};
+}
+
+// A crossing that contributes something: positive length and finite scalars (no
+// short-circuit: three compares, one branch).
+bool integrable(const Segment& seg) {
+  return (seg.length() > 0.0) & std::isfinite(seg.sEnter) & std::isfinite(seg.sExit);
 }
 
 }  // namespace
 
 PieceWeights integrateLinearPiece(double tauFront, double tauBack) {
-  return pieceWeights(tauFront, tauBack);
+  return pieceWeights({tauFront, tauBack, 0.5 * (tauFront + tauBack), 0.5 * (tauBack - tauFront)});
 }
 
 ExactIntegrator::ExactIntegrator(const TransferFunction& tf, double unitDistance) {
@@ -178,15 +119,16 @@ ExactIntegrator::ExactIntegrator(const TransferFunction& tf, double unitDistance
     throw std::invalid_argument(msg.str());
   }
   const double invUnit = 1.0 / unitDistance;
-  constexpr double kInf = std::numeric_limits<double>::infinity();
+  constexpr double kMax = std::numeric_limits<double>::max();
   m_breaks = tf.breakpoints();
   const auto& ck = tf.colorKnots();
   const auto& ok = tf.opacityKnots();
   m_intervals.resize(m_breaks.size() + 1);
+  m_intervalCount = uint32_t(m_intervals.size());
   for (size_t k = 0; k < m_intervals.size(); ++k) {
     Interval& in = m_intervals[k];
-    in.lo = k == 0 ? -kInf : m_breaks[k - 1];
-    in.hi = k == m_breaks.size() ? kInf : m_breaks[k];
+    in.lo = k == 0 ? -kMax : m_breaks[k - 1];
+    in.hi = k == m_breaks.size() ? kMax : m_breaks[k];
     in.s0 = k == 0 ? m_breaks.front() : m_breaks[k - 1];
     // The knot segment of each list that covers the open interval above s0: the last knot
     // at or below s0 and the next one (no knot lies strictly inside the interval).
@@ -209,11 +151,26 @@ ExactIntegrator::ExactIntegrator(const TransferFunction& tf, double unitDistance
       slope = ((*hi).*value - (*lo).*value) / (hi->s - lo->s);
       v0 = (*lo).*value + (in.s0 - lo->s) * slope;
     };
-    linear(ck, &ColorKnot::rgb, in.color0, in.colorSlope);
+    glm::dvec3 color0, colorSlope;
+    linear(ck, &ColorKnot::rgb, color0, colorSlope);
+    for (int c = 0; c < 3; ++c) in.color0[c] = color0[c], in.colorSlope[c] = colorSlope[c];
     linear(ok, &OpacityKnot::alpha, in.sigma0, in.sigmaSlope);
     in.sigma0 *= invUnit;
     in.sigmaSlope *= invUnit;
+    in.transparent = in.sigma0 == 0.0 && in.sigmaSlope == 0.0;
   }
+  const uint32_t stride = (m_intervalCount + kBatch - 1) / kBatch * kBatch;
+  m_fields.assign(size_t(Tables::kFields) * stride, 0.0);
+  for (uint32_t k = 0; k < m_intervalCount; ++k) {
+    const Interval& in = m_intervals[k];
+    const double row[Tables::kFields] = {in.lo,           in.hi,           in.s0,
+                                         in.sigma0,       in.sigmaSlope,   in.color0[0],
+                                         in.color0[1],    in.color0[2],    in.colorSlope[0],
+                                         in.colorSlope[1], in.colorSlope[2]};
+    for (int f = 0; f < Tables::kFields; ++f) m_fields[size_t(f) * stride + k] = row[f];
+  }
+  for (const BatchIsa isa : {BatchIsa::kAvx2, BatchIsa::kAvx512})
+    if (batchIsaSupported(isa)) m_batchIsa = isa;
 }
 
 uint32_t ExactIntegrator::entryInterval(double s, bool down) const {
@@ -255,39 +212,34 @@ uint32_t ExactIntegrator::forEachPiece(const Segment& seg, uint32_t k, F&& f) co
   }
 }
 
-namespace {
-
-// A crossing that contributes something: positive length and finite scalars (no
-// short-circuit: three compares, one branch).
-bool integrable(const Segment& seg) {
-  return (seg.length() > 0.0) & std::isfinite(seg.sEnter) & std::isfinite(seg.sExit);
-}
-
-}  // namespace
-
-inline SegmentRadiance ExactIntegrator::onePiece(const Interval& in, double sa, double sb,
-                                                 double pieceLength) {
-  const double sigmaA = std::max(0.0, in.sigma0 + (sa - in.s0) * in.sigmaSlope);
-  const double sigmaB = std::max(0.0, in.sigma0 + (sb - in.s0) * in.sigmaSlope);
-  if (sigmaA == 0.0 && sigmaB == 0.0) return {};  // transparent: T = 1, C = 0
-  const PieceWeights w = pieceWeights(sigmaA * pieceLength, sigmaB * pieceLength);
-  const glm::dvec3 ca = in.color0 + (sa - in.s0) * in.colorSlope;
-  const glm::dvec3 cb = in.color0 + (sb - in.s0) * in.colorSlope;
-  return {w.front * ca + w.back * cb, w.transmittance};
-}
-
 SegmentRadiance ExactIntegrator::integrate(const Segment& seg) const {
   ExactCursor unknown;
-  return integrate(seg, unknown);
+  return integrateSearching(seg, unknown);
 }
 
 SegmentRadiance ExactIntegrator::integrate(const Segment& seg, ExactCursor& cursor) const {
+  // The common case, first and with nothing else in the way: entry strictly inside the
+  // cursor's interval (so it is the entry interval whichever way the scalar goes), exit in
+  // it (closed), positive length. The bounds are finite, so an infinite or NaN scalar fails.
+  const uint32_t k = cursor.interval;
+  if (k < m_intervalCount) {
+    const Interval& in = m_intervals[k];
+    const double length = seg.tExit - seg.tEnter;
+    if ((in.lo < seg.sEnter) & (seg.sEnter < in.hi) & (in.lo <= seg.sExit) &
+        (seg.sExit <= in.hi) & (length > 0.0))
+      return onePiece(in, seg.sEnter, seg.sExit, length);
+  }
+  return integrateSearching(seg, cursor);
+}
+
+SegmentRadiance ExactIntegrator::integrateSearching(const Segment& seg,
+                                                    ExactCursor& cursor) const {
   if (!integrable(seg)) return {};
   uint32_t k = cursor.interval;
-  if (!(k < m_intervals.size() && holds(k, seg.sEnter, seg.sExit < seg.sEnter)))
+  if (!(k < m_intervalCount && holds(k, seg.sEnter, seg.sExit < seg.sEnter)))
     k = entryInterval(seg.sEnter, seg.sExit < seg.sEnter);
   // The exit in the entry interval (either way: going down the exit is below the entry,
-  // so <= hi, going up above it, so >= lo): one piece, the common case.
+  // so <= hi, going up above it, so >= lo): one piece.
   const Interval& first = m_intervals[k];
   if ((first.lo <= seg.sExit) & (seg.sExit <= first.hi)) {
     cursor.interval = k;
@@ -305,83 +257,55 @@ SegmentRadiance ExactIntegrator::integrate(const Segment& seg, ExactCursor& curs
 
 void ExactIntegrator::integrateBatch(const Segment* seg, ExactCursor* cursor,
                                      SegmentRadiance* out) const {
-  // Lane arrays, gathered first (the only per-lane branches: the knot interval), then
-  // computed on in loops over the lanes without branches: the scalar offsets from the
-  // interval's base, the length, the interval's extinction and colour in local form.
-  alignas(64) double sa[kBatch], sb[kBatch], len[kBatch], sigma0[kBatch], sigmaSlope[kBatch];
-  alignas(64) double color0[3][kBatch], colorSlope[3][kBatch];
-  alignas(64) double depth[kBatch], halfB[kBatch], front[kBatch], back[kBatch], trans[kBatch];
-  alignas(64) double color[3][kBatch];
-  bool simple[kBatch];
-  auto clearLane = [&](int i) {
-    simple[i] = false;
-    sa[i] = sb[i] = len[i] = sigma0[i] = sigmaSlope[i] = 0.0;
-    for (int c = 0; c < 3; ++c) color0[c][i] = colorSlope[c][i] = 0.0;
-  };
-  for (int i = 0; i < kBatch; ++i) {
-    const Segment& s = seg[i];
-    if (!integrable(s)) {
-      clearLane(i);
-      out[i] = {};
-      continue;
-    }
-    uint32_t k = cursor[i].interval;
-    if (!(k < m_intervals.size() && holds(k, s.sEnter, s.sExit < s.sEnter)))
-      k = entryInterval(s.sEnter, s.sExit < s.sEnter);
-    cursor[i].interval = k;
-    const Interval& in = m_intervals[k];
-    if (!((in.lo <= s.sExit) & (s.sExit <= in.hi))) {  // crosses a knot: the scalar path
-      clearLane(i);
-      out[i] = integrate(s, cursor[i]);
-      continue;
-    }
-    simple[i] = true;
-    sa[i] = s.sEnter - in.s0, sb[i] = s.sExit - in.s0, len[i] = s.length();
-    sigma0[i] = in.sigma0, sigmaSlope[i] = in.sigmaSlope;
-    for (int c = 0; c < 3; ++c) color0[c][i] = in.color0[c], colorSlope[c][i] = in.colorSlope[c];
+  integrateBatch(m_batchIsa, seg, cursor, out);
+}
+
+void ExactIntegrator::integrateBatch(BatchIsa isa, const Segment* seg, ExactCursor* cursor,
+                                     SegmentRadiance* out) const {
+  const uint32_t stride = uint32_t(m_fields.size() / Tables::kFields);
+  const Tables tables{m_intervals.data(), m_intervalCount, m_fields.data(), stride};
+  uint32_t scalar;
+  switch (isa) {
+#ifdef TET_EXACT_AVX512
+    case BatchIsa::kAvx512:
+      scalar = exact_batch::avx512(tables, seg, cursor, out);
+      break;
+#endif
+#ifdef TET_EXACT_AVX2
+    case BatchIsa::kAvx2:
+      scalar = exact_batch::avx2(tables, seg, cursor, out);
+      break;
+#endif
+    default:
+      scalar = batchBody(tables, seg, cursor, out);
+      break;
   }
-  // The lane loops: the same operations as onePiece(), in the same order (so the same
-  // bits), no branches; a lane left empty above has zero depth and gives {0, 0, 1}. When a
-  // lane is thicker than the thin tier, every lane is computed with both tiers and each
-  // keeps the one onePiece() would use. Lanes too deep for the series (depth >
-  // kCentredSeriesDepth) compute garbage here and are redone below.
-  bool allThin = true;
-  for (int i = 0; i < kBatch; ++i) {
-    const double tauA = std::max(0.0, sigma0[i] + sa[i] * sigmaSlope[i]) * len[i];
-    const double tauB = std::max(0.0, sigma0[i] + sb[i] * sigmaSlope[i]) * len[i];
-    depth[i] = 0.5 * (tauA + tauB);
-    halfB[i] = 0.5 * (tauB - tauA);
-    allThin &= depth[i] <= kThinDepth;
+  // The lanes the kernel left: a cursor miss, a knot crossed, or too deep for the series.
+  for (; scalar != 0; scalar &= scalar - 1) {
+    const int i = __builtin_ctz(scalar);
+    out[i] = integrateSearching(seg[i], cursor[i]);
   }
-  for (int i = 0; i < kBatch; ++i) {
-    const PieceWeights w = thinWeights(depth[i], halfB[i]);
-    front[i] = w.front, back[i] = w.back, trans[i] = w.transmittance;
+}
+
+bool ExactIntegrator::batchIsaSupported(BatchIsa isa) {
+  switch (isa) {
+    case BatchIsa::kBaseline:
+      return true;
+    case BatchIsa::kAvx2:
+#ifdef TET_EXACT_AVX2
+      return __builtin_cpu_supports("avx2");
+#else
+      return false;
+#endif
+    case BatchIsa::kAvx512:
+#ifdef TET_EXACT_AVX512
+      return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+             __builtin_cpu_supports("avx512vl");
+#else
+      return false;
+#endif
   }
-  if (!allThin) {
-    alignas(64) double thickFront[kBatch], thickBack[kBatch], thickTrans[kBatch];
-    for (int i = 0; i < kBatch; ++i) {
-      const PieceWeights w = thickWeights(depth[i], halfB[i]);
-      thickFront[i] = w.front, thickBack[i] = w.back, thickTrans[i] = w.transmittance;
-    }
-    for (int i = 0; i < kBatch; ++i) {
-      const bool thin = depth[i] <= kThinDepth;
-      front[i] = thin ? front[i] : thickFront[i];
-      back[i] = thin ? back[i] : thickBack[i];
-      trans[i] = thin ? trans[i] : thickTrans[i];
-    }
-  }
-  for (int c = 0; c < 3; ++c)
-    for (int i = 0; i < kBatch; ++i)
-      color[c][i] = front[i] * (color0[c][i] + sa[i] * colorSlope[c][i]) +
-                    back[i] * (color0[c][i] + sb[i] * colorSlope[c][i]);
-  for (int i = 0; i < kBatch; ++i) {
-    if (!simple[i]) continue;
-    if (depth[i] > kCentredSeriesDepth) {
-      out[i] = integrate(seg[i], cursor[i]);
-      continue;
-    }
-    out[i] = {{color[0][i], color[1][i], color[2][i]}, trans[i]};
-  }
+  return false;
 }
 
 double ExactIntegrator::opticalDepth(const Segment& seg) const {

@@ -45,6 +45,11 @@ struct ExactCursor {
   uint32_t interval = kUnknown;
 };
 
+/// Instruction sets with an integrateBatch() kernel: the portable one (SSE2 on x86-64) and,
+/// on x86-64 with a compiler that has them, AVX2 and AVX-512 kernels in their own
+/// translation units, chosen at run time from what the CPU supports.
+enum class BatchIsa { kBaseline, kAvx2, kAvx512 };
+
 /// The reference integrator (`exact`): each crossing is split at every transfer-function
 /// knot the scalar passes (TransferFunction::breakpoints()), so that colour and extinction
 /// are linear in t on each piece; each piece is integrated in closed form
@@ -60,35 +65,61 @@ class ExactIntegrator {
   /// Crossings per integrateBatch() call.
   static constexpr int kBatch = 8;
 
+  /// Colour and extinction on one interval between consecutive breakpoints, in the local
+  /// form v(s) = v0 + (s − s0)·slope (s0 = the interval's lower breakpoint, so large scalar
+  /// offsets cost no precision). Public only so that the batch kernels, one translation unit
+  /// per instruction set, can read the table; plain doubles, no glm, for the same reason.
+  struct Interval {
+    /// Bounds: the neighbouring breakpoints, ∓DBL_MAX at the ends, so that an infinite
+    /// scalar is never inside an interval.
+    double lo = 0.0, hi = 0.0;
+    double s0 = 0.0;
+    double sigma0 = 0.0, sigmaSlope = 0.0;  ///< extinction α/u, per world length
+    double color0[3] = {0.0, 0.0, 0.0}, colorSlope[3] = {0.0, 0.0, 0.0};
+    bool transparent = false;  ///< σ = 0 throughout: the crossing gives {0, 1}
+  };
+  /// The interval table as the batch kernels read it: the intervals, and the same numbers
+  /// by field (lo, hi, s0, sigma0, sigmaSlope, color0[3], colorSlope[3]: kFields rows of
+  /// `stride` doubles, stride = count rounded up to kBatch, zero padded), so that a vector
+  /// register can hold one field of kBatch consecutive intervals.
+  struct Tables {
+    static constexpr int kFields = 11;
+    const Interval* intervals = nullptr;
+    uint32_t count = 0;
+    const double* fields = nullptr;
+    uint32_t stride = 0;
+  };
+
   /// Throws std::invalid_argument unless unitDistance is positive and finite. Builds the
-  /// per-interval tables (bounds, colour and extinction in local linear form) once.
+  /// per-interval tables (bounds, colour and extinction in local linear form) once, and picks
+  /// the widest batch kernel the CPU supports.
   ExactIntegrator(const TransferFunction& tf, double unitDistance);
   /// Colour and transmittance of one crossing; zero length or a non-finite scalar gives
   /// {0, 1}. Searches the knots.
   SegmentRadiance integrate(const Segment& seg) const;
   /// The same, starting from the ray's cursor and leaving it at the crossing's exit
-  /// interval: bit-identical to integrate(seg) whatever the cursor holds.
+  /// interval: bit-identical to integrate(seg) whatever the cursor holds. The common case —
+  /// the entry strictly inside the cursor's interval, the exit in it — costs two compares
+  /// each and one piece.
   SegmentRadiance integrate(const Segment& seg, ExactCursor& cursor) const;
-  /// kBatch crossings, lane i with cursor[i] (a ray packet: one ray per lane): out[i] equals
-  /// integrate(seg[i], cursor[i]) to rounding. Lanes whose crossing stays in one knot
-  /// interval with S <= kCentredSeriesDepth go through one branch-free loop over the lanes
-  /// (plain arrays, vectorised by the compiler); the others take the scalar path.
+  /// kBatch crossings, lane i with cursor[i] (a ray packet: one ray per lane): out[i] and
+  /// cursor[i] are bit for bit those of integrate(seg[i], cursor[i]). Lanes whose crossing
+  /// is empty, or one piece in the cursor's interval with S <= kCentredSeriesDepth, go
+  /// through branch-free loops over the lanes (vectorised: one AVX-512 register holds all
+  /// eight); the others take the scalar path. Uses batchIsa()'s kernel.
   void integrateBatch(const Segment* seg, ExactCursor* cursor, SegmentRadiance* out) const;
+  /// The same with a given kernel (tests, benchmarks); it must be batchIsaSupported().
+  void integrateBatch(BatchIsa isa, const Segment* seg, ExactCursor* cursor,
+                      SegmentRadiance* out) const;
+  /// The kernel integrateBatch() uses: the widest supported one.
+  BatchIsa batchIsa() const { return m_batchIsa; }
+  /// Whether this build has the kernel and this CPU (and OS) can run it.
+  static bool batchIsaSupported(BatchIsa isa);
   /// ∫ σ dt over the crossing, exactly (trapezoids on the knot pieces): the optical depth,
   /// without the rounding of −log(T).
   double opticalDepth(const Segment& seg) const;
 
  private:
-  // Colour and extinction on one interval between consecutive breakpoints, in the local
-  // form v(s) = v0 + (s − s0)·slope (s0 = the interval's lower breakpoint, so large scalar
-  // offsets cost no precision); lo and hi are its bounds (±inf at the ends).
-  struct Interval {
-    double lo = 0.0, hi = 0.0;
-    double s0 = 0.0;
-    double sigma0 = 0.0, sigmaSlope = 0.0;  // extinction α/u, per world length
-    glm::dvec3 color0{0.0}, colorSlope{0.0};
-  };
-
   // The interval a crossing entering at s, going down (sExit < s) or not, starts in:
   // [lo, hi) going up or staying, (lo, hi] going down.
   uint32_t entryInterval(double s, bool down) const;
@@ -99,8 +130,8 @@ class ExactIntegrator {
     if ((in.lo < s) & (s < in.hi)) return true;
     return down ? (in.lo < s && s <= in.hi) : (in.lo <= s && s < in.hi);
   }
-  // Colour and transmittance of one knot piece.
-  static SegmentRadiance onePiece(const Interval& in, double sa, double sb, double pieceLength);
+  // The cursor missed (or the crossing is empty, or crosses a knot): search, split, integrate.
+  SegmentRadiance integrateSearching(const Segment& seg, ExactCursor& cursor) const;
   // Calls f(interval, sa, sb, pieceLength) for each knot piece of a finite crossing of
   // positive length, in order, from interval k (entryInterval); returns the last interval.
   template <class F>
@@ -108,6 +139,9 @@ class ExactIntegrator {
 
   std::vector<double> m_breaks;       // sorted distinct knot values
   std::vector<Interval> m_intervals;  // m_breaks.size() + 1, interval k below m_breaks[k]
+  uint32_t m_intervalCount = 0;       // m_intervals.size()
+  std::vector<double> m_fields;       // Tables::fields
+  BatchIsa m_batchIsa = BatchIsa::kBaseline;
 };
 
 }  // namespace tet

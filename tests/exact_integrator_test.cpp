@@ -3,9 +3,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <random>
+#include <vector>
 
 #include "render/compositor.h"
 
@@ -366,31 +369,86 @@ TEST(ExactIntegrator, CursorLeavesTheExitInterval) {
   EXPECT_EQ(cursor.interval, 0u);
 }
 
-TEST(ExactIntegrator, BatchEqualsScalar) {
+// Every batch kernel this build has and this CPU runs (the portable one always).
+std::vector<BatchIsa> supportedBatchIsas() {
+  std::vector<BatchIsa> isas;
+  for (BatchIsa isa : {BatchIsa::kBaseline, BatchIsa::kAvx2, BatchIsa::kAvx512})
+    if (ExactIntegrator::batchIsaSupported(isa)) isas.push_back(isa);
+  return isas;
+}
+
+// A transfer function with `knots` knots in each list, spread over [0, 3] (a ray chain's
+// range), a step now and then: 2·knots + 1 intervals at most.
+TransferFunction manyKnotTf(std::mt19937_64& rng, int knots) {
+  std::uniform_real_distribution<double> unit01(0.0, 1.0);
+  std::vector<ColorKnot> ck;
+  std::vector<OpacityKnot> ok;
+  for (int k = 0; k < knots; ++k) {
+    const double s = 3.0 * (k + (k % 5 == 4 ? 0.0 : unit01(rng))) / knots;
+    ck.push_back({s, {unit01(rng), unit01(rng), unit01(rng)}});
+    ok.push_back({s + 0.5 / knots, rng() % 5 == 0 ? 0.0 : unit01(rng)});
+  }
+  std::sort(ck.begin(), ck.end(), [](auto& a, auto& b) { return a.s < b.s; });
+  std::sort(ok.begin(), ok.end(), [](auto& a, auto& b) { return a.s < b.s; });
+  return TransferFunction(ck, ok);
+}
+
+TEST(ExactIntegrator, BatchEqualsScalarBitForBitInEveryKernel) {
+  const std::vector<BatchIsa> isas = supportedBatchIsas();
+  ASSERT_EQ(isas.front(), BatchIsa::kBaseline);
   std::mt19937_64 rng(88);
-  for (int trial = 0; trial < 50; ++trial) {
-    // Eight rays (lanes), each with its chain and cursor, stepped together.
+  int lanesInKernel = 0, lanesScalar = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    // Eight rays (lanes), each with its chain and cursor, stepped together, through the first
+    // ray's transfer function or one with few (<= 8 intervals: one register) or many (> 16:
+    // the AVX-512 kernel's memory gathers) knots.
     std::vector<RayChain> rays;
     for (int i = 0; i < ExactIntegrator::kBatch; ++i) rays.push_back(randomChain(rng));
-    // One transfer function for the packet: the first ray's.
-    const ExactIntegrator exact(rays[0].tf, 0.4);
-    ExactCursor batchCursor[ExactIntegrator::kBatch], scalarCursor[ExactIntegrator::kBatch];
+    const TransferFunction tf = trial % 3 == 0   ? rays[0].tf
+                                : trial % 3 == 1 ? manyKnotTf(rng, 3)
+                                                 : manyKnotTf(rng, 12);
+    const ExactIntegrator exact(tf, trial % 2 == 0 ? 0.4 : 0.05);
+    const size_t kinds = isas.size();
+    std::vector<std::array<ExactCursor, ExactIntegrator::kBatch>> batchCursor(kinds);
+    std::array<ExactCursor, ExactIntegrator::kBatch> scalarCursor;
     for (size_t step = 0; step < rays[0].segs.size(); ++step) {
       Segment segs[ExactIntegrator::kBatch];
       for (int i = 0; i < ExactIntegrator::kBatch; ++i) segs[i] = rays[i].segs[step];
       if (step % 13 == 0) segs[step % 8].tExit = segs[step % 8].tEnter;  // an empty lane
       if (step % 17 == 0) segs[(step + 3) % 8].sExit = NAN;
-      SegmentRadiance out[ExactIntegrator::kBatch];
-      exact.integrateBatch(segs, batchCursor, out);
+      if (step % 19 == 0) segs[(step + 5) % 8].sEnter = -INFINITY;
+      if (step % 23 == 0) batchCursor[step % kinds][(step + 1) % 8].interval = 1000;  // stale
+      SegmentRadiance want[ExactIntegrator::kBatch];
       for (int i = 0; i < ExactIntegrator::kBatch; ++i) {
-        const SegmentRadiance want = exact.integrate(segs[i], scalarCursor[i]);
-        ASSERT_NEAR(out[i].transmittance, want.transmittance, 1e-15 * want.transmittance);
-        for (int c = 0; c < 3; ++c)
-          ASSERT_NEAR(out[i].color[c], want.color[c], 1e-15 * want.color[c]) << trial << " " << i;
-        ASSERT_EQ(batchCursor[i].interval, scalarCursor[i].interval);
+        const ExactCursor before = scalarCursor[i];
+        want[i] = exact.integrate(segs[i], scalarCursor[i]);
+        // The cursor kept (mostly one piece in its interval: the kernels' own lanes) or moved.
+        (before.interval == scalarCursor[i].interval ? lanesInKernel : lanesScalar) += 1;
+      }
+      for (size_t v = 0; v < kinds; ++v) {
+        SegmentRadiance out[ExactIntegrator::kBatch];
+        exact.integrateBatch(isas[v], segs, batchCursor[v].data(), out);
+        for (int i = 0; i < ExactIntegrator::kBatch; ++i) {
+          ASSERT_TRUE(sameBits(out[i], want[i]))
+              << "kernel " << int(isas[v]) << " trial " << trial << " step " << step << " lane "
+              << i << ": " << out[i].color.r << " " << out[i].transmittance << " against "
+              << want[i].color.r << " " << want[i].transmittance;
+          if (std::isfinite(segs[i].sEnter) && std::isfinite(segs[i].sExit) &&
+              segs[i].length() > 0.0) {
+            ASSERT_EQ(batchCursor[v][i].interval, scalarCursor[i].interval);
+          }
+        }
       }
     }
   }
+  // Both kinds of lane, many times.
+  EXPECT_GT(lanesInKernel, 10000);
+  EXPECT_GT(lanesScalar, 10000);
+}
+
+TEST(ExactIntegrator, BatchUsesTheWidestSupportedKernel) {
+  const ExactIntegrator exact(knottedTf(), 1.0);
+  EXPECT_EQ(exact.batchIsa(), supportedBatchIsas().back());
 }
 
 TEST(ExactIntegrator, CompositorCarriesTheCursor) {

@@ -1,0 +1,84 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+// ExactIntegrator's batch kernel for AVX-512: all eight lanes in one register. Built with
+// -mavx512f -mavx512dq -mavx512vl (render/CMakeLists.txt) and called only where the CPU has
+// them (ExactIntegrator::batchIsaSupported). The arithmetic is the shared lane loops of
+// exact_kernel.h (computeLanes, vectorised by the compiler); the gather is written out here,
+// because the portable one is a scalar loop over the lanes that costs more than the series:
+// the segments' fields come in by gathers, and the interval fields, for a transfer function
+// of at most 16 intervals (the usual case), by one two-register permute each instead of a
+// memory gather.
+#include <immintrin.h>
+
+#include <cstddef>
+
+#include "render/exact_kernel.h"
+
+namespace tet::exact_batch {
+
+static_assert(sizeof(Segment) == 40 && offsetof(Segment, tEnter) == 8 &&
+                  offsetof(Segment, tExit) == 16 && offsetof(Segment, sEnter) == 24 &&
+                  offsetof(Segment, sExit) == 32,
+              "the segment gathers below assume this layout");
+static_assert(sizeof(ExactCursor) == 4, "eight cursors are one 256-bit load");
+
+uint32_t avx512(const ExactIntegrator::Tables& t, const Segment* seg, const ExactCursor* cursor,
+                SegmentRadiance* out) {
+  // Segment i's doubles start at double index 5i (its tet index and padding fill slot 0).
+  // Gathers and widening with an explicit source and mask: the unmasked forms start from
+  // _mm512_undefined_pd(), which GCC 12 reports as used uninitialised (its bug 105593).
+  const __m512d zero = _mm512_setzero_pd();
+  auto gather = [&](__m256i index, const double* base) {
+    return _mm512_mask_i32gather_pd(zero, __mmask8(0xff), index, base, 8);
+  };
+  const __m256i segIndex = _mm256_setr_epi32(0, 5, 10, 15, 20, 25, 30, 35);
+  const double* segDoubles = reinterpret_cast<const double*>(seg);
+  const __m512d tEnter = gather(segIndex, segDoubles + 1);
+  const __m512d tExit = gather(segIndex, segDoubles + 2);
+  const __m512d sa = gather(segIndex, segDoubles + 3);
+  const __m512d sb = gather(segIndex, segDoubles + 4);
+
+  const __m256i k = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(cursor));
+  const __mmask8 known = _mm256_cmplt_epu32_mask(k, _mm256_set1_epi32(int(t.count)));
+  const __m256i k0 = _mm256_maskz_mov_epi32(known, k);  // unknown lanes read interval 0
+  // Field f of each lane's interval.
+  const bool fewIntervals = t.count <= 16;
+  const __m512i k64 = _mm512_maskz_cvtepu32_epi64(__mmask8(0xff), k0);
+  auto field = [&](int f) {
+    const double* row = t.fields + size_t(f) * t.stride;
+    if (fewIntervals) {
+      // Rows are zero padded to a multiple of 8: with at most 8 intervals the upper half is
+      // never selected, but it must be readable.
+      const __m512d low = _mm512_loadu_pd(row);
+      const __m512d high = t.stride > 8 ? _mm512_loadu_pd(row + 8) : low;
+      return _mm512_permutex2var_pd(low, k64, high);
+    }
+    return gather(k0, row);
+  };
+  const __m512d lo = field(0), hi = field(1), s0 = field(2);
+
+  const __m512d length = _mm512_sub_pd(tExit, tEnter);
+  const __mmask8 positive = _mm512_cmp_pd_mask(length, zero, _CMP_GT_OQ);
+  // x − x is 0 for a finite x, NaN for an infinite or NaN one.
+  const __mmask8 finite = _mm512_cmp_pd_mask(_mm512_sub_pd(sa, sa), zero, _CMP_EQ_OQ) &
+                          _mm512_cmp_pd_mask(_mm512_sub_pd(sb, sb), zero, _CMP_EQ_OQ);
+  const __mmask8 empty = __mmask8(~(positive & finite));
+  const __mmask8 hit = known & positive & _mm512_cmp_pd_mask(lo, sa, _CMP_LT_OQ) &
+                       _mm512_cmp_pd_mask(sa, hi, _CMP_LT_OQ) &
+                       _mm512_cmp_pd_mask(lo, sb, _CMP_LE_OQ) &
+                       _mm512_cmp_pd_mask(sb, hi, _CMP_LE_OQ);
+  const uint32_t scalar = uint32_t(__mmask8(~(hit | empty)));
+
+  LaneInputs lanes;
+  _mm512_store_pd(lanes.da, _mm512_maskz_sub_pd(hit, sa, s0));
+  _mm512_store_pd(lanes.db, _mm512_maskz_sub_pd(hit, sb, s0));
+  _mm512_store_pd(lanes.len, _mm512_maskz_mov_pd(hit, length));
+  _mm512_store_pd(lanes.sigma0, field(3));
+  _mm512_store_pd(lanes.sigmaSlope, field(4));
+  for (int c = 0; c < 3; ++c) {
+    _mm512_store_pd(lanes.color0[c], field(5 + c));
+    _mm512_store_pd(lanes.slope[c], field(8 + c));
+  }
+  return scalar | computeLanes(lanes, out);
+}
+
+}  // namespace tet::exact_batch
