@@ -177,32 +177,37 @@ const tet::bench::CrossingsFile* recordedCrossings(std::string& why) {
   return file.get();
 }
 
+// A crossing as the benchmark loops read it: a tet::Segment (40 bytes, as the sources hand it
+// over) or the fixture's own 24-byte record, made into a Segment in registers.
+inline const tet::Segment& asSegment(const tet::Segment& s) { return s; }
+inline tet::Segment asSegment(const tet::bench::RecordedCrossing& c) {
+  return {0, 0.0, c.length, c.sEnter, c.sExit};
+}
+
 // Each integrator on every recorded crossing of the frame, ray by ray, composited front to
-// back as the Compositor does; one thread. Arg: 0 the old exact integrator (legacy copy:
+// back as the Compositor does; one thread. Arg 0: 0 the old exact integrator (legacy copy:
 // series about u = 0, binary search per crossing), 1 exact (stateless: search per
 // crossing), 2 exact with the per-ray cursor (what the Compositor does), 3 exact batch
 // (8 neighbouring rays in lockstep, a packet; lanes past a ray's end are empty crossings),
 // 4 samples N = 1, 5 reading the crossings only (the floor: the loop, the compositing and
 // the memory traffic of the fixture), 6 and 7 the batch as 3 with the portable (SSE2) and the
-// AVX2 kernel (3 uses the widest the CPU has, ExactIntegrator::batchIsa()). Counter: ns per
-// real crossing.
-void BM_IntegrateRealCrossings(benchmark::State& state) {
-  std::string why;
-  const tet::bench::CrossingsFile* file = recordedCrossings(why);
-  if (!file) {
-    state.SkipWithError(why.c_str());
-    return;
-  }
+// AVX2 kernel (3 uses the widest the CPU has, ExactIntegrator::batchIsa()). Arg 1: the
+// crossings in memory as 40-byte Segments (0; the 13 M crossings of wave_64 stream 0.5 GB from
+// memory per pass, which is most of the floor) or as 24-byte records (1; the batch builds its
+// eight Segments on the stack). Counter: ns per real crossing.
+template <class Crossing>
+void integrateRealCrossings(benchmark::State& state, const tet::bench::CrossingsFile& file) {
   const int mode = int(state.range(0));
   static const char* const kLabels[] = {
       "legacy exact", "exact",        "exact + cursor",   "exact batch (widest)",
       "samples N=1",  "reading only", "exact batch SSE2", "exact batch AVX2"};
-  state.SetLabel(kLabels[mode]);
+  const char* layout = sizeof(Crossing) == sizeof(tet::Segment) ? ", 40 B" : ", 24 B";
+  state.SetLabel(std::string(kLabels[mode]) + layout);
   const bool batch = mode == 3 || mode >= 6;
-  const tet::TransferFunction tf(file->colour, file->opacity);
-  const tet::legacy::ExactIntegrator legacy(tf, file->unitDistance);
-  const tet::ExactIntegrator exact(tf, file->unitDistance);
-  const tet::SamplingIntegrator samples(tf, file->unitDistance, 1);
+  const tet::TransferFunction tf(file.colour, file.opacity);
+  const tet::legacy::ExactIntegrator legacy(tf, file.unitDistance);
+  const tet::ExactIntegrator exact(tf, file.unitDistance);
+  const tet::SamplingIntegrator samples(tf, file.unitDistance, 1);
   const tet::BatchIsa isa = mode == 6   ? tet::BatchIsa::kBaseline
                             : mode == 7 ? tet::BatchIsa::kAvx2
                                         : exact.batchIsa();
@@ -210,44 +215,57 @@ void BM_IntegrateRealCrossings(benchmark::State& state) {
     state.SkipWithError("this CPU or build has no such batch kernel");
     return;
   }
-  if (mode == 3) state.SetLabel(isa == tet::BatchIsa::kAvx512 ? "exact batch (widest: AVX-512)"
-                                : isa == tet::BatchIsa::kAvx2 ? "exact batch (widest: AVX2)"
-                                                              : "exact batch (widest: SSE2)");
-  std::vector<tet::Segment> segs;
-  segs.reserve(file->crossings.size());
-  for (const auto& c : file->crossings) segs.push_back({0, 0.0, c.length, c.sEnter, c.sExit});
+  if (mode == 3)
+    state.SetLabel(std::string(isa == tet::BatchIsa::kAvx512 ? "exact batch (widest: AVX-512)"
+                               : isa == tet::BatchIsa::kAvx2 ? "exact batch (widest: AVX2)"
+                                                             : "exact batch (widest: SSE2)") +
+                   layout);
+  std::vector<Crossing> segs;
+  segs.reserve(file.crossings.size());
+  for (const auto& c : file.crossings) {
+    if constexpr (sizeof(Crossing) == sizeof(tet::Segment))
+      segs.push_back({0, 0.0, c.length, c.sEnter, c.sExit});
+    else
+      segs.push_back(c);
+  }
   constexpr int kLanes = tet::ExactIntegrator::kBatch;
   // Packets: for each group of 8 rays, step-major, 8 crossings a step.
-  std::vector<tet::Segment> packets;
+  std::vector<Crossing> packets;
   std::vector<uint32_t> packetSteps;
   if (batch) {
     size_t first = 0;
-    for (size_t r = 0; r < file->perRay.size(); r += kLanes) {
+    for (size_t r = 0; r < file.perRay.size(); r += kLanes) {
       size_t start[kLanes];
       uint32_t count[kLanes] = {}, steps = 0;
       for (int i = 0; i < kLanes; ++i) {
         start[i] = first;
-        if (r + i < file->perRay.size()) count[i] = file->perRay[r + i];
+        if (r + i < file.perRay.size()) count[i] = file.perRay[r + i];
         first += count[i];
         steps = std::max(steps, count[i]);
       }
       for (uint32_t k = 0; k < steps; ++k)
         for (int i = 0; i < kLanes; ++i)
-          packets.push_back(k < count[i] ? segs[start[i] + k] : tet::Segment{});
+          packets.push_back(k < count[i] ? segs[start[i] + k] : Crossing{});
       packetSteps.push_back(steps);
     }
   }
   double sink = 0.0;
   for (auto _ : state) {
     if (batch) {
-      const tet::Segment* seg = packets.data();
+      const Crossing* seg = packets.data();
       for (const uint32_t steps : packetSteps) {
         tet::ExactCursor cursor[kLanes];
         glm::dvec3 color[kLanes] = {};
         double trans[kLanes] = {1, 1, 1, 1, 1, 1, 1, 1};
         tet::SegmentRadiance out[kLanes];
         for (uint32_t k = 0; k < steps; ++k, seg += kLanes) {
-          exact.integrateBatch(isa, seg, cursor, out);
+          if constexpr (sizeof(Crossing) == sizeof(tet::Segment)) {
+            exact.integrateBatch(isa, seg, cursor, out);
+          } else {
+            tet::Segment lanes[kLanes];
+            for (int i = 0; i < kLanes; ++i) lanes[i] = asSegment(seg[i]);
+            exact.integrateBatch(isa, lanes, cursor, out);
+          }
           for (int i = 0; i < kLanes; ++i) {
             color[i] += trans[i] * out[i].color;
             trans[i] *= out[i].transmittance;
@@ -257,17 +275,18 @@ void BM_IntegrateRealCrossings(benchmark::State& state) {
       }
     } else {
       size_t at = 0;
-      for (const uint32_t count : file->perRay) {
+      for (const uint32_t count : file.perRay) {
         glm::dvec3 color(0.0);
         double trans = 1.0;
         tet::ExactCursor cursor;
         for (uint32_t k = 0; k < count; ++k, ++at) {
+          const tet::Segment& s = asSegment(segs[at]);
           const tet::SegmentRadiance r =
-              mode == 0   ? legacy.integrate(segs[at])
-              : mode == 1 ? exact.integrate(segs[at])
-              : mode == 2 ? exact.integrate(segs[at], cursor)
-              : mode == 4 ? samples.integrate(segs[at])
-                          : tet::SegmentRadiance{glm::dvec3(segs[at].sEnter), segs[at].length()};
+              mode == 0   ? legacy.integrate(s)
+              : mode == 1 ? exact.integrate(s)
+              : mode == 2 ? exact.integrate(s, cursor)
+              : mode == 4 ? samples.integrate(s)
+                          : tet::SegmentRadiance{glm::dvec3(s.sEnter), s.length()};
           color += trans * r.color;
           trans *= r.transmittance;
         }
@@ -281,7 +300,22 @@ void BM_IntegrateRealCrossings(benchmark::State& state) {
                          benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["crossings"] = double(segs.size());
 }
-BENCHMARK(BM_IntegrateRealCrossings)->DenseRange(0, 7)->Unit(benchmark::kMillisecond);
+
+void BM_IntegrateRealCrossings(benchmark::State& state) {
+  std::string why;
+  const tet::bench::CrossingsFile* file = recordedCrossings(why);
+  if (!file) {
+    state.SkipWithError(why.c_str());
+    return;
+  }
+  if (state.range(1) == 0)
+    integrateRealCrossings<tet::Segment>(state, *file);
+  else
+    integrateRealCrossings<tet::bench::RecordedCrossing>(state, *file);
+}
+BENCHMARK(BM_IntegrateRealCrossings)
+    ->ArgsProduct({benchmark::CreateDenseRange(0, 7, 1), {0, 1}})
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -173,15 +173,18 @@ inline uint32_t gatherLanes(const ExactIntegrator::Tables& t, const Segment* seg
 inline uint32_t computeLanes(const LaneInputs& lanes, SegmentRadiance* out) {
   constexpr int n = LaneInputs::n;
   alignas(64) double depth[n], halfB[n], front[n], back[n], trans[n];
-  bool allThin = true, anyDeep = false;
   for (int i = 0; i < n; ++i) {
     const PieceDepths d =
         pieceDepths(lanes.sigma0[i], lanes.sigmaSlope[i], lanes.da[i], lanes.db[i], lanes.len[i]);
     depth[i] = d.depth;
     halfB[i] = d.halfB;
-    allThin &= d.depth <= kThinDepth;
-    anyDeep |= !(d.depth <= kCentredSeriesDepth);
   }
+  // Integer or-reductions of the compares, in loops of their own: they vectorise, where
+  // bool and-reductions in the loop above kept it scalar.
+  int notThin = 0, deepLanes = 0;
+  for (int i = 0; i < n; ++i) notThin |= int(!(depth[i] <= kThinDepth));
+  for (int i = 0; i < n; ++i) deepLanes |= int(!(depth[i] <= kCentredSeriesDepth));
+  const bool allThin = notThin == 0, anyDeep = deepLanes != 0;
   for (int i = 0; i < n; ++i) {
     const PieceWeights w = thinWeights(depth[i], halfB[i]);
     front[i] = w.front, back[i] = w.back, trans[i] = w.transmittance;
