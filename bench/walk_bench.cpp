@@ -191,7 +191,8 @@ inline tet::Segment asSegment(const tet::bench::RecordedCrossing& c) {
 // (8 neighbouring rays in lockstep, a packet; lanes past a ray's end are empty crossings),
 // 4 samples N = 1, 5 reading the crossings only (the floor: the loop, the compositing and
 // the memory traffic of the fixture), 6 and 7 the batch as 3 with the portable (SSE2) and the
-// AVX2 kernel (3 uses the widest the CPU has, ExactIntegrator::batchIsa()). Arg 1: the
+// AVX2 kernel (3 uses the widest the CPU has, ExactIntegrator::batchIsa()), 8 the packets read
+// and composited without integrating (the batch's floor, as 5 is the scalar one). Arg 1: the
 // crossings in memory as 40-byte Segments (0; the 13 M crossings of wave_64 stream 0.5 GB from
 // memory per pass, which is most of the floor) or as 24-byte records (1; the batch builds its
 // eight Segments on the stack). Counter: ns per real crossing.
@@ -200,10 +201,12 @@ void integrateRealCrossings(benchmark::State& state, const tet::bench::Crossings
   const int mode = int(state.range(0));
   static const char* const kLabels[] = {
       "legacy exact", "exact",        "exact + cursor",   "exact batch (widest)",
-      "samples N=1",  "reading only", "exact batch SSE2", "exact batch AVX2"};
+      "samples N=1",  "reading only", "exact batch SSE2", "exact batch AVX2",
+      "batch reading only"};
   const char* layout = sizeof(Crossing) == sizeof(tet::Segment) ? ", 40 B" : ", 24 B";
   state.SetLabel(std::string(kLabels[mode]) + layout);
   const bool batch = mode == 3 || mode >= 6;
+  const bool batchFloor = mode == 8;
   const tet::TransferFunction tf(file.colour, file.opacity);
   const tet::legacy::ExactIntegrator legacy(tf, file.unitDistance);
   const tet::ExactIntegrator exact(tf, file.unitDistance);
@@ -259,7 +262,12 @@ void integrateRealCrossings(benchmark::State& state, const tet::bench::Crossings
         double trans[kLanes] = {1, 1, 1, 1, 1, 1, 1, 1};
         tet::SegmentRadiance out[kLanes];
         for (uint32_t k = 0; k < steps; ++k, seg += kLanes) {
-          if constexpr (sizeof(Crossing) == sizeof(tet::Segment)) {
+          if (batchFloor) {
+            for (int i = 0; i < kLanes; ++i) {
+              const tet::Segment& lane = asSegment(seg[i]);
+              out[i] = {glm::dvec3(lane.sEnter), lane.length()};
+            }
+          } else if constexpr (sizeof(Crossing) == sizeof(tet::Segment)) {
             exact.integrateBatch(isa, seg, cursor, out);
           } else {
             tet::Segment lanes[kLanes];
@@ -314,7 +322,7 @@ void BM_IntegrateRealCrossings(benchmark::State& state) {
     integrateRealCrossings<tet::bench::RecordedCrossing>(state, *file);
 }
 BENCHMARK(BM_IntegrateRealCrossings)
-    ->ArgsProduct({benchmark::CreateDenseRange(0, 7, 1), {0, 1}})
+    ->ArgsProduct({benchmark::CreateDenseRange(0, 8, 1), {0, 1}})
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace
