@@ -200,8 +200,8 @@ template <class Crossing>
 void integrateRealCrossings(benchmark::State& state, const tet::bench::CrossingsFile& file) {
   const int mode = int(state.range(0));
   static const char* const kLabels[] = {
-      "legacy exact", "exact",        "exact + cursor",   "exact batch (widest)",
-      "samples N=1",  "reading only", "exact batch SSE2", "exact batch AVX2",
+      "legacy exact",      "exact",        "exact + cursor",   "exact batch (widest)",
+      "samples N=1",       "reading only", "exact batch SSE2", "exact batch AVX2",
       "batch reading only"};
   const char* layout = sizeof(Crossing) == sizeof(tet::Segment) ? ", 40 B" : ", 24 B";
   state.SetLabel(std::string(kLabels[mode]) + layout);

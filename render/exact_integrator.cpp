@@ -46,11 +46,17 @@ constexpr double kSqrtPi = 1.7724538509055160273;
 //   thin:  S <= 1/16, D = 6 (15 coefficients): R = 1.12e-15, back 5.5e-14, front 1.1e-13;
 //   thick: S <= 0.4,  D = 9 (29 coefficients): R = 6.13e-15, back 5.6e-14, front 1.1e-13.
 // expm1(r)/r, r = −S/2, by its Taylor polynomial to r^7 (thin, |r| <= 1/32: remainder
-// <= |r|^8/9!·(1 + |r|) < 2.5e-18 relative) or r^12 (thick, |r| <= 0.2: < 1e-18). Rounding adds a few ulp per step:
-// each term is computed without cancellation, Σ|terms of Î − 1| <= S/6 + O(S²), and
-// (Î − 1) − p >= S/3, so ~10 ulp in all. The bound is nearly attained where |b| = S (τf or τb
-// zero): the mpmath test measures 1.4e-14 for front at S = 0.05, τf = 0 (bound there
-// 2.9e-14), and <= 2.9e-14 of any colour channel over its whole grid.
+// <= |r|^8/9!·(1 + |r|) < 2.5e-18 relative) or r^12 (thick, |r| <= 0.2: < 1e-18). Rounding
+// adds a few ulp per step: each term is computed without cancellation, Σ|terms of Î − 1| <=
+// S/6 + O(S²), and (Î − 1) − p >= S/3, so ~10 ulp in all. The bound is nearly attained where
+// |b| = S (τf or τb zero): the mpmath test measures 1.4e-14 for front at S = 0.05, τf = 0
+// (bound there 2.9e-14), and <= 2.9e-14 of any colour channel over its whole grid. A colour
+// channel, front·c(sa) + back·c(sb), is computed rearranged as (front + back)·c0 +
+// (front·da + back·db)·m (c = c0 + (s − s0)·m on the interval, da, db >= 0 where m ≠ 0): the
+// same positive weights, rounded like evaluating c at the ends, a few ulp of c0 and |da·m|.
+// The code is centredWeights, thinWeights and thickWeights in render/exact_kernel.h (shared
+// with the batch kernels).
+
 // Williams & Max's closed form, for S > kCentredSeriesDepth.
 PieceWeights closedFormWeights(double tauFront, double tauBack, double depth) {
   const double t = std::exp(-depth);
@@ -77,7 +83,9 @@ PieceWeights closedFormWeights(double tauFront, double tauBack, double depth) {
 }
 
 // The three forms by total depth S: two branches, well predicted on real data (the crossings
-// of a fine mesh are nearly all thin).
+// of a fine mesh are nearly all thin). A third tier below S = 1/64 (degree 5, 3.4e-14) was
+// slower on wave_64: it changes between consecutive crossings of a ray 11% of the time, and
+// the mispredictions cost more than its 4 fewer coefficients save.
 inline PieceWeights pieceWeights(const PieceDepths& d) {
   if (d.depth <= kThinDepth) return thinWeights(d.depth, d.halfB);
   if (d.depth <= kCentredSeriesDepth) return thickWeights(d.depth, d.halfB);
@@ -87,8 +95,8 @@ inline PieceWeights pieceWeights(const PieceDepths& d) {
 // Colour and transmittance of one knot piece [sa, sb] of the interval. The batch body
 // (exact_kernel.h) does the same operations in the same order. Inlined into the cursor's hit
 // path (GCC would otherwise call it: a second call per crossing).
-[[gnu::always_inline]] inline SegmentRadiance onePiece(const ExactIntegrator::Interval& in, double sa, double sb,
-                         double pieceLength) {
+[[gnu::always_inline]] inline SegmentRadiance onePiece(const ExactIntegrator::Interval& in,
+                                                       double sa, double sb, double pieceLength) {
   if (in.transparent) return {};
   const double da = sa - in.s0, db = sb - in.s0;
   const PieceWeights w = pieceWeights(pieceDepths(in.sigma0, in.sigmaSlope, da, db, pieceLength));
@@ -163,10 +171,10 @@ ExactIntegrator::ExactIntegrator(const TransferFunction& tf, double unitDistance
   m_fields.assign(size_t(Tables::kFields) * stride, 0.0);
   for (uint32_t k = 0; k < m_intervalCount; ++k) {
     const Interval& in = m_intervals[k];
-    const double row[Tables::kFields] = {in.lo,           in.hi,           in.s0,
-                                         in.sigma0,       in.sigmaSlope,   in.color0[0],
-                                         in.color0[1],    in.color0[2],    in.colorSlope[0],
-                                         in.colorSlope[1], in.colorSlope[2]};
+    const double row[Tables::kFields] = {
+        in.lo,           in.hi,        in.s0,        in.sigma0,        in.sigmaSlope,
+        in.color0[0],    in.color0[1], in.color0[2], in.colorSlope[0], in.colorSlope[1],
+        in.colorSlope[2]};
     for (int f = 0; f < Tables::kFields; ++f) m_fields[size_t(f) * stride + k] = row[f];
   }
   for (const BatchIsa isa : {BatchIsa::kAvx2, BatchIsa::kAvx512})
@@ -225,15 +233,14 @@ SegmentRadiance ExactIntegrator::integrate(const Segment& seg, ExactCursor& curs
   if (k < m_intervalCount) {
     const Interval& in = m_intervals[k];
     const double length = seg.tExit - seg.tEnter;
-    if ((in.lo < seg.sEnter) & (seg.sEnter < in.hi) & (in.lo <= seg.sExit) &
-        (seg.sExit <= in.hi) & (length > 0.0))
+    if ((in.lo < seg.sEnter) & (seg.sEnter < in.hi) & (in.lo <= seg.sExit) & (seg.sExit <= in.hi) &
+        (length > 0.0))
       return onePiece(in, seg.sEnter, seg.sExit, length);
   }
   return integrateSearching(seg, cursor);
 }
 
-SegmentRadiance ExactIntegrator::integrateSearching(const Segment& seg,
-                                                    ExactCursor& cursor) const {
+SegmentRadiance ExactIntegrator::integrateSearching(const Segment& seg, ExactCursor& cursor) const {
   if (!integrable(seg)) return {};
   uint32_t k = cursor.interval;
   if (!(k < m_intervalCount && holds(k, seg.sEnter, seg.sExit < seg.sEnter)))
@@ -288,6 +295,10 @@ void ExactIntegrator::integrateBatch(BatchIsa isa, const Segment* seg, ExactCurs
 }
 
 bool ExactIntegrator::batchIsaSupported(BatchIsa isa) {
+#if defined(TET_EXACT_AVX2) || defined(TET_EXACT_AVX512)
+  // Idempotent; needed if this runs before libgcc's own initialiser (a static integrator).
+  __builtin_cpu_init();
+#endif
   switch (isa) {
     case BatchIsa::kBaseline:
       return true;

@@ -233,6 +233,21 @@ TEST(ExactIntegrator, SeriesAndClosedFormsAgreeWhereTheyMeet) {
   }
 }
 
+TEST(ExactIntegrator, SeriesTiersAgreeWhereTheyMeet) {
+  // The centred series' tiers switch at S = 1/16 (degree 6 to 9, render/exact_kernel.h);
+  // each side is within its proven bound (<= 1.1e-13 relative), and 1/64 lies inside a tier.
+  for (double edge : {1.0 / 64.0, 1.0 / 16.0}) {
+    for (double r : {0.0, 0.5, 1.0, 2.0, 1e6}) {
+      const double below = 2.0 * edge, above = 2.0 * std::nextafter(edge, 1.0);
+      const PieceWeights a = integrateLinearPiece(below / (1 + r), below * r / (1 + r));
+      const PieceWeights b = integrateLinearPiece(above / (1 + r), above * r / (1 + r));
+      EXPECT_NEAR(a.front, b.front, 2.5e-13 * a.front) << edge << " " << r;
+      EXPECT_NEAR(a.back, b.back, 2.5e-13 * a.back) << edge << " " << r;
+      EXPECT_NEAR(a.transmittance, b.transmittance, 1e-15) << edge << " " << r;
+    }
+  }
+}
+
 TEST(ExactIntegrator, NearlyEqualExtinctionMatchesTheConstantForm) {
   for (double tau : {1e-6, 0.3, 0.7, 1.0, 10.0, 1e3}) {
     // In long double, so that 1 − J and J − T keep their digits for small τ.
