@@ -2,15 +2,18 @@
 // Every MPI call of tetrender: Open MPI (Debian libopenmpi-dev) behind this one file.
 #include "parallel/mpi_comm.h"
 
+#include <fcntl.h>
 #include <mpi.h>
+#include <poll.h>
 #include <unistd.h>
+
+#include <atomic>
+#include <csignal>
 
 #include <algorithm>
 #include <chrono>
-#include <condition_variable>
 #include <fstream>
 #include <limits>
-#include <mutex>
 #include <numeric>
 #include <stdexcept>
 #include <thread>
@@ -55,6 +58,19 @@ void overOperation(void* in, void* inout, int* len, MPI_Datatype*) {
   compositeOverPixels(static_cast<const float*>(in), static_cast<float*>(inout), size_t(*len));
 }
 
+// SIGTERM (mpirun's own stop of the job when a rank dies, or a user's) wakes the watchdog
+// through this pipe (write() is async-signal-safe), so that it can still say which rank was
+// lost before mpirun's SIGKILL: mpirun notices a dead rank within milliseconds, the
+// watchdog's look every 100 ms would often come too late.
+int g_wakePipe[2] = {-1, -1};
+volatile std::sig_atomic_t g_terminated = 0;
+
+void onTerminate(int) {
+  g_terminated = 1;
+  const char byte = 1;
+  [[maybe_unused]] const ssize_t n = ::write(g_wakePipe[1], &byte, 1);
+}
+
 // Whether process `pid` has ended: gone, or a zombie that mpirun has not reaped yet.
 bool processEnded(int pid) {
   std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
@@ -70,16 +86,22 @@ bool processEnded(int pid) {
 struct Session::Watchdog {
   std::vector<int> ranks, pids;  ///< the ranks on this machine and their processes
   int self = 0;
-  std::mutex mutex;
-  std::condition_variable wake;
-  bool stopping = false;
+  std::atomic<bool> stopping = false;
   std::thread thread;
 
+  // Every 100 ms, and at once when SIGTERM or the session's end writes to the pipe.
   void watch() {
-    std::unique_lock<std::mutex> lock(mutex);
-    while (!wake.wait_for(lock, std::chrono::milliseconds(100), [this] { return stopping; })) {
+    pollfd wake{g_wakePipe[0], POLLIN, 0};
+    for (;;) {
+      if (::poll(&wake, 1, 100) > 0) {
+        char drain[16];
+        while (::read(g_wakePipe[0], drain, sizeof drain) > 0) {
+        }
+      }
+      if (stopping.load()) return;
       for (size_t i = 0; i < ranks.size(); ++i)
         if (ranks[i] != self && processEnded(pids[i])) lost(i);
+      if (g_terminated) ::_exit(128 + SIGTERM);  // stopped, and no rank here was lost
     }
   }
 
@@ -116,16 +138,21 @@ Session::Session(int& argc, char**& argv) {
   MPI_Allgather(&m_rank, 1, MPI_INT, m_watchdog->ranks.data(), 1, MPI_INT, local);
   MPI_Allgather(&pid, 1, MPI_INT, m_watchdog->pids.data(), 1, MPI_INT, local);
   MPI_Comm_free(&local);
+  if (::pipe2(g_wakePipe, O_CLOEXEC | O_NONBLOCK) != 0)
+    throw std::runtime_error("tetrender-mpi: cannot create the watchdog's pipe");
+  struct sigaction action {};
+  action.sa_handler = onTerminate;
+  action.sa_flags = SA_RESTART;
+  sigemptyset(&action.sa_mask);
+  ::sigaction(SIGTERM, &action, nullptr);
   m_watchdog->thread = std::thread([w = m_watchdog.get()] { w->watch(); });
 }
 
 Session::~Session() {
   // Stopped before MPI_Finalize: a rank that has finished and exited is not lost.
-  {
-    std::lock_guard<std::mutex> lock(m_watchdog->mutex);
-    m_watchdog->stopping = true;
-  }
-  m_watchdog->wake.notify_all();
+  m_watchdog->stopping = true;
+  const char byte = 0;
+  [[maybe_unused]] const ssize_t n = ::write(g_wakePipe[1], &byte, 1);
   m_watchdog->thread.join();
   MPI_Finalize();
 }

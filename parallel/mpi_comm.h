@@ -21,8 +21,10 @@ namespace tet::mpi {
 /// (their process ids, exchanged at the start): when one has died (killed, crashed), the
 /// lowest surviving rank here prints one line naming it, "tetrender-mpi: rank R: lost
 /// (process P ended while the job ran)", and every rank here exits with status 1 at once,
-/// rather than wait in a collective call for a rank that is gone. Ranks on other machines
-/// are not watched; mpirun stops the job when one of them dies.
+/// rather than wait in a collective call for a rank that is gone. It also wakes at once on
+/// SIGTERM, which is how mpirun stops the other ranks within milliseconds of one dying, so
+/// that the line is still printed before they go. Ranks on other machines are not watched;
+/// mpirun stops the job when one of them dies.
 class Session {
  public:
   Session(int& argc, char**& argv);

@@ -223,11 +223,13 @@ int waitUntil(pid_t pid, Clock::time_point deadline) {
 }
 
 // Kills rank `victim` of 3 with SIGKILL once rank 0 reports tracing (its progress lines),
-// and expects every rank to stop within 30 s with one line naming the lost rank.
+// and expects every rank to stop within 30 s with one line naming the lost rank. 128 samples
+// a crossing keep the ranks tracing for seconds, so that the kill lands while they do (with
+// 32 the job sometimes ended before the test saw a progress line).
 void killRankWhileRendering(int victim, const std::string& out) {
   const std::string command =
       mpiCommand(3, kMeshes + "/bluntfin.vts --field Density --size 512x512 "
-                                         "--integrator samples --samples 32 --termination 0 "
+                                         "--integrator samples --samples 128 --termination 0 "
                                          "--out " + out) +
       " 2>" + out + ".err";
   const pid_t mpirun = ::fork();
@@ -238,15 +240,21 @@ void killRankWhileRendering(int victim, const std::string& out) {
   const auto started = Clock::now();
   std::string err;
   int early = 0;
-  while (err.find("tracing") == std::string::npos && ::waitpid(mpirun, &early, WNOHANG) == 0 &&
+  pid_t ended = 0;
+  while (err.find("tracing") == std::string::npos &&
+         (ended = ::waitpid(mpirun, &early, WNOHANG)) == 0 &&
          Clock::now() - started < std::chrono::minutes(2)) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
     std::ifstream in(out + ".err");
     err.assign(std::istreambuf_iterator<char>(in), {});
   }
-  const pid_t pid = rankProcess(mpirun, victim);
-  if (pid <= 0) waitUntil(mpirun, Clock::now());
-  ASSERT_GT(pid, 0) << "no process for rank " << victim << " while tracing; stderr: " << err;
+  const pid_t pid = ended == 0 ? rankProcess(mpirun, victim) : -1;
+  if (pid <= 0 && ended == 0) waitUntil(mpirun, Clock::now());
+  ASSERT_GT(pid, 0) << "no process for rank " << victim << " while tracing ("
+                    << (ended == 0 ? std::string("mpirun still running")
+                                   : "mpirun ended with wait status " + std::to_string(early))
+                    << " after " << std::chrono::duration<double>(Clock::now() - started).count()
+                    << " s); stderr: " << err;
   ASSERT_EQ(::kill(pid, SIGKILL), 0);
   const auto killed = Clock::now();
   const int status = waitUntil(mpirun, killed + std::chrono::seconds(30));
