@@ -393,7 +393,8 @@ EntryBvh::EntryBvh(const TetMesh& mesh, std::vector<uint32_t> tets, std::vector<
   Triangles& t = *m_triangles;
   t.faces = std::move(faces);
   // Each face's three vertices, ordered so that the normal points away from the fourth
-  // (decided in double; a face is never flat here: its tet occupies space); then only the
+  // (decided in double; the face of a tet of no volume, kept only when culling is off, may
+  // get either order, which misleads only the hint the planes check); then only the
   // vertices the faces use, renumbered in mesh order. In parallel but for one pass over
   // the vertices' marks.
   const size_t faceTotal = t.faces.size();
