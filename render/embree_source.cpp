@@ -472,6 +472,28 @@ uint64_t EntryBvh::memoryBytes() const {
   return bytes;
 }
 
+namespace {
+
+// The float ray an entry query traverses: from `o` (relative to the mesh's centre) along
+// `dir`, as far as `length` (rounded up; +∞ when it is not finite), no hit yet.
+RTCRayHit floatRay(const glm::dvec3& o, const glm::dvec3& dir, double length) {
+  RTCRayHit query{};
+  query.ray.org_x = float(o.x);
+  query.ray.org_y = float(o.y);
+  query.ray.org_z = float(o.z);
+  query.ray.dir_x = float(dir.x);
+  query.ray.dir_y = float(dir.y);
+  query.ray.dir_z = float(dir.z);
+  query.ray.tnear = 0.0f;
+  query.ray.tfar =
+      std::isfinite(length) ? floatAbove(length) : std::numeric_limits<float>::infinity();
+  query.ray.mask = 0xFFFFFFFFu;
+  query.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  return query;
+}
+
+}  // namespace
+
 bool EntryBvh::clipToBounds(const Ray& ray, double& tStart, double& tEnd) const {
   const glm::dvec3 rel = ray.origin - m_centre;
   const double margin = 2.0 * m_padding;
@@ -498,17 +520,7 @@ bool EntryBvh::firstFace(const Ray& ray, double tStart, Face& hit) const {
   const glm::dvec3 o = ray.origin - m_centre + from * ray.dir;
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
-  RTCRayHit query{};
-  query.ray.org_x = float(o.x);
-  query.ray.org_y = float(o.y);
-  query.ray.org_z = float(o.z);
-  query.ray.dir_x = float(ray.dir.x);
-  query.ray.dir_y = float(ray.dir.y);
-  query.ray.dir_z = float(ray.dir.z);
-  query.ray.tnear = 0.0f;
-  query.ray.tfar = floatAbove(to - from + 4.0 * m_padding);
-  query.ray.mask = 0xFFFFFFFFu;
-  query.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  RTCRayHit query = floatRay(o, ray.dir, to - from + 4.0 * m_padding);
   {
     FlushDenormals ftz;
     rtcIntersect1(m_triangles->scene, &context, &query);
@@ -532,18 +544,7 @@ void EntryBvh::query(const Ray& ray, double tStart, double tEnd, Test test, void
   context.tets = &m_tets;
   context.tOffset = tStart;
   context.tPadding = 4.0 * m_padding;
-  RTCRayHit query{};
-  query.ray.org_x = float(o.x);
-  query.ray.org_y = float(o.y);
-  query.ray.org_z = float(o.z);
-  query.ray.dir_x = float(ray.dir.x);
-  query.ray.dir_y = float(ray.dir.y);
-  query.ray.dir_z = float(ray.dir.z);
-  query.ray.tnear = 0.0f;
-  query.ray.tfar = std::isfinite(tEnd) ? floatAbove(tEnd - tStart + context.tPadding)
-                                       : std::numeric_limits<float>::infinity();
-  query.ray.mask = 0xFFFFFFFFu;
-  query.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  RTCRayHit query = floatRay(o, ray.dir, tEnd - tStart + context.tPadding);
   FlushDenormals ftz;
   rtcIntersect1(m_embree->scene, &context.base, &query);
 }

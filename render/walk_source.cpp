@@ -176,13 +176,16 @@ struct WalkSource::Walker {
   double window(double t) const { return nearScale + kNear * std::abs(t); }
 
   Walker(const WalkSource& s, const Ray& r, bool isProbe = false)
+      : Walker(s, r, isProbe, boxExit(r, *s.m_entryBounds)) {}
+  // With the ray's exit from the visible region's box already known.
+  Walker(const WalkSource& s, const Ray& r, bool isProbe, double exitOfRegion)
       : source(s),
         walk(*s.m_walk),
         ray(r),
         probe(isProbe),
         nearScale(kNear * (s.m_walk->coordinateScale() + maxAbs(r.origin))),
         frame(makeFrame(r, s.m_walk->mesh().bounds(), s.m_walk->mesh().bounds().diagonal())),
-        regionExit(boxExit(r, *s.m_entryBounds)),
+        regionExit(exitOfRegion),
         regionScale(s.m_entryBounds->diagonal()) {}
 
   std::array<glm::dvec3, 4> points(const Tet& v) const {
@@ -849,12 +852,12 @@ void WalkSource::traceTile(const TileRect& tile, const Integrator& integrator, d
             Compositor compositor(integ, termination);
             // A ray that misses the visible region's box crosses nothing visible: no walker
             // (its frame and bounds cost more than the rest of such a pixel).
-            double lo, hi;
-            if (!boxSpan(ray, *m_entryBounds, lo, hi)) {
+            const double exitOfRegion = boxExit(ray, *m_entryBounds);
+            if (exitOfRegion == -std::numeric_limits<double>::infinity()) {
               compositor.store(image.pixel(x, y));
               continue;
             }
-            Walker walker(*this, ray);
+            Walker walker(*this, ray, false, exitOfRegion);
             uint64_t produced = 0;
             if (compositor.wantsMore()) {
               walker.run<false>([&](const Segment& seg) {
