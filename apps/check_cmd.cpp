@@ -23,7 +23,7 @@ namespace tet {
 namespace {
 
 std::vector<cli::OptionSpec> checkOptionSpecs() {
-  return {
+  std::vector<cli::OptionSpec> specs = {
       {"json", "FILE", "also write the report as JSON to FILE ('-': standard output only)", ""},
       {"tolerance", "T", "vertices closer than T (world units) are near duplicates; 0: exact only",
        "1e-9 x bounding-box diagonal"},
@@ -32,14 +32,10 @@ std::vector<cli::OptionSpec> checkOptionSpecs() {
        "duplicate vertices merged, unused vertices dropped)",
        ""},
       {"examples", "N", "how many example indices to list per defect", "10"},
-      {"field", "NAME", "point array used as the scalar", "the first"},
-      {"dims", "NXxNYxNZ", ".raw volume: grid points", "from the file name"},
-      {"type", "T", ".raw volume: uint8 | uint16 | float32", "from the file name"},
-      {"split", "NAME", "structured grids: paper5 | alt5 | kuhn6 (docs/conventions.md §2)", "alt5"},
-      {"spacing", "X,Y,Z", ".raw volume: grid spacing", "1,1,1"},
-      {"origin", "X,Y,Z", ".raw volume: grid origin", "0,0,0"},
-      {"help", "", "show this help", ""},
   };
+  for (auto& spec : readerOptionSpecs()) specs.push_back(std::move(spec));
+  specs.push_back({"help", "", "show this help", ""});
+  return specs;
 }
 
 }  // namespace

@@ -77,7 +77,7 @@ std::optional<int> Args::getInt(const std::string& name, int lo, int hi) const {
     throw std::runtime_error("--" + name + ": '" + *text + "' is not a whole number");
   if (v < lo || v > hi) {
     std::ostringstream msg;
-    msg << "--" << name << ": " << v << " is out of range (" << lo << ".." << hi << ")";
+    msg << "--" << name << ": " << v << " is outside [" << lo << ", " << hi << "]";
     throw std::runtime_error(msg.str());
   }
   return v;

@@ -18,19 +18,13 @@ namespace tet {
 namespace {
 
 std::vector<cli::OptionSpec> partitionOptionSpecs() {
-  return {
+  std::vector<cli::OptionSpec> specs = {
       {"pieces", "K", "number of pieces (1 … 65536)", ""},
-      {"out", "DIR/NAME.pvtu", "the index; the pieces go to DIR/NAME/NAME_k.vtu", ""},
-      {"field", "NAME", "point array used as the scalar (a surface: its analytic field)",
-       "the first (a surface: boundary-distance)"},
-      {"dims", "NXxNYxNZ", ".raw volume: grid points", "from the file name"},
-      {"type", "T", ".raw volume: uint8 | uint16 | float32", "from the file name"},
-      {"split", "NAME", "structured grids: paper5 | alt5 | kuhn6 (docs/conventions.md §2)", "alt5"},
-      {"spacing", "X,Y,Z", ".raw volume: grid spacing", "1,1,1"},
-      {"origin", "X,Y,Z", ".raw volume: grid origin", "0,0,0"},
-      {"quiet", "", "print nothing but errors", ""},
-      {"help", "", "show this help", ""},
-  };
+      {"out", "DIR/NAME.pvtu", "the index; the pieces go to DIR/NAME/NAME_k.vtu", ""}};
+  for (auto& spec : readerOptionSpecs()) specs.push_back(std::move(spec));
+  specs.push_back({"quiet", "", "print nothing but errors", ""});
+  specs.push_back({"help", "", "show this help", ""});
+  return specs;
 }
 
 }  // namespace

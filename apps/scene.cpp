@@ -4,88 +4,78 @@
 #include <stdexcept>
 
 #include "tetrender/scene_file.h"
+#include "tetrender/settings.h"
 
 namespace tet {
 
+namespace {
+
+// A setting's --help line: a choice lists its names ("walk | bvh | projection").
+cli::OptionSpec optionSpec(const Setting& s) {
+  std::string valueName(s.valueName), help(s.help);
+  if (s.kind == SettingKind::kChoice) {
+    if (valueName.empty())
+      valueName = s.choiceList("|", "|");
+    else
+      help = help.empty() ? s.choiceList(" | ", " | ") : help + ": " + s.choiceList(" | ", " | ");
+  }
+  return {s.flagName(), valueName, help, std::string(s.defaultText)};
+}
+
+}  // namespace
+
+std::vector<cli::OptionSpec> readerOptionSpecs() {
+  std::vector<cli::OptionSpec> specs;
+  for (const Setting& s : settings())
+    if ((s.places & kOnCommandLine) && s.reader) specs.push_back(optionSpec(s));
+  return specs;
+}
+
 std::vector<cli::OptionSpec> sceneOptionSpecs() {
-  return {
+  std::vector<cli::OptionSpec> specs = {
       {"scene", "FILE.json", "every render setting from a scene file; flags override it", ""},
-      {"save-scene", "FILE.json", "write the scene file of the render as done", ""},
-      {"field", "NAME", "point array used as the scalar (a surface: its analytic field)",
-       "the first (a surface: boundary-distance)"},
-      {"tf", "FILE.json", "transfer function, ParaView preset JSON (docs/conventions.md §4)",
-       "Cool to Warm, opacity ramp over the scalar range"},
-      {"view", enumChoices<ViewPreset>(kViewPresetNames, "|", "|"),
-       "camera preset around the bounds, as ParaView's view directions (+x: looking along +X)",
-       "-z"},
-      {"eye", "X,Y,Z", "camera position", "fits the whole mesh in view"},
-      {"target", "X,Y,Z", "point the camera looks at", "centre of the bounding box"},
-      {"up", "X,Y,Z", "camera up vector", "0,1,0"},
-      {"fov", "DEG", "vertical field of view in degrees", "30"},
-      {"ortho-height", "H", "orthographic camera with this world height of the image", ""},
-      {"size", "WxH", "image size in pixels", "512x512"},
-      {"unit-distance", "U", "world length over which opacity α gives extinction α/U",
-       "bounding-box diagonal / 100"},
-      {"background", "R,G,B", "background colour, linear", "0,0,0"},
-      {"backend", "NAME",
-       "how rays find their tetrahedra: " + enumChoices<BackendKind>(kBackendNames, " | ", " | "),
-       "walk"},
-      {"integrator", "NAME", enumChoices<IntegratorKind>(kIntegratorNames, " | ", " | "), "exact"},
-      {"samples", "N", "samples per tetrahedron for the samples integrator", "8"},
-      {"table-size", "N", "preintegrated: scalar nodes per pre-integration table axis", "128"},
-      {"termination", "EPS", "early ray termination once transmittance < EPS (0 = off)",
-       "0.001953125 (1/512)"},
-      {"no-cull", "", "keep tetrahedra that cannot contribute (for checking culling)", ""},
-      {"threads", "N", "worker threads", "all cores"},
-      {"dims", "NXxNYxNZ", ".raw volume: grid points", "from the file name"},
-      {"type", "T", ".raw volume: " + enumChoices<RawType>(kRawTypeNames, " | ", " | "),
-       "from the file name"},
-      {"split", "NAME",
-       "structured grids: " + enumChoices<GridSplit>(kGridSplitNames, " | ", " | ") +
-           " (docs/conventions.md §2)",
-       "alt5"},
-      {"spacing", "X,Y,Z", ".raw volume: grid spacing", "1,1,1"},
-      {"origin", "X,Y,Z", ".raw volume: grid origin", "0,0,0"},
-  };
+      {"save-scene", "FILE.json", "write the scene file of the render as done", ""}};
+  for (const Setting& s : settings())
+    if (s.places & kOnCommandLine) specs.push_back(optionSpec(s));
+  return specs;
 }
 
 std::string flagForSetting(const std::string& setting) {
+  if (setting == "camera") return "camera";  // not one flag: eye, target, up, fov together
+  if (const Setting* s = findSetting(setting)) return "--" + s->flagName();
   std::string flag = "--" + setting;
   for (char& c : flag)
     if (c == '_') c = '-';
-  if (flag == "--cull") return "--no-cull";
-  if (flag == "--camera") return "camera";  // not one flag: eye, target, up, fov together
   return flag;
 }
 
 namespace {
 
-template <class E>
-E choiceOption(const cli::Args& args, const char* name, std::span<const EnumName<E>> table,
-               E fallback) {
-  const auto text = args.get(name);
-  if (!text) return fallback;
-  const auto value = parseEnum<E>(table, *text);
-  if (!value)
-    throw std::runtime_error(std::string("--") + name + ": '" + *text + "' is not " +
-                             enumChoices<E>(table));
-  return *value;
+// Every setting of `places`' kind the command line gives, stored over `spec`: a value the
+// setting refuses comes back with the flag's name ("--samples: 0 is outside [1, 1048576]").
+void storeFlags(const cli::Args& args, SceneSpec& spec, bool readerOnly) {
+  for (const Setting& s : settings()) {
+    if (!(s.places & kOnCommandLine) || (readerOnly && !s.reader)) continue;
+    const std::string flag = s.flagName();
+    const auto text = args.get(flag);
+    if (!text) continue;
+    withFlagNames([&] {
+      // A switch is its flag alone; --no-cull turns culling off.
+      const SettingValue value = s.kind == SettingKind::kSwitch
+                                     ? SettingValue(s.key != "cull")
+                                     : settingFromText(s, *text);
+      storeSetting(spec, s, value);
+    });
+  }
 }
 
 }  // namespace
 
 MeshReadOptions meshReadOptions(const cli::Args& args, MeshReadOptions read) {
-  if (auto f = args.get("field")) read.field = *f;
-  if (auto d = args.get("dims")) {
-    read.raw.dims = parseDims(*d);
-    if (!read.raw.dims) throw std::runtime_error("--dims: '" + *d + "' is not NXxNYxNZ");
-  }
-  if (args.has("type"))
-    read.raw.type = choiceOption<RawType>(args, "type", kRawTypeNames, RawType::kUint8);
-  read.raw.split = choiceOption<GridSplit>(args, "split", kGridSplitNames, read.raw.split);
-  if (auto v = args.getVec3("spacing")) read.raw.spacing = *v;
-  if (auto v = args.getVec3("origin")) read.raw.origin = *v;
-  return read;
+  SceneSpec spec;
+  spec.read = std::move(read);
+  storeFlags(args, spec, true);
+  return spec.read;
 }
 
 std::pair<int, int> imageSizeOption(const cli::Args& args) {
@@ -98,36 +88,33 @@ SceneSpec sceneSpec(const cli::Args& args) {
   SceneSpec spec;
   if (auto path = args.get("scene")) spec = readSceneFile(*path);
   if (!args.positional().empty()) spec.mesh = args.positional()[0];
-  spec.read = meshReadOptions(args, spec.read);
-  if (auto tf = args.get("tf")) {
-    spec.tf.reset();
-    spec.tfPath = *tf;
+  storeFlags(args, spec, false);
+  // A preset on the command line replaces the scene file's camera position.
+  if (args.has("view") && args.has("scene")) {
+    if (!args.has("eye")) spec.eye.reset();
+    if (!args.has("target")) spec.target.reset();
+    if (!args.has("up")) spec.up.reset();
   }
-  if (args.has("view")) {
-    spec.view = choiceOption<ViewPreset>(args, "view", kViewPresetNames, ViewPreset::kMinusZ);
-    // A preset on the command line replaces the scene file's camera position.
-    if (args.has("scene") && !args.has("eye")) spec.eye.reset();
-    if (args.has("scene") && !args.has("target")) spec.target.reset();
-    if (args.has("scene") && !args.has("up")) spec.up.reset();
-  }
-  if (auto v = args.getVec3("eye")) spec.eye = *v;
-  if (auto v = args.getVec3("target")) spec.target = *v;
-  if (auto v = args.getVec3("up")) spec.up = *v;
-  if (auto v = args.getDouble("fov")) spec.fovDeg = *v;
-  if (auto v = args.getDouble("ortho-height")) spec.orthoHeight = *v;
-  if (auto s = args.getSize("size")) std::tie(spec.width, spec.height) = *s;
-  spec.backend = choiceOption<BackendKind>(args, "backend", kBackendNames, spec.backend);
-  spec.integrator =
-      choiceOption<IntegratorKind>(args, "integrator", kIntegratorNames, spec.integrator);
-  if (auto n = args.getInt("samples", 1, 1 << 20)) spec.samples = *n;
-  if (auto n = args.getInt("table-size", 2, PreintegratedIntegrator::kMaxTableSize))
-    spec.tableSize = *n;
-  if (auto u = args.getDouble("unit-distance")) spec.unitDistance = *u;
-  if (auto bg = args.getVec3("background")) spec.background = *bg;
-  if (auto eps = args.getDouble("termination")) spec.termination = *eps;
-  if (args.has("no-cull")) spec.cull = false;
-  if (auto n = args.getInt("threads", 1, 1024)) spec.threads = *n;
   withFlagNames([&] { validateSceneSpec(spec); });
+  return spec;
+}
+
+SceneSpec querySettings(const std::map<std::string, std::string>& query,
+                        std::set<std::string>& given) {
+  SceneSpec spec;
+  for (const Setting& s : settings()) {
+    if (!(s.places & kInViewer)) continue;
+    const std::string key(s.key);
+    auto it = query.find(key);
+    if (it == query.end() && key == "unit_distance") it = query.find("unit");
+    if (it == query.end()) continue;
+    try {
+      storeSetting(spec, s, settingFromText(s, it->second));
+    } catch (const SettingError& e) {
+      throw std::invalid_argument("parameter '" + key + "': " + e.message());
+    }
+    given.insert(key);
+  }
   return spec;
 }
 

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 #pragma once
 
+#include <map>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -15,6 +17,10 @@ namespace tet {
 /// --scene, --save-scene and --view.
 std::vector<cli::OptionSpec> sceneOptionSpecs();
 
+/// The reader options (--field, --dims, --type, --split, --spacing, --origin): the reader
+/// settings of the settings table, for subcommands that read a mesh without rendering it.
+std::vector<cli::OptionSpec> readerOptionSpecs();
+
 /// The reader options (--field, --dims, --type, --split, --spacing, --origin) from `args`,
 /// over `base`. Throws std::runtime_error naming the option at fault.
 MeshReadOptions meshReadOptions(const cli::Args& args, MeshReadOptions base = {});
@@ -26,6 +32,12 @@ std::pair<int, int> imageSizeOption(const cli::Args& args);
 /// The scene the options describe: the --scene file (if any), then every flag over it.
 /// Throws std::runtime_error naming the option or file at fault.
 SceneSpec sceneSpec(const cli::Args& args);
+
+/// The settings of a viewer request (those placed kInViewer, each under its key; `unit` is
+/// the old name of unit_distance) stored over a default SceneSpec; the keys given go into
+/// `given`. A value refused throws std::invalid_argument "parameter 'KEY': reason".
+SceneSpec querySettings(const std::map<std::string, std::string>& query,
+                        std::set<std::string>& given);
 
 /// sceneSpec(), then the library's loadScene(); writes --save-scene when asked. Library
 /// errors about a setting come back with the flag's name ("--unit-distance: …").

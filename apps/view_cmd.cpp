@@ -8,6 +8,7 @@
 #include <atomic>
 #include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
@@ -33,6 +34,7 @@
 #include "render/walk_source.h"
 #include "tetrender/compare.h"
 #include "tetrender/scene_file.h"
+#include "tetrender/settings.h"
 
 namespace tet {
 namespace {
@@ -150,6 +152,7 @@ class Query {
         throw BadRequest{"parameter '" + name + "' given twice"};
     }
   }
+  const std::map<std::string, std::string>& values() const { return m_values; }
   std::optional<std::string> text(const std::string& name) const {
     auto it = m_values.find(name);
     if (it == m_values.end()) return std::nullopt;
@@ -199,9 +202,18 @@ struct ViewRequest {
   int x = -1, y = -1;
 };
 
-const std::set<std::string> kViewParams = {
-    "token",   "client",     "eye",     "target", "up",          "fov",   "ortho",  "size",
-    "backend", "integrator", "samples", "unit",   "termination", "color", "opacity"};
+/// The parameters of a frame or pixel request: the settings the viewer takes (each under
+/// its key in the settings table), the viewer's own, and the old names `unit` (for
+/// unit_distance) and `ortho` (ortho_height, where 0 is a perspective camera).
+const std::set<std::string>& viewParams() {
+  static const std::set<std::string> names = [] {
+    std::set<std::string> n = {"token", "client", "color", "opacity", "unit", "ortho"};
+    for (const Setting& s : settings())
+      if (s.places & kInViewer) n.emplace(s.key);
+    return n;
+  }();
+  return names;
+}
 
 /// One client's requests: a newer one raises the older one's flag and waits for it.
 struct ClientSlot {
@@ -322,6 +334,26 @@ class ViewServer {
                                    {"Points", points}}});
   }
 
+  /// The ranges and choices of the settings a request takes, from the settings table (the
+  /// page checks its inputs against them): key → {min, max} or {choices}.
+  static nlohmann::json settingsJson() {
+    nlohmann::json out = nlohmann::json::object();
+    for (const Setting& s : settings()) {
+      if (!(s.places & kInViewer)) continue;
+      nlohmann::json entry = nlohmann::json::object();
+      if (s.kind == SettingKind::kNumber || s.kind == SettingKind::kInteger ||
+          s.kind == SettingKind::kSize) {
+        entry["min"] = s.lo;
+        entry["min_open"] = s.loOpen;
+        if (std::isfinite(s.hi)) entry["max"] = s.hi;
+        entry["max_open"] = s.hiOpen;
+      }
+      if (s.kind == SettingKind::kChoice) entry["choices"] = s.choices;
+      out[std::string(s.key)] = entry;
+    }
+    return out;
+  }
+
   nlohmann::json info(const Query&) const {
     const CameraSpec& c = m_scene.camera;
     const Bounds& b = m_scene.mesh.bounds();
@@ -343,6 +375,7 @@ class ViewServer {
             {"histogram", m_summary.histogram},
             {"check", m_summary.check},
             {"max_side", kMaxViewSide},
+            {"settings", settingsJson()},
             {"max_renders", kMaxRenders},
             {"camera",
              {{"eye", {c.eye.x, c.eye.y, c.eye.z}},
@@ -364,7 +397,7 @@ class ViewServer {
 
   ViewRequest parseView(const std::vector<std::pair<std::string, std::string>>& params,
                         bool pixel) const {
-    std::set<std::string> allowed = kViewParams;
+    std::set<std::string> allowed = viewParams();
     if (pixel) allowed.insert({"x", "y"});
     const Query q(params, allowed);
     ViewRequest r;
@@ -382,52 +415,44 @@ class ViewServer {
       if (!ok) throw BadRequest{"parameter 'client': '" + *c + "' is not 1 to 40 of [A-Za-z0-9_-]"};
       r.client = *c;
     }
-    if (auto v = q.vec3("eye")) r.camera.eye = *v;
-    if (auto v = q.vec3("target")) r.camera.target = *v;
-    if (auto v = q.vec3("up")) r.camera.up = *v;
-    if (auto v = q.number("fov", 1e-3, 179.0)) r.camera.fovDeg = *v;
-    if (auto v = q.number("ortho", 0.0, 1e300)) {
+    // The settings, read and checked by the settings table, then put into the request.
+    std::set<std::string> set;
+    SceneSpec given;
+    try {
+      given = querySettings(q.values(), set);
+    } catch (const std::invalid_argument& e) {
+      throw BadRequest{e.what()};
+    }
+    if (given.eye) r.camera.eye = *given.eye;
+    if (given.target) r.camera.target = *given.target;
+    if (given.up) r.camera.up = *given.up;
+    if (set.count("fov")) r.camera.fovDeg = given.fovDeg;
+    if (given.orthoHeight) {
+      r.camera.orthographic = true;
+      r.camera.heightWorld = *given.orthoHeight;
+    } else if (auto v = q.number("ortho", 0.0, 1e300)) {
       r.camera.orthographic = *v > 0.0;
       if (*v > 0.0) r.camera.heightWorld = *v;
     }
-    if (auto s = q.text("size")) {
-      const size_t xPos = s->find('x');
-      const auto w =
-          xPos == std::string::npos ? std::nullopt : cli::parseDouble(s->substr(0, xPos));
-      const auto h =
-          xPos == std::string::npos ? std::nullopt : cli::parseDouble(s->substr(xPos + 1));
-      if (!w || !h || *w != std::floor(*w) || *h != std::floor(*h) || *w < 1 || *h < 1)
-        throw BadRequest{"parameter 'size': '" + *s + "' is not WxH"};
-      if (*w > kMaxViewSide || *h > kMaxViewSide)
-        throw BadRequest{"parameter 'size': " + *s + " is larger than the limit of " +
+    if (set.count("size")) {
+      // The server's own bound on a frame, below the setting's range.
+      if (given.width > kMaxViewSide || given.height > kMaxViewSide)
+        throw BadRequest{"parameter 'size': " + *q.text("size") + " is larger than the limit of " +
                          std::to_string(kMaxViewSide) + "x" + std::to_string(kMaxViewSide)};
-      r.camera.width = int(*w);
-      r.camera.height = int(*h);
+      r.camera.width = given.width;
+      r.camera.height = given.height;
     }
     try {
       Camera check(r.camera);
     } catch (const std::invalid_argument& e) {
       throw BadRequest{std::string("camera: ") + e.what()};
     }
-    if (auto b = q.text("backend")) {
-      auto kind = parseBackendKind(*b);
-      if (!kind)
-        throw BadRequest{"parameter 'backend': '" + *b + "' is not projection, bvh or walk"};
-      r.backend = *kind;
-    }
-    if (auto i = q.text("integrator")) {
-      auto kind = parseIntegratorKind(*i);
-      if (!kind)
-        throw BadRequest{"parameter 'integrator': '" + *i +
-                         "' is not samples, exact or preintegrated"};
-      r.integrator.kind = *kind;
-    }
-    if (auto n = q.integer("samples", 1, 1024)) r.integrator.samples = *n;
-    if (auto u = q.number("unit", 0.0, 1e300)) {
-      if (!(*u > 0.0)) throw BadRequest{"parameter 'unit': must be positive"};
-      r.integrator.unitDistance = *u;
-    }
-    if (auto t = q.number("termination", 0.0, 1.0)) r.termination = *t;
+    if (set.count("backend")) r.backend = given.backend;
+    if (set.count("integrator")) r.integrator.kind = given.integrator;
+    if (set.count("samples")) r.integrator.samples = given.samples;
+    if (set.count("table_size")) r.integrator.tableSize = given.tableSize;
+    if (given.unitDistance) r.integrator.unitDistance = *given.unitDistance;
+    if (set.count("termination")) r.termination = given.termination;
     const auto color = q.text("color"), opacity = q.text("opacity");
     if (color || opacity) {
       std::vector<ColorKnot> colorKnots = r.tf.colorKnots();
@@ -761,9 +786,8 @@ int viewCommand(const std::vector<std::string>& words) {
   const std::string address = args.get("listen").value_or("127.0.0.1");
 
   std::vector<std::string> readerArgs;
-  for (const char* name : {"field", "dims", "type", "split", "spacing", "origin"})
-    if (auto v = args.get(name))
-      readerArgs.insert(readerArgs.end(), {std::string("--") + name, *v});
+  for (const auto& option : readerOptionSpecs())
+    if (auto v = args.get(option.name)) readerArgs.insert(readerArgs.end(), {"--" + option.name, *v});
   if (args.has("no-cull")) readerArgs.push_back("--no-cull");
 
   const SceneSpec spec = sceneSpec(args);

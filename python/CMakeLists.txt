@@ -16,7 +16,7 @@ set(TET_PYTHON_INSTALL_DIR "lib/python3/dist-packages" CACHE STRING
   "Where cmake --install puts the Python package tetrender, relative to the prefix")
 
 pybind11_add_module(tetrender_core MODULE tetrender_module.cpp)
-target_link_libraries(tetrender_core PRIVATE tet_app tet_render tet_io TBB::tbb)
+target_link_libraries(tetrender_core PRIVATE tet_api tet_render tet_io TBB::tbb)
 set(_package_dir "${CMAKE_CURRENT_BINARY_DIR}/tetrender")
 set_target_properties(tetrender_core PROPERTIES
   OUTPUT_NAME _core

@@ -1,14 +1,18 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 // tetrender._core: the native half of the Python module (python/tetrender/__init__.py is the
-// other). Render and read options arrive as the command line's words ("--eye=1,2,3"), so they
-// are parsed, defaulted and refused by the same code as `tetrender render`, with the same
-// one-line messages; pybind11 turns std::invalid_argument into ValueError and
-// std::runtime_error into RuntimeError, message unchanged.
+// other). Render and read settings arrive as one JSON object, the keywords the package was
+// given (a dict), and are read, checked and stored by the settings table
+// (tetrender/settings.h), as scene files are. A setting refused raises
+// tetrender._core.SettingError(key, message, wrong_kind), which the package turns into the
+// TypeError or ValueError that names the keyword; other std::invalid_argument become
+// ValueError and std::runtime_error RuntimeError (pybind11's own), message unchanged.
 #include <oneapi/tbb/info.h>
 #include <oneapi/tbb/task_arena.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
+
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cstring>
@@ -18,7 +22,6 @@
 #include <string>
 #include <vector>
 
-#include "apps/scene.h"
 #include "io/image_io.h"
 #include "io/mesh_reader.h"
 #include "io/transfer_function_json.h"
@@ -28,6 +31,7 @@
 #include "tetrender/check.h"
 #include "tetrender/compare.h"
 #include "tetrender/render.h"
+#include "tetrender/settings.h"
 
 namespace py = pybind11;
 
@@ -107,39 +111,38 @@ TransferFunction transferFunctionFromArrays(const InArray<double>& colors,
   return TransferFunction(std::move(c), std::move(o));
 }
 
-/// The scene options of `tetrender render` from its words (no positional argument).
-cli::Args sceneArgs(const std::vector<std::string>& words) {
-  return cli::Args(words, sceneOptionSpecs(), 0);
+/// The settings object the package sends (its keywords as JSON text).
+nlohmann::json settingsObject(const std::string& text) {
+  nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
+  if (!j.is_object()) throw std::invalid_argument("settings: not a JSON object");
+  return j;
 }
 
-std::shared_ptr<TetMesh> readMeshFile(const std::string& path,
-                                      const std::vector<std::string>& words) {
-  const MeshReadOptions options = meshReadOptions(sceneArgs(words));
+std::shared_ptr<TetMesh> readMeshFile(const std::string& path, const std::string& settings) {
+  const MeshReadOptions options = readOptionsFromJson(settingsObject(settings));
   py::gil_scoped_release release;
   return std::make_shared<TetMesh>(readMesh(path, options));
 }
 
-/// The scene `tetrender render` would resolve for `mesh` from the options `words` (no mesh
-/// path, no --scene), with the CLI's own parser and messages; `tf`, when given, replaces the
-/// transfer function.
-Scene sceneFor(const TetMesh& mesh, const std::vector<std::string>& words,
-               const TransferFunction* tf) {
-  const SceneSpec spec = sceneSpec(sceneArgs(words));
-  Scene scene = withFlagNames([&] { return resolveSceneFor(mesh, mesh.scalarName(), spec); });
+/// The scene `tetrender render` would resolve for `mesh` with these settings; `tf`, when
+/// given, replaces the transfer function.
+Scene sceneFor(const TetMesh& mesh, const std::string& settings, const TransferFunction* tf) {
+  const SceneSpec spec = sceneSpecFromJson(settingsObject(settings), kInPython);
+  Scene scene = resolveSceneFor(mesh, mesh.scalarName(), spec);
   if (tf) scene.tf = *tf;
   return scene;
 }
 
 /// `tetrender compare` of `mesh`: the report as JSON text, as `compare --json` writes it.
-std::string compareMesh(const TetMesh& mesh, const std::vector<std::string>& words,
+std::string compareMesh(const TetMesh& mesh, const std::string& settings,
                         const TransferFunction* tf, std::optional<std::pair<int, int>> pixel,
                         int maxListed, int referenceStride, const std::string& label) {
   if (maxListed < 0)
-    throw std::runtime_error("--list: " + std::to_string(maxListed) + " is negative");
+    throw SettingError("list", std::to_string(maxListed) + " is negative", false);
   if (referenceStride < 0)
-    throw std::runtime_error("--reference-stride: " + std::to_string(referenceStride) +
-                             " is negative");
-  Scene scene = sceneFor(mesh, words, tf);
+    throw SettingError("reference_stride", std::to_string(referenceStride) + " is negative",
+                       false);
+  Scene scene = sceneFor(mesh, settings, tf);
   scene.meshLabel = label;
   CompareOptions options;
   options.pixel = pixel;
@@ -149,19 +152,17 @@ std::string compareMesh(const TetMesh& mesh, const std::vector<std::string>& wor
   {
     py::gil_scoped_release release;
     tbb::task_arena arena(scene.threads > 0 ? scene.threads : tbb::info::default_concurrency());
-    arena.execute([&] {
-      report = withFlagNames([&] { return compareBackends(scene, mesh, options); }).report.dump();
-    });
+    arena.execute([&] { report = compareBackends(scene, mesh, options).report.dump(); });
   }
   return report;
 }
 
-/// `tetrender render` of `mesh` with the options `words`, as an (h, w, 4) float32 array:
+/// `tetrender render` of `mesh` with these settings, as an (h, w, 4) float32 array:
 /// RGB = C + T·background and A = 1 − T, clamped to [0, 1], exactly the values the CLI
 /// writes to a float image. `tf`, when given, replaces the transfer function.
-py::array_t<float> renderMesh(const TetMesh& mesh, const std::vector<std::string>& words,
+py::array_t<float> renderMesh(const TetMesh& mesh, const std::string& settings,
                               const TransferFunction* tf) {
-  const Scene scene = sceneFor(mesh, words, tf);
+  const Scene scene = sceneFor(mesh, settings, tf);
   Image image;
   {
     py::gil_scoped_release release;
@@ -197,12 +198,13 @@ py::array_t<float> readImageFile(const std::string& path) {
 /// `tetrender check` of `mesh`: the report as JSON text (the package turns it into a dict).
 std::string checkReport(const TetMesh& mesh, const std::string& label,
                         std::optional<double> tolerance, int examples) {
-  // The checks of the CLI's --tolerance and --examples, with their messages.
-  if (tolerance && *tolerance < 0.0) throw std::runtime_error("--tolerance: must be >= 0");
-  const cli::Args args({"--examples=" + std::to_string(examples)}, {{"examples", "N", "", ""}}, 0);
+  if (tolerance && !(*tolerance >= 0.0))
+    throw SettingError("tolerance", "must be >= 0", false);
+  if (examples < 0 || examples > 1000000)
+    throw SettingError("examples", std::to_string(examples) + " is outside [0, 1000000]", false);
   CheckOptions options;
   options.tolerance = tolerance;
-  options.maxExamples = size_t(*args.getInt("examples", 0, 1000000));
+  options.maxExamples = size_t(examples);
   MeshReport report;
   {
     py::gil_scoped_release release;
@@ -313,20 +315,74 @@ opacities (L, 2) rows [s, alpha]; knots non-decreasing in s, clamped outside.)")
         return a;
       });
 
-  m.def("read", &readMeshFile, py::arg("path"), py::arg("words"),
-        "readMesh with the reader options given as the CLI's words.");
+  // SettingError(key, message, wrong_kind): a ValueError the package re-raises naming the
+  // keyword (TypeError when wrong_kind).
+  static py::exception<SettingError> settingError(m, "SettingError", PyExc_ValueError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const OptionError& e) {
+      const auto* s = dynamic_cast<const SettingError*>(&e);
+      const py::tuple args = py::make_tuple(e.option(), e.message(), s && s->wrongKind());
+      PyErr_SetObject(settingError.ptr(), args.ptr());
+    }
+  });
+  m.def(
+      "setting_keys",
+      [] {
+        std::vector<std::string> keys;
+        for (const Setting& s : settings())
+          if (s.places & kInPython) keys.emplace_back(s.key);
+        return keys;
+      },
+      "The keys of the settings the Python module takes (the settings table's).");
+  m.def(
+      "settings_table",
+      [] {
+        static const char* const kKinds[] = {"number", "integer", "vec3",  "size", "dims",
+                                             "choice", "switch",  "text",  "path"};
+        py::list table;
+        for (const Setting& s : settings()) {
+          if (!(s.places & kInPython)) continue;
+          py::dict d;
+          d["key"] = std::string(s.key);
+          d["kind"] = kKinds[int(s.kind)];
+          d["lo"] = s.lo;
+          d["hi"] = s.hi;
+          d["lo_open"] = s.loOpen;
+          d["hi_open"] = s.hiOpen;
+          d["choices"] = s.choices;
+          d["reader"] = s.reader;
+          d["flag"] = s.flagName();
+          table.append(d);
+        }
+        return table;
+      },
+      "The settings the Python module takes, as the settings table states them.");
+  m.def(
+      "reader_setting_keys",
+      [] {
+        std::vector<std::string> keys;
+        for (const Setting& s : settings())
+          if ((s.places & kInPython) && s.reader) keys.emplace_back(s.key);
+        return keys;
+      },
+      "The keys of the reader settings (read()'s keywords).");
+  m.def("read", &readMeshFile, py::arg("path"), py::arg("settings"),
+        "readMesh with the reader settings as a JSON object's text.");
   m.def("check", &checkReport, py::arg("mesh"), py::arg("label"), py::arg("tolerance"),
         py::arg("examples"), "`tetrender check`'s JSON report of `mesh`, as text.");
-  m.def("compare", &compareMesh, py::arg("mesh"), py::arg("words"), py::arg("tf"), py::arg("pixel"),
+  m.def("compare", &compareMesh, py::arg("mesh"), py::arg("settings"), py::arg("tf"), py::arg("pixel"),
         py::arg("max_listed"), py::arg("reference_stride"), py::arg("label"),
         "`tetrender compare`'s JSON report of `mesh`, as text.");
   m.def("read_image", &readImageFile, py::arg("path"),
         "An image file (what `tetrender render --out` writes) as (h, w, 4) float32.");
   m.def(
       "render",
-      [](const TetMesh& mesh, const std::vector<std::string>& words, const TransferFunction* tf) {
-        return renderMesh(mesh, words, tf);
+      [](const TetMesh& mesh, const std::string& settings, const TransferFunction* tf) {
+        return renderMesh(mesh, settings, tf);
       },
-      py::arg("mesh"), py::arg("words"), py::arg("tf") = nullptr,
-      "`tetrender render` of `mesh` with the CLI's words; (h, w, 4) float32.");
+      py::arg("mesh"), py::arg("settings"), py::arg("tf") = nullptr,
+      "`tetrender render` of `mesh` with the settings (a JSON object's text); (h, w, 4) "
+      "float32.");
 }

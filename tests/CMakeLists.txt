@@ -84,6 +84,9 @@ tet_test(hostile_inputs_test tet_app)
 
 # Scene files, view presets and the library's error words (issue 11).
 tet_test(scene_file_test tet_app)
+# The settings table walked setting by setting: the command line, scene files and the
+# viewer's queries accept and refuse the same values for the same reasons (issue 21).
+tet_test(settings_test tet_app)
 target_compile_definitions(scene_file_test PRIVATE TET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The installed C++ package (issue 11, part 2): cmake --install into a temporary prefix,
 # then tests/consumer/ configured, built and run against it (its main() checks a pixel

@@ -102,8 +102,9 @@ TEST(SceneFile, EveryKeyIsReadAndCheckedNamingFileAndKey) {
             "s.json: view: 'top' is not +x, -x, +y, -y, +z, -z or iso");
   EXPECT_EQ(errorOf(R"({"eye": [1, 2]})"), "s.json: eye: must be an array of three numbers");
   EXPECT_EQ(errorOf(R"({"fov": "wide"})"), "s.json: fov: must be a finite number");
-  EXPECT_EQ(errorOf(R"({"size": [0, 10]})"),
-            "s.json: size: must be [width, height] in pixels (1 to 1048576) or \"WxH\"");
+  EXPECT_EQ(errorOf(R"({"size": [0, 10]})"), "s.json: size: 0x10 is outside 1..65536 pixels a side");
+  EXPECT_EQ(errorOf(R"({"size": [10]})"),
+            "s.json: size: must be [width, height] in pixels or \"WxH\"");
   EXPECT_EQ(errorOf(R"({"samples": 2.5})"), "s.json: samples: must be an integer");
   EXPECT_EQ(errorOf(R"({"cull": 1})"), "s.json: cull: must be true or false");
   EXPECT_EQ(errorOf(R"({"unit_distance": -1})"), "s.json: unit_distance: -1 must be positive");

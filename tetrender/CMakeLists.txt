@@ -5,6 +5,7 @@
 add_library(tet_api
   scene.cpp
   scene_file.cpp
+  settings.cpp
   default_scene.cpp
   render.cpp
   compare.cpp

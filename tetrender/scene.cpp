@@ -13,26 +13,9 @@
 #include "render/image.h"
 #include "render/preintegrated_integrator.h"
 #include "tetrender/default_scene.h"
+#include "tetrender/settings.h"
 
 namespace tet {
-namespace {
-
-std::string number(double v) {
-  std::ostringstream out;
-  out.precision(17);
-  out << v;
-  return out.str();
-}
-
-bool finite(const glm::dvec3& v) {
-  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
-}
-
-void requireFinite(const std::optional<glm::dvec3>& v, const char* key) {
-  if (v && !finite(*v)) throw OptionError(key, "must be three finite numbers");
-}
-
-}  // namespace
 
 std::pair<glm::dvec3, glm::dvec3> viewPresetDirection(ViewPreset preset) {
   const glm::dvec3 zUp(0, 0, 1), yUp(0, 1, 0);
@@ -78,27 +61,12 @@ void checkMeshMemory(const TetMesh& mesh, const std::string& label) {
 }
 
 void validateSceneSpec(const SceneSpec& spec) {
+  // Every setting's own range (the settings table states each once), then what the
+  // settings need together: memory for the image.
+  for (const Setting& setting : settings())
+    if (setting.held)
+      if (const auto value = setting.held(spec)) checkSetting(setting, *value);
   checkImageSize(spec.width, spec.height);
-  if (!(spec.fovDeg > 0.0 && spec.fovDeg < 180.0))
-    throw OptionError("fov", number(spec.fovDeg) + " must be between 0 and 180 degrees");
-  if (spec.orthoHeight && !(*spec.orthoHeight > 0.0 && std::isfinite(*spec.orthoHeight)))
-    throw OptionError("ortho_height", number(*spec.orthoHeight) + " must be positive");
-  requireFinite(spec.eye, "eye");
-  requireFinite(spec.target, "target");
-  requireFinite(spec.up, "up");
-  if (!finite(spec.background)) throw OptionError("background", "must be three finite numbers");
-  if (spec.samples < 1 || spec.samples > (1 << 20))
-    throw OptionError("samples", std::to_string(spec.samples) + " is outside [1, 1048576]");
-  if (spec.tableSize < 2 || spec.tableSize > PreintegratedIntegrator::kMaxTableSize)
-    throw OptionError("table_size", std::to_string(spec.tableSize) + " is outside [2, " +
-                                        std::to_string(PreintegratedIntegrator::kMaxTableSize) +
-                                        "]");
-  if (spec.unitDistance && !(*spec.unitDistance > 0.0 && std::isfinite(*spec.unitDistance)))
-    throw OptionError("unit_distance", number(*spec.unitDistance) + " must be positive");
-  if (!(spec.termination >= 0.0 && spec.termination <= 1.0))
-    throw OptionError("termination", number(spec.termination) + " is outside [0, 1]");
-  if (spec.threads < 0 || spec.threads > 1024)
-    throw OptionError("threads", std::to_string(spec.threads) + " is outside [0, 1024]");
 }
 
 CameraSpec fitCamera(const Bounds& bounds, const glm::dvec3& direction, const glm::dvec3& up,

@@ -46,10 +46,10 @@ function viewParams(width, height) {
     eye: s.eye.join(','), target: s.target.join(','), up: s.up.join(','),
     fov: String(s.fov), size: `${width}x${height}`,
     backend: s.backend, integrator: s.integrator, samples: String(s.samples),
-    unit: String(s.unit), termination: String(s.termination),
+    unit_distance: String(s.unit), termination: String(s.termination),
     color: knotText(s.color), opacity: knotText(s.opacity),
   });
-  if (s.ortho > 0) p.set('ortho', String(s.ortho));
+  if (s.ortho > 0) p.set('ortho_height', String(s.ortho));
   return p;
 }
 
@@ -294,7 +294,9 @@ function installSettings() {
   const side = (t) => (Number.isInteger(+t) && +t >= 1 && +t <= info.max_side ? +t : null);
   bind('backend', 'backend', (t) => t);
   bind('integrator', 'integrator', (t) => t);
-  bind('samples', 'samples', (t) => (Number.isInteger(+t) && +t >= 1 && +t <= 1024 ? +t : null));
+  const samples = info.settings.samples;
+  bind('samples', 'samples',
+       (t) => (Number.isInteger(+t) && +t >= samples.min && +t <= samples.max ? +t : null));
   bind('unit', 'unit', positive);
   bind('termination', 'termination', (t) => (t !== '' && +t >= 0 && +t <= 1 ? +t : null));
   bind('width', 'width', side);

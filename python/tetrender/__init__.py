@@ -6,9 +6,10 @@
     mesh = tetrender.read("bluntfin.vts", field="Density")
     image = tetrender.render(mesh, size=(256, 256), tf="preset.json")   # (h, w, 4) float32
 
-Options mean exactly what the `tetrender render` flags of the same name mean
-(docs/conventions.md §8; `unit_distance` is `--unit-distance`), are parsed by the same code
-and refused with the same one-line messages (ValueError or RuntimeError).
+Keyword settings are those of the settings table that `tetrender render`'s flags, scene
+files and the viewer share (docs/conventions.md §8; `unit_distance` is `--unit-distance`),
+checked by the same code: a value of the wrong type raises TypeError, one out of range
+ValueError, each naming the keyword and the value ("size=(0, 10): ...").
 """
 
 import json
@@ -34,65 +35,65 @@ __all__ = [
 _VTK_TETRA = 10
 
 
-def _value_text(name, value):
-    """One option value as the command line writes it."""
-    if isinstance(value, str):
+_SETTINGS = frozenset(_core.setting_keys())
+_READER_SETTINGS = frozenset(_core.reader_setting_keys())
+
+
+def _json_value(key, value):
+    """One keyword's value as JSON: numbers, text and booleans as they are, paths as text,
+    sequences (tuples, numpy arrays) as lists."""
+    if value is None or isinstance(value, (bool, int, float, str)):
         return value
     if isinstance(value, os.PathLike):
         return os.fspath(value)
-    if isinstance(value, bool):
-        raise TypeError(f"{name}: expected a value, not {value!r}")
-    if isinstance(value, int):
-        return str(value)
-    if isinstance(value, float):
-        return repr(value)
+    if getattr(value, "ndim", None) == 0 and hasattr(value, "item"):  # a numpy scalar
+        return value.item()
     try:
         items = list(value)
     except TypeError:
-        return str(value)
-    if name == "size":
-        return "x".join(_value_text(name, v) for v in items)
-    return ",".join(repr(float(v)) for v in items)
+        raise TypeError(f"{key}={value!r}: not a number, text or sequence") from None
+    return [_json_value(key, v) for v in items]
 
 
-def _words(options):
-    """Keyword options as the CLI's words: size=(640, 480) → "--size=640x480"; a True
-    flag → "--flag"; None and False leave the option out; cull=False → "--no-cull"."""
-    words = []
-    for name, value in options.items():
-        if name == "cull":
-            if not value:
-                words.append("--no-cull")
-            continue
-        if value is None or value is False:
-            continue
-        flag = "--" + name.replace("_", "-")
-        if value is True:
-            words.append(flag)
-        else:
-            words.append(flag + "=" + _value_text(name, value))
-    return words
+def _settings(function, options, known=_SETTINGS):
+    """The keywords given (None leaves a setting at its default) as the settings' JSON text."""
+    for key in options:
+        if key not in known:
+            raise TypeError(f"{function}() got an unexpected keyword argument '{key}'")
+    return json.dumps({k: _json_value(k, v) for k, v in options.items() if v is not None})
 
 
-def _transfer_function(tf):
-    """(words, TransferFunction or None) for render's tf=: a preset file path, a
-    TransferFunction, or a ParaView preset as a dict."""
+def _native(call, options):
+    """Calls into _core; a setting it refuses becomes the TypeError or ValueError naming the
+    keyword as given."""
+    try:
+        return call()
+    except _core.SettingError as e:
+        key, message, wrong_kind = e.args
+        where = f"{key}={options[key]!r}" if key in options else key
+        raise (TypeError if wrong_kind else ValueError)(f"{where}: {message}") from None
+
+
+def _transfer_function(tf, options):
+    """The TransferFunction object for render's tf= (None: a preset file path, which goes
+    into the settings as `tf`, or no tf at all)."""
     if tf is None:
-        return [], None
+        return None
     if isinstance(tf, TransferFunction):
-        return [], tf
+        return tf
     if isinstance(tf, dict):
-        return [], TransferFunction.from_json(json.dumps(tf), "tf")
-    return ["--tf=" + _value_text("tf", tf)], None
+        return TransferFunction.from_json(json.dumps(tf), "tf")
+    options["tf"] = tf
+    return None
 
 
 def read(path, field=None, **options):
     """Reads any mesh file the CLI reads (chosen by extension), like `tetrender render PATH
     --field FIELD`; further reader options as keywords: dims=(nx, ny, nz) or "NXxNYxNZ",
     type=, split=, spacing=, origin= (for .raw volumes and structured grids)."""
-    if "dims" in options and not isinstance(options["dims"], str) and options["dims"] is not None:
-        options["dims"] = "x".join(str(int(v)) for v in options["dims"])
-    mesh = _core.read(os.fspath(path), _words(dict(field=field, **options)))
+    options = dict(field=field, **options)
+    settings = _settings("read", options, _READER_SETTINGS)
+    mesh = _native(lambda: _core.read(os.fspath(path), settings), options)
     mesh.label = os.fspath(path)
     return mesh
 
@@ -103,7 +104,10 @@ def _check(self, tolerance=None, examples=10):
     "valid" and "defects"), "mesh" being the path it was read from ("arrays" for a mesh
     made from arrays). tolerance: the near-duplicate distance (default 1e-9 × the bounding
     box diagonal); examples: indices kept per defect."""
-    text = _core.check(self, getattr(self, "label", "arrays"), tolerance, examples)
+    options = dict(tolerance=tolerance, examples=examples)
+    text = _native(
+        lambda: _core.check(self, getattr(self, "label", "arrays"), tolerance, examples), options
+    )
     return json.loads(text)
 
 
@@ -208,23 +212,22 @@ def render(
     field= (with a path or a converted mesh: the point array to use).
     The GIL is released while the image is traced."""
     mesh = as_mesh(mesh, options.pop("field", None))
-    tf_words, tf_object = _transfer_function(tf)
-    words = _words(
-        dict(
-            eye=eye,
-            target=target,
-            up=up,
-            fov=fov,
-            size=size,
-            backend=backend,
-            integrator=integrator,
-            unit_distance=unit_distance,
-            background=background,
-            threads=threads,
-            **options,
-        )
+    options = dict(
+        eye=eye,
+        target=target,
+        up=up,
+        fov=fov,
+        size=size,
+        backend=backend,
+        integrator=integrator,
+        unit_distance=unit_distance,
+        background=background,
+        threads=threads,
+        **options,
     )
-    return _core.render(mesh, words + tf_words, tf_object)
+    tf_object = _transfer_function(tf, options)
+    settings = _settings("render", options)
+    return _native(lambda: _core.render(mesh, settings, tf_object), options)
 
 
 def compare(
@@ -247,11 +250,15 @@ def compare(
     field = options.pop("field", None)
     label = os.fspath(mesh) if isinstance(mesh, (str, os.PathLike)) else getattr(mesh, "label", "arrays")
     mesh = as_mesh(mesh, field)
-    tf_words, tf_object = _transfer_function(tf)
-    words = _words(options)
+    tf_object = _transfer_function(tf, options)
+    settings = _settings("compare", options)
     if pixel is not None:
         pixel = (int(pixel[0]), int(pixel[1]))
-    text = _core.compare(
-        mesh, words + tf_words, tf_object, pixel, int(list), int(reference_stride), label
+    options.update(list=list, reference_stride=reference_stride, pixel=pixel)
+    text = _native(
+        lambda: _core.compare(
+            mesh, settings, tf_object, pixel, int(list), int(reference_stride), label
+        ),
+        options,
     )
     return json.loads(text)

@@ -67,6 +67,18 @@ def cli_error(*args):
     return line[len("tetrender: ") :]
 
 
+def python_message(cli_message, options):
+    """What the module raises for a setting the CLI refuses with `cli_message`: the same
+    reason, the setting named as its keyword with the value given ("--size: R" becomes
+    "size=(0, 10): R"). A message that names no flag (a file's, the camera's) is the same."""
+    if not cli_message.startswith("--"):
+        return cli_message
+    flag, reason = cli_message.split(": ", 1)
+    key = flag[2:].replace("-", "_")
+    key = "cull" if key == "no_cull" else key
+    return f"{key}={options[key]!r}: {reason}" if key in options else f"{key}: {reason}"
+
+
 @pytest.fixture
 def tetrender():
     import tetrender as module

@@ -7,7 +7,7 @@ import meshio
 import numpy as np
 import pytest
 
-from conftest import kuhn_cube, run_cli
+from conftest import kuhn_cube, python_message, run_cli
 
 
 def without_time(report):
@@ -70,6 +70,6 @@ def test_check_options_are_refused_as_the_cli_refuses_them(tetrender, tmp_path):
                           (dict(examples=-2), ["--examples", "-2"])]:
         proc = run_cli("check", path, *flags, check=False)
         expected = proc.stderr.strip().removeprefix("tetrender: ")
-        with pytest.raises(RuntimeError) as e:
+        with pytest.raises(ValueError) as e:
             mesh.check(**option)
-        assert str(e.value) == expected
+        assert str(e.value) == python_message(expected, option)

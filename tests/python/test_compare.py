@@ -5,7 +5,7 @@ import json
 
 import pytest
 
-from conftest import MESHES, cli_error, run_cli
+from conftest import MESHES, cli_error, python_message, run_cli
 
 # Times and thread counts differ from run to run; everything else must be equal.
 _VOLATILE = {"load_s", "compare_s", "prepare_s", "build_s", "trace_s", "seconds", "threads"}
@@ -46,10 +46,11 @@ def test_compare_one_pixel_lists_the_exact_reference(tetrender):
         assert length == pytest.approx(p["exact_length"], rel=1e-9)
 
 
-def test_compare_errors_are_the_cli_messages(tetrender):
+def test_compare_errors_give_the_cli_reason(tetrender):
     mesh = str(MESHES / "bluntfin.vts")
-    with pytest.raises(Exception) as e:
+    with pytest.raises(ValueError) as e:
         tetrender.compare(mesh, size=(8, 8), pixel=(8, 0))
-    assert str(e.value) == cli_error("compare", mesh, "--size", "8x8", "--pixel", "8,0")
+    cli = cli_error("compare", mesh, "--size", "8x8", "--pixel", "8,0")
+    assert str(e.value) == python_message(cli, dict(size=(8, 8), pixel=(8, 0)))
     with pytest.raises(ValueError):
         tetrender.compare(mesh, backend="walk")

@@ -7,7 +7,7 @@ import sys
 import numpy as np
 import pytest
 
-from conftest import MESHES, cli_error, kuhn_cube
+from conftest import MESHES, cli_error, kuhn_cube, python_message
 
 
 def test_module_comes_from_the_tree_under_test(tetrender):
@@ -102,8 +102,8 @@ def test_read_matches_the_file(tetrender):
         (str(MESHES / "fuel_64x64x64_uint8.raw"), {"type": "int7"}, ["--type", "int7"]),
     ],
 )
-def test_read_errors_are_the_cli_messages(tetrender, tmp_path, path, options, flags):
+def test_read_errors_give_the_cli_reason(tetrender, tmp_path, path, options, flags):
     expected = cli_error("render", path, *flags, "--out", tmp_path / "x.png")
     with pytest.raises(Exception) as e:
         tetrender.read(path, **options)
-    assert str(e.value) == expected
+    assert str(e.value) == python_message(expected, options)

@@ -10,7 +10,7 @@ import meshio
 import numpy as np
 import pytest
 
-from conftest import MESHES, cli_error, grid_mesh, kuhn_cube, run_cli
+from conftest import MESHES, cli_error, grid_mesh, kuhn_cube, python_message, run_cli
 
 RGB = (0.2, 0.4, 0.8)
 
@@ -142,33 +142,43 @@ def test_alpha_is_one_minus_transmittance(tetrender):
                                atol=2e-7)
 
 
+# A value the CLI refuses, the module refuses for the same reason (the settings table's),
+# naming the keyword and the value given; ValueError for a value out of range, TypeError for
+# one of the wrong type, whose reason is written for Python's syntax (reason given here).
 @pytest.mark.parametrize(
-    "options, flags",
+    "options, flags, error, reason",
     [
-        (dict(backend="octree"), ["--backend", "octree"]),
-        (dict(integrator="riemann"), ["--integrator", "riemann"]),
-        (dict(size=(0, 10)), ["--size", "0x10"]),
-        (dict(size=(200000, 200000)), ["--size", "200000x200000"]),
-        (dict(unit_distance=-1.0), ["--unit-distance", "-1.0"]),
-        (dict(fov=200), ["--fov", "200"]),
+        (dict(backend="octree"), ["--backend", "octree"], ValueError, None),
+        (dict(integrator="riemann"), ["--integrator", "riemann"], ValueError, None),
+        (dict(size=(0, 10)), ["--size", "0x10"], ValueError, None),
+        (dict(size=(200000, 200000)), ["--size", "200000x200000"], ValueError, None),
+        (dict(unit_distance=-1.0), ["--unit-distance", "-1.0"], ValueError, None),
+        (dict(fov=200), ["--fov", "200"], ValueError, None),
         (dict(eye=(0.5, 0.5, 0.5), target=(0.5, 0.5, 0.5)), ["--eye", "0.5,0.5,0.5",
-                                                            "--target", "0.5,0.5,0.5"]),
-        (dict(termination=2), ["--termination", "2"]),
-        (dict(threads=0), ["--threads", "0"]),
-        (dict(samples=0, integrator="samples"), ["--samples", "0", "--integrator", "samples"]),
-        (dict(tf="missing.json"), ["--tf", "missing.json"]),
-        (dict(background=(1, 2)), ["--background", "1.0,2.0"]),
-        (dict(colour=1), ["--colour", "1"]),
+                                                            "--target", "0.5,0.5,0.5"],
+         ValueError, None),
+        (dict(termination=2), ["--termination", "2"], ValueError, None),
+        (dict(threads=0), ["--threads", "0"], ValueError, None),
+        (dict(samples=0, integrator="samples"), ["--samples", "0", "--integrator", "samples"],
+         ValueError, None),
+        (dict(tf="missing.json"), ["--tf", "missing.json"], RuntimeError, None),
+        (dict(background=(1, 2)), ["--background", "1.0,2.0"], TypeError,
+         "background=(1, 2): must be an array of three numbers"),
+        (dict(fov="wide"), ["--fov", "wide"], TypeError, "fov='wide': must be a finite number"),
+        (dict(samples=2.5), ["--samples", "2.5"], TypeError, "samples=2.5: must be an integer"),
+        (dict(colour=1), ["--colour", "1"], TypeError,
+         "render() got an unexpected keyword argument 'colour'"),
     ],
 )
-def test_bad_options_raise_the_cli_message(tetrender, tmp_path, options, flags):
+def test_bad_options_raise_for_the_cli_reason(tetrender, tmp_path, options, flags, error, reason):
     points, tets, scalars = kuhn_cube()
     write_vtu(tmp_path / "cube.vtu", points, tets, scalars)
-    expected = cli_error("render", tmp_path / "cube.vtu", *flags, "--out", tmp_path / "x.png")
-    with pytest.raises((ValueError, RuntimeError)) as e:
+    cli = cli_error("render", tmp_path / "cube.vtu", *flags, "--out", tmp_path / "x.png")
+    with pytest.raises(error) as e:
         tetrender.render(tetrender.Mesh(points, tets, scalars), **options)
-    assert str(e.value) == expected
-    assert "\n" not in expected
+    assert type(e.value) is error
+    assert str(e.value) == (reason or python_message(cli, options))
+    assert "\n" not in str(e.value)
     assert not (tmp_path / "x.png").exists()
 
 
@@ -193,7 +203,7 @@ def test_the_gil_is_released_while_rendering(tetrender):
 
     def work():
         window["start"] = time.perf_counter()
-        tetrender._core.render(mesh, ["--size=192x192", "--threads=1"], None)
+        tetrender._core.render(mesh, json.dumps({"size": [192, 192], "threads": 1}), None)
         window["end"] = time.perf_counter()
 
     ticks = []
