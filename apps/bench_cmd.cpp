@@ -1,7 +1,5 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 // `tetrender bench`: speed against error of every integrator on one scene (docs/conventions.md §7).
-#include <oneapi/tbb/global_control.h>
-#include <oneapi/tbb/info.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -239,8 +237,8 @@ int benchCommand(const std::vector<std::string>& words) {
     throw std::runtime_error("--out-dir: '" + *outDir + "' is not a folder");
 
   Scene scene = loadScene(args);
-  const int threads = scene.threads > 0 ? scene.threads : tbb::info::default_concurrency();
-  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(threads));
+  const ThreadLimit limit(scene.threads);
+  const int threads = limit.threads();
   const Camera camera(scene.camera);
   const auto source = makeSegmentSource(scene.backend, scene.mesh, camera, scene.tf, scene.source);
   if (!quiet) {

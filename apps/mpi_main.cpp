@@ -4,7 +4,6 @@
 // mesh, the tets are redistributed into the convex regions of a k-d split (cut exactly at
 // the planes), every process renders its region, and the partial images are composited in
 // visibility order into one image that rank 0 writes.
-#include <oneapi/tbb/global_control.h>
 #include <oneapi/tbb/info.h>
 
 #include <algorithm>
@@ -147,7 +146,7 @@ int renderMpi(const mpi::Session& session, const std::vector<std::string>& words
   const int cores = tbb::info::default_concurrency();
   const int threads =
       scene.threads > 0 ? scene.threads : std::max(1, cores / std::max(1, session.localSize()));
-  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(threads));
+  const ThreadLimit limit(threads);
 
   // Render this region with a transparent background.
   const auto prepareStart = std::chrono::steady_clock::now();

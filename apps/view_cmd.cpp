@@ -2,8 +2,6 @@
 // `tetrender view`: an interactive viewer in the browser. The page (apps/web/, embedded in
 // the binary) asks this server for frames, pixel inspections and the reproducing command
 // line; the server holds the one mesh it was started with and its per-mesh structures.
-#include <oneapi/tbb/global_control.h>
-#include <oneapi/tbb/info.h>
 
 #include <atomic>
 #include <cerrno>
@@ -519,21 +517,7 @@ class ViewServer {
     return turn;
   }
 
-  static bool sameTransferFunction(const TransferFunction& a, const TransferFunction& b) {
-    const auto& ca = a.colorKnots();
-    const auto& cb = b.colorKnots();
-    const auto& oa = a.opacityKnots();
-    const auto& ob = b.opacityKnots();
-    return ca.size() == cb.size() && oa.size() == ob.size() &&
-           std::equal(ca.begin(), ca.end(), cb.begin(),
-                      [](const ColorKnot& x, const ColorKnot& y) {
-                        return x.s == y.s && x.rgb == y.rgb;
-                      }) &&
-           std::equal(oa.begin(), oa.end(), ob.begin(),
-                      [](const OpacityKnot& x, const OpacityKnot& y) {
-                        return x.s == y.s && x.alpha == y.alpha;
-                      });
-  }
+
 
   /// The backend for one view. The walk keeps its per-transfer-function part (visibility
   /// flags, entry BVH) from the last view with the same transfer function, so that a
@@ -545,7 +529,7 @@ class ViewServer {
       std::shared_ptr<const WalkSource> base;
       {
         std::lock_guard<std::mutex> lock(m_walkCacheMutex);
-        if (m_walkCache && sameTransferFunction(m_walkCacheTf, tf)) base = m_walkCache;
+        if (m_walkCache && m_walkCacheTf == tf) base = m_walkCache;
       }
       if (base) return std::make_shared<const WalkSource>(*base, camera);
       auto fresh = std::make_shared<const WalkSource>(m_walkMesh, camera, tf, m_scene.source);
@@ -792,8 +776,8 @@ int viewCommand(const std::vector<std::string>& words) {
 
   const SceneSpec spec = sceneSpec(args);
   Scene scene = loadScene(args);
-  const int threads = scene.threads > 0 ? scene.threads : tbb::info::default_concurrency();
-  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(threads));
+  const ThreadLimit limit(scene.threads);
+  const int threads = limit.threads();
   const std::string meshPath = args.positional().empty() ? "" : args.positional()[0];
   std::cerr << "tetrender view: " << scene.meshLabel << ", " << scene.mesh.tetCount()
             << " tets; checking the mesh and building the walk\n";

@@ -11,12 +11,14 @@ namespace tet {
 struct ColorKnot {
   double s = 0.0;
   glm::dvec3 rgb{0.0};
+  bool operator==(const ColorKnot&) const = default;
 };
 
 /// An opacity knot: scalar value and opacity α in [0,1].
 struct OpacityKnot {
   double s = 0.0;
   double alpha = 0.0;
+  bool operator==(const OpacityKnot&) const = default;
 };
 
 /// Piecewise-linear colour c(s) and opacity α(s), each over its own knot list, clamped to
@@ -44,6 +46,11 @@ class TransferFunction {
   const std::vector<OpacityKnot>& opacityKnots() const { return m_opacity; }
   /// Every distinct knot value of both lists, sorted: where c and α may change slope.
   const std::vector<double>& breakpoints() const { return m_breakpoints; }
+
+  /// The same knots, value for value (what decides every colour and opacity).
+  bool operator==(const TransferFunction& o) const {
+    return m_color == o.m_color && m_opacity == o.m_opacity;
+  }
 
  private:
   std::vector<ColorKnot> m_color;

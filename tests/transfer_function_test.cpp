@@ -39,6 +39,16 @@ TEST(TransferFunction, RejectsBadKnots) {
   EXPECT_THROW(TransferFunction({}, {{0, 0}}), std::invalid_argument);
 }
 
+TEST(TransferFunction, EqualWhenEveryKnotIsEqual) {
+  // What the viewer's cache of the walk's per-transfer-function part is keyed by.
+  const TransferFunction a({{0.0, {1, 0, 0}}, {1.0, {0, 0, 1}}}, {{0.0, 0.0}, {1.0, 0.5}});
+  EXPECT_TRUE(a == TransferFunction(a.colorKnots(), a.opacityKnots()));
+  EXPECT_FALSE(a == TransferFunction(a.colorKnots(), {{0.0, 0.0}, {1.0, 0.25}}));
+  EXPECT_FALSE(a == TransferFunction({{0.0, {1, 0, 0}}, {1.0, {0, 1, 1}}}, a.opacityKnots()));
+  EXPECT_FALSE(a == TransferFunction(a.colorKnots(), {{0.0, 0.0}, {0.5, 0.5}, {1.0, 0.5}}));
+  EXPECT_FALSE(a == TransferFunction::ramp(0.0, 1.0));
+}
+
 TEST(TransferFunction, BreakpointsAreTheSortedUnionOfKnots) {
   const TransferFunction tf({{0, {0, 0, 0}}, {3, {1, 1, 1}}}, {{1, 0}, {3, 1}, {3, 0.5}});
   EXPECT_EQ(tf.breakpoints(), (std::vector<double>{0, 1, 3}));
