@@ -16,6 +16,7 @@
 #include "apps/svg_plot.h"
 #include "io/image_io.h"
 #include "render/image_metrics.h"
+#include "tetrender/prepared_scene.h"
 
 namespace tet {
 namespace {
@@ -239,8 +240,9 @@ int benchCommand(const std::vector<std::string>& words) {
   Scene scene = loadScene(args);
   const ThreadLimit limit(scene.threads);
   const int threads = limit.threads();
-  const Camera camera(scene.camera);
-  const auto source = makeSegmentSource(scene.backend, scene.mesh, camera, scene.tf, scene.source);
+  const PreparedScene prepared = prepare(scene, scene.mesh);
+  const Camera& camera = prepared.camera;
+  const auto& source = prepared.source;
   if (!quiet) {
     std::printf(
         "bench: %s, %zu tets (%llu kept), %dx%d, backend %s (built in %.3f s), "

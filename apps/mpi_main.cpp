@@ -22,6 +22,7 @@
 #include "parallel/mpi_comm.h"
 #include "render/image_composite.h"
 #include "tetrender/default_scene.h"
+#include "tetrender/prepared_scene.h"
 #include "tetrender/run_stats.h"
 
 namespace tet {
@@ -160,15 +161,13 @@ int renderMpi(const mpi::Session& session, const std::vector<std::string>& words
       partial = Image(camera.width(), camera.height());
       return;
     }
-    checkMeshMemory(scene.mesh, "the region of " + label);
-    const auto source =
-        makeSegmentSource(scene.backend, scene.mesh, camera, scene.tf, scene.source);
-    const Integrator integrator = makeIntegrator(scene.integrator, scene.tf);
+    scene.meshLabel = "the region of " + label;  // what a refusal for memory names
+    const PreparedScene prepared = prepare(scene, scene.mesh);
     prepareSeconds = secondsSince(prepareStart);
-    tetsKept = source->stats().tetsKept;
+    tetsKept = prepared.source->stats().tetsKept;
     ProgressBar bar("tracing", !quiet);
     scene.render.progress = [&bar](size_t done, size_t total) { bar.update(done, total); };
-    partial = render(camera, *source, integrator, scene.render, &trace);
+    partial = render(camera, *prepared.source, prepared.integrator(), scene.render, &trace);
     scene.render.progress = nullptr;
     bar.finish();
   });

@@ -9,6 +9,7 @@
 #include "apps/progress.h"
 #include "apps/scene.h"
 #include "io/image_io.h"
+#include "tetrender/prepared_scene.h"
 #include "tetrender/render.h"
 #include "tetrender/run_stats.h"
 
@@ -85,11 +86,8 @@ int renderCommand(const std::vector<std::string>& words) {
   const Scene scene = loadScene(args);
   if (pixel) {
     const ThreadLimit limit(scene.threads);
-    const Camera camera(scene.camera);
-    const auto source =
-        makeSegmentSource(scene.backend, scene.mesh, camera, scene.tf, scene.source);
-    const Integrator integrator = makeIntegrator(scene.integrator, scene.tf);
-    return printPixel(scene, *source, integrator, pixel->first, pixel->second);
+    const PreparedScene prepared = prepare(scene, scene.mesh);
+    return printPixel(scene, *prepared.source, prepared.integrator(), pixel->first, pixel->second);
   }
 
   ProgressBar bar("tracing", !quiet);

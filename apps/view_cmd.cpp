@@ -28,9 +28,8 @@
 #include "mesh/mesh_check.h"
 #include "render/image.h"
 #include "render/renderer.h"
-#include "render/walk_mesh.h"
-#include "render/walk_source.h"
 #include "tetrender/compare.h"
+#include "tetrender/prepared_scene.h"
 #include "tetrender/scene_file.h"
 #include "tetrender/settings.h"
 
@@ -232,11 +231,12 @@ class ViewServer {
         m_spec(std::move(spec)),
         m_readerArgs(std::move(readerArgs)),
         m_meshPath(std::move(meshPath)),
-        m_token(randomToken()) {
-    checkMeshMemory(m_scene.mesh, m_scene.meshLabel);  // refused at the start, not mid-session
+        m_token(randomToken()),
+        // Refused at the start (memory), not mid-session.
+        m_prepared(std::make_shared<const PreparedMesh>(m_scene.mesh, m_scene.meshLabel,
+                                                        m_scene.source)) {
     try {
-      m_walkMesh = std::make_shared<const WalkMesh>(m_scene.mesh);
-      m_scene.source.walkMesh = m_walkMesh;
+      m_prepared->sourceOptions(BackendKind::kWalk);  // the walk's per-mesh part, now
     } catch (const std::invalid_argument& e) {
       m_walkUnavailable = e.what();
     }
@@ -519,30 +519,25 @@ class ViewServer {
 
 
 
-  /// The backend for one view. The walk keeps its per-transfer-function part (visibility
-  /// flags, entry BVH) from the last view with the same transfer function, so that a
-  /// camera move rebuilds only the per-view part.
-  std::shared_ptr<const SegmentSource> makeSource(BackendKind kind, const Camera& camera,
-                                                  const TransferFunction& tf) {
-    if (kind == BackendKind::kWalk) {
-      if (!m_walkUnavailable.empty()) throw BadRequest{"backend walk: " + m_walkUnavailable};
-      std::shared_ptr<const WalkSource> base;
-      {
-        std::lock_guard<std::mutex> lock(m_walkCacheMutex);
-        if (m_walkCache && m_walkCacheTf == tf) base = m_walkCache;
-      }
-      if (base) return std::make_shared<const WalkSource>(*base, camera);
-      auto fresh = std::make_shared<const WalkSource>(m_walkMesh, camera, tf, m_scene.source);
-      std::lock_guard<std::mutex> lock(m_walkCacheMutex);
-      m_walkCache = fresh;
-      m_walkCacheTf = tf;
-      return fresh;
+  /// The scene prepared for one request. The looks (backend, transfer function,
+  /// integrator) of the latest requests are kept, one per backend, so that a camera move
+  /// builds only the per-view part and a transfer-function edit keeps the per-mesh part.
+  PreparedScene prepareRequest(BackendKind kind, const CameraSpec& camera,
+                               const TransferFunction& tf, const IntegratorSettings& integrator) {
+    if (kind == BackendKind::kWalk && !m_walkUnavailable.empty())
+      throw BadRequest{"backend walk: " + m_walkUnavailable};
+    std::shared_ptr<const PreparedLook> look;
+    {
+      std::lock_guard<std::mutex> lock(m_looksMutex);
+      for (const auto& l : m_looks)
+        if (l->same(kind, tf, integrator)) look = l;
     }
-    try {
-      return makeSegmentSource(kind, m_scene.mesh, camera, tf, m_scene.source);
-    } catch (const BackendUnavailable& e) {
-      throw BadRequest{std::string("backend ") + backendName(kind) + ": " + e.what()};
-    }
+    if (look) return prepareView(std::move(look), camera);
+    PreparedScene fresh = prepare(m_prepared, kind, tf, integrator, camera);
+    std::lock_guard<std::mutex> lock(m_looksMutex);
+    std::erase_if(m_looks, [kind](const auto& l) { return l->backend() == kind; });
+    m_looks.push_back(fresh.look);
+    return fresh;
   }
 
   /// The image, its render buffers and the response body, or 503 before any of them.
@@ -566,15 +561,15 @@ class ViewServer {
     if (turn.cancel->load()) return {409, "text/plain; charset=utf-8", "superseded\n", {}};
     const RenderSlot slot(m_rendersInFlight);
     requireFrameMemory(r.camera.width, r.camera.height);
-    const Camera camera(r.camera);
-    const auto source = makeSource(r.backend, camera, r.tf);
-    const Integrator integrator = makeIntegrator(r.integrator, r.tf);
+    const PreparedScene prepared = prepareRequest(r.backend, r.camera, r.tf, r.integrator);
+    const auto& source = prepared.source;
     const double prepareMs = msSince(start);
     RenderSettings settings;
     settings.termination = r.termination;
     settings.cancel = turn.cancel.get();
     TraceStats stats;
-    const Image image = render(camera, *source, integrator, settings, &stats);
+    const Image image =
+        render(prepared.camera, *source, prepared.integrator(), settings, &stats);
     if (stats.cancelled)
       return {409, "text/plain; charset=utf-8", "superseded by a newer request\n", {}};
     // RGBA8, C + T·background as the PNG that `render` writes (linear values, clamped).
@@ -605,15 +600,17 @@ class ViewServer {
     const Turn turn = takeTurn(r.client);
     const RenderSlot slot(m_rendersInFlight);
     const Camera camera(r.camera);
-    const Integrator integrator = makeIntegrator(r.integrator, r.tf);
     RenderSettings settings;
     settings.termination = r.termination;
     std::vector<std::shared_ptr<const SegmentSource>> sources;
     nlohmann::json backends = nlohmann::json::array(), unavailable = nlohmann::json::array();
     for (BackendKind kind : kAllBackends) {
       std::shared_ptr<const SegmentSource> source;
+      std::shared_ptr<const PreparedLook> look;
       try {
-        source = makeSource(kind, camera, r.tf);
+        const PreparedScene prepared = prepareRequest(kind, r.camera, r.tf, r.integrator);
+        source = prepared.source;
+        look = prepared.look;
       } catch (const BadRequest& e) {
         unavailable.push_back(e.reason);
         continue;
@@ -621,7 +618,7 @@ class ViewServer {
         unavailable.push_back(std::string(backendName(kind)) + ": " + e.what());
         continue;
       }
-      const PixelTrace trace = tracePixel(*source, integrator, settings, r.x, r.y);
+      const PixelTrace trace = tracePixel(*source, look->integrator(), settings, r.x, r.y);
       nlohmann::json crossings = nlohmann::json::array();
       double t = 1.0;
       for (size_t i = 0; i < trace.segments.size(); ++i) {
@@ -726,12 +723,11 @@ class ViewServer {
   std::vector<std::string> m_readerArgs;
   std::string m_meshPath;
   std::string m_token;
-  std::shared_ptr<const WalkMesh> m_walkMesh;
+  std::shared_ptr<const PreparedMesh> m_prepared;  ///< the scene's per-mesh part
   std::string m_walkUnavailable;
   MeshSummary m_summary;
-  std::mutex m_walkCacheMutex;
-  std::shared_ptr<const WalkSource> m_walkCache;
-  TransferFunction m_walkCacheTf = TransferFunction::ramp(0.0, 1.0);
+  std::mutex m_looksMutex;
+  std::vector<std::shared_ptr<const PreparedLook>> m_looks;
   std::mutex m_clientsMutex;
   std::map<std::string, std::shared_ptr<ClientSlot>> m_clients;
   std::atomic<int> m_rendersInFlight{0};

@@ -36,6 +36,7 @@ struct IntegratorSettings {
   int samples = 8;            ///< `samples`: samples per tetrahedron crossing
   double unitDistance = 1.0;  ///< docs/conventions.md §5: σ = α / unitDistance, world length
   int tableSize = 128;        ///< `preintegrated`: scalar nodes per table axis
+  bool operator==(const IntegratorSettings&) const = default;
 };
 
 /// The seed paper's integrator (§2.4.1): the crossing is cut into N equal pieces; each

@@ -87,6 +87,8 @@ tet_test(scene_file_test tet_app)
 # The settings table walked setting by setting: the command line, scene files and the
 # viewer's queries accept and refuse the same values for the same reasons (issue 21).
 tet_test(settings_test tet_app)
+# The prepared scene's per-mesh, per-look and per-view parts (issue 21 part 2).
+tet_test(prepared_scene_test tet_api)
 target_compile_definitions(scene_file_test PRIVATE TET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The installed C++ package (issue 11, part 2): cmake --install into a temporary prefix,
 # then tests/consumer/ configured, built and run against it (its main() checks a pixel

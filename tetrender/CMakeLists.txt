@@ -6,6 +6,7 @@ add_library(tet_api
   scene.cpp
   scene_file.cpp
   settings.cpp
+  prepared_scene.cpp
   default_scene.cpp
   render.cpp
   compare.cpp

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 #include "tetrender/render.h"
 
-#include <chrono>
+#include "tetrender/prepared_scene.h"
 
 namespace tet {
 
@@ -14,18 +14,14 @@ RenderResult renderScene(const Scene& scene, const TetMesh& mesh,
   const ThreadLimit limit(scene.threads);
   RenderResult result;
   result.threads = limit.threads();
-  const auto start = std::chrono::steady_clock::now();
-  const Camera camera(scene.camera);
-  checkMeshMemory(mesh, scene.meshLabel);
-  const auto source = makeSegmentSource(scene.backend, mesh, camera, scene.tf, scene.source);
-  const Integrator integrator = makeIntegrator(scene.integrator, scene.tf);
-  result.prepareSeconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const PreparedScene prepared = prepare(scene, mesh);
+  result.prepareSeconds = prepared.prepareSeconds;
   RenderSettings settings = scene.render;
   settings.progress = std::move(progress);
-  result.image = render(camera, *source, integrator, settings, &result.trace);
-  result.source = source->stats();
-  result.backend = source->name();
+  result.image =
+      render(prepared.camera, *prepared.source, prepared.integrator(), settings, &result.trace);
+  result.source = prepared.source->stats();
+  result.backend = prepared.source->name();
   return result;
 }
 
