@@ -611,11 +611,8 @@ class ViewServer {
         const PreparedScene prepared = prepareRequest(kind, r.camera, r.tf, r.integrator);
         source = prepared.source;
         look = prepared.look;
-      } catch (const BadRequest& e) {
+      } catch (const BadRequest& e) {  // the walk, on a mesh it cannot take
         unavailable.push_back(e.reason);
-        continue;
-      } catch (const std::invalid_argument& e) {
-        unavailable.push_back(std::string(backendName(kind)) + ": " + e.what());
         continue;
       }
       const PixelTrace trace = tracePixel(*source, look->integrator(), settings, r.x, r.y);

@@ -58,8 +58,7 @@ Integrator makeIntegrator(const IntegratorSettings& settings, const TransferFunc
     default:
       break;
   }
-  throw std::invalid_argument(std::string("integrator '") + integratorName(settings.kind) +
-                              "' is not available in this build");
+  throw std::logic_error("makeIntegrator: no integrator " + std::to_string(int(settings.kind)));
 }
 
 }  // namespace tet

@@ -63,8 +63,7 @@ std::unique_ptr<SegmentSource> makeSegmentSource(BackendKind kind, const TetMesh
       return std::make_unique<WalkSource>(std::move(walk), camera, tf, options);
     }
   }
-  throw BackendUnavailable(std::string("backend '") + backendName(kind) +
-                           "' is not available in this build");
+  throw std::logic_error("makeSegmentSource: no backend " + std::to_string(int(kind)));
 }
 
 std::optional<Segment> crossTet(const TetMesh& mesh, uint32_t tet, const Ray& ray) {

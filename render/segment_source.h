@@ -102,14 +102,6 @@ inline const char* backendName(BackendKind kind) {
   return enumName<BackendKind>(kBackendNames, kind);
 }
 
-/// Thrown when a backend is not part of this build. Distinct from bad input
-/// (std::invalid_argument) and from a mesh a backend cannot handle, so that callers and
-/// tests can tell "not built" from "rejected".
-class BackendUnavailable : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
 class WalkMesh;
 
 /// Options common to every backend.
@@ -121,8 +113,9 @@ struct SourceOptions {
   std::shared_ptr<const WalkMesh> walkMesh;
 };
 
-/// Builds the named backend for one view. Throws BackendUnavailable when the backend is
-/// not part of this build. The mesh and transfer function must outlive the source.
+/// Builds the named backend for one view (every backend is always built: Embree is
+/// required). Throws std::invalid_argument for a mesh the backend cannot take (the walk, on
+/// a face held by three tets). The mesh and transfer function must outlive the source.
 std::unique_ptr<SegmentSource> makeSegmentSource(BackendKind kind, const TetMesh& mesh,
                                                  const Camera& camera, const TransferFunction& tf,
                                                  const SourceOptions& options = {});

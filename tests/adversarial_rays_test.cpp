@@ -288,13 +288,8 @@ class AdversarialRays : public ::testing::TestWithParam<BackendKind> {
       const double unit = 0.25 * diag;
       for (const ViewCase& view : scene.views) {
         const Camera camera(view.spec);
-        std::unique_ptr<SegmentSource> source;
-        try {
-          source = makeSegmentSource(GetParam(), scene.mesh, camera, tf, SourceOptions{true, {}});
-        } catch (const BackendUnavailable&) {
-          // Every backend is built (Embree is required): a missing one is a failure.
-          FAIL() << backendName(GetParam()) << ": not in this build";
-        }
+        const std::unique_ptr<SegmentSource> source =
+            makeSegmentSource(GetParam(), scene.mesh, camera, tf, SourceOptions{true, {}});
         const int w = camera.width(), h = camera.height();
         std::vector<double> chords(size_t(w) * h, 0.0);
         std::vector<uint8_t> excused(size_t(w) * h, 0);  // ill-conditioned, counted already

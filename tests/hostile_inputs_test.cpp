@@ -52,17 +52,12 @@ CameraSpec latticeView() {
 
 class HostileInputs : public ::testing::TestWithParam<BackendKind> {
  protected:
-  // Renders with the exact integrator and no early termination; fails when the backend is
-  // not in this build.
+  // Renders with the exact integrator and no early termination.
   std::optional<Image> image(const TetMesh& mesh, const CameraSpec& spec,
                              const TransferFunction& tf, double unit, bool cull = true) {
     const Camera camera(spec);
-    std::unique_ptr<SegmentSource> source;
-    try {
-      source = makeSegmentSource(GetParam(), mesh, camera, tf, SourceOptions{cull, {}});
-    } catch (const BackendUnavailable&) {
-      return std::nullopt;
-    }
+    const std::unique_ptr<SegmentSource> source =
+        makeSegmentSource(GetParam(), mesh, camera, tf, SourceOptions{cull, {}});
     const Integrator integ =
         makeIntegrator(IntegratorSettings{IntegratorKind::kExact, 8, unit, 128}, tf);
     RenderSettings settings;
@@ -386,13 +381,9 @@ TEST(HardTetGenInputs, SlitSpikeAndWedgeAgreeAcrossBackends) {
       std::vector<std::unique_ptr<SegmentSource>> owned;
       std::vector<const SegmentSource*> sources;
       for (BackendKind kind : kAllBackends) {
-        try {
-          owned.push_back(makeSegmentSource(kind, mesh, camera, tf));
-          sources.push_back(owned.back().get());
-        } catch (const BackendUnavailable&) {
-        }
+        owned.push_back(makeSegmentSource(kind, mesh, camera, tf));
+        sources.push_back(owned.back().get());
       }
-      ASSERT_GE(sources.size(), 1u);
       const CrossingComparison cmp = compareCrossings(mesh, camera, sources, 5);
       EXPECT_TRUE(cmp.agrees()) << file << " q" << quality << ": " << cmp.summary();
       SourceStats stats;

@@ -27,18 +27,12 @@ class WatertightTest : public ::testing::TestWithParam<Case> {
   }
 
   std::unique_ptr<SegmentSource> source(const Camera& camera) {
-    try {
-      return makeSegmentSource(GetParam().backend, m_mesh, camera, m_tf, SourceOptions{true, {}});
-    } catch (const BackendUnavailable&) {
-      return nullptr;
-    }
+    return makeSegmentSource(GetParam().backend, m_mesh, camera, m_tf, SourceOptions{true, {}});
   }
 
   // All crossings of pixel (x, y): sorted, non-overlapping, summing to the chord.
   void expectWholeChord(const Camera& camera, int x, int y) {
     auto src = source(camera);
-    // Every backend is built (Embree is required): a missing one is a failure, not a skip.
-    ASSERT_TRUE(src) << backendName(GetParam().backend) << " not in this build";
     std::vector<std::vector<Segment>> lists(1);
     src->tileSegments(TileRect{x, y, x + 1, y + 1}, lists);
     auto& segs = lists[0];

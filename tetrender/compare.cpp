@@ -411,9 +411,6 @@ CompareResult compareBackends(const Scene& scene, const TetMesh& mesh,
     const auto start = std::chrono::steady_clock::now();
     try {
       run.source = makeSegmentSource(kind, mesh, camera, scene.tf, scene.source);
-    } catch (const BackendUnavailable& e) {
-      result.unavailable.push_back(std::string(backendName(kind)) + ": " + e.what());
-      continue;
     } catch (const std::invalid_argument& e) {
       // A backend that refuses this mesh (the walk, on overlapping tets) is reported and
       // left out; the others are still compared.
