@@ -16,8 +16,8 @@
 #include "io/mesh_reader.h"
 #include "io/mesh_writer.h"
 #include "mesh/mesh_check.h"
-#include "tetrender/check.h"
 #include "tetrender/default_scene.h"
+#include "tetrender/reports.h"
 
 namespace tet {
 namespace {

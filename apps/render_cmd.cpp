@@ -10,6 +10,7 @@
 #include "apps/scene.h"
 #include "io/image_io.h"
 #include "tetrender/render.h"
+#include "tetrender/reports.h"
 #include "tetrender/run_stats.h"
 
 namespace tet {

@@ -32,6 +32,7 @@
 #include "render/walk_mesh.h"
 #include "render/walk_source.h"
 #include "tetrender/compare.h"
+#include "tetrender/reports.h"
 #include "tetrender/scene_file.h"
 
 namespace tet {
@@ -286,23 +287,7 @@ class ViewServer {
   }
 
   void summarise() {
-    const MeshReport r = checkMesh(m_scene.mesh);
-    m_summary.check = {{"valid", r.valid()},
-                       {"defects", r.defectCount()},
-                       {"vertices", r.vertexCount},
-                       {"tets", r.tetCount},
-                       {"inverted", r.invertedTets.count},
-                       {"zero_volume", r.zeroVolumeTets.count},
-                       {"min_dihedral_deg", r.quality.minDihedralDeg},
-                       {"max_dihedral_deg", r.quality.maxDihedralDeg},
-                       {"slivers", r.quality.slivers},
-                       {"duplicate_vertices", r.duplicateVertices.count},
-                       {"non_manifold_faces", r.nonManifoldFaces.count},
-                       {"non_conforming_faces", r.nonConformingFaces.count},
-                       {"boundary_closed", r.boundaryClosed()},
-                       {"boundary_manifold", r.boundaryManifold()},
-                       {"components", r.components},
-                       {"seconds", r.seconds}};
+    m_summary.check = meshSummaryJson(checkMesh(m_scene.mesh));
     m_summary.histogram.assign(kHistogramBins, 0);
     const double lo = m_scene.mesh.scalarMin(), hi = m_scene.mesh.scalarMax();
     for (double s : m_scene.mesh.scalars()) {
@@ -613,30 +598,9 @@ class ViewServer {
         continue;
       }
       const PixelTrace trace = tracePixel(*source, integrator, settings, r.x, r.y);
-      nlohmann::json crossings = nlohmann::json::array();
-      double t = 1.0;
-      for (size_t i = 0; i < trace.segments.size(); ++i) {
-        const Segment& seg = trace.segments[i];
-        const SegmentRadiance& rad = trace.radiance[i];
-        const bool composited = t >= settings.termination;
-        const glm::dvec3 added = composited ? t * rad.color : glm::dvec3(0.0);
-        crossings.push_back({{"tet", seg.tet},
-                             {"t_enter", seg.tEnter},
-                             {"t_exit", seg.tExit},
-                             {"s_enter", seg.sEnter},
-                             {"s_exit", seg.sExit},
-                             {"opacity", 1.0 - rad.transmittance},
-                             {"color", {rad.color.r, rad.color.g, rad.color.b}},
-                             {"transmittance_before", t},
-                             {"contributed", {added.r, added.g, added.b}},
-                             {"composited", composited}});
-        if (composited) t *= rad.transmittance;
-      }
-      const glm::dvec3 value = trace.color + trace.transmittance * r.background;
-      backends.push_back({{"backend", source->name()},
-                          {"crossings", crossings},
-                          {"color", {value.r, value.g, value.b}},
-                          {"alpha", 1.0 - trace.transmittance}});
+      nlohmann::json traced = pixelTraceJson(trace, r.background);
+      traced["backend"] = source->name();
+      backends.push_back(std::move(traced));
       sources.push_back(std::move(source));
     }
     std::vector<const SegmentSource*> pointers;
@@ -644,21 +608,8 @@ class ViewServer {
     const CrossingComparison cmp = compareCrossings(m_scene.mesh, camera, pointers, 1 << 16,
                                                     TileRect{r.x, r.y, r.x + 1, r.y + 1});
     nlohmann::json disagreements = nlohmann::json::array();
-    for (const CrossingDisagreement& d : cmp.listed) {
-      nlohmann::json foundBy = nlohmann::json::array(), lengths = nlohmann::json::object();
-      for (size_t b = 0; b < cmp.backends.size(); ++b) {
-        if (d.foundBy & (1u << b)) foundBy.push_back(cmp.backends[b]);
-        lengths[cmp.backends[b]] = d.lengths[b];
-      }
-      disagreements.push_back({{"tet", d.tet},
-                               {"found_by", foundBy},
-                               {"lengths", lengths},
-                               {"exact", exactContactName(d.exact.contact)},
-                               {"exact_t_enter", d.exact.tEnter},
-                               {"exact_t_exit", d.exact.tExit},
-                               {"exact_length", d.exactLength()},
-                               {"class", d.rounding ? "rounding" : "real"}});
-    }
+    for (const CrossingDisagreement& d : cmp.listed)
+      disagreements.push_back(disagreementJson(d, cmp.backends));
     const Ray ray = camera.pixelRay(r.x, r.y);
     return {{"x", r.x},
             {"y", r.y},

@@ -78,9 +78,11 @@ PixelTrace tracePixel(const SegmentSource& source, const Integrator& integrator,
         for (const Segment& seg : trace.segments) {
           const SegmentRadiance r = integ.integrate(seg);
           trace.radiance.push_back(r);
+          trace.transmittanceBefore.push_back(trace.transmittance);
           if (trace.transmittance < settings.termination) continue;
           trace.color += trace.transmittance * r.color;
           trace.transmittance *= r.transmittance;
+          ++trace.composited;
         }
       },
       integrator);

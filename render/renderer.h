@@ -49,12 +49,19 @@ struct TraceStats {
 Image render(const Camera& camera, const SegmentSource& source, const Integrator& integrator,
              const RenderSettings& settings, TraceStats* stats = nullptr);
 
-/// One pixel traced in full, for debugging (--pixel) and for cross-checking backends.
+/// One pixel traced in full, for debugging (--pixel, the viewer's pixel inspector) and for
+/// cross-checking backends: every crossing, and what compositing made of each.
 struct PixelTrace {
   std::vector<Segment> segments;          ///< sorted front to back, all of them
   std::vector<SegmentRadiance> radiance;  ///< per segment, as integrated
-  glm::dvec3 color{0.0};                  ///< C, premultiplied
-  double transmittance = 1.0;             ///< T(∞), after early termination
+  /// Per segment: T in front of it as composited, so that it added
+  /// transmittanceBefore[i]·radiance[i].color to C when composited.
+  std::vector<double> transmittanceBefore;
+  /// The first `composited` segments were composited; early termination (T < termination)
+  /// left the rest out, and T no longer changes behind them.
+  size_t composited = 0;
+  glm::dvec3 color{0.0};       ///< C, premultiplied
+  double transmittance = 1.0;  ///< T(∞), after early termination
 };
 PixelTrace tracePixel(const SegmentSource& source, const Integrator& integrator,
                       const RenderSettings& settings, int x, int y);

@@ -1,14 +1,15 @@
 # SPDX-License-Identifier: AGPL-3.0-or-later
 # tet_api: what every front end needs (the command line, the Python module, the viewer, a
 # user's own program): scenes and scene files, the default scene and camera, rendering a
-# scene, comparing backends, the check report. No flag names and no printing to a terminal.
+# scene, comparing backends, and every report (tetrender/reports.h: the check, the comparison,
+# pixel traces, run stats). No flag names and no printing to a terminal.
 add_library(tet_api
   scene.cpp
   scene_file.cpp
   default_scene.cpp
   render.cpp
   compare.cpp
-  check.cpp
+  reports.cpp
   run_stats.cpp
 )
 # The fuel volume of the default scene is compiled in (default_scene.cpp, .incbin).

@@ -15,6 +15,7 @@
 #include "render/image_metrics.h"
 #include "render/ray_tet.h"
 #include "render/renderer.h"
+#include "tetrender/reports.h"
 
 namespace tet {
 namespace {
@@ -266,6 +267,7 @@ ReferenceCheck referenceCheck(const TetMesh& mesh, const Camera& camera,
                               const std::vector<uint32_t>& tets,
                               const std::vector<const SegmentSource*>& sources, int stride) {
   if (stride <= 0) throw std::invalid_argument("referenceCheck: stride must be positive");
+  const auto start = std::chrono::steady_clock::now();
   const size_t k = sources.size();
   const int rows = (camera.height() + stride - 1 - stride / 2) / stride;
   const int cols = (camera.width() + stride - 1 - stride / 2) / stride;
@@ -332,6 +334,9 @@ ReferenceCheck referenceCheck(const TetMesh& mesh, const Camera& camera,
       total.extraRounding[b] += r.extraRounding[b];
     }
   }
+  total.stride = stride;
+  total.contributingTets = tets.size();
+  total.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return total;
 }
 
@@ -339,49 +344,6 @@ namespace {
 
 double secondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
-nlohmann::json disagreementJson(const CrossingDisagreement& d, const CrossingComparison& c) {
-  nlohmann::json found = nlohmann::json::array(), lengths = nlohmann::json::object();
-  for (size_t b = 0; b < c.backends.size(); ++b) {
-    if (d.foundBy & (1u << b)) found.push_back(c.backends[b]);
-    lengths[c.backends[b]] = d.lengths[b];
-  }
-  return {{"x", d.x},
-          {"y", d.y},
-          {"tet", d.tet},
-          {"found_by", found},
-          {"lengths", lengths},
-          {"exact", exactContactName(d.exact.contact)},
-          {"exact_t_enter", d.exact.tEnter},
-          {"exact_t_exit", d.exact.tExit},
-          {"exact_length", d.exactLength()},
-          {"class", d.rounding ? "rounding" : "real"}};
-}
-
-nlohmann::json comparisonJson(const CrossingComparison& c) {
-  nlohmann::json missed = nlohmann::json::object(), spurious = nlohmann::json::object();
-  for (size_t b = 0; b < c.backends.size(); ++b) {
-    missed[c.backends[b]] = {{"count", c.missedCount[b]},
-                             {"length", c.missedLength[b]},
-                             {"max_length", c.missedMaxLength[b]}};
-    spurious[c.backends[b]] = {{"count", c.spuriousCount[b]}, {"length", c.spuriousLength[b]}};
-  }
-  nlohmann::json listed = nlohmann::json::array();
-  for (const auto& d : c.listed) listed.push_back(disagreementJson(d, c));
-  return {{"pixels", c.pixels},
-          {"pixels_with_disagreement", c.pixelsWithDisagreement},
-          {"common_crossings", c.commonCrossings},
-          {"max_common_length_difference", c.maxCommonLengthDifference},
-          {"disagreements", c.disagreements},
-          {"zero_length_touches", c.zeroLengthTouches},
-          {"rounding", c.roundingDisagreements},
-          {"real", c.realDisagreements},
-          {"missed", missed},
-          {"spurious", spurious},
-          {"agree", c.agrees()},
-          {"summary", c.summary()},
-          {"listed", listed}};
 }
 
 }  // namespace
@@ -406,6 +368,7 @@ CompareResult compareBackends(const Scene& scene, const TetMesh& mesh,
   }
   const ThreadLimit threads(scene.threads);
   CompareResult result;
+  result.threads = threads.threads();
   for (const BackendKind kind : kAllBackends) {
     BackendRun run;
     const auto start = std::chrono::steady_clock::now();
@@ -443,102 +406,38 @@ CompareResult compareBackends(const Scene& scene, const TetMesh& mesh,
   const auto compareStart = std::chrono::steady_clock::now();
   result.crossings =
       compareCrossings(mesh, camera, sources, pixel ? size_t(1) << 20 : options.maxListed, rect);
-  const double compareSeconds = secondsSince(compareStart);
+  result.compareSeconds = secondsSince(compareStart);
 
-  nlohmann::json& report = result.report;
-  report = {{"mesh", scene.meshLabel},
-            {"vertices", mesh.vertexCount()},
-            {"tets", mesh.tetCount()},
-            {"width", camera.width()},
-            {"height", camera.height()},
-            {"integrator", integratorName(scene.integrator.kind)},
-            {"samples", scene.integrator.samples},
-            {"threads", threads.threads()},
-            {"load_s", scene.loadSeconds},
-            {"compare_s", compareSeconds},
-            {"unavailable", result.unavailable}};
-  nlohmann::json backends = nlohmann::json::array();
-  for (const BackendRun& r : result.runs) {
-    const SourceStats& s = r.source->stats();
-    nlohmann::json b = {{"backend", r.source->name()},
-                        {"prepare_s", r.prepareSeconds},
-                        {"build_s", s.buildSeconds},
-                        {"tets_kept", s.tetsKept},
-                        {"tets_culled_opacity", s.tetsCulledOpacity},
-                        {"tets_culled_view", s.tetsCulledView},
-                        {"tets_culled_degenerate", s.tetsCulledDegenerate},
-                        {"structure_mb", double(s.memoryBytes()) / (1024.0 * 1024.0)}};
-    if (!pixel) {
-      b["trace_s"] = r.trace.traceSeconds;
-      b["rays"] = r.trace.rays;
-      b["segments"] = r.trace.segments;
-      b["crossings_per_ray"] = r.trace.rays ? double(r.trace.segments) / r.trace.rays : 0.0;
-    }
-    backends.push_back(b);
-  }
-  report["backends"] = backends;
-
-  if (!pixel && !result.runs.empty()) {
-    nlohmann::json diffs = nlohmann::json::array();
-    for (size_t b = 1; b < result.runs.size(); ++b) {
-      const ImageError d = imageError(result.runs[b].image, result.runs[0].image, scene.background);
-      diffs.push_back({{"backend", result.runs[b].source->name()},
-                       {"against", result.runs[0].source->name()},
-                       {"rmse_8bit", d.rmseLevels()},
-                       {"max_abs", d.maxAbs}});
-    }
-    report["image_difference"] = diffs;
-  }
+  if (!pixel)
+    for (size_t b = 1; b < result.runs.size(); ++b)
+      result.imageDifference.push_back(
+          imageError(result.runs[b].image, result.runs[0].image, scene.background));
 
   if (pixel) {
-    const Ray ray = camera.pixelRay(pixel->first, pixel->second);
+    PixelComparison& p = result.pixel.emplace();
+    p.x = pixel->first, p.y = pixel->second;
+    p.ray = camera.pixelRay(p.x, p.y);
     SourceStats ignored;
     const auto tets = contributingTets(mesh, scene.tf, scene.source.cull, ignored);
-    const auto reference = exactCrossings(mesh, tets, ray);
-    double referenceLength = 0.0;
-    for (const auto& [tet, e] : reference) referenceLength += e.tLength;
-    nlohmann::json perBackend = nlohmann::json::object();
+    const auto reference = exactCrossings(mesh, tets, p.ray);
+    p.exactCrossings = reference.size();
+    for (const auto& [tet, e] : reference) p.exactLength += e.tLength;
     for (const SegmentSource* s : sources) {
       std::vector<std::vector<Segment>> lists(1);
       s->tileSegments(rect, lists);
       double total = 0.0;
       for (const Segment& seg : lists[0]) total += seg.length();
-      perBackend[s->name()] = {{"crossings", lists[0].size()}, {"length", total}};
+      p.crossings.push_back(lists[0].size());
+      p.length.push_back(total);
     }
-    report["pixel"] = {{"x", pixel->first},
-                       {"y", pixel->second},
-                       {"ray_origin", {ray.origin.x, ray.origin.y, ray.origin.z}},
-                       {"ray_dir", {ray.dir.x, ray.dir.y, ray.dir.z}},
-                       {"backends", perBackend},
-                       {"exact_crossings", reference.size()},
-                       {"exact_length", referenceLength}};
   }
 
   if (!pixel && options.referenceStride > 0 && !result.runs.empty()) {
     SourceStats ignored;
     const auto tets = contributingTets(mesh, scene.tf, scene.source.cull, ignored);
-    const auto start = std::chrono::steady_clock::now();
     result.reference = referenceCheck(mesh, camera, tets, sources, options.referenceStride);
-    const ReferenceCheck& ref = *result.reference;
-    nlohmann::json per = nlohmann::json::object();
-    for (size_t b = 0; b < result.runs.size(); ++b)
-      per[result.runs[b].source->name()] = {{"missed", ref.missedCount[b]},
-                                            {"missed_length", ref.missedLength[b]},
-                                            {"missed_rounding", ref.missedRounding[b]},
-                                            {"extra", ref.extraCount[b]},
-                                            {"extra_touches", ref.extraTouches[b]},
-                                            {"extra_rounding", ref.extraRounding[b]}};
-    report["exact_reference"] = {{"stride", options.referenceStride},
-                                 {"pixels", ref.pixels},
-                                 {"contributing_tets", tets.size()},
-                                 {"exact_crossings", ref.exactCrossings},
-                                 {"exact_length", ref.exactLength},
-                                 {"backends", per},
-                                 {"agree", ref.agrees()},
-                                 {"seconds", secondsSince(start)}};
   }
-  report["crossing_sets"] = comparisonJson(result.crossings);
-  report["agree"] = result.agrees();
+  result.report = compareReportJson(scene, mesh, result);
   return result;
 }
 

@@ -13,6 +13,7 @@
 #include "mesh/tet_mesh.h"
 #include "render/camera.h"
 #include "render/image.h"
+#include "render/image_metrics.h"
 #include "render/segment_source.h"
 #include "tetrender/scene.h"
 
@@ -103,6 +104,9 @@ struct ReferenceCheck {
   std::vector<uint64_t> extraCount;    ///< per backend: reported, but not a reference crossing
   std::vector<uint64_t> extraTouches;  ///< ... of which the exact test says: a touch
   std::vector<uint64_t> extraRounding;  ///< ... the others within roundingBound()
+  int stride = 0;                 ///< the sampling stride it was run with
+  uint64_t contributingTets = 0;  ///< the tets the reference goes through on every ray
+  double seconds = 0.0;           ///< the check's wall time
   bool agrees() const;
 };
 
@@ -132,14 +136,30 @@ struct BackendRun {
   Image image;  ///< empty when comparing one pixel
 };
 
+/// CompareOptions::pixel compared: the pixel's ray, every backend's crossings of it, and the
+/// exhaustive exact reference over all contributing tets.
+struct PixelComparison {
+  int x = 0, y = 0;
+  Ray ray;
+  std::vector<size_t> crossings;  ///< per run: the crossings it reported
+  std::vector<double> length;     ///< per run: their total length
+  size_t exactCrossings = 0;      ///< crossings of positive length the reference found
+  double exactLength = 0.0;
+};
+
 /// What `tetrender compare` reports: every backend there is on one view.
 struct CompareResult {
   std::vector<BackendRun> runs;          ///< the backends that could run, in kAllBackends order
   std::vector<std::string> unavailable;  ///< "name: why" for those that could not
+  int threads = 0;                       ///< worker threads used
+  /// Per run after the first: its image against the first run's (empty for one pixel).
+  std::vector<ImageError> imageDifference;
   CrossingComparison crossings;
+  double compareSeconds = 0.0;  ///< time to compare the crossing sets
+  std::optional<PixelComparison> pixel;
   std::optional<ReferenceCheck> reference;
   /// The report, as `compare --json` writes it and the Python module returns it
-  /// (docs/conventions.md §8).
+  /// (docs/conventions.md §8; written by compareReportJson(), tetrender/reports.h).
   nlohmann::json report;
   /// True when every backend agrees up to zero-length touches, with each other and with the
   /// exact reference.

@@ -2,7 +2,6 @@
 #pragma once
 
 #include <functional>
-#include <nlohmann/json.hpp>
 #include <string>
 
 #include "render/image.h"
@@ -30,13 +29,5 @@ RenderResult renderScene(const Scene& scene,
 /// one the scene was resolved for.
 RenderResult renderScene(const Scene& scene, const TetMesh& mesh,
                          std::function<void(size_t, size_t)> progress = nullptr);
-
-/// The `--stats` JSON of a render (docs/conventions.md §8), without peak memory (the caller
-/// knows what its process holds).
-/// With `"memory"`: every array the render held by name (the mesh's, the backend's, the
-/// image) and `processBytes`, what the process held before it read the mesh (code,
-/// libraries, runtime), so that `"memory_mb"`, their sum, accounts for the peak RSS.
-nlohmann::json renderStatsJson(const Scene& scene, const RenderResult& result,
-                               uint64_t processBytes = 0);
 
 }  // namespace tet
