@@ -27,11 +27,11 @@
 #include "apps/scene.h"
 #include "apps/web_assets.h"
 #include "mesh/mesh_check.h"
+#include "render/crossing_checks.h"
 #include "render/image.h"
 #include "render/renderer.h"
 #include "render/walk_mesh.h"
 #include "render/walk_source.h"
-#include "tetrender/compare.h"
 #include "tetrender/reports.h"
 #include "tetrender/scene_file.h"
 

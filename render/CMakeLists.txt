@@ -21,6 +21,7 @@ add_library(tet_render
   projection_source.cpp
   embree_source.cpp
   renderer.cpp
+  crossing_checks.cpp
 )
 target_link_libraries(tet_render PUBLIC tet_mesh TBB::tbb)
 # ExactIntegrator's batch body once more for AVX2 and AVX-512, each unit compiled for its

@@ -1,56 +1,76 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 #include "render/renderer.h"
 
-#include <oneapi/tbb/enumerable_thread_specific.h>
 #include <oneapi/tbb/parallel_for.h>
+#include <oneapi/tbb/task_arena.h>
 
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cstdlib>
 
 namespace tet {
 namespace {
 
-constexpr int kTile = 16;
-
-struct Scratch {
+// A cache line each, so that workers counting into neighbouring slots do not share one.
+struct alignas(64) Scratch {
   TraceScratch trace;
   TraceCounts counts;
 };
 
 }  // namespace
 
+size_t tileWorkers() { return size_t(tbb::this_task_arena::max_concurrency()); }
+
+bool forEachTile(const TileRect& rect, const std::function<void(const TileJob&)>& body,
+                 const std::function<void(size_t, size_t)>& progress,
+                 const std::atomic<bool>* cancel) {
+  const int tilesX = (rect.width() + kTileSize - 1) / kTileSize;
+  const int tilesY = (rect.height() + kTileSize - 1) / kTileSize;
+  const size_t tileCount = size_t(std::max(tilesX, 0)) * size_t(std::max(tilesY, 0));
+  const size_t workers = tileWorkers();
+  std::atomic<size_t> done{0};
+  std::atomic<bool> skipped{false};
+  // Tiles in any order, on any thread; one virtual call per tile into the source (in
+  // `body`), which streams each ray into its compositor.
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, tileCount, 1), [&](auto range) {
+    // oneTBB numbers the threads of an arena 0 .. max_concurrency − 1.
+    const size_t worker = size_t(tbb::this_task_arena::current_thread_index());
+    if (worker >= workers) std::abort();
+    for (size_t t = range.begin(); t != range.end(); ++t) {
+      if (cancel && cancel->load(std::memory_order_relaxed)) {
+        skipped.store(true, std::memory_order_relaxed);
+        return;
+      }
+      const int x0 = rect.x0 + int(t % tilesX) * kTileSize;
+      const int y0 = rect.y0 + int(t / tilesX) * kTileSize;
+      body(TileJob{
+          TileRect{x0, y0, std::min(rect.x1, x0 + kTileSize), std::min(rect.y1, y0 + kTileSize)},
+          worker});
+      const size_t finished = ++done;
+      if (progress) progress(finished, tileCount);
+    }
+  });
+  return !skipped.load();
+}
+
 Image render(const Camera& camera, const SegmentSource& source, const Integrator& integrator,
              const RenderSettings& settings, TraceStats* stats) {
   const auto start = std::chrono::steady_clock::now();
   const int width = camera.width(), height = camera.height();
   Image image(width, height);
-  const int tilesX = (width + kTile - 1) / kTile, tilesY = (height + kTile - 1) / kTile;
-  const size_t tileCount = size_t(tilesX) * tilesY;
-  tbb::enumerable_thread_specific<Scratch> scratch;
-  std::atomic<size_t> done{0};
-  std::atomic<bool> skipped{false};
-  // The one parallel loop of the renderer: tiles, in any order, on any thread; one virtual
-  // call per tile into the source, which streams each ray into its compositor.
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, tileCount, 1), [&](auto range) {
-    Scratch& s = scratch.local();
-    for (size_t t = range.begin(); t != range.end(); ++t) {
-      if (settings.cancel && settings.cancel->load(std::memory_order_relaxed)) {
-        skipped.store(true, std::memory_order_relaxed);
-        return;
-      }
-      const int tx = int(t % tilesX), ty = int(t / tilesX);
-      const TileRect tile{tx * kTile, ty * kTile, std::min(width, (tx + 1) * kTile),
-                          std::min(height, (ty + 1) * kTile)};
-      source.traceTile(tile, integrator, settings.termination, image, s.trace, s.counts);
-      const size_t finished = ++done;
-      if (settings.progress) settings.progress(finished, tileCount);
-    }
-  });
+  std::vector<Scratch> scratch(tileWorkers());
+  const bool finished = forEachTile(
+      TileRect{0, 0, width, height},
+      [&](const TileJob& job) {
+        Scratch& s = scratch[job.worker];
+        source.traceTile(job.rect, integrator, settings.termination, image, s.trace, s.counts);
+      },
+      settings.progress, settings.cancel);
   if (stats) {
     *stats = TraceStats{};
     stats->rays = uint64_t(width) * height;
-    stats->cancelled = skipped.load();
+    stats->cancelled = !finished;
     for (const Scratch& s : scratch) {
       stats->segments += s.counts.segments;
       stats->integrated += s.counts.integrated;

@@ -40,12 +40,35 @@ struct TraceStats {
   bool cancelled = false;  ///< RenderSettings::cancel stopped the render: the image is partial
 };
 
+/// Side of the square tiles forEachTile() hands out, in pixels.
+constexpr int kTileSize = 16;
+
+/// One tile of forEachTile(): its pixels and the worker slot running it.
+struct TileJob {
+  TileRect rect;
+  /// In [0, tileWorkers()): no two tiles in flight share a slot, so per-worker scratch
+  /// indexed by it needs no lock.
+  size_t worker = 0;
+};
+
+/// The worker slots forEachTile() may use when called from this thread (its oneTBB arena's
+/// concurrency): the size of a caller's per-worker scratch.
+size_t tileWorkers();
+
+/// The renderer's one parallel loop, for render() and for the crossing checks
+/// (render/crossing_checks.h): the kTileSize × kTileSize tiles of `rect` (clipped at its
+/// edges) handed out by one oneTBB parallel_for, in any order, on any thread; `body` is
+/// called once per tile. `progress` and `cancel` as in RenderSettings. Returns false when
+/// `cancel` stopped it before every tile ran.
+bool forEachTile(const TileRect& rect, const std::function<void(const TileJob&)>& body,
+                 const std::function<void(size_t, size_t)>& progress = nullptr,
+                 const std::atomic<bool>* cancel = nullptr);
+
 /// Traces every pixel: streams its crossings from `source` front to back (a list source
 /// sorts them first, seed paper §2.5), integrates each and composites (§2.6) until
 /// T < termination.
-/// Image tiles of 16×16 pixels are handed out by one oneTBB parallel_for; each pixel is
-/// computed by one thread from the same inputs, so the image does not depend on the
-/// thread count.
+/// Image tiles of 16×16 pixels are handed out by forEachTile(); each pixel is computed by
+/// one thread from the same inputs, so the image does not depend on the thread count.
 Image render(const Camera& camera, const SegmentSource& source, const Integrator& integrator,
              const RenderSettings& settings, TraceStats* stats = nullptr);
 
