@@ -19,16 +19,10 @@ struct Found {
   double length;
 };
 
-// One worker's, a cache line apart from the next.
+// One worker's buffers, a cache line apart from the next worker's.
 struct alignas(64) Scratch {
   std::vector<std::vector<std::vector<Segment>>> lists;  // per backend, per tile pixel
   std::vector<Found> found;
-  CrossingComparison partial;
-};
-
-struct alignas(64) ReferenceScratch {
-  ReferenceCheck check;
-  std::vector<std::vector<Segment>> lists = std::vector<std::vector<Segment>>(1);
 };
 
 void resetCounts(CrossingComparison& c, size_t k) {
@@ -71,8 +65,7 @@ double roundingBound(const TetMesh& mesh, const Ray& ray, uint32_t tet, double c
 namespace {
 
 void comparePixel(const TetMesh& mesh, const Ray& ray, int x, int y, size_t k, Scratch& s,
-                  size_t maxListed) {
-  CrossingComparison& c = s.partial;
+                  CrossingComparison& c, size_t maxListed) {
   // L of the rounding bound: the ray's length through the mesh, as the backends saw it.
   double chords[32] = {};
   for (const Found& f : s.found) chords[f.backend] += f.length;
@@ -174,12 +167,15 @@ CrossingComparison compareCrossings(const TetMesh& mesh, const Camera& camera,
   for (const SegmentSource* s : sources) result.backends.push_back(s->name());
   resetCounts(result, k);
   std::vector<Scratch> scratch(tileWorkers());
-  for (Scratch& s : scratch) {
+  for (Scratch& s : scratch)
     s.lists.assign(k, std::vector<std::vector<Segment>>(kTileSize * kTileSize));
-    resetCounts(s.partial, k);
-  }
+  // Counts per tile, combined in tile order below: the sums of lengths do not depend on
+  // which thread took which tile.
+  std::vector<CrossingComparison> perTile(tileCount(rect));
   forEachTile(rect, [&](const TileJob& job) {
     Scratch& s = scratch[job.worker];
+    CrossingComparison& c = perTile[job.index];
+    resetCounts(c, k);
     const TileRect& tile = job.rect;
     for (size_t b = 0; b < k; ++b) sources[b]->tileSegments(tile, s.lists[b]);
     for (int y = tile.y0; y < tile.y1; ++y) {
@@ -189,15 +185,14 @@ CrossingComparison compareCrossings(const TetMesh& mesh, const Camera& camera,
         for (size_t b = 0; b < k; ++b)
           for (const Segment& seg : s.lists[b][p])
             s.found.push_back(Found{seg.tet, uint32_t(b), seg.length()});
-        comparePixel(mesh, camera.pixelRay(x, y), x, y, k, s, maxListed);
+        comparePixel(mesh, camera.pixelRay(x, y), x, y, k, s, c, maxListed);
       }
     }
-    // Each worker keeps its first maxListed, so the merge below holds the first overall.
-    if (s.partial.listed.size() > 2 * maxListed) keepFirst(s.partial.listed, maxListed);
+    // Each tile keeps its first maxListed, so the merge below holds the first overall.
+    if (c.listed.size() > maxListed) keepFirst(c.listed, maxListed);
   });
-  // Combine the workers' counts; the listed disagreements in pixel order.
-  for (const Scratch& s : scratch) {
-    const CrossingComparison& c = s.partial;
+  // The tiles in order; the listed disagreements in pixel order.
+  for (const CrossingComparison& c : perTile) {
     result.pixels += c.pixels;
     result.pixelsWithDisagreement += c.pixelsWithDisagreement;
     result.disagreements += c.disagreements;
@@ -266,16 +261,20 @@ ReferenceCheck referenceCheck(const TetMesh& mesh, const Camera& camera,
     r.extraCount.assign(k, 0), r.extraTouches.assign(k, 0), r.extraRounding.assign(k, 0);
     return r;
   };
-  std::vector<ReferenceScratch> partial(tileWorkers());
-  for (ReferenceScratch& s : partial) s.check = fresh();
+  std::vector<std::vector<std::vector<Segment>>> lists(
+      tileWorkers(), std::vector<std::vector<Segment>>(1));  // per worker
+  const TileRect image{0, 0, camera.width(), camera.height()};
+  // Counts per tile, combined in tile order below, as in compareCrossings().
+  std::vector<ReferenceCheck> perTile(tileCount(image));
   // The first sampled coordinate at or after `from`.
   const int phase = stride / 2;
   const auto firstSample = [&](int from) {
     return from <= phase ? phase : phase + (from - phase + stride - 1) / stride * stride;
   };
-  forEachTile(TileRect{0, 0, camera.width(), camera.height()}, [&](const TileJob& job) {
-    ReferenceCheck& r = partial[job.worker].check;
-    std::vector<std::vector<Segment>>& lists = partial[job.worker].lists;
+  forEachTile(image, [&](const TileJob& job) {
+    ReferenceCheck& r = perTile[job.index];
+    r = fresh();
+    std::vector<std::vector<Segment>>& segments = lists[job.worker];
     for (int y = firstSample(job.rect.y0); y < job.rect.y1; y += stride) {
       for (int x = firstSample(job.rect.x0); x < job.rect.x1; x += stride) {
         const Ray ray = camera.pixelRay(x, y);
@@ -284,10 +283,10 @@ ReferenceCheck referenceCheck(const TetMesh& mesh, const Camera& camera,
         r.exactCrossings += reference.size();
         for (const auto& [tet, e] : reference) r.exactLength += e.tLength;
         for (size_t b = 0; b < k; ++b) {
-          sources[b]->tileSegments(TileRect{x, y, x + 1, y + 1}, lists);
+          sources[b]->tileSegments(TileRect{x, y, x + 1, y + 1}, segments);
           std::vector<std::pair<uint32_t, double>> found;  // tet, length
           double chord = 0.0;
-          for (const Segment& seg : lists[0]) {
+          for (const Segment& seg : segments[0]) {
             found.emplace_back(seg.tet, seg.length());
             chord += seg.length();
           }
@@ -318,8 +317,7 @@ ReferenceCheck referenceCheck(const TetMesh& mesh, const Camera& camera,
     }
   });
   ReferenceCheck total = fresh();
-  for (const ReferenceScratch& s : partial) {
-    const ReferenceCheck& r = s.check;
+  for (const ReferenceCheck& r : perTile) {
     total.pixels += r.pixels;
     total.exactCrossings += r.exactCrossings;
     total.exactLength += r.exactLength;

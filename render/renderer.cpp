@@ -20,20 +20,25 @@ struct alignas(64) Scratch {
 
 }  // namespace
 
+size_t tileCount(const TileRect& rect) {
+  const int tilesX = (rect.width() + kTileSize - 1) / kTileSize;
+  const int tilesY = (rect.height() + kTileSize - 1) / kTileSize;
+  return size_t(std::max(tilesX, 0)) * size_t(std::max(tilesY, 0));
+}
+
 size_t tileWorkers() { return size_t(tbb::this_task_arena::max_concurrency()); }
 
 bool forEachTile(const TileRect& rect, const std::function<void(const TileJob&)>& body,
                  const std::function<void(size_t, size_t)>& progress,
                  const std::atomic<bool>* cancel) {
   const int tilesX = (rect.width() + kTileSize - 1) / kTileSize;
-  const int tilesY = (rect.height() + kTileSize - 1) / kTileSize;
-  const size_t tileCount = size_t(std::max(tilesX, 0)) * size_t(std::max(tilesY, 0));
+  const size_t tiles = tileCount(rect);
   const size_t workers = tileWorkers();
   std::atomic<size_t> done{0};
   std::atomic<bool> skipped{false};
   // Tiles in any order, on any thread; one virtual call per tile into the source (in
   // `body`), which streams each ray into its compositor.
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, tileCount, 1), [&](auto range) {
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, tiles, 1), [&](auto range) {
     // oneTBB numbers the threads of an arena 0 .. max_concurrency − 1.
     const size_t worker = size_t(tbb::this_task_arena::current_thread_index());
     if (worker >= workers) std::abort();
@@ -45,10 +50,10 @@ bool forEachTile(const TileRect& rect, const std::function<void(const TileJob&)>
       const int x0 = rect.x0 + int(t % tilesX) * kTileSize;
       const int y0 = rect.y0 + int(t / tilesX) * kTileSize;
       body(TileJob{
-          TileRect{x0, y0, std::min(rect.x1, x0 + kTileSize), std::min(rect.y1, y0 + kTileSize)},
+          TileRect{x0, y0, std::min(rect.x1, x0 + kTileSize), std::min(rect.y1, y0 + kTileSize)}, t,
           worker});
       const size_t finished = ++done;
-      if (progress) progress(finished, tileCount);
+      if (progress) progress(finished, tiles);
     }
   });
   return !skipped.load();

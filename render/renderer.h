@@ -43,13 +43,19 @@ struct TraceStats {
 /// Side of the square tiles forEachTile() hands out, in pixels.
 constexpr int kTileSize = 16;
 
-/// One tile of forEachTile(): its pixels and the worker slot running it.
+/// One tile of forEachTile(): its pixels, its place and the worker slot running it.
 struct TileJob {
   TileRect rect;
+  /// Row-major among the tiles of the loop's rectangle, in [0, tileCount(rect)): per-tile
+  /// results stored by it combine in the same order whatever the thread count.
+  size_t index = 0;
   /// In [0, tileWorkers()): no two tiles in flight share a slot, so per-worker scratch
   /// indexed by it needs no lock.
   size_t worker = 0;
 };
+
+/// The tiles forEachTile() cuts `rect` into.
+size_t tileCount(const TileRect& rect);
 
 /// The worker slots forEachTile() may use when called from this thread (its oneTBB arena's
 /// concurrency): the size of a caller's per-worker scratch.
