@@ -25,9 +25,9 @@
 #include "mesh/tet_mesh.h"
 #include "render/renderer.h"
 #include "render/transfer_function.h"
+#include "tetrender/check.h"
 #include "tetrender/compare.h"
 #include "tetrender/render.h"
-#include "tetrender/reports.h"
 
 namespace py = pybind11;
 
