@@ -11,6 +11,7 @@
 #include "io/image_io.h"
 #include "tetrender/prepared_scene.h"
 #include "tetrender/render.h"
+#include "tetrender/reports.h"
 #include "tetrender/run_stats.h"
 
 namespace tet {

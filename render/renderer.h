@@ -40,21 +40,57 @@ struct TraceStats {
   bool cancelled = false;  ///< RenderSettings::cancel stopped the render: the image is partial
 };
 
+/// Side of the square tiles forEachTile() hands out, in pixels.
+constexpr int kTileSize = 16;
+
+/// One tile of forEachTile(): its pixels, its place and the worker slot running it.
+struct TileJob {
+  TileRect rect;
+  /// Row-major among the tiles of the loop's rectangle, in [0, tileCount(rect)): per-tile
+  /// results stored by it combine in the same order whatever the thread count.
+  size_t index = 0;
+  /// In [0, tileWorkers()): no two tiles in flight share a slot, so per-worker scratch
+  /// indexed by it needs no lock.
+  size_t worker = 0;
+};
+
+/// The tiles forEachTile() cuts `rect` into.
+size_t tileCount(const TileRect& rect);
+
+/// The worker slots forEachTile() may use when called from this thread (its oneTBB arena's
+/// concurrency): the size of a caller's per-worker scratch.
+size_t tileWorkers();
+
+/// The renderer's one parallel loop, for render() and for the crossing checks
+/// (render/crossing_checks.h): the kTileSize × kTileSize tiles of `rect` (clipped at its
+/// edges) handed out by one oneTBB parallel_for, in any order, on any thread; `body` is
+/// called once per tile. `progress` and `cancel` as in RenderSettings. Returns false when
+/// `cancel` stopped it before every tile ran.
+bool forEachTile(const TileRect& rect, const std::function<void(const TileJob&)>& body,
+                 const std::function<void(size_t, size_t)>& progress = nullptr,
+                 const std::atomic<bool>* cancel = nullptr);
+
 /// Traces every pixel: streams its crossings from `source` front to back (a list source
 /// sorts them first, seed paper §2.5), integrates each and composites (§2.6) until
 /// T < termination.
-/// Image tiles of 16×16 pixels are handed out by one oneTBB parallel_for; each pixel is
-/// computed by one thread from the same inputs, so the image does not depend on the
-/// thread count.
+/// Image tiles of 16×16 pixels are handed out by forEachTile(); each pixel is computed by
+/// one thread from the same inputs, so the image does not depend on the thread count.
 Image render(const Camera& camera, const SegmentSource& source, const Integrator& integrator,
              const RenderSettings& settings, TraceStats* stats = nullptr);
 
-/// One pixel traced in full, for debugging (--pixel) and for cross-checking backends.
+/// One pixel traced in full, for debugging (--pixel, the viewer's pixel inspector) and for
+/// cross-checking backends: every crossing, and what compositing made of each.
 struct PixelTrace {
   std::vector<Segment> segments;          ///< sorted front to back, all of them
   std::vector<SegmentRadiance> radiance;  ///< per segment, as integrated
-  glm::dvec3 color{0.0};                  ///< C, premultiplied
-  double transmittance = 1.0;             ///< T(∞), after early termination
+  /// Per segment: T in front of it as composited, so that it added
+  /// transmittanceBefore[i]·radiance[i].color to C when composited.
+  std::vector<double> transmittanceBefore;
+  /// The first `composited` segments were composited; early termination (T < termination)
+  /// left the rest out, and T no longer changes behind them.
+  size_t composited = 0;
+  glm::dvec3 color{0.0};       ///< C, premultiplied
+  double transmittance = 1.0;  ///< T(∞), after early termination
 };
 PixelTrace tracePixel(const SegmentSource& source, const Integrator& integrator,
                       const RenderSettings& settings, int x, int y);

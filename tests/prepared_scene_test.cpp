@@ -61,6 +61,29 @@ TEST(PreparedScene, AViewOfAKeptLookRendersWhatAFreshSceneRenders) {
   }
 }
 
+TEST(PreparedScene, TheSourceKeepsItsLookAlive) {
+  // A backend refers to its look's transfer function: holding the source must be enough.
+  const TetMesh mesh = gridMesh();
+  for (const BackendKind backend : kAllBackends) {
+    const Scene scene = sceneOf(mesh, backend);
+    std::shared_ptr<const SegmentSource> source;
+    std::weak_ptr<const PreparedLook> look;
+    Image before;
+    {
+      const PreparedScene p = prepare(scene, mesh);
+      before = renderOf(p);
+      source = p.source;
+      look = p.look;
+    }
+    ASSERT_FALSE(look.expired()) << backendName(backend);
+    const auto held = look.lock();
+    RenderSettings settings;
+    settings.termination = 0.0;
+    EXPECT_EQ(render(Camera(scene.camera), *source, held->integrator(), settings).rgba, before.rgba);
+    source.reset();
+  }
+}
+
 TEST(PreparedScene, TheWalksPerMeshPartIsBuiltOnceAndSharedByEveryLook) {
   const TetMesh mesh = gridMesh();
   const Scene scene = sceneOf(mesh, BackendKind::kWalk);

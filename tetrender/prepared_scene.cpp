@@ -64,7 +64,14 @@ std::shared_ptr<const SegmentSource> PreparedLook::source(const Camera& camera) 
 PreparedScene prepareView(std::shared_ptr<const PreparedLook> look, const CameraSpec& camera) {
   const auto start = std::chrono::steady_clock::now();
   PreparedScene p{std::move(look), Camera(camera), nullptr, 0.0};
-  p.source = p.look->source(p.camera);
+  // The source refers to the look's transfer function and the mesh part's structures:
+  // whoever holds it holds them too.
+  struct Held {
+    std::shared_ptr<const PreparedLook> look;
+    std::shared_ptr<const SegmentSource> source;
+  };
+  auto held = std::make_shared<const Held>(Held{p.look, p.look->source(p.camera)});
+  p.source = std::shared_ptr<const SegmentSource>(held, held->source.get());
   p.prepareSeconds = secondsSince(start);
   return p;
 }

@@ -91,7 +91,7 @@ class PreparedLook {
 struct PreparedScene {
   std::shared_ptr<const PreparedLook> look;
   Camera camera;
-  std::shared_ptr<const SegmentSource> source;
+  std::shared_ptr<const SegmentSource> source;  ///< holds the look (and so the mesh part)
   double prepareSeconds = 0.0;  ///< building what this call built (the parts not there yet)
 
   const Integrator& integrator() const { return look->integrator(); }
