@@ -232,6 +232,9 @@ void killRankWhileRendering(int victim, const std::string& out) {
                                          "--integrator samples --samples 128 --termination 0 "
                                          "--out " + out) +
       " 2>" + out + ".err";
+  // The previous job's stderr goes first: until the shell below truncates the file, its
+  // "tracing" would pass for this job's (seen on a loaded machine: no rank 0 yet, 0.18 s in).
+  fs::remove(out + ".err");
   const pid_t mpirun = ::fork();
   if (mpirun == 0) {
     ::execl("/bin/sh", "sh", "-c", ("exec " + command).c_str(), nullptr);
