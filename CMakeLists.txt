@@ -55,12 +55,15 @@ target_compile_options(tet_flags INTERFACE -Wall -Wextra -Wpedantic
   -ffp-contract=off)
 target_include_directories(tet_flags INTERFACE "${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_definitions(tet_flags INTERFACE GLM_FORCE_CXX17)
-# ASan + UBSan for every library, app and test (the "sanitize" preset, scripts/ci.sh). Any
-# undefined behaviour aborts instead of printing and going on, so a report fails its test.
+# ASan + UBSan for every library, app and test (the "sanitize" preset, scripts/ci.sh: clang
+# 14, the fuzzers built in the same tree). Any undefined behaviour aborts instead of
+# printing and going on, so a report fails its test. TET_ASAN tells the code it is under
+# ASan: clang 14 does not define GCC's __SANITIZE_ADDRESS__.
 if(TET_SANITIZE)
   target_compile_options(tet_flags INTERFACE -fsanitize=address,undefined
     -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   target_link_options(tet_flags INTERFACE -fsanitize=address,undefined)
+  target_compile_definitions(tet_flags INTERFACE TET_ASAN)
 endif()
 
 add_subdirectory(mesh)

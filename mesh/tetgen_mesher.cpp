@@ -386,11 +386,13 @@ RunOutcome unpack(const std::string& buf) {
 // through a pipe. Falls back to running in-process when fork() is not possible.
 RunOutcome runIsolated(const Surface& surface, const std::string& switchText, bool verbose,
                        const std::string& source) {
-#if defined(__SANITIZE_ADDRESS__)
-  // Under AddressSanitizer (the sanitizer build), in-process: GCC 12's ASan allocator has no
-  // fork handlers, so a child forked while another thread (a library's thread pool starting
-  // up) holds the allocator's lock deadlocks in its first malloc — observed as a hang in
-  // the sanitizer stage. glibc's malloc, in every other build, is fork-safe.
+#if defined(TET_ASAN)
+  // Under AddressSanitizer (the sanitizer build), in-process: ASan's allocator has no fork
+  // handlers, so a child forked while another thread (a library's thread pool starting up)
+  // holds the allocator's lock deadlocks in its first malloc — observed as a hang in the
+  // sanitizer stage with GCC 12's libasan. Clang 14's runtime (the sanitize preset's) is
+  // the same: neither intercepts fork() nor registers pthread_atfork handlers.
+  // glibc's malloc, in every other build, is fork-safe.
   (void)source;
   return runTetGen(surface, switchText, verbose);
 #endif

@@ -4,10 +4,13 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # tet_test(NAME LIBS...): builds NAME.cpp into a test executable linked with LIBS.
-# Asset folders reach tests as compile definitions.
+# Asset folders reach tests as compile definitions. C++20 is asked for here too: a test that
+# only drives the tetrender binary links no library of ours, hence not tet_flags, and
+# clang 14 would compile it as C++14 (GCC 12 defaults to C++17).
 function(tet_test name)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main GTest::gmock)
+  target_compile_features(${name} PRIVATE cxx_std_20)
   target_compile_definitions(${name} PRIVATE
     TET_MESHES_DIR="${PROJECT_SOURCE_DIR}/meshes"
     TET_BINARY="$<TARGET_FILE:tetrender>")
@@ -66,14 +69,15 @@ add_test(NAME perf_suite_quick
     --svg "${CMAKE_CURRENT_BINARY_DIR}/perf_suite_quick.svg")
 set_tests_properties(perf_suite_quick PROPERTIES TIMEOUT 300 LABELS perf)
 
-# Every libFuzzer target for a short, bounded time (scripts/fuzz.sh builds them with
-# clang++-14 in build-fuzz/, a cold build of its own: hence the long timeout). clang-14 is
-# installed by scripts/install-deps.sh, so the test is always there and fails, saying so,
-# when clang++-14 is missing. Label "fuzz": the sanitizer run leaves it out (the fuzzers
-# are ASan + UBSan builds already).
-add_test(NAME fuzz_readers_briefly COMMAND bash "${PROJECT_SOURCE_DIR}/scripts/fuzz.sh" 10)
-# COST: started first under ctest -j2, so its cold build overlaps the other tests.
-set_tests_properties(fuzz_readers_briefly PROPERTIES TIMEOUT 900 LABELS fuzz COST 10000)
+# Every libFuzzer target for a short, bounded time, in the tree that built them (the
+# sanitizer tree: TET_BUILD_FUZZERS needs clang and TET_SANITIZE), so the test builds
+# nothing: scripts/fuzz.sh given this build folder only runs the fuzzers, 10 s each.
+# COST: started first under ctest -j2, so its ~80 s on one core overlap the other tests.
+if(TET_BUILD_FUZZERS)
+  add_test(NAME fuzz_readers_briefly
+    COMMAND bash "${PROJECT_SOURCE_DIR}/scripts/fuzz.sh" 10 "${PROJECT_BINARY_DIR}")
+  set_tests_properties(fuzz_readers_briefly PROPERTIES TIMEOUT 300 LABELS fuzz COST 10000)
+endif()
 
 tet_test(walk_source_test tet_render)
 
@@ -104,8 +108,9 @@ set_tests_properties(consumer_package PROPERTIES TIMEOUT 300)
 # The Python module (issue 11, part 3): pytest over tests/python with the interpreter the
 # module was built for, importing it from the build tree. The CLI cross-checks run the
 # tetrender binary (TET_BINARY). A sanitizer build's module needs the ASan runtime loaded
-# first into a Python that is not instrumented: preloaded, with leak checks off (the
-# interpreter keeps memory until exit by design).
+# first into a Python that is not instrumented: the compiler's shared runtime (clang's
+# libclang_rt.asan-x86_64.so, which has UBSan's handlers too, or GCC's libasan.so)
+# preloaded, with leak checks off (the interpreter keeps memory until exit by design).
 if(TET_BUILD_PYTHON)
   set(_python_env
     "PYTHONPATH=${PROJECT_BINARY_DIR}/python"
@@ -118,8 +123,16 @@ if(TET_BUILD_PYTHON)
   if(TET_SANITIZE)
     # libstdc++ is preloaded too: Python does not link it, so without it ASan's __cxa_throw
     # interceptor finds no real function and the first C++ exception aborts.
-    execute_process(COMMAND "${CMAKE_CXX_COMPILER}" -print-file-name=libasan.so
+    set(_asan_runtime libasan.so)
+    if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+      set(_asan_runtime libclang_rt.asan-x86_64.so)
+    endif()
+    execute_process(COMMAND "${CMAKE_CXX_COMPILER}" -print-file-name=${_asan_runtime}
       OUTPUT_VARIABLE _asan OUTPUT_STRIP_TRAILING_WHITESPACE)
+    if(NOT IS_ABSOLUTE "${_asan}" OR NOT EXISTS "${_asan}")
+      message(FATAL_ERROR "${CMAKE_CXX_COMPILER} does not know its ASan runtime "
+        "${_asan_runtime} (clang-14: package libclang-rt-14-dev)")
+    endif()
     execute_process(COMMAND "${CMAKE_CXX_COMPILER}" -print-file-name=libstdc++.so
       OUTPUT_VARIABLE _stdcxx OUTPUT_STRIP_TRAILING_WHITESPACE)
     list(APPEND _python_env "LD_PRELOAD=${_asan}:${_stdcxx}"
@@ -170,6 +183,7 @@ set_tests_properties(viewer_browser PROPERTIES TIMEOUT 600 LABELS browser)
 # redzones and per-thread caches.
 add_executable(viewer_load_test viewer_load_test.cpp)
 target_link_libraries(viewer_load_test PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
+target_compile_features(viewer_load_test PRIVATE cxx_std_20)
 set(_viewer_rss_slack 64)
 set(_viewer_env "")
 if(TET_SANITIZE)

@@ -8,7 +8,7 @@
 #include <string>
 
 /// Skips the test in the sanitizer build, saying why; to be used first in its body.
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(TET_ASAN)
 #define TET_SKIP_UNDER_ASAN_ADDRESS_LIMIT()                                              \
   GTEST_SKIP() << "ASan maps terabytes of shadow memory: no address-space limit can be " \
                   "set under it (the release build runs this test)"

@@ -104,7 +104,7 @@ TEST_F(CliTest, StatsCountEveryArrayOfTheWalk) {
   double sum = 0.0;
   for (const auto& [name, bytes] : memory.items()) sum += bytes.get<double>();
   EXPECT_NEAR(stats.at("memory_mb").get<double>(), sum / (1024.0 * 1024.0), 1e-6);
-#if !defined(__SANITIZE_ADDRESS__)
+#if !defined(TET_ASAN)
   // (Not under ASan: its shadow memory and its quarantine of freed blocks are resident too,
   // 13% of the peak here, and are no array of ours.)
   const double peak = stats.at("peak_rss_mb");

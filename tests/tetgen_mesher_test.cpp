@@ -207,10 +207,10 @@ TEST(TetGenMesher, NonPlanarFacetGivesAClearError) {
 }
 
 TEST(TetGenMesher, CrashInsideTetGenBecomesAnError) {
-#if defined(__SANITIZE_ADDRESS__)
-  GTEST_SKIP() << "the sanitizer build runs TetGen in-process (GCC 12's ASan allocator is "
-                  "not fork-safe), so a crash in TetGen is not isolated there; the release "
-                  "build runs this test";
+#if defined(TET_ASAN)
+  GTEST_SKIP() << "the sanitizer build runs TetGen in-process (ASan's allocator, in GCC 12's "
+                  "runtime and clang 14's alike, is not fork-safe), so a crash in TetGen is "
+                  "not isolated there; the release build runs this test";
 #endif
   // Found by perturbing wedge-1.smesh: three corners of a quad coincide. TetGen 1.5.0
   // dies with SIGSEGV on it; the forked worker turns that into an error.

@@ -52,7 +52,10 @@ def run_cli(*args, check=True):
     """Runs the tetrender binary; returns the CompletedProcess (text)."""
     if not BINARY:
         pytest.fail("TET_BINARY is not set (run these tests through ctest)")
-    proc = subprocess.run([BINARY, *map(str, args)], capture_output=True, text=True)
+    # Without the sanitizer build's LD_PRELOAD (ctest's, for this Python): clang links ASan's
+    # runtime into the binary itself, and a second, preloaded copy makes it abort.
+    env = {k: v for k, v in os.environ.items() if k != "LD_PRELOAD"}
+    proc = subprocess.run([BINARY, *map(str, args)], capture_output=True, text=True, env=env)
     if check and proc.returncode != 0:
         pytest.fail(f"tetrender {' '.join(map(str, args))}: exit {proc.returncode}: {proc.stderr}")
     return proc
