@@ -28,10 +28,11 @@ target_link_libraries(tet_io PUBLIC tet_mesh tet_render PRIVATE nlohmann_json::n
 # the first image, found beside the program or library, in the build tree, or installed in
 # <libdir>/tetrender/.
 #
-# The sanitizer build links it in instead: there LeakSanitizer's tracer crashes (signal 11
-# in StopTheWorld, GCC 12's libasan) at the exit of a process that opened OpenImageIO's
-# libraries with dlopen and stops soon after, as every command that fails after its early
-# image check does.
+# The sanitizer build links it in instead: there LeakSanitizer's tracer crashed (signal 11
+# in StopTheWorld, seen with GCC 12's libasan) at the exit of a process that opened
+# OpenImageIO's libraries with dlopen and stopped soon after, as every command that fails
+# after its early image check does. The clang 14 sanitizer tree keeps it linked in; the
+# plugin has not been tried under clang's runtime.
 include(GNUInstallDirs)
 if(TET_SANITIZE)
   target_sources(tet_io PRIVATE image_oiio.cpp)
