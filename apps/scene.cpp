@@ -51,8 +51,9 @@ std::string flagForSetting(const std::string& setting) {
 
 namespace {
 
-// Every setting of `places`' kind the command line gives, stored over `spec`: a value the
-// setting refuses comes back with the flag's name ("--samples: 0 is outside [1, 1048576]").
+// Every command-line setting the arguments give (only the reader's with `readerOnly`),
+// stored over `spec`; a value refused comes back with the flag's name ("--samples: 0 is
+// outside [1, 1048576]").
 void storeFlags(const cli::Args& args, SceneSpec& spec, bool readerOnly) {
   for (const Setting& s : settings()) {
     if (!(s.places & kOnCommandLine) || (readerOnly && !s.reader)) continue;

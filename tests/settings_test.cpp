@@ -70,40 +70,40 @@ struct Value {
   json j;
 };
 
-Outcome onCommandLine(const Setting& s, const Value& v) {
+// The scene `read()` stores, or the line it refuses the value with.
+template <class Read>
+Outcome attempt(Read&& read) {
   Outcome o;
   try {
-    std::vector<std::string> words = {"--" + s.flagName()};
-    if (s.kind != SettingKind::kSwitch) words.push_back(v.text);
-    o.scene = describe(sceneSpec(cli::Args(words, sceneOptionSpecs(), 1)));
+    o.scene = describe(read());
     o.accepted = true;
   } catch (const std::exception& e) {
     o.error = e.what();
   }
   return o;
+}
+
+Outcome onCommandLine(const Setting& s, const Value& v) {
+  return attempt([&] {
+    std::vector<std::string> words = {"--" + s.flagName()};
+    if (s.kind != SettingKind::kSwitch) words.push_back(v.text);
+    return sceneSpec(cli::Args(words, sceneOptionSpecs(), 1));
+  });
 }
 
 Outcome inSceneFile(const Setting& s, const Value& v) {
-  Outcome o;
-  try {
-    o.scene = describe(parseSceneJson(json{{std::string(s.key), v.j}}.dump(), "s.json", ""));
-    o.accepted = true;
-  } catch (const std::exception& e) {
-    o.error = e.what();
-  }
-  return o;
+  return attempt([&] {
+    return parseSceneJson(json{{std::string(s.key), v.j}}.dump(), "s.json", "");
+  });
 }
 
 Outcome inViewer(const Setting& s, const Value& v) {
-  Outcome o;
-  try {
+  return attempt([&] {
     std::set<std::string> given;
-    o.scene = describe(querySettings({{std::string(s.key), v.text}}, given));
-    o.accepted = given.count(std::string(s.key)) == 1;
-  } catch (const std::exception& e) {
-    o.error = e.what();
-  }
-  return o;
+    SceneSpec spec = querySettings({{std::string(s.key), v.text}}, given);
+    EXPECT_EQ(given.count(std::string(s.key)), 1u) << s.key << ": taken but not reported";
+    return spec;
+  });
 }
 
 // The front ends that take `s`, each with its spelling of the setting in front of a reason.

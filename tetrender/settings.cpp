@@ -6,6 +6,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <type_traits>
 
 #include "io/raw_volume.h"
 #include "render/preintegrated_integrator.h"
@@ -204,23 +205,17 @@ std::vector<Setting> makeSettings() {
 
 std::string quoted(const std::string& text) { return "'" + text + "'"; }
 
-std::optional<int64_t> wholeNumber(std::string_view text) {
-  int64_t v = 0;
+// The whole text as one number (a leading '+' allowed); a double must be finite.
+template <class T>
+std::optional<T> parsed(std::string_view text) {
+  T v{};
   const char* b = text.data();
   const char* e = b + text.size();
   if (b != e && *b == '+') ++b;
   const auto [p, ec] = std::from_chars(b, e, v);
   if (b == e || ec != std::errc() || p != e) return std::nullopt;
-  return v;
-}
-
-std::optional<double> finiteNumber(std::string_view text) {
-  double v = 0.0;
-  const char* b = text.data();
-  const char* e = b + text.size();
-  if (b != e && *b == '+') ++b;
-  const auto [p, ec] = std::from_chars(b, e, v);
-  if (b == e || ec != std::errc() || p != e || !std::isfinite(v)) return std::nullopt;
+  if constexpr (std::is_floating_point_v<T>)
+    if (!std::isfinite(v)) return std::nullopt;
   return v;
 }
 
@@ -232,7 +227,7 @@ std::optional<std::array<int64_t, N>> counts(const std::string& text) {
   for (size_t i = 0; i < N; ++i) {
     const size_t end = i + 1 < N ? text.find_first_of("xX", start) : text.size();
     if (end == std::string::npos) return std::nullopt;
-    const auto v = wholeNumber(std::string_view(text).substr(start, end - start));
+    const auto v = parsed<int64_t>(std::string_view(text).substr(start, end - start));
     if (!v) return std::nullopt;
     out[i] = *v;
     start = end + 1;
@@ -295,13 +290,13 @@ SettingValue settingFromText(const Setting& s, const std::string& text) {
   SettingValue value;
   switch (s.kind) {
     case SettingKind::kNumber: {
-      const auto v = finiteNumber(text);
+      const auto v = parsed<double>(text);
       if (!v) wrongKind(s, quoted(text) + " is not a number");
       value = *v;
       break;
     }
     case SettingKind::kInteger: {
-      const auto v = wholeNumber(text);
+      const auto v = parsed<int64_t>(text);
       if (!v) wrongKind(s, quoted(text) + " is not a whole number");
       value = *v;
       break;
@@ -313,7 +308,7 @@ SettingValue settingFromText(const Setting& s, const std::string& text) {
       bool ok = !text.empty();
       while (ok && start <= text.size()) {
         const size_t comma = std::min(text.find(',', start), text.size());
-        const auto d = finiteNumber(std::string_view(text).substr(start, comma - start));
+        const auto d = parsed<double>(std::string_view(text).substr(start, comma - start));
         ok = d && n < 3;
         if (ok) v[n++] = *d;
         start = comma + 1;
