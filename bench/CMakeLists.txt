@@ -15,3 +15,6 @@ target_link_libraries(load_bench PRIVATE tet_io)
 # The recorded-crossings fixture of walk_bench's integrator benchmarks (TET_CROSSINGS).
 add_executable(record_crossings record_crossings.cpp)
 target_link_libraries(record_crossings PRIVATE tet_api)
+# The walk's trace of the perf suite's wave frame, repeated, timed by CPU clock.
+add_executable(trace_bench trace_bench.cpp)
+target_link_libraries(trace_bench PRIVATE tet_api TBB::tbb)

@@ -56,6 +56,15 @@ class Compositor {
   /// How many crossings were integrated.
   uint64_t integrated() const { return m_integrated; }
 
+  /// The per-ray state, for a caller that integrates and composites a packet of rays itself
+  /// (the walk's packet kernel) and hands it back: the integrator's cursor, and restore().
+  typename IntegratorCursor<Integ>::type& cursor() { return m_cursor; }
+  void restore(const glm::dvec3& color, double transmittance, uint64_t integrated) {
+    m_color = color;
+    m_transmittance = transmittance;
+    m_integrated = integrated;
+  }
+
   /// Writes RGBA = (C, 1 − T) as the renderer stores it.
   void store(float* px) const {
     px[0] = float(m_color.r), px[1] = float(m_color.g), px[2] = float(m_color.b);

@@ -294,6 +294,36 @@ void ExactIntegrator::integrateBatch(BatchIsa isa, const Segment* seg, ExactCurs
   }
 }
 
+void ExactIntegrator::integrateBatch(const BatchLanes& in, ExactCursor* cursor,
+                                     BatchResult& out) const {
+  const auto crossing = [&](int i) {
+    return Segment{0, in.tEnter[i], in.tExit[i], in.sEnter[i], in.sExit[i]};
+  };
+  const auto put = [&](int i, const SegmentRadiance& r) {
+    out.red[i] = r.color.r, out.green[i] = r.color.g, out.blue[i] = r.color.b;
+    out.transmittance[i] = r.transmittance;
+  };
+  uint32_t scalar = 0;
+#ifdef TET_EXACT_AVX512
+  if (m_batchIsa == BatchIsa::kAvx512) {
+    const uint32_t stride = uint32_t(m_fields.size() / Tables::kFields);
+    const Tables tables{m_intervals.data(), m_intervalCount, m_fields.data(), stride};
+    scalar = exact_batch::avx512(tables, in, cursor, out);
+  } else
+#endif
+  {
+    Segment seg[kBatch];
+    SegmentRadiance radiance[kBatch];
+    for (int i = 0; i < kBatch; ++i) seg[i] = crossing(i);
+    integrateBatch(seg, cursor, radiance);
+    for (int i = 0; i < kBatch; ++i) put(i, radiance[i]);
+  }
+  for (; scalar != 0; scalar &= scalar - 1) {
+    const int i = __builtin_ctz(scalar);
+    put(i, integrateSearching(crossing(i), cursor[i]));
+  }
+}
+
 bool ExactIntegrator::batchIsaSupported(BatchIsa isa) {
 #if defined(TET_EXACT_AVX2) || defined(TET_EXACT_AVX512)
   // Idempotent; needed if this runs before libgcc's own initialiser (a static integrator).

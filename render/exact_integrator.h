@@ -108,6 +108,18 @@ class ExactIntegrator {
   /// through branch-free loops over the lanes (vectorised: one AVX-512 register holds all
   /// eight); the others take the scalar path. Uses batchIsa()'s kernel.
   void integrateBatch(const Segment* seg, ExactCursor* cursor, SegmentRadiance* out) const;
+  /// kBatch crossings by field, lane i entering at tEnter[i] with scalar sEnter[i] and so
+  /// on, for a caller that holds its lanes that way (the walk's packet kernel); a lane with
+  /// tExit <= tEnter is empty. Its results, likewise.
+  struct BatchLanes {
+    alignas(64) double tEnter[kBatch], tExit[kBatch], sEnter[kBatch], sExit[kBatch];
+  };
+  struct BatchResult {
+    alignas(64) double red[kBatch], green[kBatch], blue[kBatch], transmittance[kBatch];
+  };
+  /// integrateBatch() on lanes by field: out's lane i is bit for bit integrate(crossing i,
+  /// cursor[i]) (colour and transmittance).
+  void integrateBatch(const BatchLanes& in, ExactCursor* cursor, BatchResult& out) const;
   /// The same with a given kernel (tests, benchmarks); it must be batchIsaSupported().
   void integrateBatch(BatchIsa isa, const Segment* seg, ExactCursor* cursor,
                       SegmentRadiance* out) const;

@@ -21,22 +21,17 @@ static_assert(sizeof(Segment) == 40 && offsetof(Segment, tEnter) == 8 &&
               "the segment gathers below assume this layout");
 static_assert(sizeof(ExactCursor) == 4, "eight cursors are one 256-bit load");
 
-uint32_t avx512(const ExactIntegrator::Tables& t, const Segment* seg, const ExactCursor* cursor,
-                SegmentRadiance* out) {
-  // Segment i's doubles start at double index 5i (its tet index and padding fill slot 0).
-  // Gathers and widening with an explicit source and mask: the unmasked forms start from
-  // _mm512_undefined_pd(), which GCC 12 reports as used uninitialised (its bug 105593).
+namespace {
+
+// The batch from the lanes' entry and exit, in registers: the cursors' intervals, the hit
+// and empty lanes, the inputs of the shared lane loops. Returns the lanes for the scalar path.
+template <class Out>
+uint32_t lanesFrom(const ExactIntegrator::Tables& t, __m512d tEnter, __m512d tExit, __m512d sa,
+                   __m512d sb, const ExactCursor* cursor, Out&& compute) {
   const __m512d zero = _mm512_setzero_pd();
   auto gather = [&](__m256i index, const double* base) {
     return _mm512_mask_i32gather_pd(zero, __mmask8(0xff), index, base, 8);
   };
-  const __m256i segIndex = _mm256_setr_epi32(0, 5, 10, 15, 20, 25, 30, 35);
-  const double* segDoubles = reinterpret_cast<const double*>(seg);
-  const __m512d tEnter = gather(segIndex, segDoubles + 1);
-  const __m512d tExit = gather(segIndex, segDoubles + 2);
-  const __m512d sa = gather(segIndex, segDoubles + 3);
-  const __m512d sb = gather(segIndex, segDoubles + 4);
-
   const __m256i k = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(cursor));
   const __mmask8 known = _mm256_cmplt_epu32_mask(k, _mm256_set1_epi32(int(t.count)));
   const __m256i k0 = _mm256_maskz_mov_epi32(known, k);  // unknown lanes read interval 0
@@ -78,7 +73,39 @@ uint32_t avx512(const ExactIntegrator::Tables& t, const Segment* seg, const Exac
     _mm512_store_pd(lanes.color0[c], field(5 + c));
     _mm512_store_pd(lanes.slope[c], field(8 + c));
   }
-  return scalar | computeLanes(lanes, out);
+  return scalar | compute(lanes);
+}
+
+
+}  // namespace
+
+uint32_t avx512(const ExactIntegrator::Tables& t, const Segment* seg, const ExactCursor* cursor,
+                SegmentRadiance* out) {
+  // Segment i's doubles start at double index 5i (its tet index and padding fill slot 0).
+  // Gathers and widening with an explicit source and mask: the unmasked forms start from
+  // _mm512_undefined_pd(), which GCC 12 reports as used uninitialised (its bug 105593).
+  const __m512d zero = _mm512_setzero_pd();
+  auto gather = [&](__m256i index, const double* base) {
+    return _mm512_mask_i32gather_pd(zero, __mmask8(0xff), index, base, 8);
+  };
+  const __m256i segIndex = _mm256_setr_epi32(0, 5, 10, 15, 20, 25, 30, 35);
+  const double* segDoubles = reinterpret_cast<const double*>(seg);
+  const __m512d tEnter = gather(segIndex, segDoubles + 1);
+  const __m512d tExit = gather(segIndex, segDoubles + 2);
+  const __m512d sa = gather(segIndex, segDoubles + 3);
+  const __m512d sb = gather(segIndex, segDoubles + 4);
+
+  return lanesFrom(t, tEnter, tExit, sa, sb, cursor,
+                   [&](const LaneInputs& lanes) { return computeLanes(lanes, out); });
+}
+
+uint32_t avx512(const ExactIntegrator::Tables& t, const ExactIntegrator::BatchLanes& in,
+                const ExactCursor* cursor, ExactIntegrator::BatchResult& out) {
+  return lanesFrom(t, _mm512_load_pd(in.tEnter), _mm512_load_pd(in.tExit),
+                   _mm512_load_pd(in.sEnter), _mm512_load_pd(in.sExit), cursor,
+                   [&](const LaneInputs& lanes) {
+                     return computeLanes(lanes, out.red, out.green, out.blue, out.transmittance);
+                   });
 }
 
 }  // namespace tet::exact_batch

@@ -170,7 +170,8 @@ inline uint32_t gatherLanes(const ExactIntegrator::Tables& t, const Segment* seg
 // plain arrays that the compiler turns into vector instructions of the unit's instruction
 // set. Returns the lanes too deep for the series (their results here are garbage, for the
 // scalar path to redo).
-inline uint32_t computeLanes(const LaneInputs& lanes, SegmentRadiance* out) {
+inline uint32_t computeLanes(const LaneInputs& lanes, double* red, double* green, double* blue,
+                             double* transmittance) {
   constexpr int n = LaneInputs::n;
   alignas(64) double depth[n], halfB[n], front[n], back[n], trans[n];
   for (int i = 0; i < n; ++i) {
@@ -212,14 +213,28 @@ inline uint32_t computeLanes(const LaneInputs& lanes, SegmentRadiance* out) {
       color[c][i] = pieceChannel(opacity, along, lanes.color0[c][i], lanes.slope[c][i]);
   }
   for (int i = 0; i < n; ++i) {
-    out[i].color.r = color[0][i];
-    out[i].color.g = color[1][i];
-    out[i].color.b = color[2][i];
-    out[i].transmittance = trans[i];
+    red[i] = color[0][i];
+    green[i] = color[1][i];
+    blue[i] = color[2][i];
+    transmittance[i] = trans[i];
   }
   uint32_t deep = 0;
   if (anyDeep)
     for (int i = 0; i < n; ++i) deep |= uint32_t(!(depth[i] <= kCentredSeriesDepth)) << i;
+  return deep;
+}
+
+// The same into radiance records.
+inline uint32_t computeLanes(const LaneInputs& lanes, SegmentRadiance* out) {
+  constexpr int n = LaneInputs::n;
+  alignas(64) double red[n], green[n], blue[n], transmittance[n];
+  const uint32_t deep = computeLanes(lanes, red, green, blue, transmittance);
+  for (int i = 0; i < n; ++i) {
+    out[i].color.r = red[i];
+    out[i].color.g = green[i];
+    out[i].color.b = blue[i];
+    out[i].transmittance = transmittance[i];
+  }
   return deep;
 }
 
@@ -241,5 +256,7 @@ uint32_t avx2(const ExactIntegrator::Tables& t, const Segment* seg, const ExactC
               SegmentRadiance* out);
 uint32_t avx512(const ExactIntegrator::Tables& t, const Segment* seg, const ExactCursor* cursor,
                 SegmentRadiance* out);
+uint32_t avx512(const ExactIntegrator::Tables& t, const ExactIntegrator::BatchLanes& in,
+                const ExactCursor* cursor, ExactIntegrator::BatchResult& out);
 }  // namespace exact_batch
 }  // namespace tet

@@ -102,6 +102,15 @@ inline const char* backendName(BackendKind kind) {
   return enumName<BackendKind>(kBackendNames, kind);
 }
 
+/// Which kernel the walk traces `exact` with (`--simd`): the widest this CPU runs (auto),
+/// eight-ray AVX-512 packets, or one ray at a time in scalar double code (avx2 and sse2: the
+/// walk has no AVX2 packet kernel). Every choice gives the same image, bit for bit.
+enum class SimdChoice { kAuto, kAvx512, kAvx2, kSse2 };
+inline constexpr EnumName<SimdChoice> kSimdNames[] = {{SimdChoice::kAuto, "auto"},
+                                                     {SimdChoice::kAvx512, "avx512"},
+                                                     {SimdChoice::kAvx2, "avx2"},
+                                                     {SimdChoice::kSse2, "sse2"}};
+
 class WalkMesh;
 
 /// Options common to every backend.
@@ -111,6 +120,8 @@ struct SourceOptions {
   bool cull = true;
   /// The walk's per-mesh structure, to share between views; built when empty.
   std::shared_ptr<const WalkMesh> walkMesh;
+  /// The walk's kernel (SimdChoice); avx512 on a CPU without it is refused.
+  SimdChoice simd = SimdChoice::kAuto;
 };
 
 /// Builds the named backend for one view (every backend is always built: Embree is

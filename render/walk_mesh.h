@@ -57,6 +57,8 @@ class WalkMesh {
   /// Position of local vertex `v`: the mesh's very doubles.
   const glm::dvec3& position(uint32_t v) const { return m_positions[v]; }
   double scalar(uint32_t v) const { return m_scalars[v]; }
+  /// All the scalars, by local vertex (for a kernel that gathers them).
+  const double* scalars() const { return m_scalars; }
   /// True when the walk's planes can never give the (local) tet a crossing (a face of zero
   /// height).
   bool flat(uint32_t tet) const { return (m_shape[tet] & kFlatShape) != 0; }

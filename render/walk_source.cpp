@@ -10,12 +10,14 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <optional>
 
 #include "render/compositor.h"
 #include "render/cull_mask.h"
 #include "render/entry_bvh.h"
 #include "render/orient2d.h"
 #include "render/ray_tet.h"
+#include "render/walk_packet.h"
 
 namespace tet {
 namespace {
@@ -392,8 +394,12 @@ struct WalkSource::Walker {
     return true;
   }
 
-  // How a fast run ended.
-  enum class RunEnd { kStopped, kLeft, kFallback };
+  // How a fast step or run ended: kContinue, the fast walk goes on (only from a step);
+  // kStopped, visit() returned false or the step bound was reached; kLeft, the run left the
+  // visible region at tCur (through the inside of a face, the last exit computed by the
+  // double planes, or at the end of an invisible run); kFallback, the double path must go
+  // on from the tets around `last`.
+  enum class RunEnd { kContinue, kStopped, kLeft, kFallback };
 
   // What the walk does with the tet behind face code `code`, the walk position at `t`,
   // `dark` invisible tets walked since the last visible one.
@@ -409,123 +415,156 @@ struct WalkSource::Walker {
     return dark < kDarkSteps && t < regionExit ? Ahead::kDark : Ahead::kStop;
   }
 
-  // Walks from `from` (a tet the double path found, its crossing already visited) through
-  // its exit face for as long as the fast step decides cleanly, visiting each crossing of a
-  // visible tet (of every tet when kAll). Between visible tets it walks through short runs
-  // of invisible ones (ahead()): a gap of a few tets costs less than an entry query.
-  // kLeft: the run left the visible region at tCur (through the inside of a face, the last
-  // exit computed by the double planes, or at the end of an invisible run); kFallback: the
-  // double path must go on from the tets around `tet`; kStopped: visit() returned false or
-  // the step bound was reached.
-  template <bool kAll, class Visit>
-  RunEnd fastRun(const WalkTet& from, double& tCur, uint32_t& tet, Visit&& visit) {
-    tet = from.tet;
+  // The fast walk's state between two steps: the tet being entered (u, through its face
+  // opposite local vertex g), what lies there, the entry face's three slots counter-
+  // clockwise around the ray (A, B, C: frame coordinates, scalar, weight, vertex id), and
+  // where and with what scalar the ray entered. Kept in the walker, not in a loop's locals,
+  // so that a ray can leave the walk between two steps: the packet kernel (walk_packet.h)
+  // takes its common steps and hands it back (tracePackets).
+  struct FastState {
+    double ax, ay, az, as, aw;
+    double bx, by, bz, bs, bw;
+    double cx, cy, cz, cs, cw;
+    uint32_t aId, bId, cId;
+    uint32_t u;
+    int g;
+    Ahead next;
+    uint32_t dark;
+    int fresh;  // steps since the double path handed over
+    double tIn, sIn;
+  };
+  FastState fast{};
+  double tCur = 0.0;  // the walk position
+  uint32_t last = 0;  // the tet the last fast run ended in (the fallback's start)
+
+  // Starts a fast run from `from` (a tet the double path found, its crossing already
+  // visited) through its exit face: kContinue when the next tet can be stepped into, else
+  // how the run ended at once. Between visible tets the walk goes on through short runs of
+  // invisible ones (ahead()): a gap of a few tets costs less than an entry query.
+  RunEnd startFast(const WalkTet& from) {
+    last = from.tet;
     if (from.clip.exitTie || from.clip.exitFace < 0) return RunEnd::kFallback;
-    uint32_t code = walk.next(from.tet)[from.clip.exitFace];
-    uint32_t dark = from.visible ? 0 : 1;
-    Ahead next = ahead(code, dark, tCur);
-    if (next == Ahead::kStop)
+    const uint32_t code = walk.next(from.tet)[from.clip.exitFace];
+    FastState& f = fast;
+    f.dark = from.visible ? 0 : 1;
+    f.next = ahead(code, f.dark, tCur);
+    if (f.next == Ahead::kStop)
       return nearEdges(from, from.clip.exitFace, from.clip.tExit) ? RunEnd::kFallback
                                                                   : RunEnd::kLeft;
-    uint32_t u = code >> 2;
-    int g = int(code & 3u);
+    f.u = code >> 2;
+    f.g = int(code & 3u);
     Slots sl;
-    double sIn;
-    if (visited(u) || !enterSlots(u, g, sl, sIn)) return RunEnd::kFallback;
-    double tIn = tCur;  // the double path's exit of `from`: contiguous
-    const uint64_t bound = source.m_stepBound;
-    // The entry face in registers: slots A, B, C counter-clockwise around the ray.
-    double ax = sl.x[0], ay = sl.y[0], az = sl.z[0], as = sl.s[0], aw = sl.w[0];
-    double bx = sl.x[1], by = sl.y[1], bz = sl.z[1], bs = sl.s[1], bw = sl.w[1];
-    double cx = sl.x[2], cy = sl.y[2], cz = sl.z[2], cs = sl.s[2], cw = sl.w[2];
-    uint32_t aId = sl.id[0], bId = sl.id[1], cId = sl.id[2];
-    for (int fresh = 0;; ++fresh) {
-      tet = u;
-      const bool shown = next == Ahead::kVisible;
-      dark = shown ? 0 : dark + 1;
-      const Tet& ids = walk.tet(u);
-      const uint32_t d = ids[g];
-      double dx, dy, dz, ds;
-      project(d, dx, dy, dz, ds);
-      int sa, sb, sc;
-      const double ca = orient2d(dx, dy, ax, ay, sa);  // c_A = det(D, A)
-      const double cb = orient2d(dx, dy, bx, by, sb);
-      const double cc = orient2d(dx, dy, cx, cy, sc);
-      // The exit face is (X, Y, D) with X, Y the slots where the signs turn from + to −:
-      // (A, B) when c_A > 0 > c_B, (B, C) when c_B > 0 > c_C, else (C, A). D goes to the
-      // third slot, so the face stays counter-clockwise, and its weights are
-      // det(Y, D) = −c_Y, det(D, X) = c_X and det(X, Y), the dropped slot's own.
-      bool dropC = (sa > 0) & (sb < 0);
-      bool dropA = (!dropC) & (((sa > 0) & (sb > 0)) | ((sa < 0) & (sc < 0)));
-      if (__builtin_expect((sa == 0) | (sb == 0) | (sc == 0), 0)) {
-        // D projects onto a slot: their edge is parallel to the ray (a grid seen along an
-        // axis). The two faces holding that edge project to segments, which the ray (off
-        // every edge, by simulation of simplicity) does not meet: it leaves through the
-        // face opposite that slot, which projects onto the entry face itself.
-        if (int(sa == 0) + int(sb == 0) + int(sc == 0) != 1) return RunEnd::kFallback;
-        dropC = sc == 0;
-        dropA = sa == 0;
-      }
-      const uint32_t dropped = dropC ? cId : dropA ? aId : bId;
-      const double wD = dropC ? cw : dropA ? aw : bw;
-      const double cX = dropC ? ca : dropA ? cb : cc, cY = dropC ? cb : dropA ? cc : ca;
-      const double nax = dropC ? ax : dropA ? bx : cx, nbx = dropC ? bx : dropA ? cx : ax;
-      const double nay = dropC ? ay : dropA ? by : cy, nby = dropC ? by : dropA ? cy : ay;
-      const double naz = dropC ? az : dropA ? bz : cz, nbz = dropC ? bz : dropA ? cz : az;
-      const double nas = dropC ? as : dropA ? bs : cs, nbs = dropC ? bs : dropA ? cs : as;
-      const uint32_t naId = dropC ? aId : dropA ? bId : cId, nbId = dropC ? bId : dropA ? cId : aId;
-      ax = nax, ay = nay, az = naz, as = nas, aId = naId, aw = std::max(-cY, 0.0);
-      bx = nbx, by = nby, bz = nbz, bs = nbs, bId = nbId, bw = std::max(cX, 0.0);
-      cx = dx, cy = dy, cz = dz, cs = ds, cId = d, cw = wD;
-      const double total = aw + bw + cw;
-      if (!(total > 0.0)) return RunEnd::kFallback;
-      const double inv = 1.0 / total;
-      double tOut = frame.tOrigin + (aw * az + bw * bz + cw * cz) * inv;
-      const double sOut = (aw * as + bw * bs + cw * cs) * inv;
-      if (tOut < tIn) {
-        if (tIn - tOut > frame.slack + 0x1p-50 * tIn) return RunEnd::kFallback;  // flipped
-        tOut = tIn;
-      }
-      // The exit face is the one opposite the dropped vertex (exactly one of the four ids).
-      const int j =
-          int(ids[1] == dropped) + 2 * int(ids[2] == dropped) + 3 * int(ids[3] == dropped);
-      code = walk.next(u)[j];
-      next = ahead(code, dark, tOut);
-      if (next == Ahead::kStop && shown) {
-        // The visible run's last exit, in double by the planes (the chord keeps their
-        // accuracy), when they agree on the face; else the double path looks around.
-        WalkTet w;
-        if (!evalAll(u, w) || w.clip.exitFace != j || w.clip.exitTie ||
-            nearEdges(w, j, w.clip.tExit))
-          return RunEnd::kFallback;
-        if (++steps > bound) return abandon();
-        remember(u);
-        const double tLast = std::max(w.clip.tExit, tIn);
-        if (tLast > tIn && !visit(Segment{walk.meshTet(u), tIn, tLast, sIn,
-                                          interpolateScalar(clipBary(w.clip, tLast), scalars(u))}))
-          return RunEnd::kStopped;
-        tCur = tLast;
-        emitted = tLast;
-        return RunEnd::kLeft;
-      }
-      if (++steps > bound) return abandon();
-      remember(u);
-      // A crossing of zero length (through an edge or vertex) is no crossing.
-      if ((kAll || shown) && tOut > tIn) {
-        if (!visit(Segment{walk.meshTet(u), tIn, tOut, sIn, sOut})) return RunEnd::kStopped;
-        emitted = tOut;
-      }
-      tCur = tIn = tOut;
-      if (next == Ahead::kStop) return RunEnd::kLeft;  // the end of an invisible run
-      sIn = sOut;
-      u = code >> 2;
-      g = int(code & 3u);
-      __builtin_prefetch(&walk.tet(u));
-      __builtin_prefetch(&walk.next(u));
-      // Around where the double path handed over, its crossings and the fast ones may
-      // differ on which tets an edge's neighbours are: never take one twice.
-      if (fresh < 4 && visited(u)) return RunEnd::kFallback;
+    if (visited(f.u) || !enterSlots(f.u, f.g, sl, f.sIn)) return RunEnd::kFallback;
+    f.tIn = tCur;  // the double path's exit of `from`: contiguous
+    f.ax = sl.x[0], f.ay = sl.y[0], f.az = sl.z[0], f.as = sl.s[0], f.aw = sl.w[0];
+    f.bx = sl.x[1], f.by = sl.y[1], f.bz = sl.z[1], f.bs = sl.s[1], f.bw = sl.w[1];
+    f.cx = sl.x[2], f.cy = sl.y[2], f.cz = sl.z[2], f.cs = sl.s[2], f.cw = sl.w[2];
+    f.aId = sl.id[0], f.bId = sl.id[1], f.cId = sl.id[2];
+    f.fresh = 0;
+    return RunEnd::kContinue;
+  }
+
+  // One step of the fast walk: through tet fast.u, visiting its crossing if it is visible
+  // (every crossing when kAll). kContinue while the fast step decides cleanly.
+  template <bool kAll, class Visit>
+  [[gnu::always_inline]] RunEnd stepFast(Visit&& visit) {
+    FastState& f = fast;
+    const uint32_t u = f.u;
+    last = u;
+    const bool shown = f.next == Ahead::kVisible;
+    f.dark = shown ? 0 : f.dark + 1;
+    const Tet& ids = walk.tet(u);
+    const uint32_t d = ids[f.g];
+    double dx, dy, dz, ds;
+    project(d, dx, dy, dz, ds);
+    int sa, sb, sc;
+    const double ca = orient2d(dx, dy, f.ax, f.ay, sa);  // c_A = det(D, A)
+    const double cb = orient2d(dx, dy, f.bx, f.by, sb);
+    const double cc = orient2d(dx, dy, f.cx, f.cy, sc);
+    // The exit face is (X, Y, D) with X, Y the slots where the signs turn from + to −:
+    // (A, B) when c_A > 0 > c_B, (B, C) when c_B > 0 > c_C, else (C, A). D goes to the
+    // third slot, so the face stays counter-clockwise, and its weights are
+    // det(Y, D) = −c_Y, det(D, X) = c_X and det(X, Y), the dropped slot's own.
+    bool dropC = (sa > 0) & (sb < 0);
+    bool dropA = (!dropC) & (((sa > 0) & (sb > 0)) | ((sa < 0) & (sc < 0)));
+    if (__builtin_expect((sa == 0) | (sb == 0) | (sc == 0), 0)) {
+      // D projects onto a slot: their edge is parallel to the ray (a grid seen along an
+      // axis). The two faces holding that edge project to segments, which the ray (off
+      // every edge, by simulation of simplicity) does not meet: it leaves through the
+      // face opposite that slot, which projects onto the entry face itself.
+      if (int(sa == 0) + int(sb == 0) + int(sc == 0) != 1) return RunEnd::kFallback;
+      dropC = sc == 0;
+      dropA = sa == 0;
     }
+    const uint32_t dropped = dropC ? f.cId : dropA ? f.aId : f.bId;
+    const double wD = dropC ? f.cw : dropA ? f.aw : f.bw;
+    const double cX = dropC ? ca : dropA ? cb : cc, cY = dropC ? cb : dropA ? cc : ca;
+    const double nax = dropC ? f.ax : dropA ? f.bx : f.cx, nbx = dropC ? f.bx : dropA ? f.cx : f.ax;
+    const double nay = dropC ? f.ay : dropA ? f.by : f.cy, nby = dropC ? f.by : dropA ? f.cy : f.ay;
+    const double naz = dropC ? f.az : dropA ? f.bz : f.cz, nbz = dropC ? f.bz : dropA ? f.cz : f.az;
+    const double nas = dropC ? f.as : dropA ? f.bs : f.cs, nbs = dropC ? f.bs : dropA ? f.cs : f.as;
+    const uint32_t naId = dropC ? f.aId : dropA ? f.bId : f.cId;
+    const uint32_t nbId = dropC ? f.bId : dropA ? f.cId : f.aId;
+    f.ax = nax, f.ay = nay, f.az = naz, f.as = nas, f.aId = naId, f.aw = std::max(-cY, 0.0);
+    f.bx = nbx, f.by = nby, f.bz = nbz, f.bs = nbs, f.bId = nbId, f.bw = std::max(cX, 0.0);
+    f.cx = dx, f.cy = dy, f.cz = dz, f.cs = ds, f.cId = d, f.cw = wD;
+    const double total = f.aw + f.bw + f.cw;
+    if (!(total > 0.0)) return RunEnd::kFallback;
+    const double inv = 1.0 / total;
+    double tOut = frame.tOrigin + (f.aw * f.az + f.bw * f.bz + f.cw * f.cz) * inv;
+    const double sOut = (f.aw * f.as + f.bw * f.bs + f.cw * f.cs) * inv;
+    const double tIn = f.tIn;
+    if (tOut < tIn) {
+      if (tIn - tOut > frame.slack + 0x1p-50 * tIn) return RunEnd::kFallback;  // flipped
+      tOut = tIn;
+    }
+    // The exit face is the one opposite the dropped vertex (exactly one of the four ids).
+    const int j =
+        int(ids[1] == dropped) + 2 * int(ids[2] == dropped) + 3 * int(ids[3] == dropped);
+    const uint32_t code = walk.next(u)[j];
+    f.next = ahead(code, f.dark, tOut);
+    if (f.next == Ahead::kStop && shown) {
+      // The visible run's last exit, in double by the planes (the chord keeps their
+      // accuracy), when they agree on the face; else the double path looks around.
+      WalkTet w;
+      if (!evalAll(u, w) || w.clip.exitFace != j || w.clip.exitTie ||
+          nearEdges(w, j, w.clip.tExit))
+        return RunEnd::kFallback;
+      if (++steps > source.m_stepBound) return abandon();
+      remember(u);
+      const double tLast = std::max(w.clip.tExit, tIn);
+      if (tLast > tIn && !visit(Segment{walk.meshTet(u), tIn, tLast, f.sIn,
+                                        interpolateScalar(clipBary(w.clip, tLast), scalars(u))}))
+        return RunEnd::kStopped;
+      tCur = tLast;
+      emitted = tLast;
+      return RunEnd::kLeft;
+    }
+    if (++steps > source.m_stepBound) return abandon();
+    remember(u);
+    // A crossing of zero length (through an edge or vertex) is no crossing.
+    if ((kAll || shown) && tOut > tIn) {
+      if (!visit(Segment{walk.meshTet(u), tIn, tOut, f.sIn, sOut})) return RunEnd::kStopped;
+      emitted = tOut;
+    }
+    tCur = f.tIn = tOut;
+    if (f.next == Ahead::kStop) return RunEnd::kLeft;  // the end of an invisible run
+    f.sIn = sOut;
+    f.u = code >> 2;
+    f.g = int(code & 3u);
+    __builtin_prefetch(&walk.tet(f.u));
+    __builtin_prefetch(&walk.next(f.u));
+    // Around where the double path handed over, its crossings and the fast ones may
+    // differ on which tets an edge's neighbours are: never take one twice.
+    if (f.fresh++ < 4 && visited(f.u)) return RunEnd::kFallback;
+    return RunEnd::kContinue;
+  }
+  void addCounts(TraceCounts& counts) const {
+    counts.steps += steps;
+    counts.entries += entries;
+    counts.fallbacks += fallbacks;
+    counts.faceEntries += faceEntries;
+    counts.abandoned += abandoned;
   }
   RunEnd abandon() {
     abandoned = true;
@@ -538,9 +577,18 @@ struct WalkSource::Walker {
   // by rounding, they are clipped to start where it ended.
   template <bool kAll, class Visit>
   void run(Visit&& visit) {
-    thread_local std::vector<WalkTet> batch;
-    std::vector<WalkTet>& queue = batch;
-    const uint64_t bound = source.m_stepBound;
+    if (!begin<kAll>(visit)) return;
+    for (;;) {
+      const RunEnd end = stepFast<kAll>(visit);
+      if (end != RunEnd::kContinue && !resume<kAll>(end, visit)) return;
+    }
+  }
+
+  // The ray's first crossings, then on until the fast walk can take over: true when it
+  // can (stepFast() goes on), false when the ray is done.
+  template <bool kAll, class Visit>
+  bool begin(Visit&& visit) {
+    std::vector<WalkTet>& queue = scratchQueue();
     if (probe) {
       queue.clear();
     } else if (source.m_sharedOrigin) {
@@ -550,17 +598,52 @@ struct WalkSource::Walker {
       startIn(holders, queue);
     }
     if (queue.empty()) enterCounted(0.0, queue);
-    double tCur = 0.0;
-    double lastEnter = -std::numeric_limits<double>::infinity();
-    bool fromGather = false;
+    tCur = 0.0;
+    lastEnter = -std::numeric_limits<double>::infinity();
+    fromGather = false;
+    return drain<kAll>(visit);
+  }
+
+  // After a fast run ended with `end` (not kContinue): the double path or the entry
+  // structure finds the next crossings. True when the fast walk goes on, false when the
+  // ray is done.
+  template <bool kAll, class Visit>
+  bool resume(RunEnd end, Visit&& visit) {
+    if (end == RunEnd::kStopped) return false;
+    followRun(end);
+    return drain<kAll>(visit);
+  }
+
+  // The queue after a fast run that ended with kLeft or kFallback.
+  void followRun(RunEnd end) {
+    std::vector<WalkTet>& queue = scratchQueue();
+    if (end == RunEnd::kLeft) {
+      enterCounted(tCur, queue);  // out of the visible region through the inside of a face
+      fromGather = false;
+    } else {
+      gather(last, tCur, tCur, queue);
+      fromGather = true;
+      if (queue.empty()) {
+        enterCounted(tCur, queue);
+        fromGather = false;
+      }
+    }
+  }
+
+  // Visits the queued crossings (the double path's) and starts a fast run from the last
+  // of them, until one starts (true) or the ray is done (false). The queue is a per-thread
+  // scratch vector: it is empty whenever this returns, so rays stepped in turn share it.
+  template <bool kAll, class Visit>
+  bool drain(Visit&& visit) {
+    std::vector<WalkTet>& queue = scratchQueue();
     while (!queue.empty()) {
       int frontier = -1;
       for (size_t k = 0; k < queue.size(); ++k) {
         const WalkTet& w = queue[k];
         if (visited(w.tet)) continue;  // never counted twice
-        if (++steps > bound) {         // the step bound: give up on this ray
+        if (++steps > source.m_stepBound) {  // the step bound: give up on this ray
           abandoned = true;
-          return;
+          return false;
         }
         fallbacks += fromGather;
         remember(w.tet);
@@ -568,7 +651,7 @@ struct WalkSource::Walker {
           Segment seg = segment(w);
           seg.tEnter = std::max(seg.tEnter, emitted);
           if (seg.tExit > seg.tEnter) {
-            if (!visit(seg)) return;
+            if (!visit(seg)) return false;
             emitted = seg.tExit;
           }
         }
@@ -584,31 +667,30 @@ struct WalkSource::Walker {
         for (const WalkTet& w : queue) tCur = std::max(tCur, w.clip.tExit);
         if (!(tCur > lastEnter)) {
           abandoned = true;  // cannot happen; a guard against a loop all the same
-          return;
+          return false;
         }
         lastEnter = tCur;
         enterCounted(tCur, queue);
         fromGather = false;
         continue;
       }
-      // The hot loop: find the next crossing, integrate, composite, stop early.
-      uint32_t last = 0;
       const WalkTet from = queue[size_t(frontier)];
-      const RunEnd end = fastRun<kAll>(from, tCur, last, visit);
-      if (end == RunEnd::kStopped) return;
-      if (end == RunEnd::kLeft) {
-        enterCounted(tCur, queue);  // out of the visible region through the inside of a face
-        fromGather = false;
-      } else {
-        gather(last, tCur, tCur, queue);
-        fromGather = true;
-        if (queue.empty()) {
-          enterCounted(tCur, queue);
-          fromGather = false;
-        }
+      const RunEnd end = startFast(from);
+      if (end == RunEnd::kContinue) {
+        queue.clear();
+        return true;
       }
+      followRun(end);
     }
+    return false;
   }
+  double lastEnter = -std::numeric_limits<double>::infinity();
+  bool fromGather = false;
+  static std::vector<WalkTet>& scratchQueue() {
+    thread_local std::vector<WalkTet> queue;
+    return queue;
+  }
+
   // enter(), unless the ray is past the visible region's box: every tet the entry
   // structure holds lies in that box, so a ray leaving it never comes back. A crossing
   // that could start after tFrom within the slack (rounding of the exit) is shorter than
@@ -637,6 +719,18 @@ struct WalkSource::Walker {
   }
 };
 
+namespace walk_packet {
+bool supported() {
+#ifdef TET_WALK_AVX512
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+         __builtin_cpu_supports("avx512vl");
+#else
+  return false;
+#endif
+}
+}  // namespace walk_packet
+
 WalkSource::WalkSource(std::shared_ptr<const WalkMesh> walk, const Camera& camera,
                        const TransferFunction& tf, const SourceOptions& options)
     : RaySegmentSource(camera), m_walk(std::move(walk)) {
@@ -655,7 +749,8 @@ WalkSource::WalkSource(std::shared_ptr<const WalkMesh> walk, const Camera& camer
       return {kept + o.kept, degenerate + o.degenerate, invisible + o.invisible};
     }
   };
-  flags.resize(n);
+  // Two more than the tets: the packet kernel reads each flag as 32 bits.
+  flags.resize(size_t(n) + 2);
   const Counts counts = tbb::parallel_reduce(
       blocks(n), Counts{},
       [&](auto r, Counts c) {
@@ -752,6 +847,15 @@ WalkSource::WalkSource(std::shared_ptr<const WalkMesh> walk, const Camera& camer
   m_entry = m_visibility->entry.get();
   m_entryBounds = &m_visibility->entryBounds;
   m_stepBound = uint64_t(mesh.tetCount()) * 2 + 1024;
+  // The packet kernel where the CPU has it and `simd` lets it (it indexes tets and vertex
+  // coordinates by 32-bit lanes: meshes below 500 M tets and 700 M vertices).
+  if (options.simd == SimdChoice::kAvx512 && !walk_packet::supported())
+    throw std::invalid_argument(
+        "simd avx512: this CPU cannot run AVX-512 (avx512f, avx512dq and avx512vl)");
+  m_packets = (options.simd == SimdChoice::kAuto || options.simd == SimdChoice::kAvx512) &&
+              walk_packet::supported() && n > 0 && uint64_t(n) * 4 < (1ull << 31) &&
+              uint64_t(mesh.vertexCount()) * 3 < (1ull << 31);
+  m_stats.packets = m_packets;
   auto arrays = m_walk->memory();
   arrays.emplace_back("walk_flags", m_visibility->flags.capacity() * sizeof(uint16_t));
   arrays.emplace_back("walk_entry_bvh", m_entry->memoryBytes());
@@ -769,6 +873,7 @@ WalkSource::WalkSource(const WalkSource& sameTf, const Camera& camera)
       m_entry(sameTf.m_entry),
       m_entryBounds(sameTf.m_entryBounds),
       m_stepBound(sameTf.m_stepBound),
+      m_packets(sameTf.m_packets),
       m_stats(sameTf.m_stats) {
   const auto start = std::chrono::steady_clock::now();
   startView(camera);
@@ -844,6 +949,12 @@ void WalkSource::raySegments(const Ray& ray, std::vector<Segment>& out) const {
 
 void WalkSource::traceTile(const TileRect& tile, const Integrator& integrator, double termination,
                            Image& image, TraceScratch& /*scratch*/, TraceCounts& counts) const {
+#ifdef TET_WALK_AVX512
+  if (const auto* exact = std::get_if<ExactIntegrator>(&integrator); exact && m_packets) {
+    tracePackets(tile, *exact, termination, image, counts);
+    return;
+  }
+#endif
   std::visit(
       [&](const auto& integ) {
         for (int y = tile.y0; y < tile.y1; ++y) {
@@ -868,15 +979,183 @@ void WalkSource::traceTile(const TileRect& tile, const Integrator& integrator, d
             compositor.store(image.pixel(x, y));
             counts.segments += produced;
             counts.integrated += compositor.integrated();
-            counts.steps += walker.steps;
-            counts.entries += walker.entries;
-            counts.fallbacks += walker.fallbacks;
-            counts.faceEntries += walker.faceEntries;
-            counts.abandoned += walker.abandoned;
+            walker.addCounts(counts);
           }
         }
       },
       integrator);
 }
+
+#ifdef TET_WALK_AVX512
+// Eight rays in flight, stepped together by the AVX-512 kernel (render/walk_packet.h) for as
+// long as each takes the common step, and one at a time by the scalar walk otherwise: after
+// the double path hands over (the first steps of a fast run), and for the step the kernel
+// sent back. A ray's crossings are integrated and composited where they are found, by the
+// same operations either way, so the image is the scalar walk's, bit for bit.
+void WalkSource::tracePackets(const TileRect& tile, const ExactIntegrator& integ,
+                              double termination, Image& image, TraceCounts& counts) const {
+  using Comp = Compositor<ExactIntegrator>;
+  struct Lane {
+    int x = 0, y = 0;
+    Ray ray;
+    std::optional<Comp> compositor;
+    std::optional<Walker> walker;
+    uint64_t produced = 0;
+    uint64_t integratedAtJoin = 0;
+    uint64_t stepsAtJoin = 0;
+    uint32_t rowAtJoin = 0;
+  };
+  struct Visit {
+    Lane* lane;
+    bool operator()(const Segment& seg) const {
+      ++lane->produced;
+      return lane->compositor->add(seg);
+    }
+  };
+  const WalkMesh& wm = *m_walk;
+  walk_packet::Mesh mesh;
+  mesh.tets = wm.tet(0).data();
+  mesh.next = wm.next(0).data();
+  mesh.positions = &wm.position(0).x;
+  mesh.scalars = wm.scalars();
+  mesh.flags = m_flags;
+  mesh.noNeighbour = WalkMesh::kNoNeighbour;
+  mesh.visibleBit = kVisible;
+  mesh.flatBit = kFlat;
+  mesh.darkSteps = kDarkSteps;
+  mesh.stepBound = m_stepBound;
+  mesh.integrator = &integ;
+  mesh.termination = termination;
+  constexpr int kPerPacket = walk_packet::kLanes;
+  walk_packet::Packet packets[2];
+  packets[0].row = packets[1].row = 0;
+  std::array<Lane, 2 * kPerPacket> lanes;
+
+  uint32_t active = 0;
+  int nextX = tile.x0, nextY = tile.y0;
+
+  const auto finish = [&](Lane& lane) {
+    lane.compositor->store(image.pixel(lane.x, lane.y));
+    counts.segments += lane.produced;
+    counts.integrated += lane.compositor->integrated();
+    lane.walker->addCounts(counts);
+    lane.walker.reset();
+  };
+  // Gives `lane` the tile's next pixel whose ray reaches the fast walk (those done before
+  // are finished here); false when the tile has none left.
+  const auto fill = [&](Lane& lane) {
+    while (nextY < tile.y1) {
+      lane.x = nextX, lane.y = nextY;
+      if (++nextX == tile.x1) nextX = tile.x0, ++nextY;
+      lane.ray = camera().pixelRay(lane.x, lane.y);
+      lane.compositor.emplace(integ, termination);
+      const double exitOfRegion = boxExit(lane.ray, *m_entryBounds);
+      if (exitOfRegion == -std::numeric_limits<double>::infinity()) {
+        lane.compositor->store(image.pixel(lane.x, lane.y));
+        continue;
+      }
+      lane.walker.emplace(*this, lane.ray, false, exitOfRegion);
+      lane.produced = 0;
+      if (lane.compositor->wantsMore() && lane.walker->begin<false>(Visit{&lane})) return true;
+      finish(lane);
+    }
+    return false;
+  };
+  // The lane's walker into the packet's lane i, and back.
+  const auto join = [&](int i) {
+    Lane& lane = lanes[size_t(i)];
+    Walker& w = *lane.walker;
+    const auto& f = w.fast;
+    walk_packet::Packet& p = packets[i / kPerPacket];
+    const int l = i % kPerPacket;
+    p.ax[l] = f.ax, p.ay[l] = f.ay, p.az[l] = f.az, p.as[l] = f.as, p.aw[l] = f.aw;
+    p.bx[l] = f.bx, p.by[l] = f.by, p.bz[l] = f.bz, p.bs[l] = f.bs, p.bw[l] = f.bw;
+    p.cx[l] = f.cx, p.cy[l] = f.cy, p.cz[l] = f.cz, p.cs[l] = f.cs, p.cw[l] = f.cw;
+    p.aId[l] = f.aId, p.bId[l] = f.bId, p.cId[l] = f.cId;
+    p.u[l] = f.u, p.g[l] = uint32_t(f.g), p.dark[l] = f.dark;
+    p.shown[l] = f.next == Walker::Ahead::kVisible;
+    p.tIn[l] = f.tIn, p.sIn[l] = f.sIn;
+    const Frame& fr = w.frame;
+    p.kx[l] = fr.kx, p.ky[l] = fr.ky, p.kz[l] = fr.kz;
+    p.sx[l] = fr.sx, p.sy[l] = fr.sy, p.sz[l] = fr.sz;
+    p.ox[l] = fr.ox, p.oy[l] = fr.oy, p.oz[l] = fr.oz;
+    p.tOrigin[l] = fr.tOrigin, p.slack[l] = fr.slack, p.regionExit[l] = w.regionExit;
+    p.steps[l] = w.steps;
+    lane.stepsAtJoin = w.steps;
+    lane.rowAtJoin = p.row;
+    p.emitted[l] = w.emitted;
+    Comp& c = *lane.compositor;
+    p.red[l] = c.color().r, p.green[l] = c.color().g, p.blue[l] = c.color().b;
+    p.transmittance[l] = c.transmittance();
+    p.cursor[l] = c.cursor();
+    p.integrated[l] = lane.integratedAtJoin = c.integrated();
+    active |= 1u << i;
+  };
+  const auto leave = [&](int i) {
+    Lane& lane = lanes[size_t(i)];
+    Walker& w = *lane.walker;
+    auto& f = w.fast;
+    const walk_packet::Packet& p = packets[i / kPerPacket];
+    const int l = i % kPerPacket;
+    f.ax = p.ax[l], f.ay = p.ay[l], f.az = p.az[l], f.as = p.as[l], f.aw = p.aw[l];
+    f.bx = p.bx[l], f.by = p.by[l], f.bz = p.bz[l], f.bs = p.bs[l], f.bw = p.bw[l];
+    f.cx = p.cx[l], f.cy = p.cy[l], f.cz = p.cz[l], f.cs = p.cs[l], f.cw = p.cw[l];
+    f.aId = p.aId[l], f.bId = p.bId[l], f.cId = p.cId[l];
+    f.u = p.u[l], f.g = int(p.g[l]), f.dark = p.dark[l];
+    f.next = p.shown[l] ? Walker::Ahead::kVisible : Walker::Ahead::kDark;
+    f.tIn = p.tIn[l], f.sIn = p.sIn[l];
+    w.tCur = p.tIn[l];
+    // The tets the lane took in the packet into the walker's ring: the rows before the
+    // packet's current one, one per step since it joined.
+    const uint64_t taken = p.steps[l] - lane.stepsAtJoin;
+    for (uint64_t k = taken - std::min<uint64_t>(taken, walk_packet::kRecent); k < taken; ++k)
+      w.remember(p.ring[(lane.rowAtJoin + k) % walk_packet::kRecent][l]);
+    w.steps = p.steps[l];
+    w.emitted = p.emitted[l];
+    Comp& c = *lane.compositor;
+    c.cursor() = p.cursor[l];
+    c.restore(glm::dvec3(p.red[l], p.green[l], p.blue[l]), p.transmittance[l], p.integrated[l]);
+    lane.produced += p.integrated[l] - lane.integratedAtJoin;
+    active &= ~(1u << i);
+  };
+  // Steps lane i by the scalar walk (at least once when `forced`: the kernel sent its step
+  // back) until it can join the packet, moving on to the tile's next pixels as rays end.
+  const auto settle = [&](int i, bool forced) {
+    Lane& lane = lanes[size_t(i)];
+    for (;;) {
+      if (!lane.walker && !fill(lane)) return;
+      bool more = true;
+      while (more && (forced || lane.walker->fast.fresh < 4)) {
+        forced = false;
+        const auto end = lane.walker->stepFast<false>(Visit{&lane});
+        more = end == Walker::RunEnd::kContinue || lane.walker->resume<false>(end, Visit{&lane});
+      }
+      if (more) {
+        join(i);
+        return;
+      }
+      finish(lane);
+    }
+  };
+  for (int i = 0; i < int(lanes.size()); ++i) settle(i, false);
+  while (active != 0) {
+    const walk_packet::Pair r =
+        walk_packet::run(mesh, packets[0], packets[1], active & 0xff, active >> kPerPacket);
+    const uint32_t done = r.first.done | (r.second.done << kPerPacket);
+    const uint32_t redo = r.first.redo | (r.second.redo << kPerPacket);
+    for (uint32_t bits = done; bits != 0; bits &= bits - 1) {
+      const int i = __builtin_ctz(bits);
+      leave(i);
+      finish(lanes[size_t(i)]);
+      settle(i, false);
+    }
+    for (uint32_t bits = redo; bits != 0; bits &= bits - 1) {
+      const int i = __builtin_ctz(bits);
+      leave(i);
+      settle(i, true);
+    }
+  }
+}
+#endif
 
 }  // namespace tet

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "render/entry_bvh.h"
+#include "render/exact_integrator.h"
 #include "render/segment_source.h"
 #include "render/walk_mesh.h"
 
@@ -76,6 +77,9 @@ class WalkSource final : public RaySegmentSource {
     Bounds entryBounds;  // the box of the entry tets' vertices: the visible region's box
   };
   void startView(const Camera& camera);
+  /// traceTile() for `exact` with eight rays in flight (the AVX-512 packet kernel).
+  void tracePackets(const TileRect& tile, const ExactIntegrator& integ, double termination,
+                    Image& image, TraceCounts& counts) const;
   /// locate() in the walk's own numbering (WalkMesh::meshTet()).
   std::vector<uint32_t> locateLocal(const glm::dvec3& q) const;
   std::shared_ptr<const WalkMesh> m_walk;
@@ -86,6 +90,7 @@ class WalkSource final : public RaySegmentSource {
   bool m_sharedOrigin = false;        // perspective: every ray starts at the eye
   std::vector<uint32_t> m_eyeTets;    // ... and these (local) tets may hold it
   uint64_t m_stepBound = 0;
+  bool m_packets = false;  // traceTile() runs the packet kernel for `exact`
   SourceStats m_stats;
 };
 

@@ -80,6 +80,7 @@ if(TET_BUILD_FUZZERS)
 endif()
 
 tet_test(walk_source_test tet_render)
+tet_test(walk_packet_test tet_io)
 
 # The adversarial ray suite (issue 9): TET_ADVERSARIAL_RAYS rays per mesh class.
 tet_test(adversarial_rays_test tet_io TBB::tbb)

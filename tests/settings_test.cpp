@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -46,7 +48,7 @@ std::string describe(const SceneSpec& p) {
       << int(p.backend) << ' ' << int(p.integrator) << ' ' << p.samples << ' ' << p.tableSize << ' '
       << p.unitDistance.value_or(-1) << ' ';
   vec(p.background);
-  out << p.termination << ' ' << p.cull << ' ' << p.threads;
+  out << p.termination << ' ' << p.cull << ' ' << p.threads << ' ' << int(p.simd);
   return out.str();
 }
 
@@ -138,7 +140,13 @@ Value goodValue(const Setting& s) {
     case SettingKind::kDims:
       return {"4x5x6", json::array({4, 5, 6})};
     case SettingKind::kChoice:
-      return {s.choices.front(), s.choices.front()};  // (the last is often the default)
+    {
+      // A choice other than the default, so that storing it shows.
+      const auto other = std::find_if(s.choices.begin(), s.choices.end(),
+                                      [&](const std::string& c) { return c != s.defaultText; });
+      const std::string& pick = other == s.choices.end() ? s.choices.front() : *other;
+      return {pick, pick};
+    }
     case SettingKind::kSwitch:
       return {"", s.key != "cull"};  // the flag --no-cull is cull = false
     case SettingKind::kText:

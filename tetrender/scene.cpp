@@ -149,6 +149,7 @@ Scene resolveSceneForExtent(const Bounds& bounds, double scalarMin, double scala
   scene.background = spec.background;
   scene.render.termination = spec.termination;
   scene.source.cull = spec.cull;
+  scene.source.simd = spec.simd;
   scene.threads = spec.threads;
   return scene;
 }

@@ -52,6 +52,7 @@ struct SceneSpec {
   glm::dvec3 background{0.0};
   double termination = 1.0 / 512.0;
   bool cull = true;
+  SimdChoice simd = SimdChoice::kAuto;
   int threads = 0;  ///< 0: all cores
 };
 

@@ -127,6 +127,8 @@ std::string sceneJson(const SceneSpec& spec, const Scene& scene, const std::stri
   j["background"] = vec(scene.background);
   j["termination"] = scene.render.termination;
   if (!scene.source.cull) j["cull"] = false;
+  if (scene.source.simd != SimdChoice::kAuto)
+    j["simd"] = enumName<SimdChoice>(kSimdNames, scene.source.simd);
   if (scene.threads > 0) j["threads"] = scene.threads;
   return j.dump(2) + "\n";
 }

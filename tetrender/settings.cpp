@@ -128,6 +128,13 @@ std::vector<Setting> makeSettings() {
        .store = [](SceneSpec& p, const SettingValue& v) {
          p.integrator = choice<IntegratorKind>(kIntegratorNames, v);
        }});
+  add({.key = "simd", .kind = SettingKind::kChoice, .places = files, .valueName = "NAME",
+       .help = "the walk's kernel for exact: auto (the widest this CPU runs), avx512 (eight-ray "
+               "packets), avx2 or sse2 (one ray at a time); the image is the same",
+       .defaultText = "auto", .choices = names<SimdChoice>(kSimdNames),
+       .store = [](SceneSpec& p, const SettingValue& v) {
+         p.simd = choice<SimdChoice>(kSimdNames, v);
+       }});
   add({.key = "samples", .kind = SettingKind::kInteger, .places = all, .valueName = "N",
        .help = "samples per tetrahedron for the samples integrator", .defaultText = "8",
        .lo = 1, .hi = 1 << 20,

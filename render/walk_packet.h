@@ -1,0 +1,88 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+// The walk's fast step for eight rays at once (AVX-512), internal to render/walk_source.cpp
+// and render/walk_packet_avx512.cpp. Plain data only: the kernel's unit is compiled for
+// AVX-512, so it must not share an inline function with the rest of the build (the linker
+// could keep its AVX-512 copy for everyone; see render/exact_kernel.h).
+//
+// The kernel takes exactly the scalar step of WalkSource::Walker::stepFast(), lane by lane,
+// with the same operations in the same order (no contraction: the build's -ffp-contract=off),
+// so that a lane's crossings, and its pixel, are bit for bit those of the scalar walk. A
+// lane leaves the packet, its state as before the step, whenever that step is anything but
+// the common case: a sign the floating-point filter cannot decide, a vertex on a slot, a
+// flipped or flat projection, the end of a run (no tet ahead, a flat one, or too long a gap),
+// the step bound. The scalar walk then takes that step and goes on from there.
+#pragma once
+
+#include <cstdint>
+
+#include "render/exact_integrator.h"
+
+namespace tet::walk_packet {
+
+constexpr int kLanes = 8;
+/// The walk's ring of recently taken tets (WalkSource::Walker::kRecent entries).
+constexpr uint32_t kRecent = 64;
+
+/// The mesh and the look, as the kernel reads them.
+struct Mesh {
+  const uint32_t* tets = nullptr;       ///< 4 vertex ids per (local) tet
+  const uint32_t* next = nullptr;       ///< 4 face codes per tet (neighbour << 2 | its face)
+  const double* positions = nullptr;    ///< 3 per vertex
+  const double* scalars = nullptr;      ///< 1 per vertex
+  const uint16_t* flags = nullptr;      ///< per tet; readable two bytes past the last
+  const uint32_t* meshTet = nullptr;    ///< local → mesh tet; null: the same
+  uint32_t noNeighbour = 0;             ///< codes at or above it have no tet behind
+  uint16_t visibleBit = 0, flatBit = 0;
+  uint32_t darkSteps = 0;               ///< invisible tets walked through before a query
+  uint64_t stepBound = 0;
+  const ExactIntegrator* integrator = nullptr;
+  double termination = 0.0;
+};
+
+/// Eight rays' walk and compositing state, a field per array, lane i at index i.
+struct alignas(64) Packet {
+  // The entry face's slots A, B, C (frame x, y, z, scalar, weight; vertex id).
+  double ax[kLanes], ay[kLanes], az[kLanes], as[kLanes], aw[kLanes];
+  double bx[kLanes], by[kLanes], bz[kLanes], bs[kLanes], bw[kLanes];
+  double cx[kLanes], cy[kLanes], cz[kLanes], cs[kLanes], cw[kLanes];
+  uint32_t aId[kLanes], bId[kLanes], cId[kLanes];
+  uint32_t u[kLanes], g[kLanes];  ///< the tet entered, through its face opposite vertex g
+  uint32_t dark[kLanes];          ///< invisible tets walked since the last visible one
+  uint32_t shown[kLanes];         ///< 1: tet u is visible (0: walked through)
+  double tIn[kLanes], sIn[kLanes];
+  // The ray's shear frame.
+  int32_t kx[kLanes], ky[kLanes], kz[kLanes];
+  double sx[kLanes], sy[kLanes], sz[kLanes], ox[kLanes], oy[kLanes], oz[kLanes];
+  double tOrigin[kLanes], slack[kLanes], regionExit[kLanes];
+  // The walker's bookkeeping.
+  uint64_t steps[kLanes];
+  double emitted[kLanes];
+  /// The tets taken, a row per step: lane i wrote its tet into ring[row][i] at each step it
+  /// took since it joined, and row moved on (mod kRecent) after every step.
+  uint32_t ring[kRecent][kLanes];
+  uint32_t row;
+  // The compositor: C (premultiplied), T, the integrator's cursor, counts.
+  double red[kLanes], green[kLanes], blue[kLanes], transmittance[kLanes];
+  ExactCursor cursor[kLanes];
+  uint64_t integrated[kLanes];
+};
+
+struct Result {
+  uint32_t redo = 0;  ///< lanes to step by the scalar walk, their state as before the step
+  uint32_t done = 0;  ///< lanes whose ray turned opaque (T < termination)
+};
+
+/// Steps every lane of `firstActive` in `first` and of `secondActive` in `second` (a bit per
+/// lane), the two packets in turn, until a lane of either leaves its packet: while one
+/// packet's gathers wait for memory, the other's arithmetic runs. Needs an AVX-512 CPU
+/// (supported()).
+struct Pair {
+  Result first, second;
+};
+Pair run(const Mesh& mesh, Packet& first, Packet& second, uint32_t firstActive,
+         uint32_t secondActive);
+
+/// Whether this build has the kernel and this CPU (and OS) can run it.
+bool supported();
+
+}  // namespace tet::walk_packet
