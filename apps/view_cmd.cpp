@@ -26,7 +26,7 @@
 #include "apps/scene.h"
 #include "apps/web_assets.h"
 #include "mesh/mesh_check.h"
-#include "render/crossing_checks.h"
+#include "render/segment_checks.h"
 #include "render/image.h"
 #include "render/renderer.h"
 #include "tetrender/prepared_scene.h"
@@ -608,10 +608,10 @@ class ViewServer {
     }
     std::vector<const SegmentSource*> pointers;
     for (const auto& s : sources) pointers.push_back(s.get());
-    const CrossingComparison cmp = compareCrossings(m_scene.mesh, camera, pointers, 1 << 16,
+    const SegmentComparison cmp = compareSegments(m_scene.mesh, camera, pointers, 1 << 16,
                                                     TileRect{r.x, r.y, r.x + 1, r.y + 1});
     nlohmann::json disagreements = nlohmann::json::array();
-    for (const CrossingDisagreement& d : cmp.listed)
+    for (const SegmentDisagreement& d : cmp.listed)
       disagreements.push_back(disagreementJson(d, cmp.backends));
     const Ray ray = camera.pixelRay(r.x, r.y);
     return {{"x", r.x},
