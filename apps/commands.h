@@ -27,7 +27,7 @@ int meshCommand(const std::vector<std::string>& args);
 /// (docs/conventions.md §7).
 int benchCommand(const std::vector<std::string>& args);
 
-/// `tetrender view`: an interactive viewer served to a web browser (apps/view_cmd.cpp).
+/// `tetrender view`: an interactive viewer served to a web browser (apps/view/server.cpp).
 int viewCommand(const std::vector<std::string>& args);
 /// `tetrender partition`: a mesh as K spatially coherent pieces of a .pvtu
 /// (apps/partition_cmd.cpp).

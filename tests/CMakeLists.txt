@@ -58,6 +58,10 @@ tet_test(image_metrics_test tet_render)
 tet_test(image_test tet_render)
 tet_test(progress_test tet_app)
 tet_test(self_contained_test tet_flags)
+# The layers by their includes: arrows one way, no front end including a backend's header
+# (issue 21).
+tet_test(layers_test tet_flags)
+target_compile_definitions(layers_test PRIVATE TET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_definitions(self_contained_test PRIVATE TET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The performance suite's quick mode (wave_16 and wave_32, one run, VTK included), so that

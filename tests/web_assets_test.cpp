@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 // The viewer's page as compiled into the binary (cmake/embed_files.cmake): byte for byte the
-// files of apps/web/, every one of them, and nothing reachable by a path.
-#include "apps/web_assets.h"
+// files of apps/view/web/, every one of them, and nothing reachable by a path.
+#include "apps/view/assets.h"
 
 #include <gtest/gtest.h>
 
@@ -16,7 +16,7 @@ namespace {
 namespace fs = std::filesystem;
 
 TEST(WebAssets, EmbeddedBytesAreTheFilesOfAppsWeb) {
-  const fs::path dir = fs::path(TET_SOURCE_DIR) / "apps" / "web";
+  const fs::path dir = fs::path(TET_SOURCE_DIR) / "apps" / "view" / "web";
   std::set<std::string> onDisk, embedded;
   for (const auto& entry : fs::directory_iterator(dir)) onDisk.insert(entry.path().filename());
   for (const WebAsset& a : webAssets()) {
@@ -28,7 +28,7 @@ TEST(WebAssets, EmbeddedBytesAreTheFilesOfAppsWeb) {
     EXPECT_EQ(bytes.str(), std::string(a.bytes)) << a.name << " differs from its embedded copy";
     EXPECT_FALSE(a.contentType.empty()) << a.name;
   }
-  EXPECT_EQ(onDisk, embedded) << "every file of apps/web/ is embedded (TET_WEB_FILES)";
+  EXPECT_EQ(onDisk, embedded) << "every file of apps/view/web/ is embedded (TET_WEB_FILES)";
   ASSERT_TRUE(findWebAsset("index.html"));
   EXPECT_NE(findWebAsset("index.html")->bytes.find("__TOKEN__"), std::string_view::npos);
 }

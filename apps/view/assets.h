@@ -2,14 +2,16 @@
 #pragma once
 
 #include <optional>
+#include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace tet {
 
-/// One file of the viewer's page (apps/web/), embedded in the binary at build time.
+/// One file of the viewer's page (apps/view/web/), embedded in the binary at build time.
 struct WebAsset {
-  std::string_view name;  ///< the file's name in apps/web/, e.g. "viewer.js"
+  std::string_view name;  ///< the file's name in apps/view/web/, e.g. "viewer.js"
   std::string_view contentType;
   std::string_view bytes;
 };
@@ -23,5 +25,13 @@ inline std::optional<WebAsset> findWebAsset(std::string_view name) {
     if (a.name == name) return a;
   return std::nullopt;
 }
+
+/// The viewer's page (index.html) with the access token in place of every `__TOKEN__`, so
+/// that its scripts can ask for frames.
+std::string pageWithToken(const std::string& token);
+
+/// The headers the page is served with: scripts, styles and requests from the viewer only,
+/// and no referrer (the URL holds the token).
+const std::vector<std::pair<std::string, std::string>>& pageHeaders();
 
 }  // namespace tet

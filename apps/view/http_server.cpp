@@ -4,7 +4,7 @@
 // head has arrived, and only then does a worker take it. A connection that sends nothing,
 // or one byte at a time, costs a file descriptor and never a worker, so that no number of
 // idle sockets can keep the workers from the clients that have asked something.
-#include "apps/http_server.h"
+#include "apps/view/http_server.h"
 
 #include <fcntl.h>
 #include <httplib.h>
