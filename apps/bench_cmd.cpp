@@ -63,7 +63,7 @@ struct BenchRow {
   int setting = 0;  // samples N or table size; 0 for exact
   double prepareSeconds = 0.0, traceSeconds = 0.0;
   ImageError error;
-  double crossingBound = -1.0;  // preintegrated: stated per-crossing colour bound, linear
+  double segmentBound = -1.0;  // preintegrated: stated per-crossing colour bound, linear
   uint64_t integrated = 0;
   Image image;
   std::string label() const {
@@ -81,7 +81,7 @@ struct BenchRow {
 std::vector<BenchRow> measureAll(const Scene& scene, const Camera& camera,
                                  const SegmentSource& source,
                                  const std::vector<IntegratorSettings>& settings, int runs,
-                                 double maxCrossing, ProgressBar& bar) {
+                                 double maxSegment, ProgressBar& bar) {
   std::vector<BenchRow> rows(settings.size());
   std::vector<std::vector<double>> prepare(settings.size()), trace(settings.size());
   const size_t total = settings.size() * size_t(runs + 1);
@@ -114,9 +114,9 @@ std::vector<BenchRow> measureAll(const Scene& scene, const Camera& camera,
     rows[i].prepareSeconds = median(prepare[i]);
     rows[i].traceSeconds = median(trace[i]);
     if (settings[i].kind == IntegratorKind::kPreintegrated) {
-      rows[i].crossingBound =
+      rows[i].segmentBound =
           PreintegratedIntegrator(scene.tf, settings[i].unitDistance, settings[i].tableSize)
-              .errorBound(maxCrossing)
+              .errorBound(maxSegment)
               .color;
     }
   }
@@ -168,7 +168,7 @@ std::string csvText(const std::vector<BenchRow>& rows) {
     std::snprintf(buf, sizeof buf, "%s,%d,%.6f,%.6f,%.6g,%.6g,%s,%llu\n", r.integrator.c_str(),
                   r.setting, r.prepareSeconds, r.traceSeconds, r.error.rmseLevels(),
                   r.error.maxLevels(),
-                  r.crossingBound < 0 ? "" : std::to_string(255.0 * r.crossingBound).c_str(),
+                  r.segmentBound < 0 ? "" : std::to_string(255.0 * r.segmentBound).c_str(),
                   (unsigned long long)r.integrated);
     csv << buf;
   }
@@ -252,7 +252,7 @@ int benchCommand(const std::vector<std::string>& words) {
         source->name(), source->stats().buildSeconds, threads, runs, scene.integrator.unitDistance);
   }
 
-  const double maxCrossing = longestEdge(scene.mesh);
+  const double maxSegment = longestEdge(scene.mesh);
   std::vector<IntegratorSettings> settings;
   IntegratorSettings base = scene.integrator;
   base.kind = IntegratorKind::kExact;
@@ -270,7 +270,7 @@ int benchCommand(const std::vector<std::string>& words) {
   std::vector<BenchRow> rows;
   {
     ProgressBar bar("bench", !quiet);
-    rows = measureAll(scene, camera, *source, settings, runs, maxCrossing, bar);
+    rows = measureAll(scene, camera, *source, settings, runs, maxSegment, bar);
   }
   const Image& reference = rows.front().image;
   for (BenchRow& r : rows) r.error = imageError(r.image, reference, scene.background);
@@ -280,7 +280,7 @@ int benchCommand(const std::vector<std::string>& words) {
                 "trace_s", "rmse_levels", "max_levels", "bound_levels");
     for (const BenchRow& r : rows) {
       char bound[32] = "";
-      if (r.crossingBound >= 0) std::snprintf(bound, sizeof bound, "%.4g", 255.0 * r.crossingBound);
+      if (r.segmentBound >= 0) std::snprintf(bound, sizeof bound, "%.4g", 255.0 * r.segmentBound);
       std::printf("%-14s %-11s %10.4f %10.4f %12.4g %11.4g %14s\n", r.integrator.c_str(),
                   r.label().c_str(), r.prepareSeconds, r.traceSeconds, r.error.rmseLevels(),
                   r.error.maxLevels(), bound);
@@ -288,7 +288,7 @@ int benchCommand(const std::vector<std::string>& words) {
     std::printf(
         "bound_levels: preintegrated's stated per-crossing colour error bound, 8-bit "
         "levels, for crossings up to the longest tet edge (%.4g)\n",
-        maxCrossing);
+        maxSegment);
     // The trade-off in one line: which sampling settings `exact` (error 0 by definition)
     // beats on time as well, and which are faster than it, with the time ratio.
     const BenchRow& exact = rows.front();

@@ -35,7 +35,7 @@ std::vector<cli::OptionSpec> compareOptionSpecs() {
   return specs;
 }
 
-void printDisagreement(const CrossingDisagreement& d, const CrossingComparison& c) {
+void printDisagreement(const SegmentDisagreement& d, const SegmentComparison& c) {
   std::string found;
   for (size_t b = 0; b < c.backends.size(); ++b) {
     if (!(d.foundBy & (1u << b))) continue;
@@ -92,7 +92,7 @@ int compareCommand(const std::vector<std::string>& words) {
   const CompareResult result = withFlagNames([&] { return compareBackends(scene, options); });
   if (bar) bar->finish();
   const nlohmann::json& report = result.report;
-  const CrossingComparison& cmp = result.crossings;
+  const SegmentComparison& cmp = result.segments;
 
   if (!quiet) {
     const Camera camera(scene.camera);
@@ -138,7 +138,7 @@ int compareCommand(const std::vector<std::string>& words) {
           "exact reference on %llu pixels (every %d-th, all %zu contributing tets): %llu "
           "crossings of total length %.9g (%.2f s)\n",
           (unsigned long long)ref.pixels, options.referenceStride,
-          e["contributing_tets"].get<size_t>(), (unsigned long long)ref.exactCrossings,
+          e["contributing_tets"].get<size_t>(), (unsigned long long)ref.exactSegments,
           ref.exactLength, e["seconds"].get<double>());
       for (size_t b = 0; b < result.runs.size(); ++b)
         std::printf("  %-11s missed %llu (length %.6g), extra %llu (of which touches %llu)\n",
@@ -149,7 +149,7 @@ int compareCommand(const std::vector<std::string>& words) {
     std::printf(
         "crossing sets over %llu pixels: %llu common crossings (max length difference "
         "%.3g), %llu disagreements in %llu pixels (compared in %.3f s)\n",
-        (unsigned long long)cmp.pixels, (unsigned long long)cmp.commonCrossings,
+        (unsigned long long)cmp.pixels, (unsigned long long)cmp.commonSegments,
         cmp.maxCommonLengthDifference, (unsigned long long)cmp.disagreements,
         (unsigned long long)cmp.pixelsWithDisagreement, report["compare_s"].get<double>());
     if (!cmp.listed.empty()) std::printf("%s disagreements:\n", pixel ? "the pixel's" : "first");

@@ -13,7 +13,7 @@
 #include <random>
 #include <string>
 
-#include "bench/crossings_file.h"
+#include "bench/segments_file.h"
 #include "bench/legacy_exact_integrator.h"
 #include "mesh/grid.h"
 #include "render/integrator.h"
@@ -131,7 +131,7 @@ void BM_ClipTet(benchmark::State& state) {
 BENCHMARK(BM_ClipTet);
 
 // One crossing integrated: Arg 0 samples N = 1, 1 exact, 2 preintegrated (table 128).
-void BM_IntegratePerCrossing(benchmark::State& state) {
+void BM_IntegratePerSegment(benchmark::State& state) {
   const tet::TransferFunction tf(
       {{0.0, {0.2, 0.3, 0.8}}, {0.4, {0.9, 0.9, 0.9}}, {1.0, {0.8, 0.1, 0.1}}},
       {{0.0, 0.0}, {0.3, 0.1}, {0.6, 0.6}, {1.0, 0.9}});
@@ -155,32 +155,32 @@ void BM_IntegratePerCrossing(benchmark::State& state) {
   state.counters["ns_per_crossing"] = benchmark::Counter(
       double(state.iterations()), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
-BENCHMARK(BM_IntegratePerCrossing)->Arg(0)->Arg(1)->Arg(2);
+BENCHMARK(BM_IntegratePerSegment)->Arg(0)->Arg(1)->Arg(2);
 
 }  // namespace
 
 namespace {
 
-// The crossings of a real frame (bench/record_crossings.cpp writes them: the perf suite's
+// The crossings of a real frame (bench/record_segments.cpp writes them: the perf suite's
 // wave_64 view, every crossing the walk integrates, with the frame's transfer function),
-// from the file named by the environment variable TET_CROSSINGS; null when unset.
-const tet::bench::CrossingsFile* recordedCrossings(std::string& why) {
-  static const std::unique_ptr<tet::bench::CrossingsFile> file = [] {
-    const char* path = std::getenv("TET_CROSSINGS");
-    if (!path || !*path) return std::unique_ptr<tet::bench::CrossingsFile>();
-    return std::make_unique<tet::bench::CrossingsFile>(tet::bench::readCrossingsFile(path));
+// from the file named by the environment variable TET_SEGMENTS; null when unset.
+const tet::bench::SegmentsFile* recordedSegments(std::string& why) {
+  static const std::unique_ptr<tet::bench::SegmentsFile> file = [] {
+    const char* path = std::getenv("TET_SEGMENTS");
+    if (!path || !*path) return std::unique_ptr<tet::bench::SegmentsFile>();
+    return std::make_unique<tet::bench::SegmentsFile>(tet::bench::readSegmentsFile(path));
   }();
   if (!file)
     why =
-        "TET_CROSSINGS is not set: record a frame with bench/record_crossings MESH TF OUT "
-        "and point TET_CROSSINGS at OUT";
+        "TET_SEGMENTS is not set: record a frame with bench/record_segments MESH TF OUT "
+        "and point TET_SEGMENTS at OUT";
   return file.get();
 }
 
 // A crossing as the benchmark loops read it: a tet::Segment (40 bytes, as the sources hand it
 // over) or the fixture's own 24-byte record, made into a Segment in registers.
 inline const tet::Segment& asSegment(const tet::Segment& s) { return s; }
-inline tet::Segment asSegment(const tet::bench::RecordedCrossing& c) {
+inline tet::Segment asSegment(const tet::bench::RecordedSegment& c) {
   return {0, 0.0, c.length, c.sEnter, c.sExit};
 }
 
@@ -197,7 +197,7 @@ inline tet::Segment asSegment(const tet::bench::RecordedCrossing& c) {
 // memory per pass, which is most of the floor) or as 24-byte records (1; the batch builds its
 // eight Segments on the stack). Counter: ns per real crossing.
 template <class Crossing>
-void integrateRealCrossings(benchmark::State& state, const tet::bench::CrossingsFile& file) {
+void integrateRealSegments(benchmark::State& state, const tet::bench::SegmentsFile& file) {
   const int mode = int(state.range(0));
   static const char* const kLabels[] = {
       "legacy exact",      "exact",        "exact + cursor",   "exact batch (widest)",
@@ -224,8 +224,8 @@ void integrateRealCrossings(benchmark::State& state, const tet::bench::Crossings
                                                              : "exact batch (widest: SSE2)") +
                    layout);
   std::vector<Crossing> segs;
-  segs.reserve(file.crossings.size());
-  for (const auto& c : file.crossings) {
+  segs.reserve(file.segments.size());
+  for (const auto& c : file.segments) {
     if constexpr (sizeof(Crossing) == sizeof(tet::Segment))
       segs.push_back({0, 0.0, c.length, c.sEnter, c.sExit});
     else
@@ -309,19 +309,19 @@ void integrateRealCrossings(benchmark::State& state, const tet::bench::Crossings
   state.counters["crossings"] = double(segs.size());
 }
 
-void BM_IntegrateRealCrossings(benchmark::State& state) {
+void BM_IntegrateRealSegments(benchmark::State& state) {
   std::string why;
-  const tet::bench::CrossingsFile* file = recordedCrossings(why);
+  const tet::bench::SegmentsFile* file = recordedSegments(why);
   if (!file) {
     state.SkipWithError(why.c_str());
     return;
   }
   if (state.range(1) == 0)
-    integrateRealCrossings<tet::Segment>(state, *file);
+    integrateRealSegments<tet::Segment>(state, *file);
   else
-    integrateRealCrossings<tet::bench::RecordedCrossing>(state, *file);
+    integrateRealSegments<tet::bench::RecordedSegment>(state, *file);
 }
-BENCHMARK(BM_IntegrateRealCrossings)
+BENCHMARK(BM_IntegrateRealSegments)
     ->ArgsProduct({benchmark::CreateDenseRange(0, 8, 1), {0, 1}})
     ->Unit(benchmark::kMillisecond);
 

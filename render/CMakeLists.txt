@@ -19,9 +19,9 @@ add_library(tet_render
   walk_mesh.cpp
   walk_source.cpp
   projection_source.cpp
-  embree_source.cpp
+  bvh_source.cpp
   renderer.cpp
-  crossing_checks.cpp
+  segment_checks.cpp
 )
 target_link_libraries(tet_render PUBLIC tet_mesh TBB::tbb)
 # ExactIntegrator's batch body once more for AVX2 and AVX-512, each unit compiled for its
@@ -45,5 +45,5 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
     target_compile_definitions(tet_render PRIVATE TET_EXACT_AVX512)
   endif()
 endif()
-# Embree stays behind embree_source.cpp: linked privately, its headers nowhere else.
+# Embree stays behind bvh_source.cpp: linked privately, its headers nowhere else.
 target_link_libraries(tet_render PRIVATE embree)

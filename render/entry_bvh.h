@@ -19,7 +19,7 @@ namespace tet {
 /// crossTet() rules as every backend), so no entry is lost to rounding. Boxes are stored
 /// relative to the centre of the mesh's bounds, which keeps float precision tied to the
 /// mesh's size, not to its distance from the origin. Built once per mesh; immutable and
-/// safe to query from many threads. Embree headers appear only in embree_source.cpp.
+/// safe to query from many threads. Embree headers appear only in bvh_source.cpp.
 ///
 /// Beside the boxes, the faces through which a ray comes into the region — its boundary —
 /// as float triangles in Embree's own closest-hit BVH (robust mode): a query there costs a

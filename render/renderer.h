@@ -62,7 +62,7 @@ size_t tileCount(const TileRect& rect);
 size_t tileWorkers();
 
 /// The renderer's one parallel loop, for render() and for the crossing checks
-/// (render/crossing_checks.h): the kTileSize × kTileSize tiles of `rect` (clipped at its
+/// (render/segment_checks.h): the kTileSize × kTileSize tiles of `rect` (clipped at its
 /// edges) handed out by one oneTBB parallel_for, in any order, on any thread; `body` is
 /// called once per tile. `progress` and `cancel` as in RenderSettings. Returns false when
 /// `cancel` stopped it before every tile ran.

@@ -6,7 +6,7 @@
 #include <stdexcept>
 
 #include "render/compositor.h"
-#include "render/embree_source.h"
+#include "render/bvh_source.h"
 #include "render/projection_source.h"
 #include "render/ray_tet.h"
 #include "render/walk_mesh.h"
@@ -56,7 +56,7 @@ std::unique_ptr<SegmentSource> makeSegmentSource(BackendKind kind, const TetMesh
     case BackendKind::kProjection:
       return std::make_unique<ProjectionSource>(mesh, camera, tf, options);
     case BackendKind::kBvh:
-      return std::make_unique<EmbreeSource>(mesh, camera, tf, options);
+      return std::make_unique<BvhSource>(mesh, camera, tf, options);
     case BackendKind::kWalk: {
       auto walk = options.walkMesh;
       if (!walk || &walk->mesh() != &mesh) walk = std::make_shared<WalkMesh>(mesh);

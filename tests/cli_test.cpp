@@ -169,7 +169,7 @@ TEST_F(CliTest, FailedRunLeavesAnExistingImageAlone) {
   EXPECT_EQ(text, "precious");
 }
 
-TEST_F(CliTest, PixelTraceListsCrossings) {
+TEST_F(CliTest, PixelTraceListsSegments) {
   const RunResult r = run("render --size 64x64 --pixel 32,32");
   ASSERT_EQ(r.exitCode, 0) << r.err;
   EXPECT_NE(r.out.find("crossings"), std::string::npos);

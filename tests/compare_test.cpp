@@ -83,21 +83,21 @@ std::pair<uint64_t, double> longestPerPixel(const SegmentSource& source, const C
   return {count, length};
 }
 
-TEST(CompareCrossings, RealBackendsAgreeOnEveryCrossing) {
+TEST(CompareSegments, RealBackendsAgreeOnEverySegment) {
   const TetMesh mesh = gridMesh(GridSplit::kAlt5);
   const Camera camera = obliqueCamera();
   const TransferFunction tf = visible();
   const auto proj = makeSegmentSource(BackendKind::kProjection, mesh, camera, tf);
   const auto bvh = makeSegmentSource(BackendKind::kBvh, mesh, camera, tf);
-  const auto c = compareCrossings(mesh, camera, {proj.get(), bvh.get()}, 10);
+  const auto c = compareSegments(mesh, camera, {proj.get(), bvh.get()}, 10);
   EXPECT_TRUE(c.agrees()) << c.summary();
   EXPECT_EQ(c.disagreements, 0u);
   EXPECT_EQ(c.pixels, uint64_t(camera.width()) * camera.height());
-  EXPECT_GT(c.commonCrossings, c.pixels);
+  EXPECT_GT(c.commonSegments, c.pixels);
   EXPECT_EQ(c.maxCommonLengthDifference, 0.0);  // the same crossTet: bit for bit
 }
 
-TEST(CompareCrossings, DroppedCrossingsAreMissedWithTheirExactLength) {
+TEST(CompareSegments, DroppedSegmentsAreMissedWithTheirExactLength) {
   const TetMesh mesh = gridMesh(GridSplit::kKuhn6);
   const Camera camera = obliqueCamera();
   const TransferFunction tf = visible();
@@ -105,7 +105,7 @@ TEST(CompareCrossings, DroppedCrossingsAreMissedWithTheirExactLength) {
   const AlteredSource lossy(*proj, AlteredSource::Change::kDropLongest);
   const auto [count, length] = longestPerPixel(*proj, camera);
   ASSERT_GT(count, 100u);
-  const auto c = compareCrossings(mesh, camera, {proj.get(), &lossy}, 5);
+  const auto c = compareSegments(mesh, camera, {proj.get(), &lossy}, 5);
   EXPECT_FALSE(c.agrees());
   EXPECT_EQ(c.missedCount[0], 0u);
   EXPECT_EQ(c.missedCount[1], count);
@@ -130,7 +130,7 @@ TEST(CompareCrossings, DroppedCrossingsAreMissedWithTheirExactLength) {
   EXPECT_FALSE(ref.agrees());
 }
 
-TEST(CompareCrossings, CrossingOfATetTheRayMissesIsFalse) {
+TEST(CompareSegments, CrossingOfATetTheRayMissesIsFalse) {
   const TetMesh mesh = gridMesh(GridSplit::kAlt5);
   const Camera camera = obliqueCamera(8.0);  // narrow: some tets are out of view
   const TransferFunction tf = visible();
@@ -153,7 +153,7 @@ TEST(CompareCrossings, CrossingOfATetTheRayMissesIsFalse) {
   }
   ASSERT_TRUE(hiddenFound);
   const AlteredSource liar(*bvh, AlteredSource::Change::kAddFalse, hidden);
-  const auto c = compareCrossings(mesh, camera, {bvh.get(), &liar}, 0);
+  const auto c = compareSegments(mesh, camera, {bvh.get(), &liar}, 0);
   EXPECT_EQ(c.spuriousCount[1], c.pixels);
   EXPECT_DOUBLE_EQ(c.spuriousLength[1], double(c.pixels));  // each false crossing has length 1
   EXPECT_EQ(c.missedCount[0] + c.missedCount[1], 0u);
@@ -161,7 +161,7 @@ TEST(CompareCrossings, CrossingOfATetTheRayMissesIsFalse) {
   EXPECT_FALSE(c.agrees());
 }
 
-TEST(CompareCrossings, RayWithinFacesGivesOnlyZeroLengthTouches) {
+TEST(CompareSegments, RayWithinFacesGivesOnlyZeroLengthTouches) {
   // An orthographic 1×1 camera looking along +z at x = 2, y = 1.3: the ray runs inside the
   // cell faces of plane x = 2, crossing no tet's interior. The watertight rule gives each
   // piece to one tet; a backend that reports nothing disagrees only by touches.
@@ -182,7 +182,7 @@ TEST(CompareCrossings, RayWithinFacesGivesOnlyZeroLengthTouches) {
   double total = 0.0;
   for (const Segment& s : one[0]) total += s.length();
   EXPECT_NEAR(total, 4.0, 1e-12);  // the chord through the mesh, counted once
-  const auto c = compareCrossings(mesh, camera, {proj.get(), &none}, 100);
+  const auto c = compareSegments(mesh, camera, {proj.get(), &none}, 100);
   EXPECT_EQ(c.disagreements, one[0].size());
   EXPECT_EQ(c.zeroLengthTouches, one[0].size());
   EXPECT_EQ(c.missedCount[1], 0u);

@@ -72,7 +72,7 @@ TransferFunction knottedTf() {
       {{0.0, 0.0}, {0.2, 0.0}, {0.5, 0.8}, {0.7, 0.3}, {0.7, 0.6}, {1.0, 0.1}});
 }
 
-TEST(ExactIntegrator, CrossingOverSeveralKnotsEqualsItsPiecesComposited) {
+TEST(ExactIntegrator, SegmentOverSeveralKnotsEqualsItsPiecesComposited) {
   const TransferFunction tf = knottedTf();
   const ExactIntegrator exact(tf, 0.3);
   const Segment whole{0, 2.0, 4.0, -0.1, 1.1};
@@ -154,7 +154,7 @@ TEST(ExactIntegrator, OpacityStepOnKnotMatchesTransferFunctionLookup) {
               1e-15);
 }
 
-TEST(ExactIntegrator, ZeroLengthAndNonFiniteCrossingsContributeNothing) {
+TEST(ExactIntegrator, ZeroLengthAndNonFiniteSegmentsContributeNothing) {
   const ExactIntegrator exact(knottedTf(), 0.1);
   for (const Segment& seg : {Segment{0, 1.0, 1.0, 0.1, 0.9}, Segment{0, 2.0, 1.0, 0.5, 0.5},
                              Segment{0, 0.0, 1.0, NAN, 0.5}, Segment{0, 0.0, 1.0, 0.5, INFINITY}}) {

@@ -384,7 +384,7 @@ TEST(HardTetGenInputs, SlitSpikeAndWedgeAgreeAcrossBackends) {
         owned.push_back(makeSegmentSource(kind, mesh, camera, tf));
         sources.push_back(owned.back().get());
       }
-      const CrossingComparison cmp = compareCrossings(mesh, camera, sources, 5);
+      const SegmentComparison cmp = compareSegments(mesh, camera, sources, 5);
       EXPECT_TRUE(cmp.agrees()) << file << " q" << quality << ": " << cmp.summary();
       SourceStats stats;
       const auto tets = contributingTets(mesh, tf, true, stats);

@@ -41,7 +41,7 @@ std::vector<fs::path> sourcesUnder(const fs::path& dir) {
 }
 
 bool isBackendHeader(const std::string& header) {
-  for (const char* prefix : {"render/walk_", "render/embree_", "render/projection_"})
+  for (const char* prefix : {"render/walk_", "render/bvh_", "render/projection_"})
     if (header.rfind(prefix, 0) == 0) return true;
   return false;
 }

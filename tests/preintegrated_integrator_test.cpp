@@ -36,7 +36,7 @@ Worst worstError(const PreintegratedIntegrator& pre, const ExactIntegrator& exac
   return w;
 }
 
-TEST(PreintegratedIntegrator, RandomCrossingsStayWithinTheStatedBound) {
+TEST(PreintegratedIntegrator, RandomSegmentsStayWithinTheStatedBound) {
   const TransferFunction tf = knottedTf();
   const double unit = 0.5, maxLength = 1.5;
   const ExactIntegrator exact(tf, unit);
@@ -53,7 +53,7 @@ TEST(PreintegratedIntegrator, RandomCrossingsStayWithinTheStatedBound) {
 // Lengths up to 600 unit distances reach every length level (v up to 0.96). A transfer
 // function without interior knots: with knots, long crossings through a transparent run
 // break the cell-centre bound for the transmittance (the bilinear depth's error times L).
-TEST(PreintegratedIntegrator, LongCrossingsThroughASmoothFunctionStayWithinTheStatedBound) {
+TEST(PreintegratedIntegrator, LongSegmentsThroughASmoothFunctionStayWithinTheStatedBound) {
   const TransferFunction tf({{0.0, {0.1, 0.2, 0.9}}, {10.0, {1.0, 0.8, 0.1}}},
                             {{0.0, 0.05}, {10.0, 0.9}});
   const double unit = 0.5, maxLength = 300.0;

@@ -51,7 +51,7 @@ const TransferFunction kVisible({{0.0, {1, 0.5, 0.2}}, {1.0, {0.2, 0.5, 1}}}, {{
 
 // Every pixel: the walk's crossings against the projection backend's, by the contract; and
 // no ray abandoned.
-void expectSameCrossings(const TetMesh& mesh, const Camera& camera, const TransferFunction& tf,
+void expectSameSegments(const TetMesh& mesh, const Camera& camera, const TransferFunction& tf,
                          int* nonEmpty = nullptr) {
   const auto walk = makeSegmentSource(BackendKind::kWalk, mesh, camera, tf);
   const auto proj = makeSegmentSource(BackendKind::kProjection, mesh, camera, tf);
@@ -85,7 +85,7 @@ TEST(WalkSource, LeavesAndReentersANonConvexMesh) {
   // Looking along +x through both blocks and the gap between them.
   const Camera camera = perspective({-6.0, 1.3, 1.7}, {10.0, 1.6, 1.4}, 24, 20.0);
   int nonEmpty = 0;
-  expectSameCrossings(mesh, camera, kVisible, &nonEmpty);
+  expectSameSegments(mesh, camera, kVisible, &nonEmpty);
   EXPECT_GT(nonEmpty, 100);
   // The chord through both blocks: the sum of the two box chords.
   const auto walk = makeSegmentSource(BackendKind::kWalk, mesh, camera, kVisible);
@@ -106,7 +106,7 @@ TEST(WalkSource, CameraExactlyOnAVertexAnEdgeOrAFace) {
     for (const glm::dvec3 eye : {glm::dvec3(2, 2, 2), glm::dvec3(2, 1.5, 1), glm::dvec3(1, 2, 2),
                                  glm::dvec3(1.5, 2.5, 2), glm::dvec3(0, 2, 2)}) {
       const Camera camera = perspective(eye, eye + glm::dvec3(1.0, 0.3, 0.2), 16, 150.0);
-      expectSameCrossings(mesh, camera, kVisible);
+      expectSameSegments(mesh, camera, kVisible);
       // From the eye: every ray's crossings add up to its chord from t = 0.
       const auto walk = makeSegmentSource(BackendKind::kWalk, mesh, camera, kVisible);
       std::vector<std::vector<Segment>> out(1);
@@ -150,7 +150,7 @@ TEST(WalkSource, NoRayAbandonedAndFallbacksAreRare) {
     EXPECT_GT(stats.steps, 0u);
     EXPECT_GT(stats.entries, 0u);
     EXPECT_LT(stats.fallbacks, stats.steps / 10) << stats.fallbacks << " of " << stats.steps;
-    expectSameCrossings(*c.mesh, c.camera, kVisible);
+    expectSameSegments(*c.mesh, c.camera, kVisible);
   }
 }
 
@@ -200,7 +200,7 @@ TEST(WalkSource, WalksThroughGapsInTheVisibleRegion) {
   }
   EXPECT_LE(shortest, 4u);
   EXPECT_GE(longest, 48u);  // longer than the 32 the walk goes through (kDarkSteps)
-  expectSameCrossings(mesh, camera, bands);
+  expectSameSegments(mesh, camera, bands);
   const Integrator integ = makeIntegrator({IntegratorKind::kExact, 8, 1.0, 128}, bands);
   RenderSettings settings;
   settings.termination = 0.0;
@@ -254,7 +254,7 @@ TEST(WalkSource, ReordersAShuffledMeshAndReportsTheMeshsTets) {
   EXPECT_EQ(sorted.at("walk_vertices"), 32 * nv);
   EXPECT_EQ(sorted.at("walk_order"), 8 * n);
   const Camera camera = perspective({-12.0, 7.3, 25.7}, {9.5, 9.5, 9.5}, 24, 40.0);
-  expectSameCrossings(shuffled, camera, kVisible);
+  expectSameSegments(shuffled, camera, kVisible);
   const Integrator integ = makeIntegrator({IntegratorKind::kExact, 8, 2.0, 128}, kVisible);
   const auto a = makeSegmentSource(BackendKind::kWalk, shuffled, camera, kVisible);
   const auto b = makeSegmentSource(BackendKind::kWalk, ordered, camera, kVisible);

@@ -21,7 +21,7 @@ double secondsSince(std::chrono::steady_clock::time_point start) {
 }  // namespace
 
 bool CompareResult::agrees() const {
-  return crossings.agrees() && (!reference || reference->agrees());
+  return segments.agrees() && (!reference || reference->agrees());
 }
 
 CompareResult compareBackends(const Scene& scene, const CompareOptions& options) {
@@ -76,8 +76,8 @@ CompareResult compareBackends(const Scene& scene, const TetMesh& mesh,
       pixel ? TileRect{pixel->first, pixel->second, pixel->first + 1, pixel->second + 1}
             : TileRect{0, 0, camera.width(), camera.height()};
   const auto compareStart = std::chrono::steady_clock::now();
-  result.crossings =
-      compareCrossings(mesh, camera, sources, pixel ? size_t(1) << 20 : options.maxListed, rect);
+  result.segments =
+      compareSegments(mesh, camera, sources, pixel ? size_t(1) << 20 : options.maxListed, rect);
   result.compareSeconds = secondsSince(compareStart);
 
   if (!pixel)
@@ -91,15 +91,15 @@ CompareResult compareBackends(const Scene& scene, const TetMesh& mesh,
     p.ray = camera.pixelRay(p.x, p.y);
     SourceStats ignored;
     const auto tets = contributingTets(mesh, scene.tf, scene.source.cull, ignored);
-    const auto reference = exactCrossings(mesh, tets, p.ray);
-    p.exactCrossings = reference.size();
+    const auto reference = exactSegments(mesh, tets, p.ray);
+    p.exactSegments = reference.size();
     for (const auto& [tet, e] : reference) p.exactLength += e.tLength;
     for (const SegmentSource* s : sources) {
       std::vector<std::vector<Segment>> lists(1);
       s->tileSegments(rect, lists);
       double total = 0.0;
       for (const Segment& seg : lists[0]) total += seg.length();
-      p.crossings.push_back(lists[0].size());
+      p.segments.push_back(lists[0].size());
       p.length.push_back(total);
     }
   }

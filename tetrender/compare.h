@@ -11,7 +11,7 @@
 
 #include "mesh/tet_mesh.h"
 #include "render/camera.h"
-#include "render/crossing_checks.h"
+#include "render/segment_checks.h"
 #include "render/image.h"
 #include "render/image_metrics.h"
 #include "render/segment_source.h"
@@ -45,9 +45,9 @@ struct BackendRun {
 struct PixelComparison {
   int x = 0, y = 0;
   Ray ray;
-  std::vector<size_t> crossings;  ///< per run: the crossings it reported
+  std::vector<size_t> segments;  ///< per run: the segments it reported
   std::vector<double> length;     ///< per run: their total length
-  size_t exactCrossings = 0;      ///< crossings of positive length the reference found
+  size_t exactSegments = 0;      ///< crossings of positive length the reference found
   double exactLength = 0.0;
 };
 
@@ -58,7 +58,7 @@ struct CompareResult {
   int threads = 0;                       ///< worker threads used
   /// Per run after the first: its image against the first run's (empty for one pixel).
   std::vector<ImageError> imageDifference;
-  CrossingComparison crossings;
+  SegmentComparison segments;
   double compareSeconds = 0.0;  ///< time to compare the crossing sets
   std::optional<PixelComparison> pixel;
   std::optional<ReferenceCheck> reference;

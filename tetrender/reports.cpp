@@ -166,7 +166,7 @@ nlohmann::json meshSummaryJson(const MeshReport& r) {
           {"seconds", r.seconds}};
 }
 
-nlohmann::json disagreementJson(const CrossingDisagreement& d,
+nlohmann::json disagreementJson(const SegmentDisagreement& d,
                                 const std::vector<std::string>& backends) {
   nlohmann::json found = nlohmann::json::array(), lengths = nlohmann::json::object();
   for (size_t b = 0; b < backends.size(); ++b) {
@@ -183,7 +183,7 @@ nlohmann::json disagreementJson(const CrossingDisagreement& d,
           {"class", d.rounding ? "rounding" : "real"}};
 }
 
-nlohmann::json comparisonJson(const CrossingComparison& c) {
+nlohmann::json comparisonJson(const SegmentComparison& c) {
   nlohmann::json missed = nlohmann::json::object(), spurious = nlohmann::json::object();
   for (size_t b = 0; b < c.backends.size(); ++b) {
     missed[c.backends[b]] = {{"count", c.missedCount[b]},
@@ -200,7 +200,7 @@ nlohmann::json comparisonJson(const CrossingComparison& c) {
   }
   return {{"pixels", c.pixels},
           {"pixels_with_disagreement", c.pixelsWithDisagreement},
-          {"common_crossings", c.commonCrossings},
+          {"common_crossings", c.commonSegments},
           {"max_common_length_difference", c.maxCommonLengthDifference},
           {"disagreements", c.disagreements},
           {"zero_length_touches", c.zeroLengthTouches},
@@ -226,7 +226,7 @@ nlohmann::json referenceCheckJson(const ReferenceCheck& r,
   return {{"stride", r.stride},
           {"pixels", r.pixels},
           {"contributing_tets", r.contributingTets},
-          {"exact_crossings", r.exactCrossings},
+          {"exact_crossings", r.exactSegments},
           {"exact_length", r.exactLength},
           {"backends", per},
           {"agree", r.agrees()},
@@ -278,17 +278,17 @@ nlohmann::json compareReportJson(const Scene& scene, const TetMesh& mesh,
     const PixelComparison& p = *result.pixel;
     nlohmann::json perBackend = nlohmann::json::object();
     for (size_t b = 0; b < names.size(); ++b)
-      perBackend[names[b]] = {{"crossings", p.crossings[b]}, {"length", p.length[b]}};
+      perBackend[names[b]] = {{"crossings", p.segments[b]}, {"length", p.length[b]}};
     report["pixel"] = {{"x", p.x},
                        {"y", p.y},
                        {"ray_origin", {p.ray.origin.x, p.ray.origin.y, p.ray.origin.z}},
                        {"ray_dir", {p.ray.dir.x, p.ray.dir.y, p.ray.dir.z}},
                        {"backends", perBackend},
-                       {"exact_crossings", p.exactCrossings},
+                       {"exact_crossings", p.exactSegments},
                        {"exact_length", p.exactLength}};
   }
   if (result.reference) report["exact_reference"] = referenceCheckJson(*result.reference, names);
-  report["crossing_sets"] = comparisonJson(result.crossings);
+  report["crossing_sets"] = comparisonJson(result.segments);
   report["agree"] = result.agrees();
   return report;
 }

@@ -36,13 +36,13 @@ nlohmann::json meshSummaryJson(const MeshReport& report);
 /// One disagreement of a pixel's ray, `backends` naming the bits of its `foundBy` and the
 /// entries of its `lengths`: the tet, who found it, each length, the exact verdict and its
 /// class. Without the pixel, which the caller knows (comparisonJson() adds "x" and "y").
-nlohmann::json disagreementJson(const CrossingDisagreement& d,
+nlohmann::json disagreementJson(const SegmentDisagreement& d,
                                 const std::vector<std::string>& backends);
 
 /// The crossing-set comparison, as compare's report gives it under "crossing_sets": counts,
 /// per-backend missed and spurious crossings, the summary line, and the listed
 /// disagreements with their pixels.
-nlohmann::json comparisonJson(const CrossingComparison& c);
+nlohmann::json comparisonJson(const SegmentComparison& c);
 
 /// The exhaustive exact reference check, as compare's report gives it under
 /// "exact_reference"; `backends` names its per-backend entries.

@@ -11,7 +11,7 @@
 #include "apps/cli.h"
 #include "apps/scene.h"
 #include "mesh/mesh_check.h"
-#include "render/crossing_checks.h"
+#include "render/segment_checks.h"
 #include "render/renderer.h"
 #include "tetrender/reports.h"
 #include "tetrender/settings.h"
@@ -343,10 +343,10 @@ nlohmann::json pixelInspectionJson(const TetMesh& mesh, const ViewRequest& r,
   }
   std::vector<const SegmentSource*> pointers;
   for (const auto& s : sources) pointers.push_back(s.get());
-  const CrossingComparison cmp = compareCrossings(mesh, camera, pointers, 1 << 16,
+  const SegmentComparison cmp = compareSegments(mesh, camera, pointers, 1 << 16,
                                                   TileRect{r.x, r.y, r.x + 1, r.y + 1});
   nlohmann::json disagreements = nlohmann::json::array();
-  for (const CrossingDisagreement& d : cmp.listed)
+  for (const SegmentDisagreement& d : cmp.listed)
     disagreements.push_back(disagreementJson(d, cmp.backends));
   const Ray ray = camera.pixelRay(r.x, r.y);
   return {{"x", r.x},

@@ -21,7 +21,7 @@ namespace tet {
 
 /// One tet that some backends found on a pixel's ray and others did not, settled by the
 /// exact intersection.
-struct CrossingDisagreement {
+struct SegmentDisagreement {
   int x = 0, y = 0;
   uint32_t tet = 0;
   uint32_t foundBy = 0;         ///< bit k set: backend k found it
@@ -37,13 +37,13 @@ struct CrossingDisagreement {
 };
 
 /// What comparing the crossing sets of several backends found, pixel by pixel.
-struct CrossingComparison {
+struct SegmentComparison {
   std::vector<std::string> backends;
   uint64_t pixels = 0;
   uint64_t pixelsWithDisagreement = 0;
   uint64_t disagreements = 0;          ///< (pixel, tet) pairs not found by every backend
   uint64_t zeroLengthTouches = 0;      ///< ... of which the exact test says: touch, no volume
-  uint64_t roundingDisagreements = 0;  ///< ... of class "rounding" (see CrossingDisagreement)
+  uint64_t roundingDisagreements = 0;  ///< ... of class "rounding" (see SegmentDisagreement)
   uint64_t realDisagreements = 0;      ///< ... of class "real": the goal is none
   /// Per backend: real crossings (exact: positive length) it did not report, and their
   /// total exact length.
@@ -56,9 +56,9 @@ struct CrossingComparison {
   /// Over the crossings every backend reported: the largest |length difference| relative to
   /// max(1, length).
   double maxCommonLengthDifference = 0.0;
-  uint64_t commonCrossings = 0;
+  uint64_t commonSegments = 0;
   /// The first disagreements in pixel order (row by row, then tet), at most the cap given.
-  std::vector<CrossingDisagreement> listed;
+  std::vector<SegmentDisagreement> listed;
 
   /// True when no disagreement is of class "real".
   bool agrees() const;
@@ -78,26 +78,26 @@ double roundingBound(const TetMesh& mesh, const Ray& ray, uint32_t tet, double c
 /// image, tile by tile on the renderer's tile loop (forEachTile(); memory is bounded by the
 /// tiles in flight), and settles every disagreement with intersectTetExact(). Lists at most
 /// `maxListed`.
-CrossingComparison compareCrossings(const TetMesh& mesh, const Camera& camera,
+SegmentComparison compareSegments(const TetMesh& mesh, const Camera& camera,
                                     const std::vector<const SegmentSource*>& sources,
                                     size_t maxListed);
 
 /// The same restricted to the pixels of `rect` (e.g. one pixel for --pixel).
-CrossingComparison compareCrossings(const TetMesh& mesh, const Camera& camera,
+SegmentComparison compareSegments(const TetMesh& mesh, const Camera& camera,
                                     const std::vector<const SegmentSource*>& sources,
                                     size_t maxListed, const TileRect& rect);
 
 /// The exhaustive reference for one ray: every tet of `tets` that the exact test says the
 /// ray crosses (positive length), with its exact verdict. Brute force over all of `tets`.
-std::vector<std::pair<uint32_t, ExactTetIntersection>> exactCrossings(
+std::vector<std::pair<uint32_t, ExactTetIntersection>> exactSegments(
     const TetMesh& mesh, const std::vector<uint32_t>& tets, const Ray& ray);
 
-/// Every backend checked against the exhaustive exact reference (exactCrossings() over all
+/// Every backend checked against the exhaustive exact reference (exactSegments() over all
 /// contributing tets) on a sample of pixels: catches a crossing that every backend misses,
 /// which comparing backends with each other cannot.
 struct ReferenceCheck {
   uint64_t pixels = 0;          ///< pixels sampled
-  uint64_t exactCrossings = 0;  ///< crossings of positive length the reference found
+  uint64_t exactSegments = 0;  ///< crossings of positive length the reference found
   double exactLength = 0.0;
   std::vector<uint64_t> missedCount;  ///< per backend: reference crossings it did not report
   std::vector<double> missedLength;

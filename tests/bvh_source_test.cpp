@@ -2,7 +2,7 @@
 // Every backend (TEST_P) against an independent reference — every tet of the mesh tested with
 // the exact CGAL intersection — and against each other; plus the Embree backend's own
 // culling. Meshes: structured grids in each split, and a jittered grid.
-#include "render/embree_source.h"
+#include "render/bvh_source.h"
 
 #include <gtest/gtest.h>
 
@@ -137,7 +137,7 @@ std::vector<CameraSpec> randomCameras(const TetMesh& mesh, uint64_t seed) {
 class SegmentSourceTest : public testing::TestWithParam<BackendKind> {};
 
 // Crossing sets equal to the exact reference's, up to zero-length touches; lengths to 1e-9.
-TEST_P(SegmentSourceTest, FindsExactlyTheCrossingsOfTheExactReference) {
+TEST_P(SegmentSourceTest, FindsExactlyTheSegmentsOfTheExactReference) {
   const TransferFunction tf = opaqueEverywhere();
   uint64_t rays = 0, crossings = 0;
   for (const MeshCase& mc : kMeshes) {
@@ -288,7 +288,7 @@ INSTANTIATE_TEST_SUITE_P(AllBackends, SegmentSourceTest, testing::ValuesIn(kAllB
                          backendParamName);
 
 // The two backends see the same crossing sets and render images that agree to 1e-5.
-TEST(EmbreeSource, MatchesProjectionBackendCrossingsAndImage) {
+TEST(BvhSource, MatchesProjectionBackendSegmentsAndImage) {
   const TransferFunction tf = opaqueEverywhere();
   for (const MeshCase& mc : kMeshes) {
     const TetMesh mesh = makeMesh(mc);
@@ -318,7 +318,7 @@ TEST(EmbreeSource, MatchesProjectionBackendCrossingsAndImage) {
   }
 }
 
-TEST(EmbreeSource, ViewCullingCountsTetsBehindAndBesideTheCamera) {
+TEST(BvhSource, ViewCullingCountsTetsBehindAndBesideTheCamera) {
   const TetMesh mesh = makeMesh(kMeshes[1]);
   CameraSpec spec;  // inside the mesh, looking along +x: the half at lower x is behind
   spec.eye = mesh.bounds().center();
@@ -327,7 +327,7 @@ TEST(EmbreeSource, ViewCullingCountsTetsBehindAndBesideTheCamera) {
   spec.fovDeg = 20.0;
   spec.width = spec.height = 8;
   const Camera camera(spec);
-  EmbreeSource source(mesh, camera, opaqueEverywhere(), SourceOptions{});
+  BvhSource source(mesh, camera, opaqueEverywhere(), SourceOptions{});
   const SourceStats& s = source.stats();
   EXPECT_GT(s.tetsCulledView, mesh.tetCount() / 2);
   EXPECT_EQ(s.tetsKept + s.tetsCulledView + s.tetsCulledOpacity + s.tetsCulledDegenerate,
@@ -402,7 +402,7 @@ TEST(EntryBvh, FirstFaceIsWhereTheRayComesIn) {
   EXPECT_GE(agree, hits - hits / 100) << agree << " of " << hits;
 }
 
-TEST(EmbreeSource, EmptySceneGivesNoSegments) {
+TEST(BvhSource, EmptySceneGivesNoSegments) {
   const TetMesh mesh = makeMesh(kMeshes[1]);
   const TransferFunction invisible({{0.0, {1, 1, 1}}, {1.0, {1, 1, 1}}}, {{0.0, 0.0}, {1.0, 0.0}});
   CameraSpec spec;
@@ -410,7 +410,7 @@ TEST(EmbreeSource, EmptySceneGivesNoSegments) {
   spec.target = mesh.bounds().center();
   spec.width = spec.height = 4;
   const Camera camera(spec);
-  EmbreeSource source(mesh, camera, invisible, SourceOptions{});
+  BvhSource source(mesh, camera, invisible, SourceOptions{});
   EXPECT_EQ(source.stats().tetsKept, 0u);
   std::vector<Segment> out;
   source.raySegments(camera.pixelRay(2, 2), out);

@@ -21,15 +21,15 @@ namespace tet {
 /// between that float ray and the double-precision pixel ray over the whole scene, so no
 /// candidate is lost to rounding (the double-precision crossTet decides). Left out of the
 /// BVH: what contributingTets() culls and what tetOutsideView() puts outside the view.
-/// Embree headers appear only in embree_source.cpp.
-class EmbreeSource final : public RaySegmentSource {
+/// Embree headers appear only in bvh_source.cpp.
+class BvhSource final : public RaySegmentSource {
  public:
   /// Builds the BVH. Throws std::runtime_error with Embree's message if Embree fails.
-  EmbreeSource(const TetMesh& mesh, const Camera& camera, const TransferFunction& tf,
+  BvhSource(const TetMesh& mesh, const Camera& camera, const TransferFunction& tf,
                const SourceOptions& options);
-  ~EmbreeSource() override;
-  EmbreeSource(const EmbreeSource&) = delete;
-  EmbreeSource& operator=(const EmbreeSource&) = delete;
+  ~BvhSource() override;
+  BvhSource(const BvhSource&) = delete;
+  BvhSource& operator=(const BvhSource&) = delete;
 
   const char* name() const override { return "bvh"; }
   void raySegments(const Ray& ray, std::vector<Segment>& out) const override;

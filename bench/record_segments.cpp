@@ -1,22 +1,22 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
-// Records every crossing one frame integrates into a crossings file (bench/crossings_file.h)
+// Records every crossing one frame integrates into a crossings file (bench/segments_file.h)
 // for the integrator benchmarks of bench/walk_bench.cpp. The frame is the perf suite's wave
 // view (bench/perf_suite.py: WAVE_VIEW, 512², the walk, unit distance 1, the default early
 // termination). Rays go in 8-pixel runs along the rows of 32×32 tiles, so that 8 rays in a
 // row of the file are neighbours (a packet for the batch benchmark).
-//   record_crossings MESH.vtk TF.json OUT.bin
+//   record_segments MESH.vtk TF.json OUT.bin
 // The file is large (~40 MB for wave_64) and not checked in.
 #include <cstdio>
 #include <exception>
 
-#include "bench/crossings_file.h"
+#include "bench/segments_file.h"
 #include "render/compositor.h"
 #include "render/exact_integrator.h"
 #include "tetrender/scene.h"
 
 int main(int argc, char** argv) {
   if (argc != 4) {
-    std::fprintf(stderr, "usage: record_crossings MESH TF.json OUT.bin\n");
+    std::fprintf(stderr, "usage: record_segments MESH TF.json OUT.bin\n");
     return 2;
   }
   try {
@@ -34,7 +34,7 @@ int main(int argc, char** argv) {
     const auto source =
         tet::makeSegmentSource(tet::BackendKind::kWalk, scene.mesh, camera, scene.tf, scene.source);
     const tet::ExactIntegrator exact(scene.tf, scene.integrator.unitDistance);
-    tet::bench::CrossingsFile file;
+    tet::bench::SegmentsFile file;
     file.colour = scene.tf.colorKnots();
     file.opacity = scene.tf.opacityKnots();
     file.unitDistance = scene.integrator.unitDistance;
@@ -52,7 +52,7 @@ int main(int argc, char** argv) {
           tet::Compositor compositor(exact, scene.render.termination);
           uint32_t kept = 0;
           for (const tet::Segment& seg : segs) {
-            file.crossings.push_back({seg.sEnter, seg.sExit, seg.length()});
+            file.segments.push_back({seg.sEnter, seg.sExit, seg.length()});
             ++kept;
             if (!compositor.add(seg)) break;
           }
@@ -60,11 +60,11 @@ int main(int argc, char** argv) {
         }
       }
     }
-    tet::bench::writeCrossingsFile(argv[3], file);
-    std::printf("%zu rays, %zu crossings -> %s\n", file.perRay.size(), file.crossings.size(),
+    tet::bench::writeSegmentsFile(argv[3], file);
+    std::printf("%zu rays, %zu crossings -> %s\n", file.perRay.size(), file.segments.size(),
                 argv[3]);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "record_crossings: %s\n", e.what());
+    std::fprintf(stderr, "record_segments: %s\n", e.what());
     return 1;
   }
   return 0;

@@ -1,11 +1,11 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
-// The recorded-crossings fixture of the integrator benchmarks (bench/record_crossings.cpp
+// The recorded-crossings fixture of the integrator benchmarks (bench/record_segments.cpp
 // writes it, bench/walk_bench.cpp reads it): every crossing one frame integrated, ray by
 // ray in front-to-back order, with the frame's transfer function and unit distance, so
 // that the benchmarks time the integrators on real segments. Little-endian binary:
 //   "TETXING1", uint64 colourKnots, {double s, r, g, b}…, uint64 opacityKnots,
 //   {double s, α}…, double unitDistance, uint64 rays, uint64 crossings,
-//   uint32 crossingsPerRay[rays], {double sEnter, sExit, length}[crossings].
+//   uint32 segmentsPerRay[rays], {double sEnter, sExit, length}[crossings].
 #pragma once
 
 #include <cstdint>
@@ -19,29 +19,29 @@
 
 namespace tet::bench {
 
-struct RecordedCrossing {
+struct RecordedSegment {
   double sEnter = 0.0, sExit = 0.0, length = 0.0;
 };
 
-struct CrossingsFile {
+struct SegmentsFile {
   std::vector<ColorKnot> colour;
   std::vector<OpacityKnot> opacity;
   double unitDistance = 1.0;
   std::vector<uint32_t> perRay;             ///< crossings of each ray
-  std::vector<RecordedCrossing> crossings;  ///< all rays' crossings, ray after ray
+  std::vector<RecordedSegment> segments;  ///< all rays' crossings, ray after ray
 };
 
-inline constexpr char kCrossingsMagic[8] = {'T', 'E', 'T', 'X', 'I', 'N', 'G', '1'};
+inline constexpr char kSegmentsMagic[8] = {'T', 'E', 'T', 'X', 'I', 'N', 'G', '1'};
 
-inline void writeCrossingsFile(const std::string& path, const CrossingsFile& f) {
+inline void writeSegmentsFile(const std::string& path, const SegmentsFile& f) {
   FILE* out = std::fopen(path.c_str(), "wb");
   if (!out) throw std::runtime_error(path + ": cannot open for writing");
   auto put = [&](const void* p, size_t n) {
     if (n && std::fwrite(p, 1, n, out) != n) throw std::runtime_error(path + ": write failed");
   };
   const uint64_t nc = f.colour.size(), no = f.opacity.size();
-  const uint64_t rays = f.perRay.size(), crossings = f.crossings.size();
-  put(kCrossingsMagic, 8);
+  const uint64_t rays = f.perRay.size(), crossings = f.segments.size();
+  put(kSegmentsMagic, 8);
   put(&nc, 8);
   for (const ColorKnot& k : f.colour) {
     const double v[4] = {k.s, k.rgb.r, k.rgb.g, k.rgb.b};
@@ -56,11 +56,11 @@ inline void writeCrossingsFile(const std::string& path, const CrossingsFile& f) 
   put(&rays, 8);
   put(&crossings, 8);
   put(f.perRay.data(), rays * sizeof(uint32_t));
-  put(f.crossings.data(), crossings * sizeof(RecordedCrossing));
+  put(f.segments.data(), crossings * sizeof(RecordedSegment));
   if (std::fclose(out) != 0) throw std::runtime_error(path + ": write failed");
 }
 
-inline CrossingsFile readCrossingsFile(const std::string& path) {
+inline SegmentsFile readSegmentsFile(const std::string& path) {
   FILE* in = std::fopen(path.c_str(), "rb");
   if (!in) throw std::runtime_error(path + ": cannot open");
   auto get = [&](void* p, size_t n) {
@@ -71,11 +71,11 @@ inline CrossingsFile readCrossingsFile(const std::string& path) {
   };
   char magic[8];
   get(magic, 8);
-  if (std::memcmp(magic, kCrossingsMagic, 8) != 0) {
+  if (std::memcmp(magic, kSegmentsMagic, 8) != 0) {
     std::fclose(in);
     throw std::runtime_error(path + ": not a crossings file");
   }
-  CrossingsFile f;
+  SegmentsFile f;
   uint64_t n = 0;
   get(&n, 8);
   for (uint64_t i = 0; i < n; ++i) {
@@ -94,9 +94,9 @@ inline CrossingsFile readCrossingsFile(const std::string& path) {
   get(&rays, 8);
   get(&crossings, 8);
   f.perRay.resize(rays);
-  f.crossings.resize(crossings);
+  f.segments.resize(crossings);
   get(f.perRay.data(), rays * sizeof(uint32_t));
-  get(f.crossings.data(), crossings * sizeof(RecordedCrossing));
+  get(f.segments.data(), crossings * sizeof(RecordedSegment));
   std::fclose(in);
   uint64_t sum = 0;
   for (const uint32_t c : f.perRay) sum += c;

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 // The one translation unit that includes Embree (heavy dependencies stay behind one file):
 // the bvh backend and the walk's entry BVH.
-#include "render/embree_source.h"
+#include "render/bvh_source.h"
 
 #include <embree3/rtcore.h>
 #include <oneapi/tbb/parallel_for.h>
@@ -111,7 +111,7 @@ struct EmbreeScene {
 
 }  // namespace
 
-struct EmbreeSource::Embree : EmbreeScene {
+struct BvhSource::Embree : EmbreeScene {
   BoxInput boxes;
   Embree() : EmbreeScene("bvh backend") {}
 };
@@ -142,7 +142,7 @@ void recordCandidate(const RTCIntersectFunctionNArguments* args) {
 
 }  // namespace
 
-EmbreeSource::EmbreeSource(const TetMesh& mesh, const Camera& camera, const TransferFunction& tf,
+BvhSource::BvhSource(const TetMesh& mesh, const Camera& camera, const TransferFunction& tf,
                            const SourceOptions& options)
     : RaySegmentSource(camera), m_mesh(mesh) {
   const auto start = std::chrono::steady_clock::now();
@@ -214,9 +214,9 @@ EmbreeSource::EmbreeSource(const TetMesh& mesh, const Camera& camera, const Tran
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-EmbreeSource::~EmbreeSource() = default;
+BvhSource::~BvhSource() = default;
 
-void EmbreeSource::raySegments(const Ray& ray, std::vector<Segment>& out) const {
+void BvhSource::raySegments(const Ray& ray, std::vector<Segment>& out) const {
   if (m_kept.empty()) return;
   // Per-thread scratch, grown once to the largest candidate count and then reused.
   thread_local std::vector<uint32_t> candidates;

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
-#include "render/crossing_checks.h"
+#include "render/segment_checks.h"
 
 #include <algorithm>
 #include <chrono>
@@ -25,7 +25,7 @@ struct alignas(64) Scratch {
   std::vector<Found> found;
 };
 
-void resetCounts(CrossingComparison& c, size_t k) {
+void resetCounts(SegmentComparison& c, size_t k) {
   c.missedCount.assign(k, 0);
   c.missedLength.assign(k, 0.0);
   c.missedMaxLength.assign(k, 0.0);
@@ -35,12 +35,12 @@ void resetCounts(CrossingComparison& c, size_t k) {
 
 // Merges one pixel's lists of every backend: tets found by all are compared by length, the
 // others are disagreements for the exact referee.
-bool pixelOrder(const CrossingDisagreement& a, const CrossingDisagreement& b) {
+bool pixelOrder(const SegmentDisagreement& a, const SegmentDisagreement& b) {
   return a.y != b.y ? a.y < b.y : a.x != b.x ? a.x < b.x : a.tet < b.tet;
 }
 
 // Keeps the first `n` in pixel order (called once a list holds over 2n).
-void keepFirst(std::vector<CrossingDisagreement>& list, size_t n) {
+void keepFirst(std::vector<SegmentDisagreement>& list, size_t n) {
   std::sort(list.begin(), list.end(), pixelOrder);
   if (list.size() > n) list.resize(n);
 }
@@ -65,7 +65,7 @@ double roundingBound(const TetMesh& mesh, const Ray& ray, uint32_t tet, double c
 namespace {
 
 void comparePixel(const TetMesh& mesh, const Ray& ray, int x, int y, size_t k, Scratch& s,
-                  CrossingComparison& c, size_t maxListed) {
+                  SegmentComparison& c, size_t maxListed) {
   // L of the rounding bound: the ray's length through the mesh, as the backends saw it.
   double chords[32] = {};
   for (const Found& f : s.found) chords[f.backend] += f.length;
@@ -86,12 +86,12 @@ void comparePixel(const TetMesh& mesh, const Ray& ray, int x, int y, size_t k, S
                          std::max(1.0, std::abs(s.found[i].length));
         c.maxCommonLengthDifference = std::max(c.maxCommonLengthDifference, d);
       }
-      ++c.commonCrossings;
+      ++c.commonSegments;
       i = j;
       continue;
     }
     any = true;
-    CrossingDisagreement d;
+    SegmentDisagreement d;
     d.x = x, d.y = y, d.tet = s.found[i].tet, d.foundBy = mask;
     d.lengths.assign(k, 0.0);
     for (size_t m = i; m < j; ++m) d.lengths[s.found[m].backend] = s.found[m].length;
@@ -130,9 +130,9 @@ void comparePixel(const TetMesh& mesh, const Ray& ray, int x, int y, size_t k, S
 
 }  // namespace
 
-bool CrossingComparison::agrees() const { return realDisagreements == 0; }
+bool SegmentComparison::agrees() const { return realDisagreements == 0; }
 
-std::string CrossingComparison::summary() const {
+std::string SegmentComparison::summary() const {
   std::string text;
   char buf[256];
   for (size_t b = 0; b < backends.size(); ++b) {
@@ -151,19 +151,19 @@ std::string CrossingComparison::summary() const {
   return text + buf;
 }
 
-CrossingComparison compareCrossings(const TetMesh& mesh, const Camera& camera,
+SegmentComparison compareSegments(const TetMesh& mesh, const Camera& camera,
                                     const std::vector<const SegmentSource*>& sources,
                                     size_t maxListed) {
-  return compareCrossings(mesh, camera, sources, maxListed,
+  return compareSegments(mesh, camera, sources, maxListed,
                           TileRect{0, 0, camera.width(), camera.height()});
 }
 
-CrossingComparison compareCrossings(const TetMesh& mesh, const Camera& camera,
+SegmentComparison compareSegments(const TetMesh& mesh, const Camera& camera,
                                     const std::vector<const SegmentSource*>& sources,
                                     size_t maxListed, const TileRect& rect) {
   const size_t k = sources.size();
   if (k == 0 || k > 31) throw std::invalid_argument("compare: need 1 to 31 backends");
-  CrossingComparison result;
+  SegmentComparison result;
   for (const SegmentSource* s : sources) result.backends.push_back(s->name());
   resetCounts(result, k);
   std::vector<Scratch> scratch(tileWorkers());
@@ -171,10 +171,10 @@ CrossingComparison compareCrossings(const TetMesh& mesh, const Camera& camera,
     s.lists.assign(k, std::vector<std::vector<Segment>>(kTileSize * kTileSize));
   // Counts per tile, combined in tile order below: the sums of lengths do not depend on
   // which thread took which tile.
-  std::vector<CrossingComparison> perTile(tileCount(rect));
+  std::vector<SegmentComparison> perTile(tileCount(rect));
   forEachTile(rect, [&](const TileJob& job) {
     Scratch& s = scratch[job.worker];
-    CrossingComparison& c = perTile[job.index];
+    SegmentComparison& c = perTile[job.index];
     resetCounts(c, k);
     const TileRect& tile = job.rect;
     for (size_t b = 0; b < k; ++b) sources[b]->tileSegments(tile, s.lists[b]);
@@ -192,14 +192,14 @@ CrossingComparison compareCrossings(const TetMesh& mesh, const Camera& camera,
     if (c.listed.size() > maxListed) keepFirst(c.listed, maxListed);
   });
   // The tiles in order; the listed disagreements in pixel order.
-  for (const CrossingComparison& c : perTile) {
+  for (const SegmentComparison& c : perTile) {
     result.pixels += c.pixels;
     result.pixelsWithDisagreement += c.pixelsWithDisagreement;
     result.disagreements += c.disagreements;
     result.zeroLengthTouches += c.zeroLengthTouches;
     result.roundingDisagreements += c.roundingDisagreements;
     result.realDisagreements += c.realDisagreements;
-    result.commonCrossings += c.commonCrossings;
+    result.commonSegments += c.commonSegments;
     result.maxCommonLengthDifference =
         std::max(result.maxCommonLengthDifference, c.maxCommonLengthDifference);
     for (size_t b = 0; b < k; ++b) {
@@ -215,7 +215,7 @@ CrossingComparison compareCrossings(const TetMesh& mesh, const Camera& camera,
   return result;
 }
 
-std::vector<std::pair<uint32_t, ExactTetIntersection>> exactCrossings(
+std::vector<std::pair<uint32_t, ExactTetIntersection>> exactSegments(
     const TetMesh& mesh, const std::vector<uint32_t>& tets, const Ray& ray) {
   std::vector<std::pair<uint32_t, ExactTetIntersection>> out;
   for (const uint32_t t : tets) {
@@ -264,7 +264,7 @@ ReferenceCheck referenceCheck(const TetMesh& mesh, const Camera& camera,
   std::vector<std::vector<std::vector<Segment>>> lists(
       tileWorkers(), std::vector<std::vector<Segment>>(1));  // per worker
   const TileRect image{0, 0, camera.width(), camera.height()};
-  // Counts per tile, combined in tile order below, as in compareCrossings().
+  // Counts per tile, combined in tile order below, as in compareSegments().
   std::vector<ReferenceCheck> perTile(tileCount(image));
   // The first sampled coordinate at or after `from`.
   const int phase = stride / 2;
@@ -278,9 +278,9 @@ ReferenceCheck referenceCheck(const TetMesh& mesh, const Camera& camera,
     for (int y = firstSample(job.rect.y0); y < job.rect.y1; y += stride) {
       for (int x = firstSample(job.rect.x0); x < job.rect.x1; x += stride) {
         const Ray ray = camera.pixelRay(x, y);
-        const auto reference = exactCrossings(mesh, tets, ray);  // sorted by tet
+        const auto reference = exactSegments(mesh, tets, ray);  // sorted by tet
         ++r.pixels;
-        r.exactCrossings += reference.size();
+        r.exactSegments += reference.size();
         for (const auto& [tet, e] : reference) r.exactLength += e.tLength;
         for (size_t b = 0; b < k; ++b) {
           sources[b]->tileSegments(TileRect{x, y, x + 1, y + 1}, segments);
@@ -319,7 +319,7 @@ ReferenceCheck referenceCheck(const TetMesh& mesh, const Camera& camera,
   ReferenceCheck total = fresh();
   for (const ReferenceCheck& r : perTile) {
     total.pixels += r.pixels;
-    total.exactCrossings += r.exactCrossings;
+    total.exactSegments += r.exactSegments;
     total.exactLength += r.exactLength;
     for (size_t b = 0; b < k; ++b) {
       total.missedCount[b] += r.missedCount[b];
