@@ -63,7 +63,7 @@ struct BenchRow {
   int setting = 0;  // samples N or table size; 0 for exact
   double prepareSeconds = 0.0, traceSeconds = 0.0;
   ImageError error;
-  double segmentBound = -1.0;  // preintegrated: stated per-crossing colour bound, linear
+  double segmentBound = -1.0;  // preintegrated: stated per-segment colour bound, linear
   uint64_t integrated = 0;
   Image image;
   std::string label() const {
@@ -123,7 +123,7 @@ std::vector<BenchRow> measureAll(const Scene& scene, const Camera& camera,
   return rows;
 }
 
-// No crossing of a tet is longer than its longest edge.
+// No segment of a tet is longer than its longest edge.
 double longestEdge(const TetMesh& mesh) {
   double longest = 0.0;
   for (size_t t = 0; t < mesh.tetCount(); ++t) {
@@ -161,15 +161,17 @@ void checkFolder(const std::string& option, const std::string& path) {
 
 std::string csvText(const std::vector<BenchRow>& rows) {
   std::ostringstream csv;
-  csv << "integrator,setting,prepare_s,trace_s,rmse_levels,max_levels,crossing_bound_levels,"
-         "segments_integrated\n";
+  // crossing_bound_levels: segment_bound_levels's old name, kept for one release
+  // (docs/conventions.md §8).
+  csv << "integrator,setting,prepare_s,trace_s,rmse_levels,max_levels,segment_bound_levels,"
+         "segments_integrated,crossing_bound_levels\n";
   char buf[256];
   for (const BenchRow& r : rows) {
-    std::snprintf(buf, sizeof buf, "%s,%d,%.6f,%.6f,%.6g,%.6g,%s,%llu\n", r.integrator.c_str(),
+    const std::string bound = r.segmentBound < 0 ? "" : std::to_string(255.0 * r.segmentBound);
+    std::snprintf(buf, sizeof buf, "%s,%d,%.6f,%.6f,%.6g,%.6g,%s,%llu,%s\n", r.integrator.c_str(),
                   r.setting, r.prepareSeconds, r.traceSeconds, r.error.rmseLevels(),
-                  r.error.maxLevels(),
-                  r.segmentBound < 0 ? "" : std::to_string(255.0 * r.segmentBound).c_str(),
-                  (unsigned long long)r.integrated);
+                  r.error.maxLevels(), bound.c_str(), (unsigned long long)r.integrated,
+                  bound.c_str());
     csv << buf;
   }
   return csv.str();
@@ -286,8 +288,8 @@ int benchCommand(const std::vector<std::string>& words) {
                   r.error.maxLevels(), bound);
     }
     std::printf(
-        "bound_levels: preintegrated's stated per-crossing colour error bound, 8-bit "
-        "levels, for crossings up to the longest tet edge (%.4g)\n",
+        "bound_levels: preintegrated's stated per-segment colour error bound, 8-bit "
+        "levels, for segments up to the longest tet edge (%.4g)\n",
         maxSegment);
     // The trade-off in one line: which sampling settings `exact` (error 0 by definition)
     // beats on time as well, and which are faster than it, with the time ratio.

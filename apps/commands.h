@@ -17,7 +17,7 @@ struct CommandEntry {
 };
 
 int renderCommand(const std::vector<std::string>& args);
-/// `tetrender compare`: every backend on one view, crossing sets settled by exact geometry.
+/// `tetrender compare`: every backend on one view, segment sets settled by exact geometry.
 int compareCommand(const std::vector<std::string>& args);
 /// `tetrender check`: exit 0 when the mesh is valid, 1 when not, 2 when unreadable.
 int checkCommand(const std::vector<std::string>& args);

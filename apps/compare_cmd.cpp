@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
-// `tetrender compare`: the same view through every backend; crossing sets, images and times
+// `tetrender compare`: the same view through every backend; segment sets, images and times
 // compared, every disagreement settled by the exact intersection.
 #include <chrono>
 #include <cstdio>
@@ -22,7 +22,7 @@ std::vector<cli::OptionSpec> compareOptionSpecs() {
     if (s.name != "backend") specs.push_back(s);  // compare runs them all
   specs.push_back({"json", "FILE", "write the report as JSON", ""});
   specs.push_back({"pixel", "X,Y",
-                   "compare one pixel: every backend's crossings, the disagreements, and an "
+                   "compare one pixel: every backend's segments, the disagreements, and an "
                    "exhaustive exact reference over all tets",
                    ""});
   specs.push_back({"list", "N", "disagreements listed in the report", "20"});
@@ -61,8 +61,8 @@ int compareCommand(const std::vector<std::string>& words) {
         "tetrender compare [MESH] [render options] [--json FILE] [--pixel X,Y]",
         "Renders the same view with every backend there is (projection, bvh, and walk once it\n"
         "exists) and compares them: per pixel, the tets one backend found and another did not,\n"
-        "each settled by the exact (CGAL) ray-tet intersection as a real crossing missed, a\n"
-        "false crossing, or a zero-length touch; the image difference against the first\n"
+        "each settled by the exact (CGAL) ray-tet intersection as a real segment missed, a\n"
+        "false segment, or a zero-length touch; the image difference against the first\n"
         "backend (RMSE in 8-bit levels, max abs, docs/conventions.md §7); each backend's\n"
         "prepare and trace time; and, on a sample of pixels, every backend against the\n"
         "exhaustive exact reference.\n"
@@ -101,7 +101,7 @@ int compareCommand(const std::vector<std::string>& words) {
                 integratorName(scene.integrator.kind), report["threads"].get<int>());
     for (const auto& u : result.unavailable) std::printf("  skipped %s\n", u.c_str());
     std::printf("%-11s %10s %10s %10s %10s %14s %10s %14s\n", "backend", "prepare_s", "build_s",
-                "trace_s", "kept", "culled op/view", "rays", "crossings/ray");
+                "trace_s", "kept", "culled op/view", "rays", "segments/ray");
     for (const BackendRun& r : result.runs) {
       const SourceStats& s = r.source->stats();
       std::printf("%-11s %10.4f %10.4f %10.4f %10llu %7llu/%-6llu %10llu %14.4f\n",
@@ -125,18 +125,18 @@ int compareCommand(const std::vector<std::string>& words) {
                   d[0].get<double>(), d[1].get<double>(), d[2].get<double>());
       for (const BackendRun& r : result.runs) {
         const auto& b = p["backends"][r.source->name()];
-        std::printf("  %-11s %6zu crossings, total length %.17g\n", r.source->name(),
-                    b["crossings"].get<size_t>(), b["length"].get<double>());
+        std::printf("  %-11s %6zu segments, total length %.17g\n", r.source->name(),
+                    b["segments"].get<size_t>(), b["length"].get<double>());
       }
-      std::printf("  %-11s %6zu crossings, total length %.17g (every contributing tet, CGAL)\n",
-                  "exact", p["exact_crossings"].get<size_t>(), p["exact_length"].get<double>());
+      std::printf("  %-11s %6zu segments, total length %.17g (every contributing tet, CGAL)\n",
+                  "exact", p["exact_segments"].get<size_t>(), p["exact_length"].get<double>());
     }
     if (result.reference) {
       const ReferenceCheck& ref = *result.reference;
       const auto& e = report["exact_reference"];
       std::printf(
           "exact reference on %llu pixels (every %d-th, all %zu contributing tets): %llu "
-          "crossings of total length %.9g (%.2f s)\n",
+          "segments of total length %.9g (%.2f s)\n",
           (unsigned long long)ref.pixels, options.referenceStride,
           e["contributing_tets"].get<size_t>(), (unsigned long long)ref.exactSegments,
           ref.exactLength, e["seconds"].get<double>());
@@ -147,7 +147,7 @@ int compareCommand(const std::vector<std::string>& words) {
                     (unsigned long long)ref.extraTouches[b]);
     }
     std::printf(
-        "crossing sets over %llu pixels: %llu common crossings (max length difference "
+        "segment sets over %llu pixels: %llu common segments (max length difference "
         "%.3g), %llu disagreements in %llu pixels (compared in %.3f s)\n",
         (unsigned long long)cmp.pixels, (unsigned long long)cmp.commonSegments,
         cmp.maxCommonLengthDifference, (unsigned long long)cmp.disagreements,

@@ -25,7 +25,7 @@ std::vector<cli::OptionSpec> renderOptionSpecs() {
       {"alpha", "", "write RGBA = (C, A) premultiplied instead of C over background", ""});
   specs.push_back(
       {"stats", "FILE.json", "write timings and counts as JSON (docs/conventions.md §8)", ""});
-  specs.push_back({"pixel", "X,Y", "trace one pixel, print every crossing, write no image", ""});
+  specs.push_back({"pixel", "X,Y", "trace one pixel, print every segment, write no image", ""});
   specs.push_back({"quiet", "", "print nothing but errors", ""});
   specs.push_back({"help", "", "show this help", ""});
   return specs;
@@ -43,7 +43,7 @@ int printPixel(const Scene& scene, const SegmentSource& source, const Integrator
   const PixelTrace trace = tracePixel(source, integrator, scene.render, x, y);
   std::printf("pixel %d,%d ray origin %.17g,%.17g,%.17g dir %.17g,%.17g,%.17g\n", x, y,
               ray.origin.x, ray.origin.y, ray.origin.z, ray.dir.x, ray.dir.y, ray.dir.z);
-  std::printf("%zu crossings (backend %s)\n", trace.segments.size(), source.name());
+  std::printf("%zu segments (backend %s)\n", trace.segments.size(), source.name());
   std::printf("%10s %22s %22s %14s %14s %12s %12s\n", "tet", "t_enter", "t_exit", "s_enter",
               "s_exit", "opacity", "luminance");
   for (size_t i = 0; i < trace.segments.size(); ++i) {

@@ -12,6 +12,6 @@ add_executable(ray_tet_bench ray_tet_bench.cpp)
 target_link_libraries(ray_tet_bench PRIVATE tet_render benchmark::benchmark)
 add_executable(load_bench load_bench.cpp)
 target_link_libraries(load_bench PRIVATE tet_io)
-# The recorded-crossings fixture of walk_bench's integrator benchmarks (TET_SEGMENTS).
+# The recorded-segments fixture of walk_bench's integrator benchmarks (TET_SEGMENTS).
 add_executable(record_segments record_segments.cpp)
 target_link_libraries(record_segments PRIVATE tet_api)

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 // The exact integrator as it was before issue 18 (series about u = 0 with a data-dependent
-// exit, a binary search per crossing), kept as the
+// exit, a binary search per segment), kept as the
 // baseline the benchmarks time the new one against (the old one in the same run).
 // Header-only, namespace tet::legacy; it uses today's erfcx and dawson.
 #pragma once
@@ -21,15 +21,15 @@ class ExactIntegrator {
  public:
   /// Throws std::invalid_argument unless unitDistance is positive and finite.
   ExactIntegrator(const TransferFunction& tf, double unitDistance);
-  /// Colour and transmittance of one crossing; zero length or a non-finite scalar gives
+  /// Colour and transmittance of one segment; zero length or a non-finite scalar gives
   /// {0, 1}. Neither throws nor allocates.
   SegmentRadiance integrate(const Segment& seg) const;
-  /// ∫ σ dt over the crossing, exactly (trapezoids on the knot pieces): the optical depth,
+  /// ∫ σ dt over the segment, exactly (trapezoids on the knot pieces): the optical depth,
   /// without the rounding of −log(T).
   double opticalDepth(const Segment& seg) const;
 
  private:
-  // Calls f(interval, sa, sb, pieceLength) for each knot piece of the crossing, in order.
+  // Calls f(interval, sa, sb, pieceLength) for each knot piece of the segment, in order.
   template <class F>
   void forEachPiece(const Segment& seg, F&& f) const;
 

@@ -38,9 +38,9 @@ THREADS = 2
 SIZE = 512
 WAVE_VIEW = ["--eye", "39,30,35", "--target", "0,0,0", "--up", "0,0,1", "--fov", "30",
              "--unit-distance", "1"]
-COLUMNS = ["mesh", "tets", "binary", "backend", "integrator", "load_s", "prepare_s", "trace_s", "crossings_per_ray",
+COLUMNS = ["mesh", "tets", "binary", "backend", "integrator", "load_s", "prepare_s", "trace_s", "segments_per_ray",
            "walk_steps_per_ray", "ns_per_step_per_core", "rays_per_s", "peak_rss_mb",
-           "bytes_per_tet", "ns_per_crossing_per_core", "walk_fallbacks", "walk_entries",
+           "bytes_per_tet", "ns_per_segment_per_core", "walk_fallbacks", "walk_entries",
            "walk_abandoned", "vtk_first_s", "vtk_later_s", "vtk_later_over_trace",
            "new_over_baseline"]
 
@@ -245,9 +245,9 @@ def rows_from(results, args):
         for key in ("load_s", "prepare_s", "trace_s", "peak_rss_mb"):
             row[key] = median([r[key] for r in runs])
         row["rays_per_s"] = median([r["rays_per_s"] for r in runs])
-        row["crossings_per_ray"] = s["segments"] / s["rays"] if s["rays"] else None
+        row["segments_per_ray"] = s["segments"] / s["rays"] if s["rays"] else None
         if s["segments"]:
-            row["ns_per_crossing_per_core"] = row["trace_s"] * s["threads"] * 1e9 / s["segments"]
+            row["ns_per_segment_per_core"] = row["trace_s"] * s["threads"] * 1e9 / s["segments"]
         for key in ("walk_fallbacks", "walk_entries", "walk_abandoned"):
             if key in s:
                 row[key] = s[key]
@@ -362,7 +362,7 @@ def check_csv(path, meshes, with_vtk):
                 r.get("binary") == "new" and r.get("integrator") == "exact"}
         proj = mine.get("projection")
         if not proj or not all(float(proj[c] or 0) > 0 for c in
-                               ("tets", "load_s", "trace_s", "crossings_per_ray", "rays_per_s",
+                               ("tets", "load_s", "trace_s", "segments_per_ray", "rays_per_s",
                                 "peak_rss_mb", "bytes_per_tet")):
             sys.exit("check: %s has no complete projection row in %s" % (name, path))
         if with_vtk and name.startswith("wave_"):
@@ -390,7 +390,7 @@ def main():
     p.add_argument("--no-vtk", action="store_true", help="skip VTK's ray cast mapper")
     p.add_argument("--check", action="store_true",
                    help="read the CSV back and fail unless every mesh has a projection row "
-                        "with times and crossings and (without --no-vtk) VTK's render times")
+                        "with times and segments and (without --no-vtk) VTK's render times")
     args = p.parse_args()
     if args.quick:
         args.runs = 1

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
-// Records every crossing one frame integrates into a crossings file (bench/segments_file.h)
+// Records every segment one frame integrates into a segments file (bench/segments_file.h)
 // for the integrator benchmarks of bench/walk_bench.cpp. The frame is the perf suite's wave
 // view (bench/perf_suite.py: WAVE_VIEW, 512², the walk, unit distance 1, the default early
 // termination). Rays go in 8-pixel runs along the rows of 32×32 tiles, so that 8 rays in a
@@ -61,7 +61,7 @@ int main(int argc, char** argv) {
       }
     }
     tet::bench::writeSegmentsFile(argv[3], file);
-    std::printf("%zu rays, %zu crossings -> %s\n", file.perRay.size(), file.segments.size(),
+    std::printf("%zu rays, %zu segments -> %s\n", file.perRay.size(), file.segments.size(),
                 argv[3]);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "record_segments: %s\n", e.what());

@@ -1,11 +1,11 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
-// The recorded-crossings fixture of the integrator benchmarks (bench/record_segments.cpp
-// writes it, bench/walk_bench.cpp reads it): every crossing one frame integrated, ray by
+// The recorded-segments fixture of the integrator benchmarks (bench/record_segments.cpp
+// writes it, bench/walk_bench.cpp reads it): every segment one frame integrated, ray by
 // ray in front-to-back order, with the frame's transfer function and unit distance, so
 // that the benchmarks time the integrators on real segments. Little-endian binary:
 //   "TETXING1", uint64 colourKnots, {double s, r, g, b}…, uint64 opacityKnots,
-//   {double s, α}…, double unitDistance, uint64 rays, uint64 crossings,
-//   uint32 segmentsPerRay[rays], {double sEnter, sExit, length}[crossings].
+//   {double s, α}…, double unitDistance, uint64 rays, uint64 segments,
+//   uint32 segmentsPerRay[rays], {double sEnter, sExit, length}[segments].
 #pragma once
 
 #include <cstdint>
@@ -27,8 +27,8 @@ struct SegmentsFile {
   std::vector<ColorKnot> colour;
   std::vector<OpacityKnot> opacity;
   double unitDistance = 1.0;
-  std::vector<uint32_t> perRay;             ///< crossings of each ray
-  std::vector<RecordedSegment> segments;  ///< all rays' crossings, ray after ray
+  std::vector<uint32_t> perRay;           ///< segments of each ray
+  std::vector<RecordedSegment> segments;  ///< all rays' segments, ray after ray
 };
 
 inline constexpr char kSegmentsMagic[8] = {'T', 'E', 'T', 'X', 'I', 'N', 'G', '1'};
@@ -40,7 +40,7 @@ inline void writeSegmentsFile(const std::string& path, const SegmentsFile& f) {
     if (n && std::fwrite(p, 1, n, out) != n) throw std::runtime_error(path + ": write failed");
   };
   const uint64_t nc = f.colour.size(), no = f.opacity.size();
-  const uint64_t rays = f.perRay.size(), crossings = f.segments.size();
+  const uint64_t rays = f.perRay.size(), segments = f.segments.size();
   put(kSegmentsMagic, 8);
   put(&nc, 8);
   for (const ColorKnot& k : f.colour) {
@@ -54,9 +54,9 @@ inline void writeSegmentsFile(const std::string& path, const SegmentsFile& f) {
   }
   put(&f.unitDistance, 8);
   put(&rays, 8);
-  put(&crossings, 8);
+  put(&segments, 8);
   put(f.perRay.data(), rays * sizeof(uint32_t));
-  put(f.segments.data(), crossings * sizeof(RecordedSegment));
+  put(f.segments.data(), segments * sizeof(RecordedSegment));
   if (std::fclose(out) != 0) throw std::runtime_error(path + ": write failed");
 }
 
@@ -73,7 +73,7 @@ inline SegmentsFile readSegmentsFile(const std::string& path) {
   get(magic, 8);
   if (std::memcmp(magic, kSegmentsMagic, 8) != 0) {
     std::fclose(in);
-    throw std::runtime_error(path + ": not a crossings file");
+    throw std::runtime_error(path + ": not a segments file");
   }
   SegmentsFile f;
   uint64_t n = 0;
@@ -90,17 +90,17 @@ inline SegmentsFile readSegmentsFile(const std::string& path) {
     f.opacity.push_back({v[0], v[1]});
   }
   get(&f.unitDistance, 8);
-  uint64_t rays = 0, crossings = 0;
+  uint64_t rays = 0, segments = 0;
   get(&rays, 8);
-  get(&crossings, 8);
+  get(&segments, 8);
   f.perRay.resize(rays);
-  f.segments.resize(crossings);
+  f.segments.resize(segments);
   get(f.perRay.data(), rays * sizeof(uint32_t));
-  get(f.segments.data(), crossings * sizeof(RecordedSegment));
+  get(f.segments.data(), segments * sizeof(RecordedSegment));
   std::fclose(in);
   uint64_t sum = 0;
   for (const uint32_t c : f.perRay) sum += c;
-  if (sum != crossings) throw std::runtime_error(path + ": counts do not add up");
+  if (sum != segments) throw std::runtime_error(path + ": counts do not add up");
   return f;
 }
 

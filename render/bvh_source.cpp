@@ -40,7 +40,7 @@ bool onEmbreeMemory(void* user, ssize_t bytes, bool /*post*/) {
   return true;  // never refuse an allocation
 }
 
-// FTZ/DAZ as Embree asks, only around its traversal: the double-precision crossing
+// FTZ/DAZ as Embree asks, only around its traversal: the double-precision segment
 // arithmetic outside must stay identical to the projection backend's.
 class FlushDenormals {
  public:
@@ -333,7 +333,7 @@ struct EntryContext {
   double tPadding;  // how far Embree's t may lag behind the double one
 };
 
-// Calls the caller's test; when it reports a crossing, commits a hit just beyond its entry
+// Calls the caller's test; when it reports a segment, commits a hit just beyond its entry
 // so that traversal skips the boxes behind it (the decision itself stays in double).
 void testEntryCandidate(const RTCIntersectFunctionNArguments* args) {
   if (!args->valid[0]) return;

@@ -9,7 +9,7 @@
 
 namespace tet {
 
-/// The per-ray state an integrator carries from one crossing to the next (its `Cursor`
+/// The per-ray state an integrator carries from one segment to the next (its `Cursor`
 /// type, e.g. ExactCursor: the transfer-function interval at the last exit), or an empty
 /// struct for an integrator without one.
 template <class Integ>
@@ -24,20 +24,20 @@ struct IntegratorCursor<Integ> {
 
 /// Front-to-back compositing of one ray (seed paper eq. 4–5 with the colour premultiplied):
 /// C += T·c_seg, T *= T_seg, until T falls below the termination threshold. The consumer
-/// end of the streaming seam: a source hands crossings in front-to-back order to add() and
-/// stops as soon as it returns false, so no crossing past that point is ever computed.
+/// end of the streaming seam: a source hands segments in front-to-back order to add() and
+/// stops as soon as it returns false, so no segment past that point is ever computed.
 /// `Integ` is one alternative of the Integrator variant; add() is inlined into the source's
-/// loop (no virtual call per crossing). It carries the integrator's per-ray cursor, so that
-/// each crossing starts where the last one left the transfer function.
+/// loop (no virtual call per segment). It carries the integrator's per-ray cursor, so that
+/// each segment starts where the last one left the transfer function.
 template <class Integ>
 class Compositor {
  public:
   Compositor(const Integ& integ, double termination)
       : m_integ(&integ), m_termination(termination) {}
 
-  /// True while the ray still needs crossings (T >= termination).
+  /// True while the ray still needs segments (T >= termination).
   bool wantsMore() const { return !(m_transmittance < m_termination); }
-  /// Integrates and composites one crossing; returns wantsMore() afterwards.
+  /// Integrates and composites one segment; returns wantsMore() afterwards.
   bool add(const Segment& seg) {
     SegmentRadiance r;
     if constexpr (requires { typename Integ::Cursor; })
@@ -51,9 +51,9 @@ class Compositor {
   }
   /// C, premultiplied.
   const glm::dvec3& color() const { return m_color; }
-  /// T after the crossings added so far.
+  /// T after the segments added so far.
   double transmittance() const { return m_transmittance; }
-  /// How many crossings were integrated.
+  /// How many segments were integrated.
   uint64_t integrated() const { return m_integrated; }
 
   /// Writes RGBA = (C, 1 − T) as the renderer stores it.

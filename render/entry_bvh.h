@@ -28,7 +28,7 @@ namespace tet {
 class EntryBvh {
  public:
   /// The caller's test of candidate `tet`: returns the ray parameter beyond which no
-  /// better candidate can lie (the entry of the best crossing so far), +∞ to go on.
+  /// better candidate can lie (the entry of the best segment so far), +∞ to go on.
   using Test = double (*)(void* user, uint32_t tet);
   /// Face `face` (the one opposite vertex `face`) of mesh tet `tet`, which lies behind it.
   struct Face {

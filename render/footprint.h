@@ -34,7 +34,7 @@ Footprint hullFootprint(const glm::dvec2* points, int n);
 
 /// True when `p` lies inside the footprint or within `tolerance` pixels of it. Callers
 /// use a small positive tolerance so that the list is conservative: the exact decision
-/// is the ray–tet intersection's, and a missed candidate would be a lost crossing.
+/// is the ray–tet intersection's, and a missed candidate would be a lost segment.
 bool footprintCovers(const Footprint& f, const glm::dvec2& p, double tolerance);
 
 }  // namespace tet

@@ -33,13 +33,13 @@ inline const char* integratorName(IntegratorKind kind) {
 struct IntegratorSettings {
   /// The default is the reference integrator (`exact`).
   IntegratorKind kind = IntegratorKind::kExact;
-  int samples = 8;            ///< `samples`: samples per tetrahedron crossing
+  int samples = 8;            ///< `samples`: samples per segment
   double unitDistance = 1.0;  ///< docs/conventions.md §5: σ = α / unitDistance, world length
   int tableSize = 128;        ///< `preintegrated`: scalar nodes per table axis
   bool operator==(const IntegratorSettings&) const = default;
 };
 
-/// The seed paper's integrator (§2.4.1): the crossing is cut into N equal pieces; each
+/// The seed paper's integrator (§2.4.1): the segment is cut into N equal pieces; each
 /// piece takes the colour and extinction of its entry point ("each segment is assumed to
 /// have a uniform color, which is the color of p_entry") and is integrated exactly as a
 /// homogeneous slab, 1 − exp(−σΔ). First-order accurate in 1/N.

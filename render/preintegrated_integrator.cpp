@@ -115,7 +115,7 @@ SegmentRadiance PreintegratedIntegrator::integrateGeneral(const Segment& seg) co
     return sEnter >= m_sMin && sEnter <= m_sMax && sExit >= m_sMin && sExit <= m_sMax;
   }();
   if (inside) return lookupScalars(sEnter, sExit, length);
-  // Cut the crossing where the scalar leaves the knot range; outside it the transfer
+  // Cut the segment where the scalar leaves the knot range; outside it the transfer
   // function is constant and the piece is a homogeneous slab, c·(1 − e^{−σL}).
   double cuts[4] = {0.0, 1.0, 1.0, 1.0};
   int count = 1;

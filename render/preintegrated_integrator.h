@@ -17,21 +17,21 @@
 
 namespace tet {
 
-/// Largest error of a PreintegratedIntegrator against ExactIntegrator, per crossing.
+/// Largest error of a PreintegratedIntegrator against ExactIntegrator, per segment.
 struct PreintegrationError {
   double color = 0.0;          ///< max |C − C_exact| over the channels
   double transmittance = 0.0;  ///< max |T − T_exact|
 };
 
 /// Pre-integrated classification (Röttger, Kraus & Ertl 2000; Engel, Kraus & Ertl 2001):
-/// the integral of a crossing is looked up in tables indexed by the scalar at entry and
+/// the integral of a segment is looked up in tables indexed by the scalar at entry and
 /// exit, built once per transfer function and unit distance with ExactIntegrator.
 ///
-/// Length. A crossing's optical depth is exactly proportional to its length L for fixed
+/// Length. A segment's optical depth is exactly proportional to its length L for fixed
 /// entry and exit scalars, so a 2D table holds the mean extinction τ̄(s_f, s_b) (double)
 /// and T = exp(−L·τ̄) (exact but for the bilinear interpolation in s_f, s_b; expDecay gives
 /// T and 1 − T without a libm call). The colour is stored as R = C/(1 − T), the
-/// opacity-weighted mean colour of the crossing, in a 3D table of floats over (s_f, s_b, v)
+/// opacity-weighted mean colour of the segment, in a 3D table of floats over (s_f, s_b, v)
 /// with v = 1 − 1/√(1 + L/u) ∈ [0, 1) (u the unit distance) at kLengthLevels evenly spaced
 /// v: R moves smoothly from the thin limit ∫cσ/∫σ (v = 0) to the thick limit (v → 1),
 /// which it approaches like 1/L or 1/√L — both smooth in v — and v covers every length
@@ -40,14 +40,14 @@ struct PreintegrationError {
 /// ~1e-7, far below the interpolation error).
 ///
 /// Scalars outside the transfer function's knots see a constant colour and extinction:
-/// those parts of a crossing are integrated in closed form, the table covers the knot
+/// those parts of a segment are integrated in closed form, the table covers the knot
 /// range with `tableSize` evenly spaced scalar nodes.
 ///
 /// Error bound. The stated bound is errorBound(maxLength): twice the largest error over
 /// the centres of every table cell (where multilinear interpolation errs most in a smooth
 /// cell) up to the length cell holding maxLength, measured against ExactIntegrator. It
-/// holds for crossings up to maxLength (a mesh's longest tet edge bounds its crossings);
-/// the tests check random crossings against it. The error is first order in the scalar
+/// holds for segments up to maxLength (a mesh's longest tet edge bounds its segments);
+/// the tests check random segments against it. The error is first order in the scalar
 /// spacing where a knot of the transfer function falls inside a cell, second order
 /// elsewhere.
 class PreintegratedIntegrator {
@@ -60,8 +60,8 @@ class PreintegratedIntegrator {
   /// Builds the tables (this is the integrator's "prepare" time). Throws
   /// std::invalid_argument unless 2 <= tableSize <= kMaxTableSize and unitDistance > 0.
   PreintegratedIntegrator(const TransferFunction& tf, double unitDistance, int tableSize);
-  /// Colour and transmittance of one crossing from the tables; zero length or a
-  /// non-finite scalar gives {0, 1}. Neither throws nor allocates. Inline: a crossing with
+  /// Colour and transmittance of one segment from the tables; zero length or a
+  /// non-finite scalar gives {0, 1}. Neither throws nor allocates. Inline: a segment with
   /// both scalars in the knot range (the common case) is one lookup, with no call.
   SegmentRadiance integrate(const Segment& seg) const {
     const double length = seg.length();
@@ -74,7 +74,7 @@ class PreintegratedIntegrator {
 
   /// Scalar nodes per table axis.
   int tableSize() const { return m_size; }
-  /// The bound described above for crossings up to maxLength (world units); costs about
+  /// The bound described above for segments up to maxLength (world units); costs about
   /// as much as building the tables.
   PreintegrationError errorBound(double maxLength) const;
 
@@ -83,7 +83,7 @@ class PreintegratedIntegrator {
   SegmentRadiance lookup(double fi, double fj, double length) const;
   // Scalars inside the knot range (clamped onto it against rounding).
   SegmentRadiance lookupScalars(double sFront, double sBack, double length) const;
-  // Every crossing: rejects bad ones, cuts off the parts outside the knot range.
+  // Every segment: rejects bad ones, cuts off the parts outside the knot range.
   SegmentRadiance integrateGeneral(const Segment& seg) const;
   double scalarAt(int node) const { return m_sMin + node * m_step; }
 

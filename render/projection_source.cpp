@@ -31,7 +31,7 @@ ProjectionSource::ProjectionSource(const TetMesh& mesh, const Camera& camera,
     : m_mesh(mesh), m_camera(camera) {
   const auto start = std::chrono::steady_clock::now();
   // Points closer to the eye plane than this are clipped away; a ray can lose at most a
-  // crossing of about this length (relative 1e-9 of the mesh), nothing visible.
+  // segment of about this length (relative 1e-9 of the mesh), nothing visible.
   m_nearDepth = camera.orthographic() ? 0.0 : 1e-9 * std::max(mesh.bounds().diagonal(), 1e-300);
 
   // Paper §2.2: the screen-space coordinate of every vertex.

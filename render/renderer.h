@@ -29,8 +29,8 @@ struct RenderSettings {
 /// What a trace did.
 struct TraceStats {
   uint64_t rays = 0;
-  uint64_t segments = 0;    ///< crossings found by the backend
-  uint64_t integrated = 0;  ///< crossings integrated before early termination stopped a ray
+  uint64_t segments = 0;    ///< segments found by the backend
+  uint64_t integrated = 0;  ///< segments integrated before early termination stopped a ray
   uint64_t steps = 0;       ///< tets a walk stepped through, visible or not (0 for lists)
   uint64_t entries = 0;     ///< walk: entry-structure queries
   uint64_t fallbacks = 0;   ///< walk: tets stepped by the double path
@@ -61,7 +61,7 @@ size_t tileCount(const TileRect& rect);
 /// concurrency): the size of a caller's per-worker scratch.
 size_t tileWorkers();
 
-/// The renderer's one parallel loop, for render() and for the crossing checks
+/// The renderer's one parallel loop, for render() and for the segment checks
 /// (render/segment_checks.h): the kTileSize × kTileSize tiles of `rect` (clipped at its
 /// edges) handed out by one oneTBB parallel_for, in any order, on any thread; `body` is
 /// called once per tile. `progress` and `cancel` as in RenderSettings. Returns false when
@@ -70,7 +70,7 @@ bool forEachTile(const TileRect& rect, const std::function<void(const TileJob&)>
                  const std::function<void(size_t, size_t)>& progress = nullptr,
                  const std::atomic<bool>* cancel = nullptr);
 
-/// Traces every pixel: streams its crossings from `source` front to back (a list source
+/// Traces every pixel: streams its segments from `source` front to back (a list source
 /// sorts them first, seed paper §2.5), integrates each and composites (§2.6) until
 /// T < termination.
 /// Image tiles of 16×16 pixels are handed out by forEachTile(); each pixel is computed by
@@ -79,7 +79,7 @@ Image render(const Camera& camera, const SegmentSource& source, const Integrator
              const RenderSettings& settings, TraceStats* stats = nullptr);
 
 /// One pixel traced in full, for debugging (--pixel, the viewer's pixel inspector) and for
-/// cross-checking backends: every crossing, and what compositing made of each.
+/// cross-checking backends: every segment, and what compositing made of each.
 struct PixelTrace {
   std::vector<Segment> segments;          ///< sorted front to back, all of them
   std::vector<SegmentRadiance> radiance;  ///< per segment, as integrated

@@ -5,9 +5,9 @@
 
 namespace tet {
 
-/// One crossing of a ray through one tetrahedron: the record every backend produces and
-/// every integrator consumes. Inside a tet the scalar is linear along the ray, so the
-/// scalar at entry and exit determines it on the whole crossing.
+/// A segment: the piece of a ray inside one tetrahedron, the record every backend
+/// produces and every integrator consumes. Inside a tet the scalar is linear along the
+/// ray, so the scalar at entry and exit determines it on the whole segment.
 struct Segment {
   uint32_t tet = 0;     ///< index into TetMesh::tets()
   double tEnter = 0.0;  ///< ray parameter (world length) where the ray enters
@@ -18,7 +18,7 @@ struct Segment {
 };
 
 /// Front-to-back order: by entry distance, ties by tet index, so that the order (and so
-/// the image) does not depend on the order a backend found the crossings in.
+/// the image) does not depend on the order a backend found the segments in.
 inline bool segmentBefore(const Segment& a, const Segment& b) {
   return a.tEnter < b.tEnter || (a.tEnter == b.tEnter && a.tet < b.tet);
 }

@@ -49,7 +49,7 @@ void keepFirst(std::vector<SegmentDisagreement>& list, size_t n) {
 
 double roundingBound(const TetMesh& mesh, const Ray& ray, uint32_t tet, double chord) {
   const double base = 16.0 * 0x1p-53 * (0.5 * mesh.bounds().diagonal() + chord);
-  // A side decided wrongly within δ of an edge gives a crossing up to δ/|n̂·d| long, n̂ the
+  // A side decided wrongly within δ of an edge gives a segment up to δ/|n̂·d| long, n̂ the
   // unit normal of the face the ray grazes.
   const auto p = mesh.tetPoints(tet);
   double graze = 1.0;
@@ -136,7 +136,7 @@ std::string SegmentComparison::summary() const {
   std::string text;
   char buf[256];
   for (size_t b = 0; b < backends.size(); ++b) {
-    std::snprintf(buf, sizeof buf, "%s%s missed %llu crossings of total length %.6g", b ? "; " : "",
+    std::snprintf(buf, sizeof buf, "%s%s missed %llu segments of total length %.6g", b ? "; " : "",
                   backends[b].c_str(), (unsigned long long)missedCount[b], missedLength[b]);
     text += buf;
     if (spuriousCount[b]) {

@@ -12,7 +12,7 @@
 #include "render/ray.h"
 #include "render/segment_source.h"
 
-// The crossing checks: backends' crossing sets compared with each other and with the
+// The segment checks: backends' segment sets compared with each other and with the
 // exhaustive exact reference, every disagreement settled by the exact ray-tet test of the
 // mesh layer (mesh/exact_intersection.h, CGAL behind it). `tetrender compare`, the viewer's
 // pixel inspector and the tests run them.
@@ -25,18 +25,18 @@ struct SegmentDisagreement {
   int x = 0, y = 0;
   uint32_t tet = 0;
   uint32_t foundBy = 0;         ///< bit k set: backend k found it
-  std::vector<double> lengths;  ///< per backend: the crossing length it reported (0 if absent)
+  std::vector<double> lengths;  ///< per backend: the segment length it reported (0 if absent)
   ExactTetIntersection exact;   ///< the referee's verdict for this ray and tet
   /// Class "rounding": a zero-length touch (the ray within a face or along an edge, the
   /// grazing limit), or every length involved (exact and reported) within roundingBound():
   /// a decision at an edge or vertex within rounding. Else "real".
   bool rounding = false;
-  /// The exact crossing length in world units: |dir|·(tExit − tEnter) for a crossing,
+  /// The exact segment length in world units: |dir|·(tExit − tEnter) for a segment,
   /// 0 for a touch or a miss.
   double exactLength() const { return exact.crosses() ? exact.tLength : 0.0; }
 };
 
-/// What comparing the crossing sets of several backends found, pixel by pixel.
+/// What comparing the segment sets of several backends found, pixel by pixel.
 struct SegmentComparison {
   std::vector<std::string> backends;
   uint64_t pixels = 0;
@@ -45,15 +45,15 @@ struct SegmentComparison {
   uint64_t zeroLengthTouches = 0;      ///< ... of which the exact test says: touch, no volume
   uint64_t roundingDisagreements = 0;  ///< ... of class "rounding" (see SegmentDisagreement)
   uint64_t realDisagreements = 0;      ///< ... of class "real": the goal is none
-  /// Per backend: real crossings (exact: positive length) it did not report, and their
+  /// Per backend: real segments (exact: positive length) it did not report, and their
   /// total exact length.
   std::vector<uint64_t> missedCount;
   std::vector<double> missedLength;
   std::vector<double> missedMaxLength;
-  /// Per backend: crossings it reported where the exact test says the ray misses the tet.
+  /// Per backend: segments it reported where the exact test says the ray misses the tet.
   std::vector<uint64_t> spuriousCount;
   std::vector<double> spuriousLength;
-  /// Over the crossings every backend reported: the largest |length difference| relative to
+  /// Over the segments every backend reported: the largest |length difference| relative to
   /// max(1, length).
   double maxCommonLengthDifference = 0.0;
   uint64_t commonSegments = 0;
@@ -62,19 +62,19 @@ struct SegmentComparison {
 
   /// True when no disagreement is of class "real".
   bool agrees() const;
-  /// "projection missed N crossings of total length L; bvh missed M of length K; zero-length
+  /// "projection missed N segments of total length L; bvh missed M of length K; zero-length
   /// touches: Z".
   std::string summary() const;
 };
 
-/// The walk's accuracy contract's rounding bound for a crossing of `tet` on `ray` (README
+/// The walk's accuracy contract's rounding bound for a segment of `tet` on `ray` (README
 /// "The walk's accuracy contract"): 16·ε·(R + L)/max(g, 10⁻³), ε = 2⁻⁵³, R the radius of
 /// the mesh's box, L the ray's length through the mesh (`chord`), g the smallest |n̂·d| over
-/// the tet's faces (a side decided wrongly within δ of an edge gives a crossing up to δ/g
+/// the tet's faces (a side decided wrongly within δ of an edge gives a segment up to δ/g
 /// long). A disagreement no longer than this is of class "rounding".
 double roundingBound(const TetMesh& mesh, const Ray& ray, uint32_t tet, double chord);
 
-/// Compares the per-pixel crossing sets of `sources` (all built for `camera`) over the whole
+/// Compares the per-pixel segment sets of `sources` (all built for `camera`) over the whole
 /// image, tile by tile on the renderer's tile loop (forEachTile(); memory is bounded by the
 /// tiles in flight), and settles every disagreement with intersectTetExact(). Lists at most
 /// `maxListed`.
@@ -93,16 +93,16 @@ std::vector<std::pair<uint32_t, ExactTetIntersection>> exactSegments(
     const TetMesh& mesh, const std::vector<uint32_t>& tets, const Ray& ray);
 
 /// Every backend checked against the exhaustive exact reference (exactSegments() over all
-/// contributing tets) on a sample of pixels: catches a crossing that every backend misses,
+/// contributing tets) on a sample of pixels: catches a segment that every backend misses,
 /// which comparing backends with each other cannot.
 struct ReferenceCheck {
   uint64_t pixels = 0;          ///< pixels sampled
-  uint64_t exactSegments = 0;  ///< crossings of positive length the reference found
+  uint64_t exactSegments = 0;  ///< segments of positive length the reference found
   double exactLength = 0.0;
-  std::vector<uint64_t> missedCount;  ///< per backend: reference crossings it did not report
+  std::vector<uint64_t> missedCount;  ///< per backend: reference segments it did not report
   std::vector<double> missedLength;
   std::vector<uint64_t> missedRounding;  ///< ... of them within roundingBound()
-  std::vector<uint64_t> extraCount;      ///< per backend: reported, but not a reference crossing
+  std::vector<uint64_t> extraCount;      ///< per backend: reported, but not a reference segment
   std::vector<uint64_t> extraTouches;    ///< ... of which the exact test says: a touch
   std::vector<uint64_t> extraRounding;   ///< ... the others within roundingBound()
   int stride = 0;                        ///< the sampling stride it was run with

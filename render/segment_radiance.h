@@ -5,7 +5,7 @@
 
 namespace tet {
 
-/// What one crossing contributes: premultiplied colour and transmittance (docs/conventions.md §5).
+/// What one segment contributes: premultiplied colour and transmittance (docs/conventions.md §5).
 /// The compositor applies it front to back: C += T·color; T *= transmittance (seed paper eq. 4–5
 /// with R_color premultiplied and R_opacity = 1 − transmittance).
 struct SegmentRadiance {

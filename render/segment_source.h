@@ -30,8 +30,8 @@ struct TileRect {
 
 /// What tracing tiles did; each tracing thread adds to its own.
 struct TraceCounts {
-  uint64_t segments = 0;    ///< crossings the source produced (a walk stops at termination)
-  uint64_t integrated = 0;  ///< crossings integrated and composited
+  uint64_t segments = 0;    ///< segments the source produced (a walk stops at termination)
+  uint64_t integrated = 0;  ///< segments integrated and composited
   uint64_t steps = 0;       ///< tets a walk stepped through (visible or not); 0 for lists
   uint64_t entries = 0;     ///< walk: queries of the entry structure (into the visible region)
   uint64_t fallbacks = 0;   ///< walk: tets stepped by the double path (edges, vertices)
@@ -51,19 +51,19 @@ struct TraceScratch {
 /// threads at once. Polymorphism at tile granularity: one virtual call per tile, templates
 /// inside.
 ///
-/// The seam is a stream: traceTile() hands each ray's crossings front to back to a
+/// The seam is a stream: traceTile() hands each ray's segments front to back to a
 /// Compositor (render/compositor.h), which says when the ray is opaque enough. A list
 /// source (projection, bvh) gathers, sorts, then streams; an ordered source (the walk)
-/// produces crossings in order and never computes one past early termination.
+/// produces segments in order and never computes one past early termination.
 class SegmentSource {
  public:
   virtual ~SegmentSource() = default;
   virtual const char* name() const = 0;
-  /// Fills out[(y − y0)·width + (x − x0)] with the crossings of pixel (x, y)'s ray, in no
-  /// particular order; every crossing, whatever the termination. `out` holds
+  /// Fills out[(y − y0)·width + (x − x0)] with the segments of pixel (x, y)'s ray, in no
+  /// particular order; every segment, whatever the termination. `out` holds
   /// tile.pixelCount() vectors; each is cleared first.
   virtual void tileSegments(const TileRect& tile, std::vector<std::vector<Segment>>& out) const = 0;
-  /// Renders the tile's pixels into `image`: each ray's crossings front to back through
+  /// Renders the tile's pixels into `image`: each ray's segments front to back through
   /// `integrator`, stopping once T < termination. The default gathers with tileSegments(),
   /// sorts by segmentBefore() and composites.
   virtual void traceTile(const TileRect& tile, const Integrator& integrator, double termination,
@@ -75,7 +75,7 @@ class SegmentSource {
 class RaySegmentSource : public SegmentSource {
  public:
   explicit RaySegmentSource(const Camera& camera) : m_camera(camera) {}
-  /// Appends every crossing of `ray` to `out` (unsorted). Never throws or allocates once
+  /// Appends every segment of `ray` to `out` (unsorted). Never throws or allocates once
   /// `out` has grown to its working size.
   virtual void raySegments(const Ray& ray, std::vector<Segment>& out) const = 0;
   void tileSegments(const TileRect& tile, std::vector<std::vector<Segment>>& out) const override;
@@ -120,7 +120,7 @@ std::unique_ptr<SegmentSource> makeSegmentSource(BackendKind kind, const TetMesh
                                                  const Camera& camera, const TransferFunction& tf,
                                                  const SourceOptions& options = {});
 
-/// The crossing record for tet `tet` on `ray`, if the ray crosses it with positive length.
+/// The segment record for tet `tet` on `ray`, if the ray crosses it with positive length.
 std::optional<Segment> crossTet(const TetMesh& mesh, uint32_t tet, const Ray& ray);
 
 }  // namespace tet

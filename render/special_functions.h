@@ -35,8 +35,8 @@ inline double expm1OverR(double r) {
 /// exp(−τ) and 1 − exp(−τ) for 0 <= τ (finite), both to a few ulp relative (4e-16
 /// measured), with no libm call: −τ = n·ln 2 + r with |r| <= ln 2 / 2 (Cody–Waite: ln 2 in
 /// two parts), p = expm1(r) = r·expm1OverR(r), then T = 2ⁿ + 2ⁿ·p and 1 − T = (1 − 2ⁿ) −
-/// 2ⁿ·p: for n = 0 the opacity is −p itself, so thin crossings keep their precision, for
-/// n < 0 nothing cancels. Depths up to ln 2 / 2 (n = 0: most crossings of a fine mesh) skip
+/// 2ⁿ·p: for n = 0 the opacity is −p itself, so thin segments keep their precision, for
+/// n < 0 nothing cancels. Depths up to ln 2 / 2 (n = 0: most segments of a fine mesh) skip
 /// the reduction. Depths above 708 are taken as 708 (T ≈ 3e-308 instead of a smaller
 /// number or 0).
 inline ExpDecay expDecay(double tau) {

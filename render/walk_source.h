@@ -13,11 +13,11 @@
 namespace tet {
 
 /// The fast path (`--backend walk`): each ray walks from tet to tet through shared faces,
-/// in front-to-back order, and hands every crossing straight to the compositor, so that
+/// in front-to-back order, and hands every segment straight to the compositor, so that
 /// nothing past early termination is ever computed (Garrity 1990; Marmitt & Slusallek 2006;
 /// Aman, Demirci & Güdükbay 2022).
 ///
-/// The crossings of the other backends within the walk's accuracy contract (README, "The
+/// The segments of the other backends within the walk's accuracy contract (README, "The
 /// walk's accuracy contract"): a step is decided in the ray's shear frame by exact 2D
 /// orientation signs on the one new vertex (walk_source.cpp says how), so t telescopes from
 /// one tet to the next; the entry and the last exit of each run through the mesh come from
@@ -26,7 +26,7 @@ namespace tet {
 /// the double path tests every tet around the vertices of the current one and goes on with
 /// those the ray crosses next, in (entry, tet) order; when none is there the ray has left
 /// the mesh (or a hole) and the entry BVH finds where it comes back in. The walk position
-/// only moves forward, and a tet taken recently is never taken again, so no crossing is
+/// only moves forward, and a tet taken recently is never taken again, so no segment is
 /// counted twice and no ray loops; a step bound per ray guards the rest. A camera inside
 /// the mesh starts in the tets that hold the eye, found once per view by walking a ray from
 /// outside to the eye (point location).
@@ -54,7 +54,7 @@ class WalkSource final : public RaySegmentSource {
   WalkSource& operator=(const WalkSource&) = delete;
 
   const char* name() const override { return "walk"; }
-  /// Every visible crossing of `ray`, front to back.
+  /// Every visible segment of `ray`, front to back.
   void raySegments(const Ray& ray, std::vector<Segment>& out) const override;
   void traceTile(const TileRect& tile, const Integrator& integrator, double termination,
                  Image& image, TraceScratch& scratch, TraceCounts& counts) const override;

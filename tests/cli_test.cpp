@@ -11,6 +11,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "address_limit.h"
 
@@ -172,8 +173,39 @@ TEST_F(CliTest, FailedRunLeavesAnExistingImageAlone) {
 TEST_F(CliTest, PixelTraceListsSegments) {
   const RunResult r = run("render --size 64x64 --pixel 32,32");
   ASSERT_EQ(r.exitCode, 0) << r.err;
-  EXPECT_NE(r.out.find("crossings"), std::string::npos);
+  EXPECT_NE(r.out.find(" segments (backend walk)"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(path("tetrender.png")));
+}
+
+// bench's CSV: the column segment_bound_levels, and under its old name
+// crossing_bound_levels the same values, for one release (issue 21).
+TEST_F(CliTest, BenchCsvWritesTheOldBoundColumnAsAnAlias) {
+  const RunResult r = run("bench --size 24x24 --runs 1 --samples-list 2 --table-sizes 16 --csv " +
+                          path("bench.csv"));
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  std::ifstream in(path("bench.csv"));
+  std::vector<std::vector<std::string>> rows;
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> cells;
+    std::stringstream cellsOf(line);
+    for (std::string cell; std::getline(cellsOf, cell, ',');) cells.push_back(cell);
+    if (!line.empty() && line.back() == ',') cells.push_back("");
+    rows.push_back(cells);
+  }
+  ASSERT_GE(rows.size(), 4u);  // the header, exact, samples 2, preintegrated 16
+  const auto column = [&](const std::string& name) {
+    return size_t(std::find(rows[0].begin(), rows[0].end(), name) - rows[0].begin());
+  };
+  const size_t now = column("segment_bound_levels"), old = column("crossing_bound_levels");
+  ASSERT_LT(now, rows[0].size());
+  ASSERT_LT(old, rows[0].size());
+  bool bounded = false;
+  for (size_t i = 1; i < rows.size(); ++i) {
+    ASSERT_EQ(rows[i].size(), rows[0].size()) << i;
+    EXPECT_EQ(rows[i][old], rows[i][now]) << rows[i][0];
+    bounded = bounded || (rows[i][0] == "preintegrated" && !rows[i][now].empty());
+  }
+  EXPECT_TRUE(bounded) << "preintegrated states its bound";
 }
 
 // 65536² pixels need about 200 GB: refused before any work, in one line naming the size.
@@ -215,7 +247,7 @@ TEST_F(CliTest, MeshTooLargeForMemoryIsRefusedUpFront) {
 
 // stderr is a file here, not a terminal: progress comes as plain lines, one per tenth at
 // most, never as carriage-return redraws. The render is made to last well over the second
-// after which progress shows (one thread, 64 samples per crossing).
+// after which progress shows (one thread, 64 samples per segment).
 TEST_F(CliTest, ProgressIntoAFileHasNoRedraws) {
   const RunResult r =
       run("render --size 512x512 --threads 1 --integrator samples --samples 64 --out p.png");

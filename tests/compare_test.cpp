@@ -39,7 +39,7 @@ Camera obliqueCamera(double fovDeg = 40.0) {
   return Camera(spec);
 }
 
-// A broken backend: forwards another's crossings, minus (or plus) something known.
+// A broken backend: forwards another's segments, minus (or plus) something known.
 class AlteredSource final : public SegmentSource {
  public:
   enum class Change { kDropLongest, kDropAll, kAddFalse };
@@ -67,7 +67,7 @@ class AlteredSource final : public SegmentSource {
   uint32_t m_falseTet;
 };
 
-// Per pixel, the longest crossing of `source`: what kDropLongest loses.
+// Per pixel, the longest segment of `source`: what kDropLongest loses.
 std::pair<uint64_t, double> longestPerPixel(const SegmentSource& source, const Camera& camera) {
   uint64_t count = 0;
   double length = 0.0;
@@ -155,7 +155,7 @@ TEST(CompareSegments, CrossingOfATetTheRayMissesIsFalse) {
   const AlteredSource liar(*bvh, AlteredSource::Change::kAddFalse, hidden);
   const auto c = compareSegments(mesh, camera, {bvh.get(), &liar}, 0);
   EXPECT_EQ(c.spuriousCount[1], c.pixels);
-  EXPECT_DOUBLE_EQ(c.spuriousLength[1], double(c.pixels));  // each false crossing has length 1
+  EXPECT_DOUBLE_EQ(c.spuriousLength[1], double(c.pixels));  // each false segment has length 1
   EXPECT_EQ(c.missedCount[0] + c.missedCount[1], 0u);
   EXPECT_TRUE(c.listed.empty());
   EXPECT_FALSE(c.agrees());
@@ -203,18 +203,48 @@ TEST(CompareCommand, DefaultSceneHasNoDisagreements) {
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   const auto report = nlohmann::json::parse(readFile(json));
   EXPECT_EQ(report["width"], 96);
-  EXPECT_EQ(report["crossing_sets"]["disagreements"], 0);
-  EXPECT_TRUE(report["crossing_sets"]["agree"].get<bool>());
+  EXPECT_EQ(report["segment_sets"]["disagreements"], 0);
+  EXPECT_TRUE(report["segment_sets"]["agree"].get<bool>());
   EXPECT_TRUE(report["exact_reference"]["agree"].get<bool>());
-  EXPECT_GT(report["exact_reference"]["exact_crossings"].get<int>(), 0);
+  EXPECT_GT(report["exact_reference"]["exact_segments"].get<int>(), 0);
   ASSERT_EQ(report["backends"].size(), 3u);
   EXPECT_EQ(report["backends"][1]["backend"], "bvh");
   EXPECT_EQ(report["backends"][2]["backend"], "walk");
   EXPECT_EQ(report["backends"][0]["segments"], report["backends"][1]["segments"]);
-  // The walk stops at early termination: it produces at most the others' crossings.
+  // The walk stops at early termination: it produces at most the others' segments.
   EXPECT_LE(report["backends"][2]["segments"], report["backends"][0]["segments"]);
   EXPECT_LE(report["image_difference"][0]["max_abs"].get<double>(), 1e-5);
   EXPECT_LE(report["image_difference"][1]["max_abs"].get<double>(), 1e-5);
+}
+
+// The keys that said "crossing" before issue 21 are still written, for one release, with
+// the same values as their new names (docs/conventions.md §8).
+TEST(CompareCommand, WritesTheOldCrossingKeysAsAliases) {
+  const std::string json = testing::TempDir() + "compare_alias_test.json";
+  const std::string pixelJson = testing::TempDir() + "compare_alias_pixel_test.json";
+  const std::string compare = std::string(TET_BINARY) + " compare --size 48x40 --quiet ";
+  const std::string image = compare + "--reference-stride 12 --json " + json + " > /dev/null";
+  const std::string onePixel = compare + "--pixel 24,20 --json " + pixelJson + " > /dev/null";
+  ASSERT_EQ(std::system(image.c_str()), 0);
+  ASSERT_EQ(std::system(onePixel.c_str()), 0);
+  const auto report = nlohmann::json::parse(readFile(json));
+  ASSERT_TRUE(report.contains("segment_sets"));
+  EXPECT_EQ(report["crossing_sets"], report["segment_sets"]);
+  EXPECT_GT(report["segment_sets"]["common_segments"].get<uint64_t>(), 0u);
+  EXPECT_EQ(report["segment_sets"]["common_crossings"], report["segment_sets"]["common_segments"]);
+  EXPECT_EQ(report["exact_reference"]["exact_crossings"],
+            report["exact_reference"]["exact_segments"]);
+  for (const auto& b : report["backends"]) {
+    // segments per ray is segments / rays, the old key the same number.
+    EXPECT_DOUBLE_EQ(b["segments_per_ray"].get<double>(),
+                     b["segments"].get<double>() / b["rays"].get<double>());
+    EXPECT_EQ(b["crossings_per_ray"], b["segments_per_ray"]) << b["backend"];
+  }
+  const auto pixel = nlohmann::json::parse(readFile(pixelJson))["pixel"];
+  EXPECT_GT(pixel["exact_segments"].get<uint64_t>(), 0u);
+  EXPECT_EQ(pixel["exact_crossings"], pixel["exact_segments"]);
+  for (const auto& [name, b] : pixel["backends"].items())
+    EXPECT_EQ(b["crossings"], b["segments"]) << name;
 }
 
 TEST(CompareCommand, RejectsABackendOptionAndABadPixel) {

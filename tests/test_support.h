@@ -127,7 +127,7 @@ inline double contractBound(const TetMesh& mesh, const Ray& ray, uint32_t tet, d
   return 16.0 * 0x1p-53 * (0.5 * mesh.bounds().diagonal() + chord) / std::max(graze, 1e-3);
 }
 
-/// One ray's crossings from the walk (`got`, in the order produced) against a reference
+/// One ray's segments from the walk (`got`, in the order produced) against a reference
 /// backend's (`ref`, any order), by the contract: C2 — front to back, never overlapping, no
 /// tet twice; C3 — a tet both report starts and ends within contractBound() of the
 /// reference's; a tet only one reports is shorter than that (a rounding decision at an
@@ -140,11 +140,11 @@ inline ::testing::AssertionResult withinContract(const std::vector<Segment>& got
   const auto tol = [&](uint32_t tet) { return contractBound(mesh, ray, tet, chord); };
   for (size_t i = 0; i < got.size(); ++i) {
     if (!(got[i].tExit >= got[i].tEnter))
-      return ::testing::AssertionFailure() << "crossing " << i << " of tet " << got[i].tet
+      return ::testing::AssertionFailure() << "segment " << i << " of tet " << got[i].tet
                                            << " ends before it starts";
     if (i > 0 && got[i].tEnter < got[i - 1].tExit)
       return ::testing::AssertionFailure()
-             << "crossing " << i << " of tet " << got[i].tet << " starts at " << got[i].tEnter
+             << "segment " << i << " of tet " << got[i].tet << " starts at " << got[i].tEnter
              << " before the previous one ends at " << got[i - 1].tExit;
   }
   std::map<uint32_t, const Segment*> mine;

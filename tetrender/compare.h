@@ -22,7 +22,7 @@ namespace tet {
 /// How compareBackends() runs.
 struct CompareOptions {
   size_t maxListed = 20;  ///< disagreements listed in the report
-  /// Set: compare this one pixel (every backend's crossings, the exhaustive exact reference
+  /// Set: compare this one pixel (every backend's segments, the exhaustive exact reference
   /// over all contributing tets) and render no images.
   std::optional<std::pair<int, int>> pixel;
   /// Every backend against the exhaustive exact reference on every stride-th pixel in x
@@ -40,14 +40,14 @@ struct BackendRun {
   Image image;  ///< empty when comparing one pixel
 };
 
-/// CompareOptions::pixel compared: the pixel's ray, every backend's crossings of it, and the
+/// CompareOptions::pixel compared: the pixel's ray, every backend's segments of it, and the
 /// exhaustive exact reference over all contributing tets.
 struct PixelComparison {
   int x = 0, y = 0;
   Ray ray;
   std::vector<size_t> segments;  ///< per run: the segments it reported
-  std::vector<double> length;     ///< per run: their total length
-  size_t exactSegments = 0;      ///< crossings of positive length the reference found
+  std::vector<double> length;    ///< per run: their total length
+  size_t exactSegments = 0;      ///< segments of positive length the reference found
   double exactLength = 0.0;
 };
 
@@ -59,7 +59,7 @@ struct CompareResult {
   /// Per run after the first: its image against the first run's (empty for one pixel).
   std::vector<ImageError> imageDifference;
   SegmentComparison segments;
-  double compareSeconds = 0.0;  ///< time to compare the crossing sets
+  double compareSeconds = 0.0;  ///< time to compare the segment sets
   std::optional<PixelComparison> pixel;
   std::optional<ReferenceCheck> reference;
   /// The report, as `compare --json` writes it and the Python module returns it
@@ -71,7 +71,7 @@ struct CompareResult {
 };
 
 /// Builds every backend for the scene's view, renders with each (or traces the one pixel),
-/// compares their crossing sets pixel by pixel with every disagreement settled exactly,
+/// compares their segment sets pixel by pixel with every disagreement settled exactly,
 /// the images against the first backend, and samples the exhaustive exact reference.
 /// Throws OptionError("pixel") for a pixel outside the image.
 CompareResult compareBackends(const Scene& scene, const CompareOptions& options);

@@ -5,6 +5,18 @@
 #include <sstream>
 
 namespace tet {
+
+namespace {
+
+/// Issue 21 named the ray's piece through one tetrahedron a *segment* everywhere; the keys
+/// that said "crossing" are written under their new name and, for one release, under the
+/// old one too with the same value (docs/conventions.md §8 lists them).
+void putRenamed(nlohmann::json& j, const char* key, const char* oldKey, nlohmann::json value) {
+  j[oldKey] = value;
+  j[key] = std::move(value);
+}
+
+}  // namespace
 namespace {
 
 std::string examples(const DefectList& d, const char* what) {
@@ -198,19 +210,20 @@ nlohmann::json comparisonJson(const SegmentComparison& c) {
     entry["y"] = d.y;
     listed.push_back(std::move(entry));
   }
-  return {{"pixels", c.pixels},
-          {"pixels_with_disagreement", c.pixelsWithDisagreement},
-          {"common_crossings", c.commonSegments},
-          {"max_common_length_difference", c.maxCommonLengthDifference},
-          {"disagreements", c.disagreements},
-          {"zero_length_touches", c.zeroLengthTouches},
-          {"rounding", c.roundingDisagreements},
-          {"real", c.realDisagreements},
-          {"missed", missed},
-          {"spurious", spurious},
-          {"agree", c.agrees()},
-          {"summary", c.summary()},
-          {"listed", listed}};
+  nlohmann::json out = {{"pixels", c.pixels},
+                        {"pixels_with_disagreement", c.pixelsWithDisagreement},
+                        {"max_common_length_difference", c.maxCommonLengthDifference},
+                        {"disagreements", c.disagreements},
+                        {"zero_length_touches", c.zeroLengthTouches},
+                        {"rounding", c.roundingDisagreements},
+                        {"real", c.realDisagreements},
+                        {"missed", missed},
+                        {"spurious", spurious},
+                        {"agree", c.agrees()},
+                        {"summary", c.summary()},
+                        {"listed", listed}};
+  putRenamed(out, "common_segments", "common_crossings", c.commonSegments);
+  return out;
 }
 
 nlohmann::json referenceCheckJson(const ReferenceCheck& r,
@@ -223,14 +236,15 @@ nlohmann::json referenceCheckJson(const ReferenceCheck& r,
                         {"extra", r.extraCount[b]},
                         {"extra_touches", r.extraTouches[b]},
                         {"extra_rounding", r.extraRounding[b]}};
-  return {{"stride", r.stride},
-          {"pixels", r.pixels},
-          {"contributing_tets", r.contributingTets},
-          {"exact_crossings", r.exactSegments},
-          {"exact_length", r.exactLength},
-          {"backends", per},
-          {"agree", r.agrees()},
-          {"seconds", r.seconds}};
+  nlohmann::json out = {{"stride", r.stride},
+                        {"pixels", r.pixels},
+                        {"contributing_tets", r.contributingTets},
+                        {"exact_length", r.exactLength},
+                        {"backends", per},
+                        {"agree", r.agrees()},
+                        {"seconds", r.seconds}};
+  putRenamed(out, "exact_segments", "exact_crossings", r.exactSegments);
+  return out;
 }
 
 nlohmann::json compareReportJson(const Scene& scene, const TetMesh& mesh,
@@ -258,7 +272,8 @@ nlohmann::json compareReportJson(const Scene& scene, const TetMesh& mesh,
       b["trace_s"] = r.trace.traceSeconds;
       b["rays"] = r.trace.rays;
       b["segments"] = r.trace.segments;
-      b["crossings_per_ray"] = r.trace.rays ? double(r.trace.segments) / r.trace.rays : 0.0;
+      putRenamed(b, "segments_per_ray", "crossings_per_ray",
+                 r.trace.rays ? double(r.trace.segments) / r.trace.rays : 0.0);
     }
     backends.push_back(b);
   }
@@ -277,18 +292,20 @@ nlohmann::json compareReportJson(const Scene& scene, const TetMesh& mesh,
   if (onePixel) {
     const PixelComparison& p = *result.pixel;
     nlohmann::json perBackend = nlohmann::json::object();
-    for (size_t b = 0; b < names.size(); ++b)
-      perBackend[names[b]] = {{"crossings", p.segments[b]}, {"length", p.length[b]}};
+    for (size_t b = 0; b < names.size(); ++b) {
+      perBackend[names[b]] = {{"length", p.length[b]}};
+      putRenamed(perBackend[names[b]], "segments", "crossings", p.segments[b]);
+    }
     report["pixel"] = {{"x", p.x},
                        {"y", p.y},
                        {"ray_origin", {p.ray.origin.x, p.ray.origin.y, p.ray.origin.z}},
                        {"ray_dir", {p.ray.dir.x, p.ray.dir.y, p.ray.dir.z}},
                        {"backends", perBackend},
-                       {"exact_crossings", p.exactSegments},
                        {"exact_length", p.exactLength}};
+    putRenamed(report["pixel"], "exact_segments", "exact_crossings", p.exactSegments);
   }
   if (result.reference) report["exact_reference"] = referenceCheckJson(*result.reference, names);
-  report["crossing_sets"] = comparisonJson(result.segments);
+  putRenamed(report, "segment_sets", "crossing_sets", comparisonJson(result.segments));
   report["agree"] = result.agrees();
   return report;
 }
@@ -350,28 +367,29 @@ nlohmann::json renderStatsJson(const Scene& scene, const RenderResult& r, uint64
 }
 
 nlohmann::json pixelTraceJson(const PixelTrace& trace, const glm::dvec3& background) {
-  nlohmann::json crossings = nlohmann::json::array();
+  nlohmann::json segments = nlohmann::json::array();
   for (size_t i = 0; i < trace.segments.size(); ++i) {
     const Segment& seg = trace.segments[i];
     const SegmentRadiance& rad = trace.radiance[i];
     const bool composited = i < trace.composited;
     const double before = trace.transmittanceBefore[i];
     const glm::dvec3 added = composited ? before * rad.color : glm::dvec3(0.0);
-    crossings.push_back({{"tet", seg.tet},
-                         {"t_enter", seg.tEnter},
-                         {"t_exit", seg.tExit},
-                         {"s_enter", seg.sEnter},
-                         {"s_exit", seg.sExit},
-                         {"opacity", 1.0 - rad.transmittance},
-                         {"color", {rad.color.r, rad.color.g, rad.color.b}},
-                         {"transmittance_before", before},
-                         {"contributed", {added.r, added.g, added.b}},
-                         {"composited", composited}});
+    segments.push_back({{"tet", seg.tet},
+                        {"t_enter", seg.tEnter},
+                        {"t_exit", seg.tExit},
+                        {"s_enter", seg.sEnter},
+                        {"s_exit", seg.sExit},
+                        {"opacity", 1.0 - rad.transmittance},
+                        {"color", {rad.color.r, rad.color.g, rad.color.b}},
+                        {"transmittance_before", before},
+                        {"contributed", {added.r, added.g, added.b}},
+                        {"composited", composited}});
   }
   const glm::dvec3 value = trace.color + trace.transmittance * background;
-  return {{"crossings", crossings},
-          {"color", {value.r, value.g, value.b}},
-          {"alpha", 1.0 - trace.transmittance}};
+  nlohmann::json out = {{"color", {value.r, value.g, value.b}},
+                        {"alpha", 1.0 - trace.transmittance}};
+  putRenamed(out, "segments", "crossings", std::move(segments));
+  return out;
 }
 
 }  // namespace tet

@@ -39,8 +39,8 @@ nlohmann::json meshSummaryJson(const MeshReport& report);
 nlohmann::json disagreementJson(const SegmentDisagreement& d,
                                 const std::vector<std::string>& backends);
 
-/// The crossing-set comparison, as compare's report gives it under "crossing_sets": counts,
-/// per-backend missed and spurious crossings, the summary line, and the listed
+/// The segment-set comparison, as compare's report gives it under "segment_sets": counts,
+/// per-backend missed and spurious segments, the summary line, and the listed
 /// disagreements with their pixels.
 nlohmann::json comparisonJson(const SegmentComparison& c);
 
@@ -51,7 +51,7 @@ nlohmann::json referenceCheckJson(const ReferenceCheck& r,
 
 /// The report of `tetrender compare`, as `compare --json` writes it and the Python module's
 /// `compare()` returns it: the scene, each backend's times and counts, the image
-/// differences, the pixel or the exact reference, the crossing sets and the verdict.
+/// differences, the pixel or the exact reference, the segment sets and the verdict.
 /// `mesh` is the one compared (the scene's own, or one held elsewhere).
 nlohmann::json compareReportJson(const Scene& scene, const TetMesh& mesh,
                                  const CompareResult& result);
@@ -68,7 +68,7 @@ nlohmann::json sourceStatsJson(const SourceStats& s);
 nlohmann::json renderStatsJson(const Scene& scene, const RenderResult& result,
                                uint64_t processBytes = 0);
 
-/// One pixel's trace as the viewer's pixel inspector shows it: every crossing (tet, t and s
+/// One pixel's trace as the viewer's pixel inspector shows it: every segment (tet, t and s
 /// at entry and exit, opacity, colour, T in front of it, what it added to C, whether it was
 /// composited), and the pixel's colour over `background` with its alpha.
 nlohmann::json pixelTraceJson(const PixelTrace& trace, const glm::dvec3& background);

@@ -11,8 +11,8 @@
 #include "apps/cli.h"
 #include "apps/scene.h"
 #include "mesh/mesh_check.h"
-#include "render/segment_checks.h"
 #include "render/renderer.h"
+#include "render/segment_checks.h"
 #include "tetrender/reports.h"
 #include "tetrender/settings.h"
 
@@ -290,13 +290,13 @@ nlohmann::json sceneCommandJson(const ViewRequest& r, const Scene& scene, const 
     args.insert(args.end(), {"--ortho-height", viewNumber(c.heightWorld)});
   else
     args.insert(args.end(), {"--fov", viewNumber(c.fovDeg)});
-  args.insert(args.end(),
-              {"--size", std::to_string(c.width) + "x" + std::to_string(c.height), "--backend",
-               backendName(r.backend), "--integrator", integratorName(r.integrator.kind),
-               "--samples", std::to_string(r.integrator.samples), "--table-size",
-               std::to_string(r.integrator.tableSize), "--unit-distance",
-               viewNumber(r.integrator.unitDistance), "--termination", viewNumber(r.termination),
-               "--background", vec3Text(r.background), "--tf", tfFile});
+  args.insert(
+      args.end(),
+      {"--size", std::to_string(c.width) + "x" + std::to_string(c.height), "--backend",
+       backendName(r.backend), "--integrator", integratorName(r.integrator.kind), "--samples",
+       std::to_string(r.integrator.samples), "--table-size", std::to_string(r.integrator.tableSize),
+       "--unit-distance", viewNumber(r.integrator.unitDistance), "--termination",
+       viewNumber(r.termination), "--background", vec3Text(r.background), "--tf", tfFile});
   std::string line = "tetrender";
   for (const auto& a : args)
     line += " " + (a.find_first_of(" '\"$\\") == std::string::npos ? a : "'" + a + "'");
@@ -343,8 +343,8 @@ nlohmann::json pixelInspectionJson(const TetMesh& mesh, const ViewRequest& r,
   }
   std::vector<const SegmentSource*> pointers;
   for (const auto& s : sources) pointers.push_back(s.get());
-  const SegmentComparison cmp = compareSegments(mesh, camera, pointers, 1 << 16,
-                                                  TileRect{r.x, r.y, r.x + 1, r.y + 1});
+  const SegmentComparison cmp =
+      compareSegments(mesh, camera, pointers, 1 << 16, TileRect{r.x, r.y, r.x + 1, r.y + 1});
   nlohmann::json disagreements = nlohmann::json::array();
   for (const SegmentDisagreement& d : cmp.listed)
     disagreements.push_back(disagreementJson(d, cmp.backends));

@@ -112,8 +112,8 @@ ViewServer::ViewServer(Scene scene, SceneSpec spec, std::vector<std::string> rea
       m_meshPath(std::move(meshPath)),
       m_token(randomToken()),
       // Refused at the start (memory), not mid-session.
-      m_prepared(std::make_shared<const PreparedMesh>(m_scene.mesh, m_scene.meshLabel,
-                                                      m_scene.source)) {
+      m_prepared(
+          std::make_shared<const PreparedMesh>(m_scene.mesh, m_scene.meshLabel, m_scene.source)) {
   try {
     m_prepared->sourceOptions(BackendKind::kWalk);  // the walk's per-mesh part, now
   } catch (const std::invalid_argument& e) {
@@ -233,6 +233,9 @@ HttpResponse ViewServer::frame(const ViewRequest& r) {
                  {"X-Frame-Ms", viewNumber(msSince(start))},
                  {"X-Prepare-Ms", viewNumber(prepareMs)},
                  {"X-Trace-Ms", viewNumber(stats.traceSeconds * 1e3)},
+                 {"X-Segments", std::to_string(stats.segments)},
+                 {"X-Segments-Integrated", std::to_string(stats.integrated)},
+                 // The old names, for one release (docs/conventions.md §8).
                  {"X-Crossings", std::to_string(stats.segments)},
                  {"X-Crossings-Integrated", std::to_string(stats.integrated)},
                  {"X-Tets-Kept", std::to_string(s.tetsKept)},
@@ -251,7 +254,6 @@ nlohmann::json ViewServer::inspect(const ViewRequest& r) {
   });
 }
 
-
 int viewCommand(const std::vector<std::string>& words) {
   const auto specs = viewOptionSpecs();
   const cli::Args args(words, specs, 1);
@@ -261,7 +263,7 @@ int viewCommand(const std::vector<std::string>& words) {
         "Serves an interactive viewer of MESH (or the default scene) to a web browser: orbit,\n"
         "pan and zoom with the mouse (a coarse frame while dragging, full size when still),\n"
         "a transfer-function editor over the field's histogram, backend and integrator\n"
-        "choice, and a pixel inspector that lists the crossings of a pixel's ray for every\n"
+        "choice, and a pixel inspector that lists the segments of a pixel's ray for every\n"
         "backend, disagreements settled by the exact test (as compare --pixel). Prints the\n"
         "URL to open, http://127.0.0.1:PORT/?token=..., on one line; every request needs that\n"
         "random token (403 otherwise). Listens on 127.0.0.1 only unless --listen is given;\n"
@@ -281,7 +283,8 @@ int viewCommand(const std::vector<std::string>& words) {
 
   std::vector<std::string> readerArgs;
   for (const auto& option : readerOptionSpecs())
-    if (auto v = args.get(option.name)) readerArgs.insert(readerArgs.end(), {"--" + option.name, *v});
+    if (auto v = args.get(option.name))
+      readerArgs.insert(readerArgs.end(), {"--" + option.name, *v});
   if (args.has("no-cull")) readerArgs.push_back("--no-cull");
 
   const SceneSpec spec = sceneSpec(args);

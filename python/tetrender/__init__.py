@@ -240,7 +240,7 @@ def compare(
     **options,
 ):
     """Every backend on one view, as `tetrender compare` does, and its report as a dict:
-    exactly what `tetrender compare --json` writes (crossing sets settled by the exact
+    exactly what `tetrender compare --json` writes (segment sets settled by the exact
     intersection, image differences, times, the exhaustive exact reference on every
     reference_stride-th pixel). pixel=(x, y) compares that one pixel only. The other
     keywords are render()'s (eye=, target=, size=, unit_distance=, field=, ...); backend= is

@@ -2,7 +2,7 @@
 // The viewer in a real browser: starts `tetrender view` on a free port, drives Debian's
 // Chromium (headless) with playwright-core, and checks what issue 12 asks for: the page
 // loads and shows an image with structure; a drag changes the view (through coarse frames);
-// a transfer-function edit changes the image; a click lists the pixel's crossings, which
+// a transfer-function edit changes the image; a click lists the pixel's segments, which
 // match `tetrender render --pixel` for that pixel; no token: 403; a bad parameter: 400; a
 // newer request cancels an older one. Saves a screenshot, and prints frame times.
 //
@@ -216,12 +216,14 @@ try {
   const pick = await page.evaluate(() => window.tetViewer.lastPixel);
   check(pick.x === best[0] && pick.y === best[1], `the click inspects pixel ${best} (got ${pick.x},${pick.y})`);
   const walk = pick.backends.find((b) => b.backend === 'walk');
-  check(walk && walk.crossings.length > 0, `the inspector lists crossings (walk: ${walk ? walk.crossings.length : 0}; ` +
-        pick.backends.map((b) => `${b.backend} ${b.crossings.length}`).join(', ') + `; ${pick.summary})`);
+  check(walk && walk.segments.length > 0, `the inspector lists segments (walk: ${walk ? walk.segments.length : 0}; ` +
+        pick.backends.map((b) => `${b.backend} ${b.segments.length}`).join(', ') + `; ${pick.summary})`);
+  check(pick.backends.every((b) => JSON.stringify(b.crossings) === JSON.stringify(b.segments)),
+        'the old key "crossings" is still written, the same as "segments" (one release)');
   const rows = await page.evaluate(() => Array.from(document.querySelectorAll('#inspector table[data-backend]'),
                                                     (t) => [t.dataset.backend, t.querySelectorAll('tr[data-tet]').length]));
-  check(rows.length === pick.backends.length && rows.every(([b, k]) => k === pick.backends.find((q) => q.backend === b).crossings.length),
-        `one table row per crossing, per backend: ${rows.map((r) => r.join(' ')).join(', ')}`);
+  check(rows.length === pick.backends.length && rows.every(([b, k]) => k === pick.backends.find((q) => q.backend === b).segments.length),
+        `one table row per segment, per backend: ${rows.map((r) => r.join(' ')).join(', ')}`);
   // The same pixel through `tetrender render --pixel`, with the command line "save scene" gives.
   const scene = await (await fetch(`${base}/api/scene?` + new URLSearchParams(
       Object.entries(pick.view).filter(([k]) => k !== 'x' && k !== 'y')))).json();
@@ -229,14 +231,14 @@ try {
   const text = execFileSync(tetrender, [...scene.args, '--pixel', `${pick.x},${pick.y}`], {cwd: outDir}).toString();
   const cli = text.split('\n').map((l) => l.trim().split(/\s+/)).filter((f) => f.length === 7 && /^\d+$/.test(f[0]))
       .map((f) => ({tet: +f[0], tEnter: +f[1], tExit: +f[2], sEnter: +f[3], sExit: +f[4]}));
-  const same = cli.length === walk.crossings.length && cli.every((c, i) => {
-    const w = walk.crossings[i];
+  const same = cli.length === walk.segments.length && cli.every((c, i) => {
+    const w = walk.segments[i];
     const close = (a, b) => Math.abs(a - b) <= 1e-12 * Math.max(1, Math.abs(a));
     const closeS = (a, b) => Math.abs(a - b) <= 1e-6 * Math.max(1, Math.abs(a));
     return c.tet === w.tet && close(c.tEnter, w.t_enter) && close(c.tExit, w.t_exit) &&
            closeS(c.sEnter, w.s_enter) && closeS(c.sExit, w.s_exit);
   });
-  check(same, `the crossings match render --pixel ${pick.x},${pick.y}: ${cli.length} vs ${walk.crossings.length}`);
+  check(same, `the segments match render --pixel ${pick.x},${pick.y}: ${cli.length} vs ${walk.segments.length}`);
   const colourLine = text.split('\n').find((l) => l.startsWith('colour'));
   const cliColour = colourLine ? colourLine.split(/\s+/).slice(1, 4).map(Number) : [];
   check(cliColour.length === 3 && cliColour.every((v, c) => Math.abs(v - walk.color[c]) < 1e-6),

@@ -30,9 +30,14 @@ def test_compare_equals_the_cli_report(tetrender, tmp_path):
     assert stable(report) == stable(cli)
     # Real content, not two empty reports: every backend ran and they agree exactly.
     assert [b["backend"] for b in report["backends"]] == ["projection", "bvh", "walk"]
-    assert report["crossing_sets"]["common_crossings"] > 1000
+    assert report["segment_sets"]["common_segments"] > 1000
     assert report["agree"] is True
-    assert report["exact_reference"]["exact_crossings"] > 0
+    assert report["exact_reference"]["exact_segments"] > 0
+    # The keys that said "crossing" before, still written for one release: the same values.
+    assert report["crossing_sets"] == report["segment_sets"]
+    assert report["exact_reference"]["exact_crossings"] == report["exact_reference"]["exact_segments"]
+    for b in report["backends"]:
+        assert b["crossings_per_ray"] == b["segments_per_ray"] == pytest.approx(b["segments"] / b["rays"])
 
 
 def test_compare_one_pixel_lists_the_exact_reference(tetrender):
@@ -41,8 +46,8 @@ def test_compare_one_pixel_lists_the_exact_reference(tetrender):
     p = report["pixel"]
     assert (p["x"], p["y"]) == (20, 15)
     lengths = [b["length"] for b in p["backends"].values()]
-    assert p["exact_crossings"] > 0
-    for length in lengths:  # total crossing length = the exact chord, for every backend
+    assert p["exact_segments"] > 0
+    for length in lengths:  # total segment length = the exact chord, for every backend
         assert length == pytest.approx(p["exact_length"], rel=1e-9)
 
 

@@ -92,8 +92,8 @@ function requestFrame(coarse) {
         serverMs: +res.headers.get('X-Frame-Ms'),
         prepareMs: +res.headers.get('X-Prepare-Ms'),
         traceMs: +res.headers.get('X-Trace-Ms'),
-        crossings: +res.headers.get('X-Crossings'),
-        integrated: +res.headers.get('X-Crossings-Integrated'),
+        segments: +res.headers.get('X-Segments'),
+        integrated: +res.headers.get('X-Segments-Integrated'),
         kept: +res.headers.get('X-Tets-Kept'),
         culledOpacity: +res.headers.get('X-Culled-Opacity'),
         culledView: +res.headers.get('X-Culled-View'),
@@ -159,7 +159,7 @@ function updateOverlay() {
     lines.push(`${f.coarse ? 'coarse' : 'full'} ${f.width}x${f.height}  ${f.backend}  ` +
                `${f.clientMs.toFixed(1)} ms (server ${f.serverMs.toFixed(1)}: prepare ` +
                `${f.prepareMs.toFixed(1)}, trace ${f.traceMs.toFixed(1)})`);
-    lines.push(`crossings ${f.crossings} (integrated ${f.integrated})`);
+    lines.push(`segments ${f.segments} (integrated ${f.integrated})`);
     lines.push(`tets kept ${f.kept}, culled: opacity ${f.culledOpacity}, view ${f.culledView}, ` +
                `degenerate ${f.culledDegenerate}`);
   }
@@ -600,14 +600,14 @@ function renderInspector(j) {
     box.appendChild(t);
   }
   for (const b of j.backends) {
-    box.appendChild(el('h2', `${b.backend}: ${b.crossings.length} crossings, colour ${b.color.map((v) => fmt(v, 4)).join(', ')}, alpha ${fmt(b.alpha, 4)}`));
+    box.appendChild(el('h2', `${b.backend}: ${b.segments.length} segments, colour ${b.color.map((v) => fmt(v, 4)).join(', ')}, alpha ${fmt(b.alpha, 4)}`));
     const t = el('table');
     t.dataset.backend = b.backend;
     const head = el('tr');
     for (const h of ['tet', 't_enter', 't_exit', 's_enter', 's_exit', 'opacity', 'colour', 'T before', 'contributed RGB'])
       head.appendChild(el('th', h));
     t.appendChild(head);
-    for (const c of b.crossings) {
+    for (const c of b.segments) {
       const r = el('tr', undefined, disagreeing.has(c.tet) ? 'disagree' : c.composited ? '' : 'late');
       r.dataset.tet = c.tet;
       r.appendChild(el('td', String(c.tet)));
