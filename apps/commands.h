@@ -17,7 +17,7 @@ struct CommandEntry {
 };
 
 int renderCommand(const std::vector<std::string>& args);
-/// `tetrender compare`: every backend on one view, crossing sets settled by exact geometry.
+/// `tetrender compare`: every backend on one view, segment sets settled by exact geometry.
 int compareCommand(const std::vector<std::string>& args);
 /// `tetrender check`: exit 0 when the mesh is valid, 1 when not, 2 when unreadable.
 int checkCommand(const std::vector<std::string>& args);
@@ -27,7 +27,7 @@ int meshCommand(const std::vector<std::string>& args);
 /// (docs/conventions.md §7).
 int benchCommand(const std::vector<std::string>& args);
 
-/// `tetrender view`: an interactive viewer served to a web browser (apps/view_cmd.cpp).
+/// `tetrender view`: an interactive viewer served to a web browser (apps/view/server.cpp).
 int viewCommand(const std::vector<std::string>& args);
 /// `tetrender partition`: a mesh as K spatially coherent pieces of a .pvtu
 /// (apps/partition_cmd.cpp).
