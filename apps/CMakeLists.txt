@@ -15,6 +15,7 @@ add_library(tet_app STATIC
   http_server.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp
   partition_cmd.cpp
+  info_cmd.cpp
 )
 target_link_libraries(tet_app PUBLIC tet_api TBB::tbb)
 

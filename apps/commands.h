@@ -33,6 +33,9 @@ int viewCommand(const std::vector<std::string>& args);
 /// (apps/partition_cmd.cpp).
 int partitionCommand(const std::vector<std::string>& args);
 
+/// `tetrender info`: the scene an image keeps in its metadata (apps/info_cmd.cpp).
+int infoCommand(const std::vector<std::string>& args);
+
 /// Every subcommand, in the order `tetrender --help` lists them.
 const std::vector<CommandEntry>& commands();
 

@@ -21,6 +21,7 @@ const std::vector<CommandEntry>& commands() {
       {"view", viewCommand, "interactive viewer in a web browser, with a pixel inspector"},
       {"bench", benchCommand, "speed against error of every integrator on one scene"},
       {"partition", partitionCommand, "write a mesh as K pieces of a ParaView .pvtu"},
+      {"info", infoCommand, "print the scene an image rendered by tetrender keeps"},
   };
   return kCommands;
 }

@@ -24,6 +24,7 @@
 #include "tetrender/default_scene.h"
 #include "tetrender/prepared_scene.h"
 #include "tetrender/run_stats.h"
+#include "tetrender/scene_file.h"
 
 namespace tet {
 namespace {
@@ -184,7 +185,8 @@ int renderMpi(const mpi::Session& session, const std::vector<std::string>& words
   const double compositeSeconds = secondsSince(compositeStart);
 
   phase([&] {
-    if (rank == 0) writeImage(out, image, scene.background, args.has("alpha"));
+    if (rank == 0)
+      writeImage(out, image, scene.background, args.has("alpha"), sceneImageTexts(spec, scene));
   });
 
   const nlohmann::json mine = {

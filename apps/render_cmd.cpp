@@ -13,13 +13,16 @@
 #include "tetrender/render.h"
 #include "tetrender/reports.h"
 #include "tetrender/run_stats.h"
+#include "tetrender/scene_file.h"
 
 namespace tet {
 namespace {
 
 std::vector<cli::OptionSpec> renderOptionSpecs() {
   auto specs = sceneOptionSpecs();
-  specs.push_back({"out", "FILE", "output image; format from the extension (.png, .exr, .tif…)",
+  specs.push_back({"out", "FILE",
+                   "output image; format from the extension (.png, .exr, .tif…); it keeps "
+                   "its scene in its metadata (tetrender info IMAGE)",
                    "tetrender.png"});
   specs.push_back(
       {"alpha", "", "write RGBA = (C, A) premultiplied instead of C over background", ""});
@@ -84,7 +87,8 @@ int renderCommand(const std::vector<std::string>& words) {
   if (!pixel) checkImageWritable(out);  // fail before any work, write nothing
 
   const uint64_t processBytes = residentBytes();  // before the mesh: code, libraries
-  const Scene scene = loadScene(args);
+  SceneSpec spec;
+  const Scene scene = loadScene(args, &spec);
   if (pixel) {
     const ThreadLimit limit(scene.threads);
     const PreparedScene prepared = prepare(scene, scene.mesh);
@@ -96,7 +100,8 @@ int renderCommand(const std::vector<std::string>& words) {
       renderScene(scene, [&bar](size_t done, size_t total) { bar.update(done, total); });
   bar.finish();
 
-  writeImage(out, result.image, scene.background, args.has("alpha"));
+  // The image keeps its scene: `tetrender render --scene IMAGE` renders it again.
+  writeImage(out, result.image, scene.background, args.has("alpha"), sceneImageTexts(spec, scene));
   if (auto statsPath = args.get("stats")) {
     nlohmann::json j = renderStatsJson(scene, result, processBytes);
     j["peak_rss_mb"] = peakRssMb();

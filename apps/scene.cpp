@@ -33,7 +33,9 @@ std::vector<cli::OptionSpec> readerOptionSpecs() {
 
 std::vector<cli::OptionSpec> sceneOptionSpecs() {
   std::vector<cli::OptionSpec> specs = {
-      {"scene", "FILE.json", "every render setting from a scene file; flags override it", ""},
+      {"scene", "FILE", "every render setting from a scene file (.json), or from the scene "
+                        "an image rendered by tetrender keeps in its metadata; flags override it",
+       ""},
       {"save-scene", "FILE.json", "write the scene file of the render as done", ""}};
   for (const Setting& s : settings())
     if (s.places & kOnCommandLine) specs.push_back(optionSpec(s));
@@ -119,11 +121,12 @@ SceneSpec querySettings(const std::map<std::string, std::string>& query,
   return spec;
 }
 
-Scene loadScene(const cli::Args& args) {
+Scene loadScene(const cli::Args& args, SceneSpec* used) {
   const SceneSpec spec = sceneSpec(args);
   const auto savePath = args.get("save-scene");
   Scene scene = withFlagNames([&] { return tet::loadScene(spec); });
   if (savePath) writeSceneFile(*savePath, spec, scene);
+  if (used) *used = spec;
   return scene;
 }
 

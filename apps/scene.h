@@ -40,8 +40,9 @@ SceneSpec querySettings(const std::map<std::string, std::string>& query,
                         std::set<std::string>& given);
 
 /// sceneSpec(), then the library's loadScene(); writes --save-scene when asked. Library
-/// errors about a setting come back with the flag's name ("--unit-distance: …").
-Scene loadScene(const cli::Args& args);
+/// errors about a setting come back with the flag's name ("--unit-distance: …"). The spec
+/// the scene was loaded from goes into `*used` when given.
+Scene loadScene(const cli::Args& args, SceneSpec* used = nullptr);
 
 /// Runs `f`, turning an OptionError about a setting into the flag that sets it
 /// ("unit_distance: …" → "--unit-distance: …").

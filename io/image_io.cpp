@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <memory>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <vector>
 
@@ -20,11 +21,25 @@
 namespace tet {
 namespace {
 
-bool isFloatFormat(const std::string& path) {
+std::string lowerExtension(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
+  return ext;
+}
+
+bool isFloatFormat(const std::string& path) {
+  const std::string ext = lowerExtension(path);
   return ext == ".exr" || ext == ".hdr" || ext == ".pfm";
 }
+
+// The formats whose OpenImageIO writers keep an attribute of any name (PNG as a tEXt chunk,
+// EXR as a string attribute); the others (TIFF, JPEG, …) write only the tags they know.
+bool keepsAnyAttribute(const std::string& path) {
+  const std::string ext = lowerExtension(path);
+  return ext == ".png" || ext == ".exr";
+}
+
+constexpr const char* kDescription = "ImageDescription";
 
 std::runtime_error systemError(const std::string& path, const std::string& what) {
   return std::runtime_error(path + ": " + what + ": " + std::strerror(errno));
@@ -59,14 +74,16 @@ struct Plugin {
   decltype(&tet_image_can_write) canWrite = nullptr;
   decltype(&tet_image_write) write = nullptr;
   decltype(&tet_image_read) read = nullptr;
+  decltype(&tet_image_read_text) readText = nullptr;
+  decltype(&tet_image_render_text) renderText = nullptr;
   decltype(&tet_image_free) release = nullptr;
 };
 
 #if defined(TET_IMAGE_LINKED)
 // The sanitizer build links the plugin's code in (io/CMakeLists.txt says why).
 const Plugin& plugin() {
-  static const Plugin linked{&tet_image_can_write, &tet_image_write, &tet_image_read,
-                             &tet_image_free};
+  static const Plugin linked{&tet_image_can_write, &tet_image_write,       &tet_image_read,
+                             &tet_image_read_text,  &tet_image_render_text, &tet_image_free};
   return linked;
 }
 #else
@@ -101,8 +118,14 @@ const Plugin& plugin() {
       loaded.canWrite = reinterpret_cast<decltype(loaded.canWrite)>(dlsym(handle, "tet_image_can_write"));
       loaded.write = reinterpret_cast<decltype(loaded.write)>(dlsym(handle, "tet_image_write"));
       loaded.read = reinterpret_cast<decltype(loaded.read)>(dlsym(handle, "tet_image_read"));
+      loaded.readText =
+          reinterpret_cast<decltype(loaded.readText)>(dlsym(handle, "tet_image_read_text"));
+      loaded.renderText =
+          reinterpret_cast<decltype(loaded.renderText)>(dlsym(handle, "tet_image_render_text"));
       loaded.release = reinterpret_cast<decltype(loaded.release)>(dlsym(handle, "tet_image_free"));
-      if (loaded.canWrite && loaded.write && loaded.read && loaded.release) return;
+      if (loaded.canWrite && loaded.write && loaded.read && loaded.readText &&
+          loaded.renderText && loaded.release)
+        return;
       tried.append(" ").append(path.string()).append(" lacks the image functions;");
       loaded = Plugin{};
     }
@@ -134,7 +157,7 @@ void checkImageWritable(const std::string& path) {
 }
 
 void writeImage(const std::string& path, const Image& image, const glm::dvec3& background,
-                bool alpha) {
+                bool alpha, const ImageTexts& texts) {
   checkImageWritable(path);
   const int channels = alpha ? 4 : 3;
   std::vector<float> pixels;
@@ -152,8 +175,26 @@ void writeImage(const std::string& path, const Image& image, const glm::dvec3& b
   unsigned char* bytes = nullptr;
   size_t size = 0;
   char error[512];
+  std::vector<std::string> names, values;
+  if (keepsAnyAttribute(path)) {
+    for (const auto& [name, value] : texts) {
+      names.push_back(name);
+      values.push_back(value);
+    }
+  } else if (!texts.empty()) {
+    nlohmann::json all = nlohmann::json::object();
+    for (const auto& [name, value] : texts) all[name] = value;
+    names.push_back(kDescription);
+    values.push_back(all.dump());
+  }
+  std::vector<const char*> namePointers, valuePointers;
+  for (size_t i = 0; i < names.size(); ++i) {
+    namePointers.push_back(names[i].c_str());
+    valuePointers.push_back(values[i].c_str());
+  }
   if (p.write(tmp.c_str(), image.width, image.height, channels, isFloatFormat(path),
-              pixels.data(), &bytes, &size, error, sizeof error) != 0) {
+              pixels.data(), int(names.size()), namePointers.data(), valuePointers.data(), &bytes,
+              &size, error, sizeof error) != 0) {
     std::error_code ec;
     std::filesystem::remove(tmp, ec);
     throw std::runtime_error(path + ": " + error);
@@ -182,6 +223,49 @@ Image readImage(const std::string& path) {
     image.rgba[i * 4 + 3] = channels >= 4 ? data[i * channels + 3] : 1.0f;
   }
   return image;
+}
+
+namespace {
+
+// The text attribute `name` of the image, as the plugin reads it (nullopt: none).
+std::optional<std::string> readAttribute(const Plugin& p, const std::string& path,
+                                         const char* name) {
+  char* value = nullptr;
+  char error[512];
+  if (p.readText(path.c_str(), name, &value, error, sizeof error) != 0)
+    throw std::runtime_error(path + ": " + error);
+  if (!value) return std::nullopt;
+  const std::unique_ptr<char, decltype(p.release)> owned(value, p.release);
+  return std::string(value);
+}
+
+}  // namespace
+
+std::optional<std::string> readImageText(const std::string& path, const std::string& name) {
+  const Plugin& p = plugin();
+  if (auto value = readAttribute(p, path, name.c_str())) return value;
+  // Formats that keep only known tags hold every text in one JSON object (writeImage()).
+  const auto description = readAttribute(p, path, kDescription);
+  if (!description) return std::nullopt;
+  const nlohmann::json all = nlohmann::json::parse(*description, nullptr, false);
+  if (!all.is_object() || !all.contains(name) || !all[name].is_string()) return std::nullopt;
+  return all[name].get<std::string>();
+}
+
+TextMask renderText(const std::string& text, int pixelSize) {
+  if (!std::filesystem::exists(kTextFont))
+    throw std::runtime_error(std::string("font ") + kTextFont +
+                             " not found (Debian package fonts-dejavu-core)");
+  const Plugin& p = plugin();
+  TextMask mask;
+  float* coverage = nullptr;
+  char error[512];
+  if (p.renderText(text.c_str(), kTextFont, pixelSize, &mask.width, &mask.height, &mask.originX,
+                   &mask.baselineY, &coverage, error, sizeof error) != 0)
+    throw std::runtime_error(error);
+  const std::unique_ptr<float, decltype(p.release)> owned(coverage, p.release);
+  mask.coverage.assign(coverage, coverage + size_t(mask.width) * mask.height);
+  return mask;
 }
 
 }  // namespace tet

@@ -17,7 +17,7 @@ add_library(tet_api
 # The fuel volume of the default scene is compiled in (default_scene.cpp, .incbin).
 set_source_files_properties(default_scene.cpp PROPERTIES OBJECT_DEPENDS
   "${PROJECT_SOURCE_DIR}/meshes/fuel_64x64x64_uint8.raw")
-target_compile_definitions(tet_api PRIVATE
+target_compile_definitions(tet_api PRIVATE TET_VERSION="${PROJECT_VERSION}"
   TET_FUEL_RAW="${PROJECT_SOURCE_DIR}/meshes/fuel_64x64x64_uint8.raw")
 target_link_libraries(tet_api PUBLIC tet_render tet_io nlohmann_json::nlohmann_json
   PRIVATE TBB::tbb)

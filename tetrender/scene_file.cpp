@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 #include "tetrender/scene_file.h"
 
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -83,9 +84,54 @@ SceneSpec parseSceneJson(const std::string& text, const std::string& source,
   return spec;
 }
 
+namespace {
+
+// Whether `path` holds a scene file rather than an image (readSceneFile()'s rule).
+bool isSceneText(const std::string& path, std::ifstream& in) {
+  std::string ext = fs::path(path).extension().string();
+  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  if (ext == ".json") return true;
+  char c = 0;
+  while (in.get(c) && std::isspace(static_cast<unsigned char>(c))) {
+  }
+  const bool brace = in && c == '{';
+  in.clear();
+  in.seekg(0);
+  return brace;
+}
+
+}  // namespace
+
+const char* tetrenderVersion() { return TET_VERSION; }
+
+ImageTexts sceneImageTexts(const SceneSpec& spec, const Scene& scene) {
+  return {{kImageSceneKey, sceneJson(spec, scene, "")}, {kImageVersionKey, tetrenderVersion()}};
+}
+
+StoredScene readImageScene(const std::string& path) {
+  StoredScene stored;
+  const auto json = readImageText(path, kImageSceneKey);
+  if (!json)
+    throw std::runtime_error(path + ": no tetrender scene in the image's metadata (only images "
+                                    "written by tetrender render hold one)");
+  stored.json = *json;
+  stored.version = readImageText(path, kImageVersionKey).value_or("");
+  return stored;
+}
+
 SceneSpec readSceneFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error(path + ": cannot open scene file");
+  if (!isSceneText(path, in)) {
+    StoredScene stored;
+    try {
+      stored = readImageScene(path);
+    } catch (const std::runtime_error& e) {
+      if (std::string(e.what()).find(": cannot read image") == std::string::npos) throw;
+      throw std::runtime_error(path + ": neither a scene file (JSON) nor an image");
+    }
+    return parseSceneJson(stored.json, path, fs::path(path).parent_path().string());
+  }
   std::ostringstream text;
   text << in.rdbuf();
   if (text.str().size() > (64u << 20)) throw std::runtime_error(path + ": scene file over 64 MiB");

@@ -3,6 +3,7 @@
 
 #include <string>
 
+#include "io/image_io.h"
 #include "tetrender/scene.h"
 
 namespace tet {
@@ -18,8 +19,32 @@ namespace tet {
 /// Every key is optional; paths are relative to the scene file's folder. An unknown key or a
 /// value of the wrong kind is an error naming the file and the key.
 
-/// Reads a scene file. Throws std::runtime_error "FILE: key: what is wrong".
+/// Reads a scene file, or the scene stored in an image (readImageScene()): a file whose name
+/// ends in `.json`, or whose first character other than white space is `{`, is a scene file;
+/// any other file is read as an image. Throws std::runtime_error "FILE: key: what is wrong".
 SceneSpec readSceneFile(const std::string& path);
+
+/// tetrender's version, "MAJOR.MINOR.PATCH".
+const char* tetrenderVersion();
+
+/// The names of the texts an image's metadata keeps its scene under (sceneImageTexts()).
+inline constexpr const char* kImageSceneKey = "tetrender:scene";
+inline constexpr const char* kImageVersionKey = "tetrender:version";
+
+/// The metadata that makes an image reproducible: its scene file (sceneJson() with every path
+/// absolute, as resolved when the image was rendered, so that it holds wherever the image is
+/// moved to) and the version of tetrender that rendered it.
+ImageTexts sceneImageTexts(const SceneSpec& spec, const Scene& scene);
+
+/// A scene as an image keeps it.
+struct StoredScene {
+  std::string json;     ///< the scene file's text
+  std::string version;  ///< of the tetrender that rendered it; empty if not recorded
+};
+
+/// The scene stored in the image `path`. Throws std::runtime_error naming the file when it is
+/// not an image, or holds no scene.
+StoredScene readImageScene(const std::string& path);
 
 /// Parses scene-file text; relative paths are taken against `baseDir`.
 SceneSpec parseSceneJson(const std::string& text, const std::string& source,
