@@ -22,6 +22,7 @@
 #include "parallel/mpi_comm.h"
 #include "render/image_composite.h"
 #include "tetrender/default_scene.h"
+#include "tetrender/legend.h"
 #include "tetrender/prepared_scene.h"
 #include "tetrender/run_stats.h"
 #include "tetrender/scene_file.h"
@@ -180,11 +181,15 @@ int renderMpi(const mpi::Session& session, const std::vector<std::string>& words
   const std::vector<int> order = camera.orthographic() ? kd.visibilityOrderAlong(camera.forward())
                                                        : kd.visibilityOrder(camera.eye());
   uint64_t bytesComposited = 0;
-  const Image image = mpi::composite(partial, order, method, bytesComposited);
+  Image image = mpi::composite(partial, order, method, bytesComposited);
   partial = Image();
   const double compositeSeconds = secondsSince(compositeStart);
 
   phase([&] {
+    if (rank == 0 && scene.legend) {
+      const std::string field = spec.read.field.empty() ? scene.mesh.scalarName() : spec.read.field;
+      drawLegend(image, scene.tf, field, scene.background);
+    }
     if (rank == 0)
       writeImage(out, image, scene.background, args.has("alpha"), sceneImageTexts(spec, scene));
   });

@@ -29,6 +29,7 @@
 #include "render/crossing_checks.h"
 #include "render/image.h"
 #include "render/renderer.h"
+#include "tetrender/legend.h"
 #include "tetrender/prepared_scene.h"
 #include "tetrender/reports.h"
 #include "tetrender/scene_file.h"
@@ -196,6 +197,7 @@ struct ViewRequest {
   double termination = 0.0;
   glm::dvec3 background{0.0};
   TransferFunction tf = TransferFunction::ramp(0.0, 1.0);
+  bool legend = false;
   std::string client;
   int x = -1, y = -1;
 };
@@ -374,6 +376,7 @@ class ViewServer {
             {"samples", m_scene.integrator.samples},
             {"unit_distance", m_scene.integrator.unitDistance},
             {"termination", m_scene.render.termination},
+            {"legend", m_scene.legend},
             {"background", {m_scene.background.r, m_scene.background.g, m_scene.background.b}},
             {"transfer_function", tfJson(m_scene.tf)}};
   }
@@ -390,6 +393,7 @@ class ViewServer {
     r.termination = m_scene.render.termination;
     r.background = m_scene.background;
     r.tf = m_scene.tf;
+    r.legend = m_scene.legend;
     if (auto c = q.text("client")) {
       const bool ok =
           !c->empty() && c->size() <= 40 && std::all_of(c->begin(), c->end(), [](char ch) {
@@ -436,6 +440,7 @@ class ViewServer {
     if (set.count("table_size")) r.integrator.tableSize = given.tableSize;
     if (given.unitDistance) r.integrator.unitDistance = *given.unitDistance;
     if (set.count("termination")) r.termination = given.termination;
+    if (set.count("legend")) r.legend = given.legend;
     const auto color = q.text("color"), opacity = q.text("opacity");
     if (color || opacity) {
       std::vector<ColorKnot> colorKnots = r.tf.colorKnots();
@@ -553,10 +558,10 @@ class ViewServer {
     settings.termination = r.termination;
     settings.cancel = turn.cancel.get();
     TraceStats stats;
-    const Image image =
-        render(prepared.camera, *source, prepared.integrator(), settings, &stats);
+    Image image = render(prepared.camera, *source, prepared.integrator(), settings, &stats);
     if (stats.cancelled)
       return {409, "text/plain; charset=utf-8", "superseded by a newer request\n", {}};
+    if (r.legend) drawLegend(image, r.tf, m_scene.fieldName, r.background);
     // RGBA8, C + T·background as the PNG that `render` writes (linear values, clamped).
     const std::vector<float> rgb = image.composited(r.background);
     std::string body(size_t(image.width) * image.height * 4, '\xff');
@@ -646,6 +651,7 @@ class ViewServer {
                  std::to_string(r.integrator.tableSize), "--unit-distance",
                  num(r.integrator.unitDistance), "--termination", num(r.termination),
                  "--background", vec3Text(r.background), "--tf", tfFile});
+    if (r.legend) args.push_back("--legend");
     std::string line = "tetrender";
     for (const auto& a : args)
       line += " " + (a.find_first_of(" '\"$\\") == std::string::npos ? a : "'" + a + "'");
@@ -659,6 +665,7 @@ class ViewServer {
     view.background = r.background;
     view.render.termination = r.termination;
     view.source.cull = m_scene.source.cull;
+    view.legend = r.legend;
     return {{"args", args},
             {"command", line},
             {"scene", nlohmann::json::parse(sceneJson(m_spec, view, ""))},

@@ -20,6 +20,8 @@ packages=(
   pybind11-dev python3-dev python3-numpy python3-pytest python3-meshio python3-matplotlib
   # Gmsh's library for .msh and Medit .mesh files, and the gmsh program for cross-checks.
   libgmsh-dev gmsh
+  # The font of the colour legend's text (--legend), drawn by OpenImageIO's text renderer.
+  fonts-dejavu-core
   # Command-line parsing and the viewer's HTTP server (header-only).
   libcli11-dev libcpp-httplib-dev
   # The viewer's browser test: Debian's Chromium, driven by playwright-core from npm.

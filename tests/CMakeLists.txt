@@ -91,6 +91,8 @@ tet_test(scene_file_test tet_app)
 # Reproducible images: the scene kept in the image's metadata (issue 22 part 5).
 tet_test(image_scene_test tet_app nlohmann_json::nlohmann_json)
 add_dependencies(image_scene_test tetrender)
+# The colour legend drawn on the image (issue 22 part 3).
+tet_test(legend_test tet_api)
 # The settings table walked setting by setting: the command line, scene files and the
 # viewer's queries accept and refuse the same values for the same reasons (issue 21).
 tet_test(settings_test tet_app)

@@ -78,6 +78,11 @@ TEST(ImageScene, RenderingTheSceneAnImageKeepsGivesTheSameImageBitForBit) {
   expectReRenderedExactly("--size 40x30", dir / "d.exr", dir / "e.exr");
   // TIFF keeps the scene in its ImageDescription tag.
   expectReRenderedExactly("--size 40x30", dir / "d.tif", dir / "e.tif");
+  // The legend is part of the scene: kept, and drawn again.
+  expectReRenderedExactly("--size 96x96 --legend", dir / "l.png", dir / "m.png");
+  ASSERT_EQ(run("render --quiet --size 96x96 --out " + (dir / "n.png").string()), 0);
+  EXPECT_NE(readImage((dir / "l.png").string()).rgba, readImage((dir / "n.png").string()).rgba)
+      << "the legend drew nothing";
 
   // Flags override the image's scene, as they override a scene file.
   ASSERT_EQ(run("render --quiet --scene " + (dir / "a.png").string() + " --size 24x20 --out " +
@@ -102,6 +107,9 @@ TEST(ImageScene, InfoPrintsTheSceneFileSaveSceneWrites) {
                 " --out " + (dir / "d.png").string()),
             0);
   EXPECT_EQ(info(dir / "d.png"), json::parse(readText(dir / "scenes" / "d.json")));
+  ASSERT_EQ(run("render --quiet --size 32x24 --legend --out " + (dir / "l.png").string()), 0);
+  EXPECT_EQ(info(dir / "l.png").value("legend", false), true);
+  EXPECT_FALSE(info(dir / "d.png").contains("legend"));
 
   // A mesh given by a relative path: --save-scene writes it relative to its own folder, the
   // image keeps it absolute, as it was resolved (against the folder the render ran in).

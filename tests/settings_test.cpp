@@ -46,7 +46,7 @@ std::string describe(const SceneSpec& p) {
       << int(p.backend) << ' ' << int(p.integrator) << ' ' << p.samples << ' ' << p.tableSize << ' '
       << p.unitDistance.value_or(-1) << ' ';
   vec(p.background);
-  out << p.termination << ' ' << p.cull << ' ' << p.threads;
+  out << p.termination << ' ' << p.cull << ' ' << p.threads << ' ' << p.legend;
   return out.str();
 }
 
@@ -226,7 +226,6 @@ TEST(Settings, EveryFrontEndAcceptsTheSameValuesAndStoresTheSameScene) {
     std::string first, firstName;
     for (const FrontEnd& f : kFrontEnds) {
       if (!(s.places & f.place)) continue;
-      if (f.place == kInViewer && s.kind == SettingKind::kSwitch) continue;  // none yet
       const Outcome o = f.run(s, good);
       ASSERT_TRUE(o.accepted) << f.name << " refuses " << s.key << " = " << good.text << ": " << o.error;
       if (first.empty()) {

@@ -10,6 +10,7 @@ add_library(tet_api
   prepared_scene.cpp
   default_scene.cpp
   render.cpp
+  legend.cpp
   compare.cpp
   reports.cpp
   run_stats.cpp

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 #include "tetrender/render.h"
 
+#include "tetrender/legend.h"
 #include "tetrender/prepared_scene.h"
 
 namespace tet {
@@ -20,6 +21,7 @@ RenderResult renderScene(const Scene& scene, const TetMesh& mesh,
   settings.progress = std::move(progress);
   result.image =
       render(prepared.camera, *prepared.source, prepared.integrator(), settings, &result.trace);
+  if (scene.legend) drawLegend(result.image, scene.tf, scene.fieldName, scene.background);
   result.source = prepared.source->stats();
   result.backend = prepared.source->name();
   return result;

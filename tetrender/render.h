@@ -21,7 +21,7 @@ struct RenderResult {
 };
 
 /// Builds the scene's backend for its view and its integrator, and renders, with at most
-/// `scene.threads` worker threads. `progress` is called as RenderSettings::progress is.
+/// `scene.threads` worker threads; then draws the colour legend when `scene.legend`. `progress` is called as RenderSettings::progress is.
 RenderResult renderScene(const Scene& scene,
                          std::function<void(size_t, size_t)> progress = nullptr);
 

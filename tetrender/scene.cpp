@@ -93,8 +93,10 @@ Scene resolveScene(TetMesh mesh, std::string label, const SceneSpec& spec, bool 
 
 Scene resolveSceneFor(const TetMesh& mesh, std::string label, const SceneSpec& spec,
                       bool isDefaultScene) {
-  return resolveSceneForExtent(mesh.bounds(), mesh.scalarMin(), mesh.scalarMax(), std::move(label),
-                               spec, isDefaultScene);
+  Scene scene = resolveSceneForExtent(mesh.bounds(), mesh.scalarMin(), mesh.scalarMax(),
+                                      std::move(label), spec, isDefaultScene);
+  scene.fieldName = mesh.scalarName();
+  return scene;
 }
 
 Scene resolveSceneForExtent(const Bounds& bounds, double scalarMin, double scalarMax,
@@ -150,6 +152,8 @@ Scene resolveSceneForExtent(const Bounds& bounds, double scalarMin, double scala
   scene.render.termination = spec.termination;
   scene.source.cull = spec.cull;
   scene.threads = spec.threads;
+  scene.legend = spec.legend;
+  scene.fieldName = spec.read.field;  // the mesh's own name when there is a mesh
   return scene;
 }
 

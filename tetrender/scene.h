@@ -53,6 +53,7 @@ struct SceneSpec {
   double termination = 1.0 / 512.0;
   bool cull = true;
   int threads = 0;  ///< 0: all cores
+  bool legend = false;  ///< draw a colour legend on the image (tetrender/legend.h)
 };
 
 /// A scene resolved and loaded: the mesh, and every setting with its default applied.
@@ -68,6 +69,8 @@ struct Scene {
   glm::dvec3 background{0.0};
   int threads = 0;  ///< 0: all cores
   double loadSeconds = 0.0;
+  bool legend = false;    ///< renderScene() draws a colour legend of `tf` on the image
+  std::string fieldName;  ///< the scalar's name: the legend's title (empty: none)
 };
 
 /// Memory a render takes per pixel beyond the mesh and the backend: the image (C, A as

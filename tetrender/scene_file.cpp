@@ -174,6 +174,7 @@ std::string sceneJson(const SceneSpec& spec, const Scene& scene, const std::stri
   j["termination"] = scene.render.termination;
   if (!scene.source.cull) j["cull"] = false;
   if (scene.threads > 0) j["threads"] = scene.threads;
+  if (scene.legend) j["legend"] = true;
   return j.dump(2) + "\n";
 }
 

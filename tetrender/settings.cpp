@@ -148,6 +148,10 @@ std::vector<Setting> makeSettings() {
   add({.key = "cull", .kind = SettingKind::kSwitch, .places = files, .valueName = "",
        .help = "keep tetrahedra that cannot contribute (for checking culling)",
        .store = [](SceneSpec& p, const SettingValue& v) { p.cull = std::get<bool>(v); }});
+  add({.key = "legend", .kind = SettingKind::kSwitch, .places = all, .valueName = "",
+       .help = "draw a colour legend: the transfer function's colours and opacity as a bar "
+               "at the right edge, with round tick values and the field's name",
+       .store = [](SceneSpec& p, const SettingValue& v) { p.legend = std::get<bool>(v); }});
   add({.key = "threads", .kind = SettingKind::kInteger, .places = files, .valueName = "N",
        .help = "worker threads", .defaultText = "all cores", .lo = 1, .hi = 1024,
        .store = [](SceneSpec& p, const SettingValue& v) { p.threads = asInt(v); },

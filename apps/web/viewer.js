@@ -47,6 +47,7 @@ function viewParams(width, height) {
     fov: String(s.fov), size: `${width}x${height}`,
     backend: s.backend, integrator: s.integrator, samples: String(s.samples),
     unit_distance: String(s.unit), termination: String(s.termination),
+    legend: s.legend ? 'true' : 'false',
     color: knotText(s.color), opacity: knotText(s.opacity),
   });
   if (s.ortho > 0) p.set('ortho_height', String(s.ortho));
@@ -281,6 +282,8 @@ function installSettings() {
   $('samples').value = s.samples;
   $('unit').value = s.unit;
   $('termination').value = s.termination;
+  $('legend').checked = s.legend;
+  $('legend').addEventListener('change', () => { s.legend = $('legend').checked; changed(false); });
   $('width').value = s.width;
   $('height').value = s.height;
   $('width').max = $('height').max = info.max_side;
@@ -661,7 +664,7 @@ async function start() {
       eye: [...c.eye], target: [...c.target], up: [...c.up], fov: c.fov, ortho: c.ortho,
       width: c.width, height: c.height, backend: info.backend, integrator: info.integrator,
       samples: info.samples, unit: info.unit_distance, termination: info.termination,
-      color: tf.color, opacity: tf.opacity, presetName: '',
+      legend: !!info.legend, color: tf.color, opacity: tf.opacity, presetName: '',
     };
     document.title = `tetrender view: ${info.mesh}`;
     installSettings();
