@@ -204,6 +204,25 @@ try {
   const knotDragged = await pixels();
   check(diff(grey, knotDragged) > 1, `dragging an opacity knot (alpha ${knot.alpha} -> 0) changes the image (mean |Δ| ${diff(grey, knotDragged).toFixed(2)})`);
 
+  // The legend switch: the colour legend appears at the right edge and nothing else changes;
+  // switched off, the frame is the one before.
+  n = await page.evaluate(() => window.tetViewer.fullFrames);
+  await page.check('#legend');
+  await full(n + 1);
+  const withLegend = await pixels();
+  let changedLeft = 0, changedRight = 0;
+  for (let i = 0; i < withLegend.length; i += 4) {
+    if (withLegend[i] === knotDragged[i] && withLegend[i + 1] === knotDragged[i + 1] &&
+        withLegend[i + 2] === knotDragged[i + 2]) continue;
+    if ((i / 4) % W < W / 2) ++changedLeft; else ++changedRight;
+  }
+  check(changedRight > 1000 && changedLeft === 0,
+        `the legend switch draws the legend at the right edge (${changedRight} pixels changed there, ${changedLeft} elsewhere)`);
+  n = await page.evaluate(() => window.tetViewer.fullFrames);
+  await page.uncheck('#legend');
+  await full(n + 1);
+  check(diff(await pixels(), knotDragged) === 0, 'the legend switched off gives the frame without it');
+
   // Pixel inspector: click the brightest pixel near the centre.
   let best = [W >> 1, H >> 1], bestL = -1;
   for (let y = H >> 2; y < (3 * H) >> 2; ++y)
