@@ -139,6 +139,18 @@ TEST_F(MpiRender, OrthographicAndGatherCompositingEqualOneProcess) {
   EXPECT_LE(maxDifference(one, gather), 1e-4);
 }
 
+TEST_F(MpiRender, LegendAndTheSceneTheImageKeepsMatchOneProcess) {
+  // Rank 0 draws the legend on the composited image and stores the scene in it: one process
+  // renders the same picture, legend included, from the flags and from the image alone.
+  const std::string args = kMeshes + "/bluntfin.vts --field Density" + kExact + " --legend";
+  const Image one = renderOne(args, "one.exr");
+  const Image many = renderMpi(2, args, "n2.exr");
+  EXPECT_LE(maxDifference(one, many), 1e-4);
+  const Image again = renderOne("--scene " + path("n2.exr"), "again.exr");
+  EXPECT_LE(maxDifference(many, again), 1e-4);
+  EXPECT_EQ(one.rgba, again.rgba);
+}
+
 TEST_F(MpiRender, PvtuReadInParallelEqualsTheFileItCameFrom) {
   ASSERT_EQ(shell(std::string(TET_BINARY) + " partition " + kMeshes +
                   "/bluntfin.vts --field Density --pieces 5 --quiet --out " + path("fin.pvtu")),
