@@ -51,7 +51,8 @@ std::string firstLine(const fs::path& path) {
 
 // Renders `args` to `first`, then `--scene first` to `second`: the two images must be equal
 // bit for bit (pixels as read back), and show something.
-void expectReRenderedExactly(const std::string& args, const fs::path& first, const fs::path& second) {
+void expectReRenderedExactly(const std::string& args, const fs::path& first,
+                             const fs::path& second) {
   ASSERT_EQ(run("render --quiet " + args + " --out " + first.string()), 0) << args;
   ASSERT_EQ(run("render --quiet --scene " + first.string() + " --out " + second.string()), 0);
   const Image a = readImage(first.string()), b = readImage(second.string());
@@ -68,8 +69,9 @@ TEST(ImageScene, RenderingTheSceneAnImageKeepsGivesTheSameImageBitForBit) {
   const fs::path dir = tempDir("again");
   const std::string mesh = kMeshes + "/bluntfin.vts";
   // A mesh, a field, a camera and settings away from their defaults, in PNG and in EXR.
-  const std::string args = mesh + " --field Density --size 48x36 --view iso --fov 40 "
-                                  "--unit-distance 0.7 --termination 0 --background 0.1,0.2,0.3";
+  const std::string args = mesh +
+                           " --field Density --size 48x36 --view iso --fov 40 "
+                           "--unit-distance 0.7 --termination 0 --background 0.1,0.2,0.3";
   expectReRenderedExactly(args, dir / "a.png", dir / "b.png");
   expectReRenderedExactly(args + " --integrator preintegrated --backend bvh", dir / "a.exr",
                           dir / "b.exr");
@@ -154,9 +156,9 @@ TEST(ImageScene, AnImageWithoutASceneIsRefusedInOneLineNamingTheFile) {
       "hold one)";
   EXPECT_NE(run("info " + plain.string() + " > /dev/null 2> " + err.string()), 0);
   EXPECT_EQ(readText(err), expected + "\n");
-  EXPECT_NE(run("render --scene " + plain.string() + " --out " + out.string() + " 2> " +
-                err.string()),
-            0);
+  EXPECT_NE(
+      run("render --scene " + plain.string() + " --out " + out.string() + " 2> " + err.string()),
+      0);
   EXPECT_EQ(readText(err), expected + "\n");
   EXPECT_FALSE(fs::exists(out));
   // A file that is neither an image nor a scene file.
@@ -164,8 +166,8 @@ TEST(ImageScene, AnImageWithoutASceneIsRefusedInOneLineNamingTheFile) {
   EXPECT_NE(run("render --scene " + (dir / "notes.txt").string() + " --out " + out.string() +
                 " 2> " + err.string()),
             0);
-  EXPECT_EQ(readText(err),
-            "tetrender: " + (dir / "notes.txt").string() + ": neither a scene file (JSON) nor an image\n");
+  EXPECT_EQ(readText(err), "tetrender: " + (dir / "notes.txt").string() +
+                               ": neither a scene file (JSON) nor an image\n");
   EXPECT_FALSE(fs::exists(out));
 }
 
@@ -177,7 +179,8 @@ TEST(ImageScene, TextsSurviveEveryFormatWritten) {
   for (const char* name : {"t.png", "t.exr", "t.tif"}) {
     const fs::path path = dir / name;
     writeImage(path.string(), Image(4, 3), glm::dvec3(0.0), false, texts);
-    for (const auto& [key, value] : texts) EXPECT_EQ(readImageText(path.string(), key), value) << name;
+    for (const auto& [key, value] : texts)
+      EXPECT_EQ(readImageText(path.string(), key), value) << name;
     EXPECT_EQ(readImageText(path.string(), "tetrender:other"), std::nullopt) << name;
   }
 }

@@ -63,7 +63,8 @@ bool inside(const PixelRect& r, int w, int h) {
 }
 
 TEST(Legend, TicksAreRoundValuesInsideTheRange) {
-  EXPECT_EQ(niceTicks(0.0, 1.0), (std::vector<double>{0.0, 0.2, 0.4, 0.6000000000000001, 0.8, 1.0}));
+  EXPECT_EQ(niceTicks(0.0, 1.0),
+            (std::vector<double>{0.0, 0.2, 0.4, 0.6000000000000001, 0.8, 1.0}));
   EXPECT_EQ(niceTicks(0.0, 255.0), (std::vector<double>{0, 50, 100, 150, 200, 250}));
   EXPECT_EQ(niceTicks(-3.7, 12.1), (std::vector<double>{-2, 0, 2, 4, 6, 8, 10, 12}));
   EXPECT_EQ(niceTicks(0.2, 4.96), (std::vector<double>{1, 2, 3, 4}));
@@ -79,7 +80,8 @@ TEST(Legend, TicksAreRoundValuesInsideTheRange) {
     ASSERT_LE(t.size(), 8u) << lo << " " << hi;
     const double step = t[1] - t[0];
     const double lead = step / std::pow(10.0, std::floor(std::log10(step) + 1e-9));
-    EXPECT_TRUE(std::fabs(lead - 1) < 1e-6 || std::fabs(lead - 2) < 1e-6 || std::fabs(lead - 5) < 1e-6)
+    EXPECT_TRUE(std::fabs(lead - 1) < 1e-6 || std::fabs(lead - 2) < 1e-6 ||
+                std::fabs(lead - 5) < 1e-6)
         << step;
     for (size_t k = 0; k < t.size(); ++k) {
       EXPECT_GE(t[k], lo - 1e-9 * step);
@@ -147,7 +149,8 @@ void checkLegendAt(int size) {
         light = light && std::fabs(p[k] - overLight[k]) < 1e-6;
         dark = dark && std::fabs(p[k] - overDark[k]) < 1e-6;
       }
-      ASSERT_TRUE(light || dark) << "row " << y << " s " << s << ": " << p[0] << "," << p[1] << "," << p[2];
+      ASSERT_TRUE(light || dark) << "row " << y << " s " << s << ": " << p[0] << "," << p[1] << ","
+                                 << p[2];
     }
   }
   // Green (s = 10) at mid-height, red at the bottom, blue at the top.
@@ -157,7 +160,8 @@ void checkLegendAt(int size) {
   EXPECT_GT(image.pixel(x, l.colour.y0)[2], 0.97f);
   // Where α < 1 the checkerboard shows through: both greys appear low in the column.
   std::set<float> greys;
-  for (int y = l.opacity.y1 - 4 * l.checker; y < l.opacity.y1; ++y) greys.insert(image.pixel(l.opacity.x0, y)[0]);
+  for (int y = l.opacity.y1 - 4 * l.checker; y < l.opacity.y1; ++y)
+    greys.insert(image.pixel(l.opacity.x0, y)[0]);
   EXPECT_GE(greys.size(), 2u);
 
   // The text: glyphs drawn in the labels' and the title's rectangles, white over the dark
@@ -186,7 +190,8 @@ TEST(Legend, BarCarriesTheTransferFunctionAtItsHeightsAt2048) { checkLegendAt(20
 
 TEST(Legend, TextIsBlackOverALightBackground) {
   Image image(512, 512);
-  for (size_t i = 0; i < image.rgba.size(); ++i) image.rgba[i] = 0.0f;  // transparent: background shows
+  for (size_t i = 0; i < image.rgba.size(); ++i)
+    image.rgba[i] = 0.0f;  // transparent: background shows
   const LegendLayout l = drawLegend(image, threeColours(), "T", glm::dvec3(1.0));
   int dark = 0;
   for (int y = l.labels.y0; y < l.labels.y1; ++y)
@@ -212,7 +217,8 @@ TEST(Legend, ARenderWithTheLegendIsTheRenderWithoutItPlusTheLegend) {
   int outsideChanged = 0, insideChanged = 0;
   for (int y = 0; y < plain.height; ++y)
     for (int x = 0; x < plain.width; ++x)
-      (l.box.contains(x, y) ? insideChanged : outsideChanged) += !samePixel(plain, withLegend, x, y);
+      (l.box.contains(x, y) ? insideChanged : outsideChanged) +=
+          !samePixel(plain, withLegend, x, y);
   EXPECT_EQ(outsideChanged, 0);  // bit-identical outside the legend
   EXPECT_GT(insideChanged, l.colour.width() * l.colour.height());
 }
