@@ -65,6 +65,8 @@ void expectReRenderedExactly(const std::string& args, const fs::path& first,
   EXPECT_GT(sum, 1.0) << args << ": the view shows nothing";
 }
 
+// Every render here reads its mesh and builds its structures anew (the default scene's
+// 1.25 M tets the most): each is counted, the sanitizer build runs them too.
 TEST(ImageScene, RenderingTheSceneAnImageKeepsGivesTheSameImageBitForBit) {
   const fs::path dir = tempDir("again");
   const std::string mesh = kMeshes + "/bluntfin.vts";
@@ -75,15 +77,11 @@ TEST(ImageScene, RenderingTheSceneAnImageKeepsGivesTheSameImageBitForBit) {
   expectReRenderedExactly(args, dir / "a.png", dir / "b.png");
   expectReRenderedExactly(args + " --integrator preintegrated --backend bvh", dir / "a.exr",
                           dir / "b.exr");
-  // The embedded default scene (no MESH).
-  expectReRenderedExactly("--size 40x30", dir / "d.png", dir / "e.png");
-  expectReRenderedExactly("--size 40x30", dir / "d.exr", dir / "e.exr");
-  // TIFF keeps the scene in its ImageDescription tag.
-  expectReRenderedExactly("--size 40x30", dir / "d.tif", dir / "e.tif");
-  // The legend is part of the scene: kept, and drawn again.
-  expectReRenderedExactly("--size 96x96 --legend", dir / "l.png", dir / "m.png");
-  ASSERT_EQ(run("render --quiet --size 96x96 --out " + (dir / "n.png").string()), 0);
-  EXPECT_NE(readImage((dir / "l.png").string()).rgba, readImage((dir / "n.png").string()).rgba)
+  // The legend is part of the scene: kept, and drawn again (in TIFF, whose ImageDescription
+  // tag keeps the scene).
+  expectReRenderedExactly(args + " --legend --size 96x72", dir / "l.tif", dir / "m.tif");
+  ASSERT_EQ(run("render --quiet " + args + " --size 96x72 --out " + (dir / "n.tif").string()), 0);
+  EXPECT_NE(readImage((dir / "l.tif").string()).rgba, readImage((dir / "n.tif").string()).rgba)
       << "the legend drew nothing";
 
   // Flags override the image's scene, as they override a scene file.
@@ -93,6 +91,13 @@ TEST(ImageScene, RenderingTheSceneAnImageKeepsGivesTheSameImageBitForBit) {
   const Image small = readImage((dir / "small.png").string());
   EXPECT_EQ(small.width, 24);
   EXPECT_EQ(small.height, 20);
+}
+
+TEST(ImageScene, TheDefaultSceneIsRenderedAgainBitForBit) {
+  // No MESH: the embedded default scene, which the stored scene names by having no "mesh".
+  const fs::path dir = tempDir("default");
+  expectReRenderedExactly("--size 40x30", dir / "d.png", dir / "e.png");
+  expectReRenderedExactly("--size 40x30", dir / "d.exr", dir / "e.exr");
 }
 
 TEST(ImageScene, InfoPrintsTheSceneFileSaveSceneWrites) {
@@ -109,8 +114,6 @@ TEST(ImageScene, InfoPrintsTheSceneFileSaveSceneWrites) {
                 " --out " + (dir / "d.png").string()),
             0);
   EXPECT_EQ(info(dir / "d.png"), json::parse(readText(dir / "scenes" / "d.json")));
-  ASSERT_EQ(run("render --quiet --size 32x24 --legend --out " + (dir / "l.png").string()), 0);
-  EXPECT_EQ(info(dir / "l.png").value("legend", false), true);
   EXPECT_FALSE(info(dir / "d.png").contains("legend"));
 
   // A mesh given by a relative path: --save-scene writes it relative to its own folder, the
@@ -118,7 +121,7 @@ TEST(ImageScene, InfoPrintsTheSceneFileSaveSceneWrites) {
   const fs::path meshDir = fs::path(kMeshes);
   const std::string relative = fs::relative(meshDir / "bluntfin.vts", dir).string();
   ASSERT_EQ(std::system(("cd " + dir.string() + " && " + TET_BINARY + " render --quiet " +
-                         relative + " --size 30x20 --save-scene scenes/m.json --out m.exr")
+                         relative + " --size 30x20 --legend --save-scene scenes/m.json --out m.exr")
                             .c_str()),
             0);
   json saved = json::parse(readText(dir / "scenes" / "m.json"));
@@ -129,6 +132,7 @@ TEST(ImageScene, InfoPrintsTheSceneFileSaveSceneWrites) {
   EXPECT_EQ(storedMesh, (dir / relative).lexically_normal());
   EXPECT_EQ(storedMesh, (dir / "scenes" / saved["mesh"].get<std::string>()).lexically_normal());
   EXPECT_TRUE(fs::exists(storedMesh));
+  EXPECT_EQ(stored.value("legend", false), true);
   saved.erase("mesh");
   stored.erase("mesh");
   EXPECT_EQ(stored, saved);
