@@ -142,6 +142,7 @@ ViewRequest parseViewRequest(const QueryParams& params, const Scene& scene, bool
   r.termination = scene.render.termination;
   r.background = scene.background;
   r.tf = scene.tf;
+  r.legend = scene.legend;
   if (auto c = q.text("client")) {
     const bool ok =
         !c->empty() && c->size() <= 40 && std::all_of(c->begin(), c->end(), [](char ch) {
@@ -188,6 +189,7 @@ ViewRequest parseViewRequest(const QueryParams& params, const Scene& scene, bool
   if (set.count("table_size")) r.integrator.tableSize = given.tableSize;
   if (given.unitDistance) r.integrator.unitDistance = *given.unitDistance;
   if (set.count("termination")) r.termination = given.termination;
+  if (set.count("legend")) r.legend = given.legend;
   const auto color = q.text("color"), opacity = q.text("opacity");
   if (color || opacity) {
     std::vector<ColorKnot> colorKnots = r.tf.colorKnots();
@@ -272,6 +274,7 @@ nlohmann::json infoJson(const Scene& scene, const MeshSummary& summary,
           {"samples", scene.integrator.samples},
           {"unit_distance", scene.integrator.unitDistance},
           {"termination", scene.render.termination},
+          {"legend", scene.legend},
           {"background", {scene.background.r, scene.background.g, scene.background.b}},
           {"transfer_function", tfJson(scene.tf)}};
 }
@@ -297,6 +300,7 @@ nlohmann::json sceneCommandJson(const ViewRequest& r, const Scene& scene, const 
        std::to_string(r.integrator.samples), "--table-size", std::to_string(r.integrator.tableSize),
        "--unit-distance", viewNumber(r.integrator.unitDistance), "--termination",
        viewNumber(r.termination), "--background", vec3Text(r.background), "--tf", tfFile});
+  if (r.legend) args.push_back("--legend");
   std::string line = "tetrender";
   for (const auto& a : args)
     line += " " + (a.find_first_of(" '\"$\\") == std::string::npos ? a : "'" + a + "'");
@@ -310,6 +314,7 @@ nlohmann::json sceneCommandJson(const ViewRequest& r, const Scene& scene, const 
   view.background = r.background;
   view.render.termination = r.termination;
   view.source.cull = scene.source.cull;
+  view.legend = r.legend;
   return {{"args", args},
           {"command", line},
           {"scene", nlohmann::json::parse(sceneJson(spec, view, ""))},

@@ -62,6 +62,7 @@ struct ViewRequest {
   BackendKind backend = BackendKind::kWalk;
   IntegratorSettings integrator;
   double termination = 0.0;
+  bool legend = false;
   glm::dvec3 background{0.0};
   TransferFunction tf = TransferFunction::ramp(0.0, 1.0);
   std::string client;  ///< the page load asking; empty: none given

@@ -16,6 +16,7 @@
 #include "apps/scene.h"
 #include "apps/view/assets.h"
 #include "render/renderer.h"
+#include "tetrender/legend.h"
 
 namespace tet {
 namespace {
@@ -223,8 +224,9 @@ HttpResponse ViewServer::frame(const ViewRequest& r) {
   settings.termination = r.termination;
   settings.cancel = turn.cancel.get();
   TraceStats stats;
-  const Image image = render(prepared.camera, *source, prepared.integrator(), settings, &stats);
+  Image image = render(prepared.camera, *source, prepared.integrator(), settings, &stats);
   if (stats.cancelled) return text(409, "superseded by a newer request");
+  if (r.legend) drawLegend(image, r.tf, m_scene.fieldName, r.background);
   const SourceStats& s = source->stats();
   HttpResponse res{200, "application/octet-stream", frameBytes(image, r.background), {}};
   res.headers = {{"X-Width", std::to_string(image.width)},
