@@ -9,10 +9,11 @@
 #include "io/surface_files.h"
 #include "mesh/fields.h"
 #include "mesh/tetgen_mesher.h"
+#include "tests/test_paths.h"
 
 namespace {
 
-const std::string kMeshes = TET_MESHES_DIR "/";
+const std::string kMeshes = TET_MESHES_DIR + "/";
 
 void meshSurface(benchmark::State& state, const std::string& name, double maxVolumeOfBox) {
   const tet::Surface surface = tet::readSurface(kMeshes + name);

@@ -26,6 +26,7 @@
 #include "render/integrator.h"
 #include "render/renderer.h"
 #include "render/segment_source.h"
+#include "test_paths.h"
 #include "test_support.h"
 
 namespace tet {

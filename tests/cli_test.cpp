@@ -13,6 +13,7 @@
 #include <string>
 
 #include "address_limit.h"
+#include "test_paths.h"
 
 namespace tet {
 namespace {
@@ -43,7 +44,7 @@ class CliTest : public ::testing::Test {
 
   // `prefix` goes before the command in the same shell (e.g. "ulimit -v N && ").
   RunResult run(const std::string& args, const std::string& prefix = "") const {
-    const std::string cmd = "cd '" + m_dir.string() + "' && " + prefix + "'" TET_BINARY "' " +
+    const std::string cmd = "cd '" + m_dir.string() + "' && " + prefix + "'" + TET_BINARY + "' " +
                             args + " >'" + path("stdout.txt") + "' 2>'" + path("stderr.txt") + "'";
     const int status = std::system(cmd.c_str());
     RunResult r;

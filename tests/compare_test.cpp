@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "mesh/grid.h"
+#include "test_paths.h"
 
 namespace tet {
 namespace {

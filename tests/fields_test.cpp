@@ -8,6 +8,7 @@
 
 #include "io/surface_files.h"
 #include "mesh/tetgen_mesher.h"
+#include "test_paths.h"
 
 namespace tet {
 namespace {
@@ -82,7 +83,7 @@ TEST(AnalyticField, BoundaryDistanceInABoxIsTheDistanceToTheNearestSide) {
 }
 
 TEST(AnalyticField, BoundaryDistanceOnATetGenSphereMatchesBruteForce) {
-  const Surface sphere = readSurface(TET_MESHES_DIR "/sphere.off");
+  const Surface sphere = readSurface(TET_MESHES_DIR + "/sphere.off");
   TetGenOptions o;
   o.maxVolume = 0.002;
   o.keepBoundary = true;

@@ -22,6 +22,7 @@
 
 #include "io/mesh_reader.h"
 #include "io/vtk_xml.h"
+#include "test_paths.h"
 #include "test_support.h"
 
 namespace fs = std::filesystem;

@@ -14,6 +14,7 @@
 #include "render/renderer.h"
 #include "render/segment_source.h"
 #include "tetrender/compare.h"
+#include "test_paths.h"
 
 namespace tet {
 namespace {

@@ -9,12 +9,13 @@
 #include "io/surface_files.h"
 #include "io/tetgen_files.h"
 #include "mesh/fields.h"
+#include "test_paths.h"
 
 namespace tet {
 namespace {
 
 namespace fs = std::filesystem;
-const std::string kData = TET_MESHES_DIR "/";
+const std::string kData = TET_MESHES_DIR + "/";
 
 fs::path scratchDir(const std::string& name) {
   const fs::path dir = fs::temp_directory_path() / ("tetrender_mesh_cmd_" + name);

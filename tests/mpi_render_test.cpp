@@ -24,6 +24,7 @@
 
 #include "address_limit.h"
 #include "io/image_io.h"
+#include "test_paths.h"
 
 namespace tet {
 namespace {

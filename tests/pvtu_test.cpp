@@ -16,6 +16,7 @@
 
 #include "io/mesh_reader.h"
 #include "mesh/kd_partition.h"
+#include "test_paths.h"
 
 namespace tet {
 namespace {

@@ -9,6 +9,7 @@
 #include "mesh/exact_intersection.h"
 #include "mesh/tetgen_mesher.h"
 #include "render/ray_tet.h"
+#include "test_paths.h"
 
 namespace tet {
 namespace {

@@ -17,6 +17,7 @@
 #include "tetrender/default_scene.h"
 #include "tetrender/render.h"
 #include "tetrender/scene.h"
+#include "test_paths.h"
 
 namespace fs = std::filesystem;
 

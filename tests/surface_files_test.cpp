@@ -8,10 +8,12 @@
 #include <filesystem>
 #include <set>
 
+#include "test_paths.h"
+
 namespace tet {
 namespace {
 
-const std::string kData = TET_MESHES_DIR "/";
+const std::string kData = TET_MESHES_DIR + "/";
 
 using Tri = std::array<uint32_t, 3>;
 

@@ -8,11 +8,12 @@
 #include <set>
 
 #include "io/surface_files.h"
+#include "test_paths.h"
 
 namespace tet {
 namespace {
 
-const std::string kData = TET_MESHES_DIR "/";
+const std::string kData = TET_MESHES_DIR + "/";
 using Tri = std::array<uint32_t, 3>;
 
 // Volume enclosed by outward-oriented triangles, by the divergence theorem:

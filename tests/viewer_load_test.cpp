@@ -33,6 +33,7 @@
 #include <vector>
 
 #include "address_limit.h"
+#include "test_paths.h"
 
 namespace tet {
 namespace {

@@ -14,6 +14,7 @@
 
 #include "io/mesh_reader.h"
 #include "io/mesh_writer.h"
+#include "test_paths.h"
 
 namespace tet {
 namespace {

@@ -14,6 +14,7 @@
 #include <set>
 
 #include "io/mesh_reader.h"
+#include "test_paths.h"
 #include "test_support.h"
 
 namespace tet {

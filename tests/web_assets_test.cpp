@@ -10,6 +10,8 @@
 #include <set>
 #include <sstream>
 
+#include "test_paths.h"
+
 namespace tet {
 namespace {
 
