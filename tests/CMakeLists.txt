@@ -3,18 +3,44 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# tet_test(NAME LIBS...): builds NAME.cpp into a test executable linked with LIBS.
-# Asset folders reach tests as compile definitions. C++20 is asked for here too: a test that
-# only drives the tetrender binary links no library of ours, hence not tet_flags, and
-# clang 14 would compile it as C++14 (GCC 12 defaults to C++17).
-function(tet_test name)
-  add_executable(${name} ${name}.cpp)
-  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main GTest::gmock)
-  target_compile_features(${name} PRIVATE cxx_std_20)
+# tet_test_paths(TARGET [MPI]): where test TARGET finds meshes/, the source tree, tetrender
+# (and tetrender-mpi): paths relative to the folder of the test executable, which
+# tests/test_paths.h resolves at run time (TET_MESHES_DIR, TET_SOURCE_DIR, TET_BINARY,
+# TET_MPI_BINARY). Relative, so that they are the same in every clone: an absolute path in
+# a -D would make every clone compile these tests anew instead of taking them from ccache.
+file(RELATIVE_PATH _meshes_from_test "${CMAKE_CURRENT_BINARY_DIR}" "${PROJECT_SOURCE_DIR}/meshes")
+file(RELATIVE_PATH _source_from_test "${CMAKE_CURRENT_BINARY_DIR}" "${PROJECT_SOURCE_DIR}")
+function(tet_test_paths name)
   target_compile_definitions(${name} PRIVATE
-    TET_MESHES_DIR="${PROJECT_SOURCE_DIR}/meshes"
-    TET_BINARY="$<TARGET_FILE:tetrender>")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+    TET_MESHES_DIR_FROM_TEST="${_meshes_from_test}"
+    TET_SOURCE_DIR_FROM_TEST="${_source_from_test}"
+    TET_BINARY_FROM_TEST="$<PATH:RELATIVE_PATH,$<TARGET_FILE:tetrender>,${CMAKE_CURRENT_BINARY_DIR}>")
+  if(ARGN STREQUAL "MPI")
+    target_compile_definitions(${name} PRIVATE
+      TET_MPI_BINARY_FROM_TEST="$<PATH:RELATIVE_PATH,$<TARGET_FILE:tetrender-mpi>,${CMAKE_CURRENT_BINARY_DIR}>")
+  endif()
+endfunction()
+
+# Limits and order, from the times measured on a quiet machine (README "Test times"):
+#  - every GoogleTest case has a TIMEOUT of 300 s, 10x the longest case measured (28 s,
+#    sanitizer build), so a hang fails in 5 minutes and a loaded machine does not;
+#  - label "slow": the tests of 5 s and more in the release build (the adversarial rays,
+#    MPI, Python, browser, package, Gmsh, viewer-load and fuzz tests), so that
+#    `ctest -LE slow` is the quick inner loop;
+#  - COST: about their measured seconds, so that a fresh clone (no timings of its own yet)
+#    starts the longest tests first under ctest -j2 and no long test is left to run alone.
+# tet_test(NAME LIBS... [PROPERTIES PROP VALUE...]): builds NAME.cpp into a test executable
+# linked with LIBS; PROPERTIES are given to each of its cases. C++20 is asked for here too:
+# a test that only drives the tetrender binary links no library of ours, hence not
+# tet_flags, and clang 14 would compile it as C++14 (GCC 12 defaults to C++17).
+function(tet_test name)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "PROPERTIES")
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE ${arg_UNPARSED_ARGUMENTS} GTest::gtest_main
+    GTest::gmock)
+  target_compile_features(${name} PRIVATE cxx_std_20)
+  tet_test_paths(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 ${arg_PROPERTIES})
 endfunction()
 
 tet_test(grid_test tet_mesh)
@@ -46,10 +72,8 @@ tet_test(vtk_legacy_test tet_io)
 tet_test(vtk_xml_test tet_io ZLIB::ZLIB)
 tet_test(vtk_crosscheck_test tet_io)
 tet_test(pvtu_test tet_io nlohmann_json::nlohmann_json)
-target_compile_definitions(pvtu_test PRIVATE TET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(pvtu_test tetrender)
 tet_test(streaming_readers_test tet_io)
-target_compile_definitions(vtk_crosscheck_test PRIVATE TET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 tet_test(special_functions_test tet_render)
 tet_test(exact_integrator_test tet_render)
 tet_test(preintegrated_integrator_test tet_render)
@@ -58,7 +82,6 @@ tet_test(image_metrics_test tet_render)
 tet_test(image_test tet_render)
 tet_test(progress_test tet_app)
 tet_test(self_contained_test tet_flags)
-target_compile_definitions(self_contained_test PRIVATE TET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The performance suite's quick mode (wave_16 and wave_32, one run, VTK included), so that
 # the script cannot rot: it must run against the built binary and write complete rows.
@@ -67,7 +90,7 @@ add_test(NAME perf_suite_quick
     --tetrender "$<TARGET_FILE:tetrender>" --work "${CMAKE_BINARY_DIR}/perf_suite"
     --csv "${CMAKE_CURRENT_BINARY_DIR}/perf_suite_quick.csv"
     --svg "${CMAKE_CURRENT_BINARY_DIR}/perf_suite_quick.svg")
-set_tests_properties(perf_suite_quick PROPERTIES TIMEOUT 300 LABELS perf)
+set_tests_properties(perf_suite_quick PROPERTIES TIMEOUT 300 LABELS "perf;slow" COST 19)
 
 # Every libFuzzer target for a short, bounded time, in the tree that built them (the
 # sanitizer tree: TET_BUILD_FUZZERS needs clang and TET_SANITIZE), so the test builds
@@ -76,13 +99,13 @@ set_tests_properties(perf_suite_quick PROPERTIES TIMEOUT 300 LABELS perf)
 if(TET_BUILD_FUZZERS)
   add_test(NAME fuzz_readers_briefly
     COMMAND bash "${PROJECT_SOURCE_DIR}/scripts/fuzz.sh" 10 "${PROJECT_BINARY_DIR}")
-  set_tests_properties(fuzz_readers_briefly PROPERTIES TIMEOUT 300 LABELS fuzz COST 10000)
+  set_tests_properties(fuzz_readers_briefly PROPERTIES TIMEOUT 300 LABELS "fuzz;slow" COST 10000)
 endif()
 
 tet_test(walk_source_test tet_render)
 
 # The adversarial ray suite (issue 9): TET_ADVERSARIAL_RAYS rays per mesh class.
-tet_test(adversarial_rays_test tet_io TBB::tbb)
+tet_test(adversarial_rays_test tet_io TBB::tbb PROPERTIES LABELS slow COST 12)
 tet_test(ray_tet_robustness_test tet_io)
 tet_test(hostile_inputs_test tet_app)
 
@@ -93,7 +116,6 @@ tet_test(scene_file_test tet_app)
 tet_test(settings_test tet_app)
 # The prepared scene's per-mesh, per-look and per-view parts (issue 21 part 2).
 tet_test(prepared_scene_test tet_api)
-target_compile_definitions(scene_file_test PRIVATE TET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The installed C++ package (issue 11, part 2): cmake --install into a temporary prefix,
 # then tests/consumer/ configured, built and run against it (its main() checks a pixel
 # against the closed form). A sanitizer build's libtetrender.so needs the sanitizer
@@ -108,7 +130,7 @@ add_test(NAME consumer_package
     "-DCXX_COMPILER=${CMAKE_CXX_COMPILER}" "-DEXTRA_FLAGS=${_consumer_flags}"
     "-DIMAGE_PLUGIN=$<IF:$<BOOL:${TET_SANITIZE}>,,lib/tetrender/image_oiio.so>"
     -P "${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake")
-set_tests_properties(consumer_package PROPERTIES TIMEOUT 300)
+set_tests_properties(consumer_package PROPERTIES TIMEOUT 300 LABELS slow COST 13)
 
 # The Python module (issue 11, part 3): pytest over tests/python with the interpreter the
 # module was built for, importing it from the build tree. The CLI cross-checks run the
@@ -147,7 +169,8 @@ if(TET_BUILD_PYTHON)
     COMMAND "${Python_EXECUTABLE}" -m pytest "${CMAKE_CURRENT_SOURCE_DIR}/python" -q
       -p no:cacheprovider -rs
     WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
-  set_tests_properties(python_module PROPERTIES ENVIRONMENT "${_python_env}" TIMEOUT 600)
+  set_tests_properties(python_module PROPERTIES ENVIRONMENT "${_python_env}" TIMEOUT 600
+    LABELS slow COST 80)
   add_dependencies(tetrender_python tetrender)
 endif()
 
@@ -160,11 +183,10 @@ find_library(GMSH_LIBRARY gmsh REQUIRED)
 add_executable(gmsh_files_test gmsh_files_test.cpp)
 target_link_libraries(gmsh_files_test PRIVATE tet_io ${GMSH_LIBRARY} GTest::gtest_main)
 target_include_directories(gmsh_files_test PRIVATE ${GMSH_INCLUDE_DIR})
-target_compile_definitions(gmsh_files_test PRIVATE TET_MESHES_DIR="${PROJECT_SOURCE_DIR}/meshes"
-  TET_BINARY="$<TARGET_FILE:tetrender>" TET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+tet_test_paths(gmsh_files_test)
 add_dependencies(gmsh_files_test tetrender)
 add_test(NAME gmsh_files_test COMMAND gmsh_files_test)
-set_tests_properties(gmsh_files_test PROPERTIES TIMEOUT 300)
+set_tests_properties(gmsh_files_test PROPERTIES TIMEOUT 300 LABELS slow COST 9)
 
 # The viewer in a real browser (issue 12): tests/browser/viewer_test.mjs drives Debian's
 # Chromium (headless) with playwright-core against `tetrender view` on a free port.
@@ -178,7 +200,7 @@ add_test(NAME viewer_browser
   COMMAND "${TET_NODE}" "${PROJECT_SOURCE_DIR}/tests/browser/viewer_test.mjs"
     --tetrender "$<TARGET_FILE:tetrender>" --out "${CMAKE_CURRENT_BINARY_DIR}/browser"
     --size 256x256 --frames 5)
-set_tests_properties(viewer_browser PROPERTIES TIMEOUT 600 LABELS browser)
+set_tests_properties(viewer_browser PROPERTIES TIMEOUT 600 LABELS "browser;slow" COST 45)
 # The viewer under load (issue 20): the real `tetrender view` on 127.0.0.1 with many clients,
 # silent and byte-at-a-time connections, and a frame refused (503) under an address-space
 # limit; one ctest entry for both (each starts its own viewer), label "viewer".
@@ -195,21 +217,21 @@ if(TET_SANITIZE)
   set(_viewer_rss_slack 256)
   set(_viewer_env "ASAN_OPTIONS=halt_on_error=1:abort_on_error=1:detect_leaks=1:detect_stack_use_after_return=1:strict_init_order=1:quarantine_size_mb=16")
 endif()
-target_compile_definitions(viewer_load_test PRIVATE TET_MESHES_DIR="${PROJECT_SOURCE_DIR}/meshes"
-  TET_BINARY="$<TARGET_FILE:tetrender>" TET_VIEWER_RSS_SLACK_MB=${_viewer_rss_slack})
+tet_test_paths(viewer_load_test)
+target_compile_definitions(viewer_load_test PRIVATE TET_VIEWER_RSS_SLACK_MB=${_viewer_rss_slack})
 add_dependencies(viewer_load_test tetrender)
 add_test(NAME viewer_load COMMAND viewer_load_test)
-set_tests_properties(viewer_load PROPERTIES TIMEOUT 180 LABELS viewer ENVIRONMENT "${_viewer_env}")
+set_tests_properties(viewer_load PROPERTIES TIMEOUT 180 LABELS "viewer;slow" COST 12
+  ENVIRONMENT "${_viewer_env}")
 tet_test(web_assets_test tet_app)
-target_compile_definitions(web_assets_test PRIVATE TET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # tetrender-mpi under Open MPI (issue 13): registered only when MPI was found. The
 # environment lets mpirun run as root in the test and keeps every byte on this machine
 # (shared memory and the loopback interface); TIMEOUT turns a hang into a failure.
 if(TARGET tetrender-mpi)
   tet_test(mpi_render_test tet_io nlohmann_json::nlohmann_json)
   add_dependencies(mpi_render_test tetrender tetrender-mpi)
-  target_compile_definitions(mpi_render_test PRIVATE
-    TET_MPI_BINARY="$<TARGET_FILE:tetrender-mpi>" TET_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  tet_test_paths(mpi_render_test MPI)
+  target_compile_definitions(mpi_render_test PRIVATE TET_MPIEXEC="${MPIEXEC_EXECUTABLE}")
   # In the sanitizer build, leak checking is off for these tests (ASan's other checks stay
   # on): Open MPI's plugins are dlopen()ed and unloaded at MPI_Finalize, so what they keep
   # allocated shows up with "<unknown module>" frames that no suppression can match.
@@ -221,7 +243,7 @@ if(TARGET tetrender-mpi)
     "${CMAKE_CURRENT_BINARY_DIR}/mpi_render_test_env.cmake")
   file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/mpi_render_test_env.cmake"
     "foreach(t IN LISTS mpi_render_test_TESTS)\n"
-    "  set_tests_properties(\${t} PROPERTIES TIMEOUT 300 LABELS mpi ENVIRONMENT \"OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_btl=self,vader;OMPI_MCA_btl_tcp_if_include=lo;OMPI_MCA_oob_tcp_if_include=lo;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/mpi_lsan.supp${_mpi_asan}\")\n"
+    "  set_tests_properties(\${t} PROPERTIES TIMEOUT 300 LABELS \"mpi;slow\" COST 20 ENVIRONMENT \"OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_btl=self,vader;OMPI_MCA_btl_tcp_if_include=lo;OMPI_MCA_oob_tcp_if_include=lo;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/mpi_lsan.supp${_mpi_asan}\")\n"
     "endforeach()\n")
 endif()
 
