@@ -1,11 +1,11 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
-// Where a test (or a benchmark) finds the repository's files and the built programs: TET_MESHES_DIR,
-// TET_SOURCE_DIR, TET_BINARY (tetrender) and TET_MPI_BINARY (tetrender-mpi), each a
-// std::string. The build gives each as a path relative to the test executable's folder
+// Where a test or a benchmark finds the repository's files and the built programs:
+// TET_MESHES_DIR, TET_SOURCE_DIR, TET_BINARY (tetrender), TET_MPI_BINARY (tetrender-mpi),
+// each a std::string. The build gives each as a path relative to the executable's folder
 // (TET_*_FROM_TEST, tests/CMakeLists.txt), resolved here at run time against /proc/self/exe:
-// no clone's absolute path is compiled into a test, so every clone of the repository with
-// its build folder inside it compiles the same test sources with the same command line,
-// and ccache serves a second clone's tests from the first's.
+// no clone's absolute path is compiled in, so every clone of the repository with its build
+// folder inside it compiles these sources with the same command line, and ccache serves a
+// second clone's tests from the first's.
 #pragma once
 
 #include <unistd.h>
