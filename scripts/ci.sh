@@ -14,7 +14,8 @@
 # (user + system) of what it ran: on this shared 2-core machine the CPU time, not the wall
 # time, says whether the suite got faster.
 #
-# Where the time goes, and what was decided (issue 20; figures in README "Test times"):
+# Where the time goes, and what was decided (issue 20; the figures are the README's CI
+# measurements):
 #  - ccache across clones: no test is compiled with a clone's absolute path (the tests get
 #    their data and programs as paths relative to their executable, tests/test_paths.h), so
 #    a second clone compiles nothing the first did; what is left to do in a warm clone is

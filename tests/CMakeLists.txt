@@ -21,7 +21,7 @@ function(tet_test_paths name)
   endif()
 endfunction()
 
-# Limits and order, from the times measured on a quiet machine (README "Test times"):
+# Limits and order, from the times measured on a quiet machine (the README's CI measurements):
 #  - every GoogleTest case has a TIMEOUT of 300 s, 10x the longest case measured (28 s,
 #    sanitizer build), so a hang fails in 5 minutes and a loaded machine does not;
 #  - label "slow": the tests of 5 s and more in the release build (the adversarial rays,
