@@ -13,6 +13,7 @@
 
 #include "io/image_io.h"
 #include "tetrender/scene_file.h"
+#include "test_paths.h"
 
 namespace fs = std::filesystem;
 

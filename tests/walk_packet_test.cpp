@@ -19,6 +19,7 @@
 #include "render/segment_source.h"
 #include "render/walk_packet.h"
 #include "render/walk_source.h"
+#include "test_paths.h"
 
 namespace tet {
 namespace {
