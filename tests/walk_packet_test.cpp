@@ -166,7 +166,9 @@ TEST(WalkPacket, SameImageAndCountsAsTheScalarWalk) {
     EXPECT_GT(a.segments, 8u * uint64_t(c.camera.width() * c.camera.height()) / 4);
     size_t partial = 0;
     for (size_t i = 3; i < one.rgba.size(); i += 4) partial += one.rgba[i] > 0.02f && one.rgba[i] < 0.98f;
-    if (c.tf != &kDense) EXPECT_GT(partial, one.rgba.size() / 4 / 16);
+    if (c.tf != &kDense) {
+      EXPECT_GT(partial, one.rgba.size() / 4 / 16);
+    }
   }
 }
 
