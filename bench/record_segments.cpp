@@ -12,6 +12,7 @@
 #include "bench/segments_file.h"
 #include "render/compositor.h"
 #include "render/exact_integrator.h"
+#include "bench/wave_view.h"
 #include "tetrender/scene.h"
 
 int main(int argc, char** argv) {
@@ -20,15 +21,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    tet::SceneSpec spec;
-    spec.mesh = argv[1];
-    spec.tfPath = argv[2];
-    spec.eye = glm::dvec3(39, 30, 35);
-    spec.target = glm::dvec3(0);
-    spec.up = glm::dvec3(0, 0, 1);
-    spec.fovDeg = 30.0;
-    spec.unitDistance = 1.0;
-    spec.width = spec.height = 512;
+    tet::SceneSpec spec = tet::bench::waveView(argv[1], argv[2]);
     const tet::Scene scene = tet::loadScene(spec);
     const tet::Camera camera(scene.camera);
     const auto source =

@@ -22,6 +22,7 @@
 
 #include "render/renderer.h"
 #include "render/walk_mesh.h"
+#include "bench/wave_view.h"
 #include "tetrender/scene.h"
 
 namespace {
@@ -41,15 +42,7 @@ int main(int argc, char** argv) {
     const int passes = argc > 3 ? std::stoi(argv[3]) : 5;
     const int threads = argc > 4 ? std::stoi(argv[4]) : 1;
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(threads));
-    tet::SceneSpec spec;
-    spec.mesh = argv[1];
-    spec.tfPath = argv[2];
-    spec.eye = glm::dvec3(39, 30, 35);
-    spec.target = glm::dvec3(0);
-    spec.up = glm::dvec3(0, 0, 1);
-    spec.fovDeg = 30.0;
-    spec.unitDistance = 1.0;
-    spec.width = spec.height = 512;
+    tet::SceneSpec spec = tet::bench::waveView(argv[1], argv[2]);
     if (argc > 5) {
       const auto kind = tet::parseIntegratorKind(argv[5]);
       if (!kind) throw std::invalid_argument(std::string("unknown integrator '") + argv[5] + "'");

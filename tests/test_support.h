@@ -13,6 +13,8 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <numeric>
+#include <random>
 #include <string>
 #include <utility>
 #include <vector>
@@ -179,6 +181,29 @@ inline ::testing::AssertionResult withinContract(const std::vector<Segment>& got
 
 /// The image part of the contract (C4): every channel within `maxAbs` and the RMSE over all
 /// channels within `rmse` of the reference image.
+/// `ordered` with its tets and its vertices in a random order (seeded): the same mesh, as an
+/// incoherent input would number it.
+inline TetMesh shuffledMesh(const TetMesh& ordered, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::vector<uint32_t> vperm(ordered.vertexCount()), tperm(ordered.tetCount());
+  std::iota(vperm.begin(), vperm.end(), 0u);
+  std::iota(tperm.begin(), tperm.end(), 0u);
+  std::shuffle(vperm.begin(), vperm.end(), rng);
+  std::shuffle(tperm.begin(), tperm.end(), rng);
+  std::vector<glm::dvec3> points(vperm.size());
+  std::vector<double> scalars(vperm.size());
+  for (size_t v = 0; v < vperm.size(); ++v) {
+    points[vperm[v]] = ordered.positions()[v];
+    scalars[vperm[v]] = ordered.scalars()[v];
+  }
+  std::vector<Tet> tets(tperm.size());
+  for (size_t t = 0; t < tperm.size(); ++t) {
+    const Tet& o = ordered.tets()[tperm[t]];
+    tets[t] = {vperm[o[0]], vperm[o[1]], vperm[o[2]], vperm[o[3]]};
+  }
+  return TetMesh(std::move(points), std::move(tets), std::move(scalars));
+}
+
 inline ::testing::AssertionResult imagesWithin(const Image& got, const Image& ref, double maxAbs,
                                                double rmse) {
   if (got.rgba.size() != ref.rgba.size()) return ::testing::AssertionFailure() << "sizes differ";

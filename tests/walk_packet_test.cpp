@@ -9,9 +9,7 @@
 // and vector halves of a ray meet many times per image.
 #include <gtest/gtest.h>
 
-#include <algorithm>
-#include <numeric>
-#include <random>
+#include <string>
 
 #include "io/mesh_reader.h"
 #include "mesh/grid.h"
@@ -20,6 +18,7 @@
 #include "render/walk_packet.h"
 #include "render/walk_source.h"
 #include "test_paths.h"
+#include "test_support.h"
 
 namespace tet {
 namespace {
@@ -45,28 +44,6 @@ TetMesh twoBlocks() {
   const uint32_t offset = uint32_t(a.vertexCount());
   for (Tet t : b.tets())
     tets.push_back({t[0] + offset, t[1] + offset, t[2] + offset, t[3] + offset});
-  return TetMesh(std::move(points), std::move(tets), std::move(scalars));
-}
-
-// The mesh with its tets and vertices in random order (the walk reorders it for itself).
-TetMesh shuffled(const TetMesh& ordered) {
-  std::mt19937_64 rng(11);
-  std::vector<uint32_t> vperm(ordered.vertexCount()), tperm(ordered.tetCount());
-  std::iota(vperm.begin(), vperm.end(), 0u);
-  std::iota(tperm.begin(), tperm.end(), 0u);
-  std::shuffle(vperm.begin(), vperm.end(), rng);
-  std::shuffle(tperm.begin(), tperm.end(), rng);
-  std::vector<glm::dvec3> points(vperm.size());
-  std::vector<double> scalars(vperm.size());
-  for (size_t v = 0; v < vperm.size(); ++v) {
-    points[vperm[v]] = ordered.positions()[v];
-    scalars[vperm[v]] = ordered.scalars()[v];
-  }
-  std::vector<Tet> tets(tperm.size());
-  for (size_t t = 0; t < tperm.size(); ++t) {
-    const Tet& o = ordered.tets()[tperm[t]];
-    tets[t] = {vperm[o[0]], vperm[o[1]], vperm[o[2]], vperm[o[3]]};
-  }
   return TetMesh(std::move(points), std::move(tets), std::move(scalars));
 }
 
@@ -116,7 +93,7 @@ std::vector<Case> cases() {
   out.push_back({"ortho along an axis", grid, orthoAlongY(centre, 15.0, 64), &kPatchy, 1.0});
   out.push_back({"two blocks", twoBlocks(), perspective({-9, 2.7, 3.9}, {10, 3.1, 3.2}, 64, 35.0),
                  &kPatchy, 1.0});
-  out.push_back({"shuffled", shuffled(grid), perspective({21, -13, 17}, centre, 64, 40.0),
+  out.push_back({"shuffled", testing::shuffledMesh(grid, 11), perspective({21, -13, 17}, centre, 64, 40.0),
                  &kPatchy, 1.0});
   // Blunt Fin (meshes/bluntfin.vts, a curvilinear CFD grid with a collapsed grid line):
   // real geometry, where the double path takes over near edges and vertices and hands back

@@ -220,24 +220,7 @@ TEST(WalkSource, WalksThroughGapsInTheVisibleRegion) {
 // projection backend's tet by tet) and renders the image of the ordered mesh.
 TEST(WalkSource, ReordersAShuffledMeshAndReportsTheMeshsTets) {
   const TetMesh ordered = gridMesh({20, 20, 20}, {0, 0, 0});
-  std::mt19937_64 rng(3);
-  std::vector<uint32_t> vperm(ordered.vertexCount()), tperm(ordered.tetCount());
-  std::iota(vperm.begin(), vperm.end(), 0u);
-  std::iota(tperm.begin(), tperm.end(), 0u);
-  std::shuffle(vperm.begin(), vperm.end(), rng);
-  std::shuffle(tperm.begin(), tperm.end(), rng);
-  std::vector<glm::dvec3> points(vperm.size());
-  std::vector<double> scalars(vperm.size());
-  for (size_t v = 0; v < vperm.size(); ++v) {
-    points[vperm[v]] = ordered.positions()[v];
-    scalars[vperm[v]] = ordered.scalars()[v];
-  }
-  std::vector<Tet> tets(tperm.size());
-  for (size_t t = 0; t < tperm.size(); ++t) {
-    const Tet& o = ordered.tets()[tperm[t]];
-    tets[t] = {vperm[o[0]], vperm[o[1]], vperm[o[2]], vperm[o[3]]};
-  }
-  const TetMesh shuffled(std::move(points), std::move(tets), std::move(scalars));
+  const TetMesh shuffled = testing::shuffledMesh(ordered, 3);
   EXPECT_FALSE(WalkMesh(ordered).reordered());
   EXPECT_TRUE(WalkMesh(shuffled).reordered());
   // One copy of the mesh: beside it the walk holds 16 bytes a tet of neighbour codes and
