@@ -72,15 +72,19 @@ struct Result {
   uint32_t done = 0;  ///< lanes whose ray turned opaque (T < termination)
 };
 
-/// Steps every lane of `firstActive` in `first` and of `secondActive` in `second` (a bit per
-/// lane), the two packets in turn, until a lane of either leaves its packet: while one
-/// packet's gathers wait for memory, the other's arithmetic runs. Needs an AVX-512 CPU
-/// (supported()).
-struct Pair {
-  Result first, second;
+/// Packets stepped in turn by run(): while one packet's gathers wait for memory, the others'
+/// arithmetic runs. Measured on wave_64 (trace_bench, interleaved, ns per crossing per core,
+/// under load): one packet 37–43, two 34–35 (and 40–43 in another run), four 42–44 against
+/// two's 40–43. Past two, a step is bound by its instructions, not by waiting for memory
+/// (the next tets are prefetched), and more lanes in flight only lengthen a tile's tail.
+constexpr int kPackets = 2;
+struct Results {
+  Result packet[kPackets];
 };
-Pair run(const Mesh& mesh, Packet& first, Packet& second, uint32_t firstActive,
-         uint32_t secondActive);
+/// Steps every lane of `active` (8 bits per packet, packet k's lanes at bits 8k … 8k + 7) in
+/// packets[0 … kPackets − 1], the packets in turn, until a lane of any leaves its packet.
+/// Needs an AVX-512 CPU (supported()).
+Results run(const Mesh& mesh, Packet* packets, uint32_t active);
 
 /// Whether this build has the kernel and this CPU (and OS) can run it.
 bool supported();

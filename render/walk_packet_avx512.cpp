@@ -203,12 +203,18 @@ inline V orient(V dx, V dy, V ex, V ey, M& decided, M& positive) {
 
 }  // namespace
 
-Pair run(const Mesh& m, Packet& p0, Packet& p1, uint32_t active0, uint32_t active1) {
+Results run(const Mesh& m, Packet* packets, uint32_t active) {
+  static_assert(kPackets * kLanes <= 32, "a bit of `active` per lane");
   for (;;) {
-    Pair r;
-    if (active0 != 0) r.first = step(m, p0, M(active0));
-    if (active1 != 0) r.second = step(m, p1, M(active1));
-    if ((r.first.redo | r.first.done | r.second.redo | r.second.done) != 0) return r;
+    Results r;
+    uint32_t left = 0;
+    for (int k = 0; k < kPackets; ++k) {
+      const M live = M(active >> (kLanes * k));
+      if (live == 0) continue;
+      r.packet[k] = step(m, packets[k], live);
+      left |= r.packet[k].redo | r.packet[k].done;
+    }
+    if (left != 0) return r;
   }
 }
 

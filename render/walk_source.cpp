@@ -1027,9 +1027,9 @@ void WalkSource::tracePackets(const TileRect& tile, const ExactIntegrator& integ
   mesh.integrator = &integ;
   mesh.termination = termination;
   constexpr int kPerPacket = walk_packet::kLanes;
-  walk_packet::Packet packets[2];
-  packets[0].row = packets[1].row = 0;
-  std::array<Lane, 2 * kPerPacket> lanes;
+  walk_packet::Packet packets[walk_packet::kPackets];
+  for (auto& p : packets) p.row = 0;
+  std::array<Lane, walk_packet::kPackets * kPerPacket> lanes;
 
   uint32_t active = 0;
   int nextX = tile.x0, nextY = tile.y0;
@@ -1139,10 +1139,12 @@ void WalkSource::tracePackets(const TileRect& tile, const ExactIntegrator& integ
   };
   for (int i = 0; i < int(lanes.size()); ++i) settle(i, false);
   while (active != 0) {
-    const walk_packet::Pair r =
-        walk_packet::run(mesh, packets[0], packets[1], active & 0xff, active >> kPerPacket);
-    const uint32_t done = r.first.done | (r.second.done << kPerPacket);
-    const uint32_t redo = r.first.redo | (r.second.redo << kPerPacket);
+    const walk_packet::Results r = walk_packet::run(mesh, packets, active);
+    uint32_t done = 0, redo = 0;
+    for (int k = 0; k < walk_packet::kPackets; ++k) {
+      done |= r.packet[k].done << (kPerPacket * k);
+      redo |= r.packet[k].redo << (kPerPacket * k);
+    }
     for (uint32_t bits = done; bits != 0; bits &= bits - 1) {
       const int i = __builtin_ctz(bits);
       leave(i);
