@@ -26,7 +26,7 @@ namespace {
 // The batch from the lanes' entry and exit, in registers: the cursors' intervals, the hit
 // and empty lanes, the inputs of the shared lane loops. Returns the lanes for the scalar path.
 template <class Out>
-uint32_t lanesFrom(const ExactIntegrator::Tables& t, __m512d tEnter, __m512d tExit, __m512d sa,
+[[gnu::always_inline]] inline uint32_t lanesFrom(const ExactIntegrator::Tables& t, __m512d tEnter, __m512d tExit, __m512d sa,
                    __m512d sb, const ExactCursor* cursor, Out&& compute) {
   const __m512d zero = _mm512_setzero_pd();
   auto gather = [&](__m256i index, const double* base) {
