@@ -86,7 +86,8 @@ int renderCommand(const std::vector<std::string>& words) {
   const auto pixel = args.getPair("pixel");
   if (!pixel) checkImageWritable(out);  // fail before any work, write nothing
 
-  const uint64_t processBytes = residentBytes();  // before the mesh: code, libraries
+  ProcessMemory process;
+  process.atStart = anonymousResidentBytes();  // before the mesh: heap, runtime
   SceneSpec spec;
   const Scene scene = loadScene(args, &spec);
   if (pixel) {
@@ -103,7 +104,8 @@ int renderCommand(const std::vector<std::string>& words) {
   // The image keeps its scene: `tetrender render --scene IMAGE` renders it again.
   writeImage(out, result.image, scene.background, args.has("alpha"), sceneImageTexts(spec, scene));
   if (auto statsPath = args.get("stats")) {
-    nlohmann::json j = renderStatsJson(scene, result, processBytes);
+    process.codeAndLibraries = fileResidentBytes();
+    nlohmann::json j = renderStatsJson(scene, result, process);
     j["peak_rss_mb"] = peakRssMb();
     writeJsonFile(*statsPath, j);
   }

@@ -5,6 +5,7 @@ add_library(tet_io
   raw_volume.cpp
   transfer_function_json.cpp
   image_io.cpp
+  png_file.cpp
   mesh_reader.cpp
   mesh_writer.cpp
   atomic_file.cpp

@@ -17,6 +17,7 @@
 
 #include "io/atomic_file.h"
 #include "io/image_plugin.h"
+#include "io/png_file.h"
 
 namespace tet {
 namespace {
@@ -142,7 +143,9 @@ const Plugin& plugin() {
 
 void checkImageWritable(const std::string& path) {
   char error[512];
-  if (plugin().canWrite(path.c_str(), error, sizeof error) != 0)
+  // PNG is always writable: without alpha by encodePngRgb8(), with it by the plugin, whose
+  // PNG writer every OpenImageIO build has; so a render to .png never waits for the plugin.
+  if (lowerExtension(path) != ".png" && plugin().canWrite(path.c_str(), error, sizeof error) != 0)
     throw std::runtime_error(path + ": " + error);
   const auto dir = std::filesystem::path(path).parent_path();
   if (!dir.empty() && !std::filesystem::is_directory(dir))
@@ -157,7 +160,7 @@ void checkImageWritable(const std::string& path) {
 }
 
 void writeImage(const std::string& path, const Image& image, const glm::dvec3& background,
-                bool alpha, const ImageTexts& texts) {
+                bool alpha, const ImageTexts& texts, PngEncoder png) {
   checkImageWritable(path);
   const int channels = alpha ? 4 : 3;
   std::vector<float> pixels;
@@ -171,6 +174,13 @@ void writeImage(const std::string& path, const Image& image, const glm::dvec3& b
   // Same folder, so the rename is atomic; keep the extension, the writer goes by it.
   const std::filesystem::path target(path);
   const std::filesystem::path tmp = temporaryBeside(target);
+  if (!alpha && png == PngEncoder::kOwn && lowerExtension(path) == ".png") {
+    // The default output, encoded here (io/png_file.h says why): the plugin is not loaded.
+    const std::vector<uint8_t> bytes = encodePngRgb8(image.width, image.height, pixels.data(), texts);
+    writeFileBytes(tmp, bytes.data(), bytes.size(), path);
+    commitTemporary(tmp, target);
+    return;
+  }
   const Plugin& p = plugin();
   unsigned char* bytes = nullptr;
   size_t size = 0;

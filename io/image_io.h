@@ -17,15 +17,18 @@ void checkImageWritable(const std::string& path);
 /// Named texts kept in an image file's metadata: (name, UTF-8 value).
 using ImageTexts = std::vector<std::pair<std::string, std::string>>;
 
-/// Writes an image through OpenImageIO, format from the extension (docs/conventions.md §6): linear
-/// values, 8-bit for PNG and the like, float for EXR. Without alpha: C + T·background; with alpha:
-/// (C, A) premultiplied. Written to a temporary file in the same folder and renamed, so a
-/// failure never leaves a half-written or clobbered file. `texts` go into the file's metadata:
-/// in PNG (a tEXt chunk each) and EXR (a string attribute each) under their own names; in
-/// every other format, whose writers keep only the tags they know, as one JSON object
-/// {name: value, …} in the ImageDescription tag.
+/// Writes an image, format from the extension (docs/conventions.md §6): linear values, 8-bit for
+/// PNG and the like, float for EXR. Without alpha: C + T·background; with alpha: (C, A)
+/// premultiplied. Through OpenImageIO, except a PNG without alpha: that one is encoded by this
+/// library (io/png_file.h: no OpenImageIO to load, the same pixels); `PngEncoder::kPlugin`
+/// makes OpenImageIO write it too (the test that the two agree). Written to a temporary file in
+/// the same folder and renamed, so a failure never leaves a half-written or clobbered file.
+/// `texts` go into the file's metadata: in PNG (a tEXt chunk each) and EXR (a string attribute
+/// each) under their own names; in every other format, whose writers keep only the tags they
+/// know, as one JSON object {name: value, …} in the ImageDescription tag.
+enum class PngEncoder { kOwn, kPlugin };
 void writeImage(const std::string& path, const Image& image, const glm::dvec3& background,
-                bool alpha, const ImageTexts& texts = {});
+                bool alpha, const ImageTexts& texts = {}, PngEncoder png = PngEncoder::kOwn);
 
 /// Reads an image's RGB as linear floats in [0,1] (for tests and the bench tool).
 Image readImage(const std::string& path);

@@ -319,7 +319,8 @@ nlohmann::json sourceStatsJson(const SourceStats& s) {
           {"structure_mb", double(s.memoryBytes()) / (1024.0 * 1024.0)}};
 }
 
-nlohmann::json renderStatsJson(const Scene& scene, const RenderResult& r, uint64_t processBytes) {
+nlohmann::json renderStatsJson(const Scene& scene, const RenderResult& r,
+                               const ProcessMemory& process) {
   const SourceStats& s = r.source;
   const TraceStats& t = r.trace;
   nlohmann::json memory = nlohmann::json::object();
@@ -328,7 +329,8 @@ nlohmann::json renderStatsJson(const Scene& scene, const RenderResult& r, uint64
     memory[name] = bytes;
     total += bytes;
   };
-  if (processBytes > 0) count("process_at_start", processBytes);
+  if (process.atStart > 0) count("process_at_start", process.atStart);
+  if (process.codeAndLibraries > 0) count("code_and_libraries", process.codeAndLibraries);
   for (const auto& [name, bytes] : scene.mesh.memory()) count(name, bytes);
   for (const auto& [name, bytes] : s.memory) count(name, bytes);
   count("image", r.image.rgba.capacity() * sizeof(float));

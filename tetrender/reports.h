@@ -60,13 +60,20 @@ nlohmann::json compareReportJson(const Scene& scene, const TetMesh& mesh,
 /// build_s, tets_kept, tets_culled_{opacity,view,degenerate} and structure_mb.
 nlohmann::json sourceStatsJson(const SourceStats& s);
 
+/// What a process holds besides the render's arrays: its anonymous memory before it read the
+/// mesh (heap, runtime), and the pages of the program and its libraries resident after the
+/// render (code runs in later, as the render first reaches it).
+struct ProcessMemory {
+  uint64_t atStart = 0;
+  uint64_t codeAndLibraries = 0;
+};
 /// The `--stats` JSON of a render, without peak memory (the caller knows what its process
 /// holds).
 /// With `"memory"`: every array the render held by name (the mesh's, the backend's, the
-/// image) and `processBytes`, what the process held before it read the mesh (code,
-/// libraries, runtime), so that `"memory_mb"`, their sum, accounts for the peak RSS.
+/// image) and the process's own (`process_at_start`, `code_and_libraries`), so that
+/// `"memory_mb"`, their sum, accounts for the peak RSS.
 nlohmann::json renderStatsJson(const Scene& scene, const RenderResult& result,
-                               uint64_t processBytes = 0);
+                               const ProcessMemory& process = {});
 
 /// One pixel's trace as the viewer's pixel inspector shows it: every segment (tet, t and s
 /// at entry and exit, opacity, colour, T in front of it, what it added to C, whether it was

@@ -23,6 +23,8 @@ double peakRssMb() {
 }
 
 uint64_t residentBytes() { return processStatusBytes("VmRSS").value_or(0); }
+uint64_t anonymousResidentBytes() { return processStatusBytes("RssAnon").value_or(0); }
+uint64_t fileResidentBytes() { return processStatusBytes("RssFile").value_or(0); }
 
 void writeTextFile(const std::string& path, const std::string& text) {
   const std::filesystem::path target(path);

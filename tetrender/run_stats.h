@@ -11,6 +11,10 @@ namespace tet {
 double peakRssMb();
 /// Resident memory of this process now, in bytes (0 if unknown).
 uint64_t residentBytes();
+/// The part of it in anonymous pages (heap, stacks: RssAnon), and the part in pages of files
+/// (the program's and its libraries' code and data: RssFile); 0 if unknown.
+uint64_t anonymousResidentBytes();
+uint64_t fileResidentBytes();
 
 /// Writes `json` to `path` (pretty-printed) via a temporary file and a rename, so a
 /// failure never leaves a half-written file. Throws std::runtime_error on failure.
