@@ -19,6 +19,8 @@ setting right after this one, interleaved in the same passes, so a speed change 
 measured against its baseline under the same machine load; its rows say "baseline" in the
 "binary" column and "new_over_baseline" gives the trace-time ratio of this binary's row.
 --integrators: exact (the default), samples1 (`samples --samples 1`), samplesN, preintegrated.
+process_s: the wall time of the whole `tetrender render` command (start, load, prepare, trace
+and the image file), the first frame as a user waits for it.
 """
 import argparse
 import csv
@@ -30,6 +32,7 @@ import statistics
 import subprocess
 import sys
 import tempfile
+import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
@@ -42,7 +45,7 @@ COLUMNS = ["mesh", "tets", "binary", "backend", "integrator", "load_s", "prepare
            "walk_steps_per_ray", "ns_per_step_per_core", "rays_per_s", "peak_rss_mb",
            "bytes_per_tet", "ns_per_segment_per_core", "walk_fallbacks", "walk_entries",
            "walk_abandoned", "vtk_first_s", "vtk_later_s", "vtk_later_over_trace",
-           "new_over_baseline"]
+           "process_s", "new_over_baseline"]
 
 # The child that renders with VTK (run under xvfb-run): prints one JSON line.
 VTK_RENDER = r'''
@@ -200,11 +203,16 @@ def run_tetrender(binary, args, scene_args, backend, integrator, stats):
         "--backend", backend] + integrator_args(integrator) + ["--size", "%dx%d" % (SIZE, SIZE),
         "--threads", str(THREADS), "--stats", stats, "--quiet",
         "--out", os.path.join(args.work, "perf_suite.png")]
+    t0 = time.perf_counter()
     done = subprocess.run(cmd, capture_output=True, text=True, encoding="utf-8")
+    elapsed = time.perf_counter() - t0
     if done.returncode != 0:
         return None, done.stderr.strip().splitlines()[-1:] or ["exit %d" % done.returncode]
     with open(stats, encoding="utf-8") as f:
-        return json.load(f), None
+        result = json.load(f)
+    # The whole command as a user waits for it: start, load, prepare, trace, the image file.
+    result["process_s"] = elapsed
+    return result, None
 
 
 def run_vtk(args, mesh, tf):
@@ -244,6 +252,7 @@ def rows_from(results, args):
         row["tets"] = s["tets"]
         for key in ("load_s", "prepare_s", "trace_s", "peak_rss_mb"):
             row[key] = median([r[key] for r in runs])
+        row["process_s"] = median([r.get("process_s") for r in runs])
         row["rays_per_s"] = median([r["rays_per_s"] for r in runs])
         row["segments_per_ray"] = s["segments"] / s["rays"] if s["rays"] else None
         if s["segments"]:
