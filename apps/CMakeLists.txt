@@ -6,6 +6,7 @@ add_library(tet_app STATIC
   scene.cpp
   progress.cpp
   render_cmd.cpp
+  animation_cmd.cpp
   compare_cmd.cpp
   check_cmd.cpp
   mesh_cmd.cpp

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "apps/animation_cmd.h"
 #include "apps/commands.h"
 #include "apps/progress.h"
 #include "apps/scene.h"
@@ -22,8 +23,10 @@ std::vector<cli::OptionSpec> renderOptionSpecs() {
   auto specs = sceneOptionSpecs();
   specs.push_back({"out", "FILE",
                    "output image; format from the extension (.png, .exr, .tif…); it keeps "
-                   "its scene in its metadata (tetrender info IMAGE)",
-                   "tetrender.png"});
+                   "its scene in its metadata (tetrender info IMAGE). An animation (--orbit, "
+                   "a .pvd): frames DIR/f_%04d.png (printf's %d: the frame from 0), or a "
+                   "movie .mp4 or .webm made by ffmpeg",
+                   "tetrender.png; an animation tetrender_%04d.png"});
   specs.push_back(
       {"alpha", "", "write RGBA = (C, A) premultiplied instead of C over background", ""});
   specs.push_back(
@@ -81,12 +84,15 @@ int renderCommand(const std::vector<std::string>& words) {
         specs);
     return 0;
   }
+  const uint64_t processBytes = residentBytes();  // before the mesh: code, libraries
+  if (const SceneSpec given = sceneSpec(args); isAnimation(given))
+    return renderAnimation(args, given, processBytes);
+
   const std::string out = args.get("out").value_or("tetrender.png");
   const bool quiet = args.has("quiet");
   const auto pixel = args.getPair("pixel");
   if (!pixel) checkImageWritable(out);  // fail before any work, write nothing
 
-  const uint64_t processBytes = residentBytes();  // before the mesh: code, libraries
   SceneSpec spec;
   const Scene scene = loadScene(args, &spec);
   if (pixel) {

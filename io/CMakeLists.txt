@@ -19,6 +19,8 @@ add_library(tet_io
   vtk_legacy.cpp
   vtk_xml.cpp
   pvtu.cpp
+  pvd.cpp
+  frame_output.cpp
 )
 target_link_libraries(tet_io PUBLIC tet_mesh tet_render PRIVATE nlohmann_json::nlohmann_json
   pugixml::pugixml ZLIB::ZLIB TBB::tbb ${CMAKE_DL_LIBS})

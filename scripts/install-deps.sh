@@ -11,6 +11,8 @@ packages=(
   openimageio-tools python3-imath clang-14 libclang-rt-14-dev
   # tests/exact_against_mpmath.py: the exact integrator against 50-digit arithmetic.
   python3-mpmath
+  # Movies of animations (render --orbit N --out movie.mp4) and their test's ffprobe.
+  ffmpeg
   # VTK itself, for tests/vtk_crosscheck_test: files written by real VTK.
   python3-vtk9
   # bench/perf_suite.py renders with VTK offscreen under xvfb-run.

@@ -264,3 +264,6 @@ add_test(NAME exact_against_mpmath
   COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/exact_against_mpmath.py"
     "$<TARGET_FILE:exact_mpmath_cases>")
 set_tests_properties(exact_against_mpmath PROPERTIES TIMEOUT 600)
+# Animations: --orbit N, movies through ffmpeg, .pvd time series (issue 22 part 4).
+tet_test(animation_test tet_app nlohmann_json::nlohmann_json)
+add_dependencies(animation_test tetrender)

@@ -48,7 +48,8 @@ std::string describe(const SceneSpec& p) {
       << int(p.backend) << ' ' << int(p.integrator) << ' ' << p.samples << ' ' << p.tableSize << ' '
       << p.unitDistance.value_or(-1) << ' ';
   vec(p.background);
-  out << p.termination << ' ' << p.cull << ' ' << p.threads << ' ' << int(p.simd) << ' ' << p.legend;
+  out << p.termination << ' ' << p.cull << ' ' << p.threads << ' ' << int(p.simd) << ' ' << p.legend
+      << ' ' << p.orbit << ' ' << p.fps;
   return out.str();
 }
 

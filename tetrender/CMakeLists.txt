@@ -10,6 +10,7 @@ add_library(tet_api
   prepared_scene.cpp
   default_scene.cpp
   render.cpp
+  animation.cpp
   legend.cpp
   compare.cpp
   reports.cpp

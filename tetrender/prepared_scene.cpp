@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 #include "tetrender/prepared_scene.h"
 
+#include <atomic>
 #include <chrono>
 
 #include "render/walk_mesh.h"
@@ -13,11 +14,18 @@ double secondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
+std::atomic<uint64_t> g_meshes{0}, g_walkMeshes{0}, g_looks{0}, g_views{0};
+
 }  // namespace
+
+PrepareCounts prepareCounts() {
+  return {g_meshes.load(), g_walkMeshes.load(), g_looks.load(), g_views.load()};
+}
 
 PreparedMesh::PreparedMesh(const TetMesh& mesh, std::string label, SourceOptions options)
     : m_mesh(mesh), m_label(std::move(label)), m_options(std::move(options)) {
   checkMeshMemory(m_mesh, m_label);
+  ++g_meshes;
   if (m_options.walkMesh && &m_options.walkMesh->mesh() != &m_mesh) m_options.walkMesh.reset();
 }
 
@@ -25,7 +33,12 @@ SourceOptions PreparedMesh::sourceOptions(BackendKind kind) const {
   if (kind != BackendKind::kWalk) return m_options;
   std::call_once(m_walkOnce, [this] {
     try {
-      m_walk = m_options.walkMesh ? m_options.walkMesh : std::make_shared<const WalkMesh>(m_mesh);
+      if (m_options.walkMesh) {
+        m_walk = m_options.walkMesh;
+      } else {
+        m_walk = std::make_shared<const WalkMesh>(m_mesh);
+        ++g_walkMeshes;
+      }
     } catch (const std::invalid_argument& e) {
       m_walkRefused = e.what();
     }
@@ -42,7 +55,9 @@ PreparedLook::PreparedLook(std::shared_ptr<const PreparedMesh> mesh, BackendKind
       m_backend(backend),
       m_tf(std::move(tf)),
       m_settings(integrator),
-      m_integrator(makeIntegrator(m_settings, m_tf)) {}
+      m_integrator(makeIntegrator(m_settings, m_tf)) {
+  ++g_looks;
+}
 
 PreparedLook::~PreparedLook() = default;
 
@@ -64,6 +79,7 @@ std::shared_ptr<const SegmentSource> PreparedLook::source(const Camera& camera) 
 PreparedScene prepareView(std::shared_ptr<const PreparedLook> look, const CameraSpec& camera) {
   const auto start = std::chrono::steady_clock::now();
   PreparedScene p{std::move(look), Camera(camera), nullptr, 0.0};
+  ++g_views;
   // The source refers to the look's transfer function and the mesh part's structures:
   // whoever holds it holds them too.
   struct Held {

@@ -97,6 +97,16 @@ struct PreparedScene {
   const Integrator& integrator() const { return look->integrator(); }
 };
 
+/// How many of each part this process has built so far (counted when built): what
+/// `--stats` reports, so that an animation shows its per-mesh and per-look parts built once.
+struct PrepareCounts {
+  uint64_t meshes = 0;      ///< PreparedMesh objects
+  uint64_t walkMeshes = 0;  ///< the walk's per-mesh structure (face pairing) built
+  uint64_t looks = 0;       ///< PreparedLook objects
+  uint64_t views = 0;       ///< per-view parts (prepareView())
+};
+PrepareCounts prepareCounts();
+
 /// Prepares `scene` (resolved for `mesh`, which must outlive the result): all three parts.
 PreparedScene prepare(const Scene& scene, const TetMesh& mesh);
 

@@ -4,6 +4,7 @@
 #include <oneapi/tbb/global_control.h>
 #include <oneapi/tbb/info.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -158,11 +159,22 @@ Scene resolveSceneForExtent(const Bounds& bounds, double scalarMin, double scala
   return scene;
 }
 
+namespace {
+std::atomic<uint64_t> g_meshReads{0};
+}  // namespace
+
+TetMesh readSceneMesh(const std::string& path, const MeshReadOptions& options) {
+  ++g_meshReads;
+  return readMesh(path, options);
+}
+
+uint64_t meshReadCount() { return g_meshReads.load(); }
+
 Scene loadScene(const SceneSpec& spec) {
   validateSceneSpec(spec);  // before any work
   const auto start = std::chrono::steady_clock::now();
   const bool isDefault = spec.mesh.empty();
-  TetMesh mesh = isDefault ? defaultSceneMesh() : readMesh(spec.mesh, spec.read);
+  TetMesh mesh = isDefault ? defaultSceneMesh() : readSceneMesh(spec.mesh, spec.read);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   Scene scene =

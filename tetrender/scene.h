@@ -55,6 +55,8 @@ struct SceneSpec {
   SimdChoice simd = SimdChoice::kAuto;
   int threads = 0;  ///< 0: all cores
   bool legend = false;  ///< draw a colour legend on the image (tetrender/legend.h)
+  int orbit = 0;        ///< > 0: that many frames around the target (tetrender/animation.h)
+  int fps = 24;         ///< frames a second of a movie
 };
 
 /// A scene resolved and loaded: the mesh, and every setting with its default applied.
@@ -97,6 +99,13 @@ void checkMeshMemory(const TetMesh& mesh, const std::string& label);
 /// Checks the settings of `spec` that need no mesh (sizes, counts, ranges). Throws
 /// OptionError naming the setting (the keys of docs/conventions.md §8's scene file).
 void validateSceneSpec(const SceneSpec& spec);
+
+/// Reads a mesh file as loadScene() does (io/mesh_reader.h readMesh), and counts it.
+TetMesh readSceneMesh(const std::string& path, const MeshReadOptions& options);
+
+/// How many mesh files this process has read through loadScene() and readSceneMesh()
+/// (`--stats` "mesh_reads": an orbit reads its mesh once).
+uint64_t meshReadCount();
 
 /// Reads the mesh of `spec` (or builds the default scene) and resolves the rest
 /// (resolveScene). Throws std::runtime_error naming the file at fault, or OptionError.

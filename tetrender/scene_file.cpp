@@ -177,6 +177,8 @@ std::string sceneJson(const SceneSpec& spec, const Scene& scene, const std::stri
     j["simd"] = enumName<SimdChoice>(kSimdNames, scene.source.simd);
   if (scene.threads > 0) j["threads"] = scene.threads;
   if (scene.legend) j["legend"] = true;
+  if (spec.orbit > 0) j["orbit"] = spec.orbit;
+  if (spec.fps != SceneSpec{}.fps) j["fps"] = spec.fps;
   return j.dump(2) + "\n";
 }
 

@@ -14,8 +14,8 @@ namespace tet {
 ///   "tf" (a ParaView preset object inline, or the path of a preset file),
 ///   "view", "eye", "target", "up", "fov", "ortho_height", "size" ([w, h] or "WxH"),
 ///   "backend", "integrator", "samples", "table_size", "unit_distance", "background",
-///   "termination", "cull", "threads", "legend", and for surfaces meshed on the fly "quality",
-///   "max_volume", "keep_boundary" (as `tetrender mesh` takes them).
+///   "termination", "cull", "threads", "legend", "orbit", "fps", and for surfaces meshed on
+///   the fly "quality", "max_volume", "keep_boundary" (as `tetrender mesh` takes them).
 /// Every key is optional; paths are relative to the scene file's folder. An unknown key or a
 /// value of the wrong kind is an error naming the file and the key.
 

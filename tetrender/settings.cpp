@@ -159,6 +159,20 @@ std::vector<Setting> makeSettings() {
        .help = "draw a colour legend: the transfer function's colours and opacity as a bar "
                "at the right edge, with round tick values and the field's name",
        .store = [](SceneSpec& p, const SettingValue& v) { p.legend = std::get<bool>(v); }});
+  add({.key = "orbit", .kind = SettingKind::kInteger, .places = kOnCommandLine | kInSceneFile,
+       .valueName = "N",
+       .help = "render N frames around the target, the axis through it along the up vector, "
+               "frame k turned by 360°·k/N (frame 0: the camera given); --out names them",
+       .lo = 1, .hi = 100000,
+       .store = [](SceneSpec& p, const SettingValue& v) { p.orbit = asInt(v); },
+       .held = [](const SceneSpec& p) {
+         return p.orbit == 0 ? std::nullopt : std::optional<SettingValue>(int64_t(p.orbit));
+       }});
+  add({.key = "fps", .kind = SettingKind::kInteger, .places = kOnCommandLine | kInSceneFile,
+       .valueName = "N", .help = "frames a second of a movie (--out .mp4, .webm)",
+       .defaultText = "24", .lo = 1, .hi = 240,
+       .store = [](SceneSpec& p, const SettingValue& v) { p.fps = asInt(v); },
+       .held = [](const SceneSpec& p) { return std::optional<SettingValue>(int64_t(p.fps)); }});
   add({.key = "threads", .kind = SettingKind::kInteger, .places = files, .valueName = "N",
        .help = "worker threads", .defaultText = "all cores", .lo = 1, .hi = 1024,
        .store = [](SceneSpec& p, const SettingValue& v) { p.threads = asInt(v); },
