@@ -87,7 +87,7 @@ int renderAnimation(const cli::Args& args, const SceneSpec& specGiven, uint64_t 
     scene = timeSeries->scene;
     if (const auto savePath = args.get("save-scene")) writeSceneFile(*savePath, spec, scene);
   } else {
-    Scene loaded = loadScene(args, &spec);
+    Scene loaded = loadScene(args, &spec, true);
     scene = withoutMesh(loaded, mesh);
   }
 

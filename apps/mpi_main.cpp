@@ -105,6 +105,7 @@ int renderMpi(const mpi::Session& session, const std::vector<std::string>& words
     }
     // Every option checked before any work (the real extent comes after reading).
     spec = sceneSpec(args);  // the --scene file, then the flags over it
+    refuseAnimation(spec);
     isDefault = spec.mesh.empty();
     if (!isDefault) label = spec.mesh;
     if (rank == 0) checkImageWritable(out);  // fail before any work, write nothing

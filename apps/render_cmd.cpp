@@ -78,7 +78,12 @@ int renderCommand(const std::vector<std::string>& words) {
         ".vts file, a TetGen .node (with .ele beside it), a Gmsh .msh (2.2, 4.1) or Medit\n"
         ".mesh file, a .raw volume, or a closed surface (.off, .stl, .ply, .poly, .smesh)\n"
         "that TetGen tetrahedralizes first. Without MESH it renders the embedded default\n"
-        "scene: the fuel injection volume. The progress bar is drawn only when stderr is\n"
+        "scene: the fuel injection volume.\n"
+        "Animations: --orbit N renders N frames around the target (the mesh read and\n"
+        "prepared once), and a ParaView time series MESH.pvd one frame per step (the same\n"
+        "camera and transfer function, its range that of all steps unless --tf gives one);\n"
+        "--out names the frames (DIR/f_%04d.png) or a movie (.mp4, .webm, through ffmpeg).\n"
+        "The progress bar (over every frame of an animation) is drawn only when stderr is\n"
         "a terminal; otherwise a plain line is printed at each tenth of the work\n"
         "(\"tracing 10%\" ...).",
         specs);

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 #include "apps/scene.h"
 
+#include <cctype>
+#include <filesystem>
 #include <stdexcept>
 
 #include "tetrender/scene_file.h"
@@ -121,8 +123,20 @@ SceneSpec querySettings(const std::map<std::string, std::string>& query,
   return spec;
 }
 
-Scene loadScene(const cli::Args& args, SceneSpec* used) {
+void refuseAnimation(const SceneSpec& spec) {
+  if (spec.orbit > 0)
+    throw std::runtime_error("--orbit: animations are made by tetrender render only");
+  const std::filesystem::path mesh(spec.mesh);
+  std::string ext = mesh.extension().string();
+  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  if (ext == ".pvd")
+    throw std::runtime_error(spec.mesh + ": a time series (.pvd) is rendered by tetrender "
+                                         "render only; give one of its files here");
+}
+
+Scene loadScene(const cli::Args& args, SceneSpec* used, bool animation) {
   const SceneSpec spec = sceneSpec(args);
+  if (!animation) refuseAnimation(spec);
   const auto savePath = args.get("save-scene");
   Scene scene = withFlagNames([&] { return tet::loadScene(spec); });
   if (savePath) writeSceneFile(*savePath, spec, scene);

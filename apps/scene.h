@@ -39,10 +39,15 @@ SceneSpec sceneSpec(const cli::Args& args);
 SceneSpec querySettings(const std::map<std::string, std::string>& query,
                         std::set<std::string>& given);
 
+/// Throws std::runtime_error when `spec` is an animation (--orbit, a .pvd time series),
+/// which only `tetrender render` makes (compare, bench, view and tetrender-mpi show one view).
+void refuseAnimation(const SceneSpec& spec);
+
 /// sceneSpec(), then the library's loadScene(); writes --save-scene when asked. Library
 /// errors about a setting come back with the flag's name ("--unit-distance: …"). The spec
-/// the scene was loaded from goes into `*used` when given.
-Scene loadScene(const cli::Args& args, SceneSpec* used = nullptr);
+/// the scene was loaded from goes into `*used` when given. An animation is refused
+/// (refuseAnimation()) unless `animation`: then only its first frame's scene is loaded.
+Scene loadScene(const cli::Args& args, SceneSpec* used = nullptr, bool animation = false);
 
 /// Runs `f`, turning an OptionError about a setting into the flag that sets it
 /// ("unit_distance: …" → "--unit-distance: …").

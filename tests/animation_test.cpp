@@ -225,6 +225,13 @@ TEST(OrbitCommand, WritesTheFramesAndCountsOneReadAndOnePrepare) {
   EXPECT_LE(maxDifference(readImage((dir / "f/f_003.exr").string()),
                           readImage((dir / "alone.exr").string())),
             1e-6);
+  // A frame keeps the scene of that frame alone (its camera, no orbit): rendered again it
+  // is the same image, bit for bit.
+  ASSERT_EQ(run("render --quiet --scene " + (dir / "f/f_003.exr").string() + " --out " +
+                (dir / "again.exr").string()),
+            0);
+  EXPECT_EQ(readImage((dir / "f/f_003.exr").string()).rgba,
+            readImage((dir / "again.exr").string()).rgba);
 }
 
 TEST(OrbitCommand, APatternWithoutAFrameNumberIsAnErrorNamingIt) {

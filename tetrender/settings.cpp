@@ -161,8 +161,7 @@ std::vector<Setting> makeSettings() {
        .store = [](SceneSpec& p, const SettingValue& v) { p.legend = std::get<bool>(v); }});
   add({.key = "orbit", .kind = SettingKind::kInteger, .places = kOnCommandLine | kInSceneFile,
        .valueName = "N",
-       .help = "render N frames around the target, the axis through it along the up vector, "
-               "frame k turned by 360°·k/N (frame 0: the camera given); --out names them",
+       .help = "N frames around the target, axis = up through it (frame k turned by 360°·k/N)",
        .lo = 1, .hi = 100000,
        .store = [](SceneSpec& p, const SettingValue& v) { p.orbit = asInt(v); },
        .held = [](const SceneSpec& p) {
