@@ -44,7 +44,7 @@ std::string secondsList(const std::vector<double>& v) {
 
 bool isAnimation(const SceneSpec& spec) { return spec.orbit > 0 || isTimeSeriesPath(spec.mesh); }
 
-int renderAnimation(const cli::Args& args, const SceneSpec& specGiven, uint64_t processBytes) {
+int renderAnimation(const cli::Args& args, const SceneSpec& specGiven) {
   const bool series = isTimeSeriesPath(specGiven.mesh);
   if (series && specGiven.orbit > 0)
     throw std::runtime_error("--orbit: " + specGiven.mesh +
@@ -76,6 +76,10 @@ int renderAnimation(const cli::Args& args, const SceneSpec& specGiven, uint64_t 
     if (!dir.empty()) std::filesystem::create_directories(dir, ec);
     checkImageWritable(first);
   }
+
+  // What the process holds before the mesh (code, libraries, the image plugin once an
+  // image was checked), for the memory account of --stats.
+  const uint64_t processBytes = residentBytes();
 
   // Load: an orbit reads its mesh once; a time series every step (and keeps what fits).
   SceneSpec spec = specGiven;

@@ -1,8 +1,6 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 #pragma once
 
-#include <cstdint>
-
 #include "apps/cli.h"
 #include "tetrender/scene.h"
 
@@ -15,7 +13,6 @@ bool isAnimation(const SceneSpec& spec);
 /// target, or one frame per step of a `.pvd` time series, written as `--out` says — image
 /// files by a pattern (DIR/f_%04d.png) or a movie through ffmpeg (.mp4, .webm). Prints the
 /// prepare time once and the trace time per frame; --stats as docs/conventions.md §8.
-/// `processBytes`: what the process held before reading the mesh (renderStatsJson()).
-int renderAnimation(const cli::Args& args, const SceneSpec& spec, uint64_t processBytes);
+int renderAnimation(const cli::Args& args, const SceneSpec& spec);
 
 }  // namespace tet

@@ -89,15 +89,15 @@ int renderCommand(const std::vector<std::string>& words) {
         specs);
     return 0;
   }
-  const uint64_t processBytes = residentBytes();  // before the mesh: code, libraries
   if (const SceneSpec given = sceneSpec(args); isAnimation(given))
-    return renderAnimation(args, given, processBytes);
+    return renderAnimation(args, given);
 
   const std::string out = args.get("out").value_or("tetrender.png");
   const bool quiet = args.has("quiet");
   const auto pixel = args.getPair("pixel");
   if (!pixel) checkImageWritable(out);  // fail before any work, write nothing
 
+  const uint64_t processBytes = residentBytes();  // before the mesh: code, libraries
   SceneSpec spec;
   const Scene scene = loadScene(args, &spec);
   if (pixel) {

@@ -30,6 +30,7 @@
 #include "render/transfer_function.h"
 #include "tetrender/check.h"
 #include "tetrender/compare.h"
+#include "tetrender/animation.h"
 #include "tetrender/render.h"
 #include "tetrender/settings.h"
 
@@ -126,11 +127,50 @@ std::shared_ptr<TetMesh> readMeshFile(const std::string& path, const std::string
 
 /// The scene `tetrender render` would resolve for `mesh` with these settings; `tf`, when
 /// given, replaces the transfer function.
-Scene sceneFor(const TetMesh& mesh, const std::string& settings, const TransferFunction* tf) {
+Scene sceneFor(const TetMesh& mesh, const std::string& settings, const TransferFunction* tf,
+               int* orbit = nullptr) {
   const SceneSpec spec = sceneSpecFromJson(settingsObject(settings), kInPython);
+  if (!orbit && spec.orbit > 0)
+    throw SettingError("orbit", "this function renders one view; render_orbit() renders the "
+                                "frames of an orbit", false);
+  if (orbit) *orbit = spec.orbit;
   Scene scene = resolveSceneFor(mesh, mesh.scalarName(), spec);
   if (tf) scene.tf = *tf;
   return scene;
+}
+
+// Image::composited() and the clamp are what writeImage() does to a float image: RGB over
+// the background and A, clamped to [0, 1], into h·w·4 floats at `dst`.
+void writePixels(const Image& image, const glm::dvec3& background, float* dst) {
+  const std::vector<float> rgb = image.composited(background);
+  const size_t pixels = size_t(image.width) * image.height;
+  for (size_t i = 0; i < pixels; ++i) {
+    for (int c = 0; c < 3; ++c) dst[i * 4 + c] = std::clamp(rgb[i * 3 + c], 0.0f, 1.0f);
+    dst[i * 4 + 3] = std::clamp(image.rgba[i * 4 + 3], 0.0f, 1.0f);
+  }
+}
+
+/// `tetrender render --orbit N` of `mesh`: the frames as an (N, h, w, 4) float32 array, each
+/// as renderMesh() gives one; the mesh and look prepared once (tetrender/animation.h).
+py::array_t<float> renderOrbitFrames(const TetMesh& mesh, const std::string& settings,
+                                     const TransferFunction* tf) {
+  int frames = 0;
+  const Scene scene = sceneFor(mesh, settings, tf, &frames);
+  if (frames <= 0) throw SettingError("orbit", "must be given: the number of frames", true);
+  const int w = scene.camera.width, h = scene.camera.height;
+  py::array_t<float> out(
+      {py::ssize_t(frames), py::ssize_t(h), py::ssize_t(w), py::ssize_t(4)});
+  float* dst = out.mutable_data();
+  {
+    py::gil_scoped_release release;
+    tbb::task_arena arena(scene.threads > 0 ? scene.threads : tbb::info::default_concurrency());
+    arena.execute([&] {
+      renderOrbit(scene, mesh, frames, [&](const AnimationFrame& frame) {
+        writePixels(frame.image, scene.background, dst + size_t(frame.index) * w * h * 4);
+      });
+    });
+  }
+  return out;
 }
 
 /// `tetrender compare` of `mesh`: the report as JSON text, as `compare --json` writes it.
@@ -171,15 +211,8 @@ py::array_t<float> renderMesh(const TetMesh& mesh, const std::string& settings,
     tbb::task_arena arena(scene.threads > 0 ? scene.threads : tbb::info::default_concurrency());
     arena.execute([&] { image = renderScene(scene, mesh).image; });
   }
-  // Image::composited() and the clamp are what writeImage() does to a float image.
-  const std::vector<float> rgb = image.composited(scene.background);
   py::array_t<float> out({py::ssize_t(image.height), py::ssize_t(image.width), py::ssize_t(4)});
-  float* dst = out.mutable_data();
-  const size_t pixels = size_t(image.width) * image.height;
-  for (size_t i = 0; i < pixels; ++i) {
-    for (int c = 0; c < 3; ++c) dst[i * 4 + c] = std::clamp(rgb[i * 3 + c], 0.0f, 1.0f);
-    dst[i * 4 + 3] = std::clamp(image.rgba[i * 4 + 3], 0.0f, 1.0f);
-  }
+  writePixels(image, scene.background, out.mutable_data());
   return out;
 }
 
@@ -385,4 +418,8 @@ opacities (L, 2) rows [s, alpha]; knots non-decreasing in s, clamped outside.)")
       py::arg("mesh"), py::arg("settings"), py::arg("tf") = nullptr,
       "`tetrender render` of `mesh` with the settings (a JSON object's text); (h, w, 4) "
       "float32.");
+  m.def("render_orbit", &renderOrbitFrames, py::arg("mesh"), py::arg("settings"),
+        py::arg("tf") = nullptr,
+        "`tetrender render --orbit N` of `mesh` with the settings (a JSON object's text, "
+        "with orbit); (N, h, w, 4) float32.");
 }

@@ -359,10 +359,15 @@ TEST(TimeSeries, EachStepIsItsFileRenderedAloneWithTheRangeOfAllSteps) {
   const int order[3] = {0, 1, 2};  // by time: step_0 (t 0), step_1 (0.5), step_2 (2)
   double previous = -1.0;
   for (int k = 0; k < 3; ++k) {
+    // The step alone, through the library (a process less per step): its file read as
+    // `render FILE` reads it, the hand-written ramp, the same camera and unit distance.
     const std::string alone = (dir / ("alone_" + std::to_string(k) + ".exr")).string();
-    ASSERT_EQ(run("render " + (dir / ("step_" + std::to_string(order[k]) + ".vtu")).string() +
-                      common + " --tf " + (dir / "ramp.json").string() + " --quiet --out " + alone),
-              0);
+    SceneSpec spec = orbitSpec(BackendKind::kWalk);
+    spec.mesh = (dir / ("step_" + std::to_string(order[k]) + ".vtu")).string();
+    spec.tfPath = (dir / "ramp.json").string();
+    spec.unitDistance = 0.2;
+    const Scene scene = loadScene(spec);
+    writeImage(alone, renderScene(scene).image, scene.background, false);
     const Image frame = readImage((dir / ("frame_" + std::to_string(k) + ".exr")).string());
     const Image single = readImage(alone);
     EXPECT_LE(maxDifference(frame, single), 1e-6) << "step " << k;

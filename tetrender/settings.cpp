@@ -159,7 +159,7 @@ std::vector<Setting> makeSettings() {
        .help = "draw a colour legend: the transfer function's colours and opacity as a bar "
                "at the right edge, with round tick values and the field's name",
        .store = [](SceneSpec& p, const SettingValue& v) { p.legend = std::get<bool>(v); }});
-  add({.key = "orbit", .kind = SettingKind::kInteger, .places = kOnCommandLine | kInSceneFile,
+  add({.key = "orbit", .kind = SettingKind::kInteger, .places = files,
        .valueName = "N",
        .help = "N frames around the target, axis = up through it (frame k turned by 360°·k/N)",
        .lo = 1, .hi = 100000,

@@ -29,6 +29,7 @@ __all__ = [
     "read",
     "read_image",
     "render",
+    "render_orbit",
 ]
 
 # VTK's cell type number of the linear tetrahedron (pyvista.CellType.TETRA).
@@ -228,6 +229,21 @@ def render(
     tf_object = _transfer_function(tf, options)
     settings = _settings("render", options)
     return _native(lambda: _core.render(mesh, settings, tf_object), options)
+
+
+def render_orbit(mesh, orbit, *, tf=None, **options):
+    """The N = orbit frames of `tetrender render --orbit N` as a float32 array of shape
+    (N, h, w, 4), each frame as render() returns one: frame k is the camera given (eye=,
+    target=, up=, or the default view) with its eye turned by 360°·k/N about the axis
+    through the target along up, right-handed; frame 0 is the camera given. The mesh's
+    per-mesh and per-transfer-function parts are built once, only the per-view part per
+    frame. The other keywords are render()'s. The GIL is released while the frames are
+    traced."""
+    mesh = as_mesh(mesh, options.pop("field", None))
+    options = dict(orbit=orbit, **options)
+    tf_object = _transfer_function(tf, options)
+    settings = _settings("render_orbit", options)
+    return _native(lambda: _core.render_orbit(mesh, settings, tf_object), options)
 
 
 def compare(
