@@ -23,11 +23,11 @@
 namespace tet {
 namespace {
 
-// The scene without its mesh, cheap to copy: the one a frame's image keeps, with the
-// frame's camera.
+// The scene without its mesh (moved into `mesh`): cheap to copy, as each frame's image
+// keeps it with that frame's camera.
 Scene withoutMesh(Scene& scene, TetMesh& mesh) {
   mesh = std::move(scene.mesh);
-  scene.mesh = TetMesh();
+  scene.mesh = TetMesh();  // a moved-from mesh is valid but unspecified: make it empty
   return scene;
 }
 
@@ -62,9 +62,10 @@ int renderAnimation(const cli::Args& args, const SceneSpec& specGiven) {
   if (movie) {
     if (alpha) throw std::runtime_error("--alpha: " + out + ": a movie has no alpha channel");
     if (!ffmpegAvailable())
-      throw std::runtime_error(out + ": a movie needs the ffmpeg program, which is not "
-                                     "installed (Debian: apt install ffmpeg); or write frames "
-                                     "with --out DIR/f_%04d.png");
+      throw std::runtime_error(out +
+                               ": a movie needs the ffmpeg program, which is not "
+                               "installed (Debian: apt install ffmpeg); or write frames "
+                               "with --out DIR/f_%04d.png");
     const auto dir = std::filesystem::path(out).parent_path();
     if (!dir.empty() && !std::filesystem::is_directory(dir))
       throw std::runtime_error(out + ": folder '" + dir.string() + "' does not exist");
@@ -96,8 +97,8 @@ int renderAnimation(const cli::Args& args, const SceneSpec& specGiven) {
   }
 
   std::unique_ptr<MovieWriter> writer;
-  if (movie) writer = std::make_unique<MovieWriter>(out, scene.camera.width, scene.camera.height,
-                                                    spec.fps);
+  if (movie)
+    writer = std::make_unique<MovieWriter>(out, scene.camera.width, scene.camera.height, spec.fps);
 
   // Each frame's image keeps the scene of that frame alone: its camera, its step's mesh.
   SceneSpec frameSpec = spec;
@@ -117,7 +118,8 @@ int renderAnimation(const cli::Args& args, const SceneSpec& specGiven) {
       return;
     }
     frameScene.camera = frame.camera;
-    if (frame.step) frameSpec.mesh = frame.step->files.size() == 1 ? frame.step->files[0] : spec.mesh;
+    if (frame.step)
+      frameSpec.mesh = frame.step->files.size() == 1 ? frame.step->files[0] : spec.mesh;
     const std::string name = frameFileName(out, frame.index);
     writeImage(name, frame.image, scene.background, alpha, sceneImageTexts(frameSpec, frameScene));
     if (frame.index == 0) firstName = name;
@@ -144,8 +146,8 @@ int renderAnimation(const cli::Args& args, const SceneSpec& specGiven) {
     j["views_prepared"] = counts.views;
     j["load_s"] = stats.loadSeconds;
     j["prepare_s"] = stats.prepareSeconds;
-    j["trace_s"] = std::accumulate(stats.frameTraceSeconds.begin(),
-                                   stats.frameTraceSeconds.end(), 0.0);
+    j["trace_s"] =
+        std::accumulate(stats.frameTraceSeconds.begin(), stats.frameTraceSeconds.end(), 0.0);
     j["frame_prepare_s"] = stats.framePrepareSeconds;
     j["frame_trace_s"] = stats.frameTraceSeconds;
     j["rays"] = stats.rays;
@@ -174,14 +176,14 @@ int renderAnimation(const cli::Args& args, const SceneSpec& specGiven) {
   }
   if (!quiet) {
     const std::string where =
-        writer ? std::filesystem::absolute(out).lexically_normal().string() +
-                     " (" + std::to_string(stats.frames) + " frames at " +
-                     std::to_string(spec.fps) + " fps, "
-               : std::to_string(stats.frames) + " frames " +
-                     std::filesystem::absolute(firstName).lexically_normal().string() +
-                     (stats.frames > 1 ? " … " + std::filesystem::path(lastName).filename().string()
-                                       : std::string()) +
-                     " (";
+        writer
+            ? std::filesystem::absolute(out).lexically_normal().string() + " (" +
+                  std::to_string(stats.frames) + " frames at " + std::to_string(spec.fps) + " fps, "
+            : std::to_string(stats.frames) + " frames " +
+                  std::filesystem::absolute(firstName).lexically_normal().string() +
+                  (stats.frames > 1 ? " … " + std::filesystem::path(lastName).filename().string()
+                                    : std::string()) +
+                  " (";
     std::string what;
     if (series)
       what = spec.mesh + ", " + std::to_string(timeSeries->steps.size()) + " steps";

@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -110,9 +111,10 @@ bool ffmpegAvailable() {
 MovieWriter::MovieWriter(const std::string& path, int width, int height, int fps)
     : m_path(path), m_width(width), m_height(height) {
   if (!ffmpegAvailable())
-    throw std::runtime_error(path + ": a movie needs the ffmpeg program, which is not installed "
-                                    "(Debian: apt install ffmpeg); write frames with "
-                                    "--out DIR/f_%04d.png instead");
+    throw std::runtime_error(path +
+                             ": a movie needs the ffmpeg program, which is not installed "
+                             "(Debian: apt install ffmpeg); write frames with "
+                             "--out DIR/f_%04d.png instead");
   const std::filesystem::path target(path);
   const auto dir = target.parent_path();
   if (!dir.empty() && !std::filesystem::is_directory(dir))
@@ -122,10 +124,16 @@ MovieWriter::MovieWriter(const std::string& path, int width, int height, int fps
   const bool webm = target.extension() == ".webm" || target.extension() == ".WEBM";
   const std::string size = std::to_string(width) + "x" + std::to_string(height);
   // yuv420p (what players expect) needs even sizes: an odd edge gets one black pixel more.
-  std::vector<std::string> words = {
-      "ffmpeg", "-nostdin", "-hide_banner", "-loglevel", "error", "-y", "-f", "rawvideo",
-      "-pix_fmt", "rgb24", "-s", size, "-framerate", std::to_string(fps), "-i", "-",
-      "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-pix_fmt", "yuv420p"};
+  std::vector<std::string> words = {"ffmpeg",       "-nostdin",
+                                    "-hide_banner", "-loglevel",
+                                    "error",        "-y",
+                                    "-f",           "rawvideo",
+                                    "-pix_fmt",     "rgb24",
+                                    "-s",           size,
+                                    "-framerate",   std::to_string(fps),
+                                    "-i",           "-",
+                                    "-vf",          "pad=ceil(iw/2)*2:ceil(ih/2)*2",
+                                    "-pix_fmt",     "yuv420p"};
   if (webm)
     words.insert(words.end(), {"-c:v", "libvpx-vp9", "-b:v", "0", "-crf", "32"});
   else

@@ -42,15 +42,14 @@ std::vector<PvdStep> readPvd(const std::string& path) {
   pugi::xml_document doc;
   const pugi::xml_parse_result parsed = doc.load_buffer(text.data(), text.size());
   if (!parsed)
-    throw std::runtime_error(path + ": line " + std::to_string(lineAt(text, parsed.offset)) +
-                             ": " + parsed.description());
+    throw std::runtime_error(path + ": line " + std::to_string(lineAt(text, parsed.offset)) + ": " +
+                             parsed.description());
   const pugi::xml_node root = doc.child("VTKFile");
   if (!root || std::string(root.attribute("type").value()) != "Collection")
     throw std::runtime_error(path + ": not a VTKFile of type Collection (a ParaView .pvd)");
   const pugi::xml_node collection = root.child("Collection");
   if (!collection)
-    throw std::runtime_error(path + ": line " +
-                             std::to_string(lineAt(text, root.offset_debug())) +
+    throw std::runtime_error(path + ": line " + std::to_string(lineAt(text, root.offset_debug())) +
                              ": no Collection element");
   const std::filesystem::path folder = std::filesystem::path(path).parent_path();
   std::vector<PvdStep> steps;
@@ -71,8 +70,8 @@ std::vector<PvdStep> readPvd(const std::string& path) {
     std::error_code ec;
     if (!std::filesystem::is_regular_file(resolved, ec))
       throw std::runtime_error(where + "file '" + file + "' does not exist (" + resolved + ")");
-    auto same = std::find_if(steps.begin(), steps.end(),
-                             [&](const PvdStep& s) { return s.time == time; });
+    auto same =
+        std::find_if(steps.begin(), steps.end(), [&](const PvdStep& s) { return s.time == time; });
     if (same == steps.end()) {
       steps.push_back({time, {}, line});
       same = steps.end() - 1;

@@ -28,9 +28,9 @@
 #include "mesh/tet_mesh.h"
 #include "render/renderer.h"
 #include "render/transfer_function.h"
+#include "tetrender/animation.h"
 #include "tetrender/check.h"
 #include "tetrender/compare.h"
-#include "tetrender/animation.h"
 #include "tetrender/render.h"
 #include "tetrender/settings.h"
 
@@ -158,8 +158,7 @@ py::array_t<float> renderOrbitFrames(const TetMesh& mesh, const std::string& set
   const Scene scene = sceneFor(mesh, settings, tf, &frames);
   if (frames <= 0) throw SettingError("orbit", "must be given: the number of frames", true);
   const int w = scene.camera.width, h = scene.camera.height;
-  py::array_t<float> out(
-      {py::ssize_t(frames), py::ssize_t(h), py::ssize_t(w), py::ssize_t(4)});
+  py::array_t<float> out({py::ssize_t(frames), py::ssize_t(h), py::ssize_t(w), py::ssize_t(4)});
   float* dst = out.mutable_data();
   {
     py::gil_scoped_release release;

@@ -5,6 +5,8 @@
 // time series gives one frame per step, each the render of that step's file alone with the
 // transfer function over the union of the steps' ranges; bad patterns and bad .pvd files
 // are one-line errors.
+#include "tetrender/animation.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -19,9 +21,8 @@
 #include "io/image_io.h"
 #include "io/pvtu.h"
 #include "mesh/grid.h"
-#include "tetrender/animation.h"
-#include "tetrender/render.h"
 #include "test_paths.h"
+#include "tetrender/render.h"
 
 namespace fs = std::filesystem;
 
@@ -186,8 +187,8 @@ std::string orbitFlags() {
 TEST(OrbitCommand, WritesTheFramesAndCountsOneReadAndOnePrepare) {
   const fs::path dir = tempDir("cli");
   const std::string mesh = (meshDir() / "grid.vtu").string();
-  ASSERT_EQ(run("render " + mesh + orbitFlags() + " --orbit 8 --out " + (dir / "f/f_%03d.exr").string() +
-                    " --stats " + (dir / "stats.json").string(),
+  ASSERT_EQ(run("render " + mesh + orbitFlags() + " --orbit 8 --out " +
+                    (dir / "f/f_%03d.exr").string() + " --stats " + (dir / "stats.json").string(),
                 dir / "log"),
             0)
       << readText(dir / "log");
@@ -219,8 +220,8 @@ TEST(OrbitCommand, WritesTheFramesAndCountsOneReadAndOnePrepare) {
   first.up = *s.up;
   const CameraSpec third = orbitFrame(first, 3, 8);
   ASSERT_EQ(run("render " + mesh + " --size 40x32 --termination 0 --eye " + vec(third.eye) +
-                    " --target " + vec(third.target) + " --up " + vec(third.up) + " --out " +
-                    (dir / "alone.exr").string() + " --quiet"),
+                " --target " + vec(third.target) + " --up " + vec(third.up) + " --out " +
+                (dir / "alone.exr").string() + " --quiet"),
             0);
   EXPECT_LE(maxDifference(readImage((dir / "f/f_003.exr").string()),
                           readImage((dir / "alone.exr").string())),
@@ -252,9 +253,10 @@ TEST(OrbitCommand, APatternWithoutAFrameNumberIsAnErrorNamingIt) {
 }
 
 int ffprobeFrames(const fs::path& movie, const fs::path& dir) {
-  const std::string command = "ffprobe -v error -count_frames -select_streams v:0 -show_entries "
-                              "stream=nb_read_frames -of csv=p=0 " + movie.string() + " > " +
-                              (dir / "probe").string() + " 2>&1";
+  const std::string command =
+      "ffprobe -v error -count_frames -select_streams v:0 -show_entries "
+      "stream=nb_read_frames -of csv=p=0 " +
+      movie.string() + " > " + (dir / "probe").string() + " 2>&1";
   if (std::system(command.c_str()) != 0) return -1;
   return std::atoi(readText(dir / "probe").c_str());
 }
@@ -272,8 +274,7 @@ TEST(OrbitCommand, AMovieHasItsFrames) {
   }
   // Nothing but the movies, the log and the probe's output is left in the folder.
   for (const auto& entry : fs::directory_iterator(dir))
-    EXPECT_EQ(entry.path().filename().string().rfind(".tmp", 0), std::string::npos)
-        << entry.path();
+    EXPECT_EQ(entry.path().filename().string().rfind(".tmp", 0), std::string::npos) << entry.path();
 }
 
 // A fake ffmpeg that writes part of a movie and fails, and a PATH without ffmpeg: one line
@@ -289,19 +290,18 @@ TEST(OrbitCommand, FfmpegFailingOrMissingLeavesNoMovie) {
   }
   fs::permissions(dir / "bin" / "ffmpeg", fs::perms::owner_all);
   const fs::path movie = dir / "m.mp4";
-  ASSERT_NE(run("render " + mesh + orbitFlags() + " --orbit 3 --out " + movie.string(),
-                dir / "log", "PATH=" + (dir / "bin").string() + ":/usr/bin:/bin"),
+  ASSERT_NE(run("render " + mesh + orbitFlags() + " --orbit 3 --out " + movie.string(), dir / "log",
+                "PATH=" + (dir / "bin").string() + ":/usr/bin:/bin"),
             0);
   std::string log = readText(dir / "log");
   EXPECT_NE(log.find("the encoder broke"), std::string::npos) << log;
   EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 1) << log;
   EXPECT_FALSE(fs::exists(movie));
   for (const auto& entry : fs::directory_iterator(dir))
-    EXPECT_EQ(entry.path().filename().string().rfind(".tmp", 0), std::string::npos)
-        << entry.path();
+    EXPECT_EQ(entry.path().filename().string().rfind(".tmp", 0), std::string::npos) << entry.path();
 
-  ASSERT_NE(run("render " + mesh + orbitFlags() + " --orbit 3 --out " + movie.string(),
-                dir / "log", "PATH=" + (dir / "nothing").string()),
+  ASSERT_NE(run("render " + mesh + orbitFlags() + " --orbit 3 --out " + movie.string(), dir / "log",
+                "PATH=" + (dir / "nothing").string()),
             0);
   log = readText(dir / "log");
   EXPECT_NE(log.find("ffmpeg"), std::string::npos) << log;
@@ -375,6 +375,12 @@ TEST(TimeSeries, EachStepIsItsFileRenderedAloneWithTheRangeOfAllSteps) {
     EXPECT_GT(sum(frame), previous) << "step " << k;
     previous = sum(frame);
   }
+  // A frame keeps its step's scene (that step's file, the series' transfer function).
+  ASSERT_EQ(run("render --quiet --scene " + (dir / "frame_1.exr").string() + " --out " +
+                (dir / "again.exr").string()),
+            0);
+  EXPECT_EQ(readImage((dir / "frame_1.exr").string()).rgba,
+            readImage((dir / "again.exr").string()).rgba);
 }
 
 // Each bad .pvd: a non-zero exit and one line naming the file and the line or value.
@@ -388,11 +394,13 @@ TEST(TimeSeries, ABadCollectionIsAnErrorNamingTheFileAndLine) {
     std::string text;
     std::string expected;
   } cases[] = {
-      {"missing.pvd", head + "<DataSet timestep=\"0\" file=\"piece.vtu\"/>\n"
-                             "<DataSet timestep=\"1\" file=\"gone.vtu\"/>\n" + tail,
+      {"missing.pvd",
+       head +
+           "<DataSet timestep=\"0\" file=\"piece.vtu\"/>\n"
+           "<DataSet timestep=\"1\" file=\"gone.vtu\"/>\n" +
+           tail,
        "missing.pvd: line 5: file 'gone.vtu' does not exist"},
-      {"xml.pvd", head + "<DataSet timestep=\"0\" file=\"piece.vtu\"\n" + tail,
-       "xml.pvd: line "},
+      {"xml.pvd", head + "<DataSet timestep=\"0\" file=\"piece.vtu\"\n" + tail, "xml.pvd: line "},
       {"empty.pvd", head + tail, "empty.pvd: line 3: the Collection lists no DataSet"},
       {"time.pvd", head + "<DataSet timestep=\"soon\" file=\"piece.vtu\"/>\n" + tail,
        "time.pvd: line 4: timestep 'soon' is not a number"},

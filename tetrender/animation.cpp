@@ -3,9 +3,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <limits>
-#include <cmath>
 #include <numbers>
 
 #include "mesh/kd_partition.h"
@@ -30,8 +30,8 @@ void traceFrame(const Scene& scene, const PreparedScene& prepared, AnimationFram
       progress(offset + done, total);
     };
   frame.camera = CameraSpec(prepared.camera.spec());
-  frame.image = render(prepared.camera, *prepared.source, prepared.integrator(), settings,
-                       &frame.trace);
+  frame.image =
+      render(prepared.camera, *prepared.source, prepared.integrator(), settings, &frame.trace);
   if (scene.legend) drawLegend(frame.image, scene.tf, scene.fieldName, scene.background);
   frame.source = prepared.source->stats();
   frame.backend = prepared.source->name();
@@ -71,8 +71,8 @@ std::vector<CameraSpec> orbitCameras(const CameraSpec& first, int frames) {
       // Rodrigues' rotation of the arm (target → eye) about the axis by θ.
       const double theta = 2.0 * std::numbers::pi * double(k) / double(frames);
       const double cs = std::cos(theta), sn = std::sin(theta);
-      const glm::dvec3 turned = arm * cs + glm::cross(axis, arm) * sn +
-                                axis * (glm::dot(axis, arm) * (1.0 - cs));
+      const glm::dvec3 turned =
+          arm * cs + glm::cross(axis, arm) * sn + axis * (glm::dot(axis, arm) * (1.0 - cs));
       c.eye = first.target + turned;
     }
     cameras.push_back(c);
@@ -81,8 +81,7 @@ std::vector<CameraSpec> orbitCameras(const CameraSpec& first, int frames) {
 }
 
 AnimationStats renderOrbit(const Scene& scene, const TetMesh& mesh, int frames,
-                           const FrameSink& sink,
-                           const FrameProgress& progress) {
+                           const FrameSink& sink, const FrameProgress& progress) {
   const ThreadLimit limit(scene.threads);
   AnimationStats stats;
   stats.loadSeconds = scene.loadSeconds;
@@ -93,8 +92,8 @@ AnimationStats renderOrbit(const Scene& scene, const TetMesh& mesh, int frames,
   // same look (and so the same mesh part).
   std::shared_ptr<const PreparedLook> look;
   for (int k = 0; k < frames; ++k) {
-    const PreparedScene prepared = k == 0 ? prepare(scene, mesh)
-                                          : prepareView(look, cameras[size_t(k)]);
+    const PreparedScene prepared =
+        k == 0 ? prepare(scene, mesh) : prepareView(look, cameras[size_t(k)]);
     if (k == 0) look = prepared.look;
     AnimationFrame frame;
     frame.index = k;
@@ -174,7 +173,6 @@ AnimationStats renderTimeSeries(TimeSeries& series, const SceneSpec& spec, const
       AnimationFrame frame;
       frame.index = k;
       frame.step = &step;
-      frame.stepTime = step.time;
       frame.mesh = &mesh;
       traceFrame(scene, prepared, frame, stats, sink, progress, pixels * size_t(k),
                  pixels * size_t(frames));

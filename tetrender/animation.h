@@ -35,8 +35,7 @@ struct AnimationFrame {
   TraceStats trace;
   SourceStats source;
   std::string backend;
-  double prepareSeconds = 0.0;  ///< what this frame built (AnimationStats::framePrepareSeconds)
-  double stepTime = 0.0;     ///< a time series: the step's time
+  double prepareSeconds = 0.0;    ///< what this frame built (AnimationStats::framePrepareSeconds)
   const PvdStep* step = nullptr;  ///< a time series: the step (its files)
   const TetMesh* mesh = nullptr;  ///< the mesh rendered (valid during the call)
 };
@@ -61,8 +60,7 @@ using FrameProgress = std::function<void(size_t, size_t)>;
 /// frames), with at most `scene.threads` threads. `mesh` is the one the scene was resolved
 /// for (its own, or one held elsewhere: resolveSceneFor()).
 AnimationStats renderOrbit(const Scene& scene, const TetMesh& mesh, int frames,
-                           const FrameSink& sink,
-                           const FrameProgress& progress = nullptr);
+                           const FrameSink& sink, const FrameProgress& progress = nullptr);
 
 /// A time series resolved: its steps (readPvd()) and one scene for all of them — the camera
 /// and unit distance around the union of the steps' bounds, the default ramp over the union
@@ -70,7 +68,7 @@ AnimationStats renderOrbit(const Scene& scene, const TetMesh& mesh, int frames,
 /// keeps the meshes it can hold in memory for the render.
 struct TimeSeries {
   std::vector<PvdStep> steps;
-  Scene scene;  ///< resolved for the whole series; its mesh empty
+  Scene scene;                ///< resolved for the whole series; its mesh empty
   std::vector<TetMesh> kept;  ///< per step: the mesh read in the first pass, or empty
   double loadSeconds = 0.0;
 };
