@@ -383,6 +383,38 @@ TEST(TimeSeries, EachStepIsItsFileRenderedAloneWithTheRangeOfAllSteps) {
             readImage((dir / "again.exr").string()).rgba);
 }
 
+// DataSets of one timestep are the parts of one step: two parts at time 0 (the grid and a
+// copy beside it) and one at time 1 give two frames, the first of both parts' tets.
+TEST(TimeSeries, ThePartsOfAStepAreOneMesh) {
+  const fs::path dir = tempDir("parts");
+  const TetMesh grid = gridMesh();
+  std::vector<glm::dvec3> moved(grid.positions().begin(), grid.positions().end());
+  for (glm::dvec3& p : moved) p.x += 10.0;
+  const TetMesh beside(moved, std::vector<Tet>(grid.tets().begin(), grid.tets().end()),
+                       std::vector<double>(grid.scalars().begin(), grid.scalars().end()));
+  writeVtu((dir / "a.vtu").string(), grid);
+  writeVtu((dir / "b.vtu").string(), beside);
+  std::ofstream(dir / "parts.pvd")
+      << "<VTKFile type=\"Collection\"><Collection>\n"
+         "<DataSet timestep=\"0\" part=\"0\" file=\"a.vtu\"/>\n"
+         "<DataSet timestep=\"0\" part=\"1\" file=\"b.vtu\"/>\n"
+         "<DataSet timestep=\"1\" part=\"0\" file=\"a.vtu\"/>\n"
+         "</Collection></VTKFile>\n";
+  ASSERT_EQ(run("render " + (dir / "parts.pvd").string() + " --size 24x16 --quiet --out " +
+                    (dir / "f_%d.png").string() + " --stats " + (dir / "stats.json").string(),
+                dir / "log"),
+            0)
+      << readText(dir / "log");
+  const json stats = json::parse(readText(dir / "stats.json"));
+  ASSERT_EQ(stats["frames"], 2);
+  EXPECT_EQ(stats["steps"][0]["files"].size(), 2u);
+  EXPECT_EQ(stats["steps"][0]["tets"], 2 * grid.tetCount());
+  EXPECT_EQ(stats["steps"][1]["tets"], grid.tetCount());
+  EXPECT_EQ(stats["mesh_reads"], 3);
+  EXPECT_TRUE(fs::exists(dir / "f_1.png"));
+  EXPECT_FALSE(fs::exists(dir / "f_2.png"));
+}
+
 // Each bad .pvd: a non-zero exit and one line naming the file and the line or value.
 TEST(TimeSeries, ABadCollectionIsAnErrorNamingTheFileAndLine) {
   const fs::path dir = tempDir("bad_pvd");
