@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "apps/animation_cmd.h"
 #include "apps/commands.h"
 #include "apps/progress.h"
 #include "apps/scene.h"
@@ -22,8 +23,10 @@ std::vector<cli::OptionSpec> renderOptionSpecs() {
   auto specs = sceneOptionSpecs();
   specs.push_back({"out", "FILE",
                    "output image; format from the extension (.png, .exr, .tif…); it keeps "
-                   "its scene in its metadata (tetrender info IMAGE)",
-                   "tetrender.png"});
+                   "its scene in its metadata (tetrender info IMAGE). An animation (--orbit, "
+                   "a .pvd): frames DIR/f_%04d.png (printf's %d: the frame from 0), or a "
+                   "movie .mp4 or .webm made by ffmpeg",
+                   "tetrender.png; an animation tetrender_%04d.png"});
   specs.push_back(
       {"alpha", "", "write RGBA = (C, A) premultiplied instead of C over background", ""});
   specs.push_back(
@@ -75,12 +78,20 @@ int renderCommand(const std::vector<std::string>& words) {
         ".vts file, a TetGen .node (with .ele beside it), a Gmsh .msh (2.2, 4.1) or Medit\n"
         ".mesh file, a .raw volume, or a closed surface (.off, .stl, .ply, .poly, .smesh)\n"
         "that TetGen tetrahedralizes first. Without MESH it renders the embedded default\n"
-        "scene: the fuel injection volume. The progress bar is drawn only when stderr is\n"
+        "scene: the fuel injection volume.\n"
+        "Animations: --orbit N renders N frames around the target (the mesh read and\n"
+        "prepared once), and a ParaView time series MESH.pvd one frame per step (the same\n"
+        "camera and transfer function, its range that of all steps unless --tf gives one);\n"
+        "--out names the frames (DIR/f_%04d.png) or a movie (.mp4, .webm, through ffmpeg).\n"
+        "The progress bar (over every frame of an animation) is drawn only when stderr is\n"
         "a terminal; otherwise a plain line is printed at each tenth of the work\n"
         "(\"tracing 10%\" ...).",
         specs);
     return 0;
   }
+  if (const SceneSpec given = sceneSpec(args); isAnimation(given))
+    return renderAnimation(args, given);
+
   const std::string out = args.get("out").value_or("tetrender.png");
   const bool quiet = args.has("quiet");
   const auto pixel = args.getPair("pixel");
