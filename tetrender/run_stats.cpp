@@ -22,7 +22,6 @@ double peakRssMb() {
   return double(usage.ru_maxrss) / 1024.0;  // Linux reports KiB
 }
 
-uint64_t residentBytes() { return processStatusBytes("VmRSS").value_or(0); }
 uint64_t anonymousResidentBytes() { return processStatusBytes("RssAnon").value_or(0); }
 uint64_t fileResidentBytes() { return processStatusBytes("RssFile").value_or(0); }
 

@@ -9,10 +9,9 @@ namespace tet {
 
 /// Peak resident memory of this process in MiB.
 double peakRssMb();
-/// Resident memory of this process now, in bytes (0 if unknown).
-uint64_t residentBytes();
-/// The part of it in anonymous pages (heap, stacks: RssAnon), and the part in pages of files
-/// (the program's and its libraries' code and data: RssFile); 0 if unknown.
+/// The resident memory of this process now, in bytes, in anonymous pages (heap, stacks:
+/// RssAnon), and in pages of files (the program's and its libraries' code and data:
+/// RssFile); 0 if unknown.
 uint64_t anonymousResidentBytes();
 uint64_t fileResidentBytes();
 
