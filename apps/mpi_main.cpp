@@ -116,6 +116,10 @@ int renderMpi(const mpi::Session& session, const std::vector<std::string>& words
       local = readVtuPieces({pieces.begin() + first, pieces.begin() + last}, read.field);
     } else if (rank == 0) {
       local = isDefault ? defaultSceneMesh() : readMesh(label, read);
+      if (local.cellData())
+        throw std::runtime_error(label + ": '" + local.scalarName() +
+                                 "' is cell data, which the MPI renderer does not distribute; "
+                                 "add --cell-to-point");
     }
   });
   const double readSeconds = secondsSince(readStart);

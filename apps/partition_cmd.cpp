@@ -58,6 +58,9 @@ int partitionCommand(const std::vector<std::string>& words) {
   const TetMesh mesh = args.positional().empty()
                            ? defaultSceneMesh()
                            : readMesh(args.positional()[0], meshReadOptions(args));
+  if (mesh.cellData())
+    throw std::runtime_error(args.positional()[0] + ": '" + mesh.scalarName() +
+                             "' is cell data, which partition does not write; add --cell-to-point");
   const KdPartition kd(mesh.bounds(), sampleCentroids(mesh, 1), *pieces);
   const std::vector<TetMesh> parts = kd.pieces(mesh);
   writePvtu(*out, parts);

@@ -291,6 +291,7 @@ void reserveCells(GmshMesh& out, Volume v, uint64_t cells) {
   const size_t grown = std::max(need, 2 * out.tets.capacity());
   out.tets.reserve(grown);
   out.tetRegion.reserve(grown);
+  out.tetCell.reserve(grown);
 }
 
 int cornerCount(Volume v) {
@@ -373,6 +374,7 @@ void appendCell(Volume kind, const uint32_t* v, int region, GmshMesh& out) {
       return;
   }
   out.tetRegion.resize(out.tets.size(), region);
+  out.tetCell.resize(out.tets.size(), uint32_t(out.cellCount));
   ++out.cellCount;
 }
 
@@ -416,6 +418,9 @@ class MshParser {
       } else if (name == "$NodeData") {
         if (!m_haveNodes) m_c.fail("$NodeData before $Nodes");
         readNodeData();
+      } else if (name == "$ElementData") {
+        if (!m_haveElements) m_c.fail("$ElementData before $Elements");
+        readElementData();
       } else {
         m_c.skipSection(name);
       }
@@ -596,7 +601,9 @@ class MshParser {
         m_c.fail("element " + std::to_string(tag) + " refers to node " + std::to_string(node) +
                  ", which is not in $Nodes");
     }
+    if (type.volume == Volume::None) return;
     appendCell(type.volume, v, region, m_out);
+    m_out.cellTags.push_back(uint64_t(tag));
   }
 
   ElementType knownType(int64_t type) {
@@ -675,37 +682,92 @@ class MshParser {
     m_c.expect("$EndElements");
   }
 
-  void readNodeData() {
+  // The header of a $NodeData or $ElementData section (`section`): its name (the first
+  // string tag), time step, component count and entry count; the cursor then at the data.
+  struct DataHeader {
+    std::string name;
+    int64_t step = 0, components = 0, entries = 0;
+  };
+  DataHeader readDataHeader(const std::string& section, const char* entry, const char* fits) {
     // The tags are text, even in a binary file; each string tag is a line of its own.
     const int64_t strings = m_c.integer("string tag count", 0, 100);
     m_c.skipPastNewline();
-    std::string name;
+    DataHeader h;
     for (int64_t k = 0; k < strings; ++k) {
       std::string_view s = m_c.restOfLine();
       if (s.size() >= 2 && s.front() == '"' && s.back() == '"') s = s.substr(1, s.size() - 2);
-      if (k == 0) name = std::string(s);
+      if (k == 0) h.name = std::string(s);
     }
     const int64_t reals = m_c.integer("real tag count", 0, 100);
     for (int64_t k = 0; k < reals; ++k) m_c.real("real tag", false);
     const int64_t ints = m_c.integer("integer tag count", 0, 100);
     if (ints < 3)
-      m_c.fail("$NodeData has " + std::to_string(ints) +
+      m_c.fail(section + " has " + std::to_string(ints) +
                " integer tags, needs 3 (time step, components, entries)");
-    int64_t step = 0, components = 0, entries = 0;
     for (int64_t k = 0; k < ints; ++k) {
-      if (k == 0) step = m_c.integer("time step", -kMaxInt, kMaxInt);
-      if (k == 1) components = m_c.integer("component count", 1, 9);
-      if (k == 2) entries = m_c.integer("node data entry count", 0, kMaxCount);
+      if (k == 0) h.step = m_c.integer("time step", -kMaxInt, kMaxInt);
+      if (k == 1) h.components = m_c.integer("component count", 1, 9);
+      if (k == 2) h.entries = m_c.integer(entry, 0, kMaxCount);
       if (k > 2) m_c.integer("integer tag", std::numeric_limits<int64_t>::min(), kMaxTag);
     }
     if (m_binary) m_c.skipPastNewline();
-    m_c.checkFits(uint64_t(entries), m_binary ? 4 + 8 * components : 2 * (1 + components),
-                  "node data entries");
-    if (name.empty()) name = "nodedata" + std::to_string(m_out.fields.size());
-    for (const auto& f : m_out.fields)
+    m_c.checkFits(uint64_t(h.entries), m_binary ? 4 + 8 * h.components : 2 * (1 + h.components),
+                  fits);
+    return h;
+  }
+
+  // A distinct name for a new section: a repeated one (another time step) gets "_step<N>".
+  static std::string uniqueName(std::string name, int64_t step,
+                                const std::vector<PointField>& fields, const char* fallback) {
+    if (name.empty()) name = fallback + std::to_string(fields.size());
+    for (const auto& f : fields)
       if (f.name == name) name += "_step" + std::to_string(step);
-    for (const auto& f : m_out.fields)
-      if (f.name == name) name += "_" + std::to_string(m_out.fields.size());
+    for (const auto& f : fields)
+      if (f.name == name) name += "_" + std::to_string(fields.size());
+    return name;
+  }
+
+  // $ElementData: one value (1, 3 or 9 components) per listed element; the 3-D cells'
+  // become a cell array, other elements' (surfaces, lines) are read and dropped. Cells a
+  // section does not list hold 0, paid from the same budget as sparse node data.
+  void readElementData() {
+    const DataHeader h = readDataHeader("$ElementData", "element data entry count", "element data entries");
+    const std::string name = uniqueName(h.name, h.step, m_out.cellFields, "elementdata");
+    const uint64_t cells = m_out.cellCount;
+    const uint64_t missing =
+        uint64_t(h.entries) < cells ? (cells - uint64_t(h.entries)) * h.components : 0;
+    if (missing > m_sparseBudget)
+      m_c.fail("$ElementData '" + shown(name) + "' lists " + std::to_string(h.entries) + " of " +
+               std::to_string(cells) +
+               " cells: too many sparse element data sections for the size of the file");
+    m_sparseBudget -= missing;
+    if (m_cellByTag.empty() && !m_out.cellTags.empty()) {
+      m_cellByTag.resize(m_out.cellTags.size());
+      for (size_t i = 0; i < m_out.cellTags.size(); ++i)
+        m_cellByTag[i] = {m_out.cellTags[i], uint32_t(i)};
+      std::sort(m_cellByTag.begin(), m_cellByTag.end());
+    }
+    PointField field{name, int(h.components), {}};
+    field.values.assign(size_t(cells) * size_t(h.components), 0.0);
+    for (int64_t e = 0; e < h.entries; ++e) {
+      const int64_t tag =
+          m_binary ? int32("element tag", 0) : m_c.integer("element tag", 0, kMaxTag);
+      const auto it = std::lower_bound(m_cellByTag.begin(), m_cellByTag.end(),
+                                       std::make_pair(uint64_t(tag), 0u));
+      const bool cell = it != m_cellByTag.end() && it->first == uint64_t(tag);
+      for (int64_t k = 0; k < h.components; ++k) {
+        const double v = real("element data value", false);
+        if (cell) field.values[size_t(it->second) * size_t(h.components) + size_t(k)] = v;
+      }
+    }
+    m_c.expect("$EndElementData");
+    m_out.cellFields.push_back(std::move(field));
+  }
+
+  void readNodeData() {
+    const DataHeader h = readDataHeader("$NodeData", "node data entry count", "node data entries");
+    const int64_t components = h.components, entries = h.entries;
+    std::string name = uniqueName(h.name, h.step, m_out.fields, "nodedata");
     // A field holds a value for every node, listed or not. Values the file does not list
     // are paid from a budget the size of the file (plus one 9-component field), so that
     // many sparse sections cannot make a small file allocate without bound.
@@ -742,6 +804,7 @@ class MshParser {
   std::vector<uint64_t> m_tags;
   NodeTable m_table;
   std::map<int, int> m_volumeRegion;  // 4.1: volume entity tag → its first physical tag
+  std::vector<std::pair<uint64_t, uint32_t>> m_cellByTag;  // 3-D element tag → cell, sorted
   uint64_t m_sparseBudget;            // node data values that may still go unlisted
 };
 
@@ -889,20 +952,22 @@ std::vector<MeshRegion> meshRegions(const GmshMesh& mesh) {
   return out;
 }
 
-TetMesh gmshToTetMesh(GmshMesh mesh, const std::string& field, const std::string& source) {
+TetMesh gmshToTetMesh(GmshMesh mesh, const std::string& field, const std::string& source,
+                      bool cellToPoint) {
   if (mesh.tets.empty())
     throw std::runtime_error(source + ": no 3-D cells (tetrahedra, hexahedra, prisms or pyramids)");
-  std::string chosen;
-  auto scalars = selectField(mesh.fields, field, mesh.points.size(), source, &chosen);
-  try {
-    return TetMesh(std::move(mesh.points), std::move(mesh.tets), std::move(scalars), chosen);
-  } catch (const std::invalid_argument& e) {
-    throw std::runtime_error(source + ": " + e.what());
-  }
+  MeshArrays arrays;
+  arrays.points = std::move(mesh.points);
+  arrays.tets = std::move(mesh.tets);
+  arrays.tetCell = std::move(mesh.tetCell);
+  arrays.cellCount = mesh.cellCount;
+  arrays.pointFields = std::move(mesh.fields);
+  arrays.cellFields = std::move(mesh.cellFields);
+  return meshFromArrays(std::move(arrays), field, cellToPoint, source);
 }
 
-TetMesh readGmshMesh(const std::string& path, const std::string& field) {
-  return gmshToTetMesh(readGmshFile(path), field, path);
+TetMesh readGmshMesh(const std::string& path, const std::string& field, bool cellToPoint) {
+  return gmshToTetMesh(readGmshFile(path), field, path, cellToPoint);
 }
 
 }  // namespace tet

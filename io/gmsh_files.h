@@ -26,6 +26,11 @@ struct GmshMesh {
   /// `$NodeData` sections by their name (the first string tag); a repeated name (a later
   /// time step) gets "_step<N>" appended. Nodes a section does not list hold 0.
   std::vector<PointField> fields;
+  /// `$ElementData` sections of the 3-D cells, named as `fields`: one tuple per cell, in
+  /// cell order (cells a section does not list hold 0; other elements' values are dropped).
+  std::vector<PointField> cellFields;
+  std::vector<uint32_t> tetCell;   ///< per tet, the 3-D cell it came from (0-based, file order)
+  std::vector<uint64_t> cellTags;  ///< Gmsh: each 3-D cell's element tag (Medit: empty)
   size_t cellCount = 0;  ///< 3-D cells read (before the split)
 };
 
@@ -39,7 +44,7 @@ struct MeshRegion {
 
 /// Parses a Gmsh `.msh` file held in memory: format 2.2 (also 2.0, 2.1) or 4.1, ASCII or
 /// binary (little-endian, as Gmsh writes it). Sections other than $MeshFormat,
-/// $PhysicalNames, $Entities, $Nodes, $Elements and $NodeData are skipped. Throws
+/// $PhysicalNames, $Entities, $Nodes, $Elements, $NodeData and $ElementData are skipped. Throws
 /// std::runtime_error "source:line: ..." (ASCII) or "source: byte N: ..." (binary) naming
 /// what is wrong; every count is checked against the bytes left before allocating.
 GmshMesh parseGmsh(std::string_view bytes, const std::string& source);
@@ -57,11 +62,13 @@ GmshMesh readGmshFile(const std::string& path);
 /// The regions of `mesh`, ascending by tag, with their tet counts and volumes.
 std::vector<MeshRegion> meshRegions(const GmshMesh& mesh);
 
-/// Builds a TetMesh with the scalar picked by `field` (selectField(); "" = the first
-/// $NodeData, a constant 0 when there is none). Errors start with `source`.
-TetMesh gmshToTetMesh(GmshMesh mesh, const std::string& field, const std::string& source);
+/// Builds a TetMesh with the scalar picked by `field` among the node and element data, and
+/// `cellToPoint` (meshFromArrays() of io/point_fields.h; "" = the first $NodeData, else the
+/// first $ElementData, a constant 0 when there is none). Errors start with `source`.
+TetMesh gmshToTetMesh(GmshMesh mesh, const std::string& field, const std::string& source,
+                      bool cellToPoint = false);
 
 /// readGmshFile() then gmshToTetMesh().
-TetMesh readGmshMesh(const std::string& path, const std::string& field);
+TetMesh readGmshMesh(const std::string& path, const std::string& field, bool cellToPoint = false);
 
 }  // namespace tet

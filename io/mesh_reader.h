@@ -11,7 +11,12 @@ namespace tet {
 
 /// How to turn a file into a TetMesh.
 struct MeshReadOptions {
-  std::string field;     ///< point array used as the scalar; empty: the first
+  /// The point or cell array used as the scalar (docs/conventions.md §8: NAME, point:NAME,
+  /// cell:NAME, NAME:0|1|2|x|y|z|mag); empty: the first point array, else the first cell array.
+  std::string field;
+  /// Convert a cell array to point data as VTK's vtkCellDataToPointData does (each point the
+  /// mean of its cells' values) instead of rendering it constant per cell.
+  bool cellToPoint = false;
   RawVolumeOptions raw;  ///< for .raw volumes
   /// Surfaces (.off .stl .ply .poly .smesh) are tetrahedralised by TetGen with these, and
   /// `field` names their analytic field (mesh/fields.h; default boundary-distance).

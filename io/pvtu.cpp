@@ -132,6 +132,10 @@ TetMesh readVtuPieces(const std::vector<std::string>& paths, const std::string& 
   for (const std::string& p : paths) {
     if (!std::filesystem::exists(p)) throw std::runtime_error(p + ": no such file");
     meshes.push_back(readVtkXml(p, field, GridSplit::kAlt5));
+    if (meshes.back().cellData())
+      throw std::runtime_error(p + ": '" + meshes.back().scalarName() +
+                               "' is a cell array; a .pvtu's pieces are merged by their points, "
+                               "so only point arrays are read from a .pvtu");
   }
   if (meshes.empty()) return TetMesh();
   if (meshes.size() == 1) return std::move(meshes[0]);

@@ -140,17 +140,29 @@ std::vector<unsigned char> readWholeFile(const std::string& path) {
 }
 
 TetMesh vtkDatasetToTetMesh(VtkDataset dataset, const std::string& field, GridSplit split,
-                            const std::string& source) {
-  std::string name;
-  auto scalars = selectField(dataset.fields, field, dataset.points.size(), source, &name);
-  try {
-    if (dataset.grid)
-      return gridToTetMesh(*dataset.grid, std::move(dataset.points), std::move(scalars), split,
-                           name);
-    return TetMesh(std::move(dataset.points), std::move(dataset.tets), std::move(scalars), name);
-  } catch (const std::invalid_argument& e) {
-    throw std::runtime_error(source + ": " + e.what());
+                            const std::string& source, bool cellToPoint) {
+  MeshArrays arrays;
+  if (dataset.grid) {
+    if (dataset.points.size() != dataset.grid->pointCount())
+      throw std::runtime_error(source + ": grid " + std::to_string(dataset.grid->nx) + "x" +
+                               std::to_string(dataset.grid->ny) + "x" +
+                               std::to_string(dataset.grid->nz) + " needs " +
+                               std::to_string(dataset.grid->pointCount()) + " points, got " +
+                               std::to_string(dataset.points.size()));
+    arrays.tets = gridTets(*dataset.grid, split);
+    arrays.cellCount = dataset.grid->cellCount();
+    const int per = tetsPerCell(split);
+    arrays.tetCell.resize(arrays.tets.size());
+    for (size_t t = 0; t < arrays.tets.size(); ++t) arrays.tetCell[t] = uint32_t(t / per);
+  } else {
+    arrays.tets = std::move(dataset.tets);
+    arrays.tetCell = std::move(dataset.tetCell);
+    arrays.cellCount = dataset.cellCount;
   }
+  arrays.points = std::move(dataset.points);
+  arrays.pointFields = std::move(dataset.fields);
+  arrays.cellFields = std::move(dataset.cellFields);
+  return meshFromArrays(std::move(arrays), field, cellToPoint, source);
 }
 
 }  // namespace tet

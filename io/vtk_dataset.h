@@ -15,12 +15,16 @@ namespace tet {
 
 /// What a VTK file (legacy or XML) holds once decoded, before a scalar is chosen: the
 /// points, either a structured grid's dimensions or the unstructured cells already split
-/// into tetrahedra, and every point array.
+/// into tetrahedra, and every point and cell array.
 struct VtkDataset {
   std::vector<glm::dvec3> points;
   std::optional<GridDims> grid;  ///< set for structured grids: points in grid order
   std::vector<Tet> tets;         ///< unstructured grids: cells split (mesh/cell_split.h)
-  std::vector<PointField> fields;
+  /// Unstructured grids with cell arrays: the cell of each tet (empty: tet i is cell i).
+  std::vector<uint32_t> tetCell;
+  size_t cellCount = 0;  ///< unstructured grids: the file's cells (grids: their own count)
+  std::vector<PointField> fields;      ///< point arrays
+  std::vector<PointField> cellFields;  ///< cell arrays (the file's cell order; grids: x fastest)
 };
 
 /// Appends the tetrahedra of one VTK cell: tetra (10) as is; voxel (11), hexahedron (12),
@@ -33,9 +37,11 @@ void appendVtkCell(int type, std::span<const int64_t> ids, size_t pointCount, si
 /// The whole file as bytes; throws std::runtime_error naming `path` when it cannot be read.
 std::vector<unsigned char> readWholeFile(const std::string& path);
 
-/// Chooses the scalar (`field`, io/point_fields.h) and builds the TetMesh; structured grids
-/// are split with `split` (docs/conventions.md §2). Errors start with `source`.
+/// Chooses the scalar (`field`, point or cell data, and `cellToPoint`: meshFromArrays() of
+/// io/point_fields.h) and builds the TetMesh; structured grids are split with `split`
+/// (docs/conventions.md §2), each cell's tets holding its cell value. Errors start with
+/// `source`.
 TetMesh vtkDatasetToTetMesh(VtkDataset dataset, const std::string& field, GridSplit split,
-                            const std::string& source);
+                            const std::string& source, bool cellToPoint = false);
 
 }  // namespace tet

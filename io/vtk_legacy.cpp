@@ -534,7 +534,7 @@ ValueType valueType(Cursor& in) {
   return *type;
 }
 
-enum class Section { kNone, kPoint, kCell };
+enum class Section { kNone, kPoint, kCell, kDrop };
 
 struct Reader {
   explicit Reader(Cursor cursor) : in(std::move(cursor)) {}
@@ -556,8 +556,10 @@ struct Reader {
   uint64_t sectionCount = 0;
   uint64_t lastComponents = 1;  // of the array read last, for METADATA COMPONENT_NAMES
   std::vector<PointField> fields;
+  std::vector<PointField> cellFields;
 
-  // One data array of `tuples` × `components`; kept when it belongs to POINT_DATA.
+  // One data array of `tuples` × `components`; kept when it belongs to POINT_DATA or
+  // CELL_DATA.
   void dataArray(std::string name, uint64_t components, uint64_t tuples, const ValueType& type,
                  const char* what) {
     if (section == Section::kNone) in.fail(std::string(what) + " before POINT_DATA or CELL_DATA");
@@ -571,6 +573,8 @@ struct Reader {
     in.values(count, type, values, what);
     if (section == Section::kPoint)
       fields.push_back({std::move(name), int(components), std::move(values)});
+    else if (section == Section::kCell)
+      cellFields.push_back({std::move(name), int(components), std::move(values)});
   }
 
   void sectionHeader(Section which) {
@@ -688,7 +692,7 @@ struct Reader {
       // Colours: floats in ASCII, bytes in BINARY.
       const ValueType type = in.binary ? ValueType{1, Kind::kUnsigned} : ValueType{4, Kind::kFloat};
       const Section keep = section;
-      section = Section::kCell;  // read and drop
+      section = Section::kDrop;
       dataArray("lookup table", 4, n, type, "LOOKUP_TABLE");
       section = keep;
     } else if (equalsNoCase(word, "COLOR_SCALARS")) {
@@ -718,37 +722,47 @@ struct Reader {
         const uint64_t components = in.count("component count");
         const uint64_t tuples = in.count("tuple count");
         const ValueType type = valueType(in);
-        if (section == Section::kPoint && tuples != sectionCount) {
+        if ((section == Section::kPoint || section == Section::kCell) && tuples != sectionCount) {
           std::ostringstream msg;
           msg << "FIELD array '" << name << "' has " << tuples << " tuples, expected "
               << sectionCount;
           in.fail(msg.str());
         }
         dataArray(std::move(name), components, tuples, type, "FIELD array");
-      }
-    } else if (equalsNoCase(word, "METADATA")) {
-      // Version 5 metadata of the array just read: COMPONENT_NAMES (one line per
-      // component, empty for an unnamed one) and INFORMATION n (two lines per key).
-      in.line();
-      while (true) {
-        const std::string_view next = in.peek();
-        if (equalsNoCase(next, "COMPONENT_NAMES")) {
-          in.token("COMPONENT_NAMES");
-          in.line();
-          for (uint64_t c = 0; c < lastComponents; ++c) in.line();
-        } else if (equalsNoCase(next, "INFORMATION")) {
-          in.token("INFORMATION");
-          const uint64_t keys = in.count("information key count");
-          if (keys > in.remaining() / 4)
-            in.fail("INFORMATION " + std::to_string(keys) + " is more than the file holds");
-          in.line();
-          for (uint64_t k = 0; k < 2 * keys; ++k) in.line();
-        } else {
-          break;
+        // VTK 9 follows each FIELD array with its METADATA, inside the FIELD's list.
+        if (equalsNoCase(in.peek(), "METADATA")) {
+          in.token("METADATA");
+          metadata();
         }
       }
+    } else if (equalsNoCase(word, "METADATA")) {
+      metadata();
     } else {
       in.fail("unknown keyword '" + std::string(word) + "'");
+    }
+  }
+
+  // Version 5 metadata of the array just read (after its METADATA keyword):
+  // COMPONENT_NAMES (one line per component, empty for an unnamed one) and INFORMATION n
+  // (two lines per key).
+  void metadata() {
+    in.line();
+    while (true) {
+      const std::string_view next = in.peek();
+      if (equalsNoCase(next, "COMPONENT_NAMES")) {
+        in.token("COMPONENT_NAMES");
+        in.line();
+        for (uint64_t c = 0; c < lastComponents; ++c) in.line();
+      } else if (equalsNoCase(next, "INFORMATION")) {
+        in.token("INFORMATION");
+        const uint64_t keys = in.count("information key count");
+        if (keys > in.remaining() / 4)
+          in.fail("INFORMATION " + std::to_string(keys) + " is more than the file holds");
+        in.line();
+        for (uint64_t k = 0; k < 2 * keys; ++k) in.line();
+      } else {
+        break;
+      }
     }
   }
 };
@@ -784,7 +798,10 @@ std::optional<std::vector<Tet>> onlyTetra(Reader& r, size_t pointCount) {
   return std::move(storage);
 }
 
-std::vector<Tet> cellsToTets(Reader& r, const std::string& source) {
+// The cells as tets; `tetCell`, when given, gets the cell of each tet (left empty when tet i
+// is cell i).
+std::vector<Tet> cellsToTets(Reader& r, const std::string& source,
+                             std::vector<uint32_t>* tetCell) {
   if (!r.haveCells) r.in.fail("UNSTRUCTURED_GRID without CELLS", r.in.position());
   if (!r.haveCellTypes) r.in.fail("UNSTRUCTURED_GRID without CELL_TYPES", r.in.position());
   if (r.cellTypes.size() != r.cellCount) {
@@ -843,6 +860,7 @@ std::vector<Tet> cellsToTets(Reader& r, const std::string& source) {
       throw std::runtime_error(msg.str());
     }
     appendVtkCell(int(type), ids, n, c, source, tets);
+    if (tetCell) tetCell->resize(tets.size(), uint32_t(c));
   }
   if (!r.modernCells && at != r.cellIds.size()) {
     std::ostringstream msg;
@@ -885,11 +903,21 @@ VtkDataset parse(Cursor cursor, const std::string& source) {
 
   VtkDataset out;
   out.fields = std::move(r.fields);
+  out.cellFields = std::move(r.cellFields);
+  if (r.dims || r.dataset == "UNSTRUCTURED_GRID") {
+    const uint64_t cells = r.dims ? r.dims->cellCount() : r.cellCount;
+    for (const auto& f : out.cellFields)
+      if (f.values.size() != cells * size_t(f.components))
+        in.fail("cell array '" + f.name + "' has " + std::to_string(f.values.size() / f.components) +
+                    " tuples, expected one per cell (" + std::to_string(cells) + ")",
+                in.position());
+  }
   if (r.dataset == "STRUCTURED_POINTS") {
     if (!r.dims) in.fail("STRUCTURED_POINTS without DIMENSIONS", in.position());
-    // The grid's points are implicit: insist on point data, or a bare header could ask
-    // for 2^32 points from a few bytes.
-    if (out.fields.empty()) in.fail("STRUCTURED_POINTS without a POINT_DATA array", in.position());
+    // The grid's points are implicit: insist on point data (or cell data, one value per
+    // cell), or a bare header could ask for 2^32 points from a few bytes.
+    if (out.fields.empty() && (out.cellFields.empty() || r.dims->cellCount() == 0))
+      in.fail("STRUCTURED_POINTS without a POINT_DATA or CELL_DATA array", in.position());
     for (const auto& f : out.fields)
       if (f.values.size() != r.dims->pointCount() * size_t(f.components))
         in.fail("point array '" + f.name + "' does not match DIMENSIONS", in.position());
@@ -908,7 +936,8 @@ VtkDataset parse(Cursor cursor, const std::string& source) {
     out.grid = r.dims;
     return out;
   }
-  out.tets = cellsToTets(r, source);
+  out.cellCount = r.cellCount;
+  out.tets = cellsToTets(r, source, out.cellFields.empty() ? nullptr : &out.tetCell);
   return out;
 }
 
@@ -918,7 +947,8 @@ VtkDataset parseVtkLegacy(const unsigned char* data, size_t size, const std::str
   return parse(Cursor(data, size, source), source);
 }
 
-TetMesh readVtkLegacy(const std::string& path, const std::string& field, GridSplit split) {
+TetMesh readVtkLegacy(const std::string& path, const std::string& field, GridSplit split,
+                      bool cellToPoint) {
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(std::fopen(path.c_str(), "rb"),
                                                        &std::fclose);
   if (!file) throw std::runtime_error(path + ": cannot open");
@@ -926,7 +956,7 @@ TetMesh readVtkLegacy(const std::string& path, const std::string& field, GridSpl
   const auto size = std::filesystem::file_size(path, ec);
   if (ec) throw std::runtime_error(path + ": cannot read its size");
   return vtkDatasetToTetMesh(parse(Cursor(file.get(), size_t(size), path), path), field, split,
-                             path);
+                             path, cellToPoint);
 }
 
 void writeVtkLegacy(const std::string& path, const TetMesh& mesh) {

@@ -18,11 +18,12 @@ namespace tet {
 /// allocated. Throws std::runtime_error "`source`: line L, byte B: what".
 VtkDataset parseVtkLegacy(const unsigned char* data, size_t size, const std::string& source);
 
-/// Reads a `.vtk` legacy file into a TetMesh (`field` as io/point_fields.h, `split` for
-/// structured grids). The file is streamed through a window of a few MB, never held whole;
+/// Reads a `.vtk` legacy file into a TetMesh (`field` and `cellToPoint` as meshFromArrays()
+/// of io/point_fields.h: POINT_DATA and CELL_DATA arrays; `split` for structured grids). The file is streamed through a window of a few MB, never held whole;
 /// cell lists are kept compactly (a list of tetra becomes the mesh's tets in place), so
 /// loading holds little more than the mesh.
-TetMesh readVtkLegacy(const std::string& path, const std::string& field, GridSplit split);
+TetMesh readVtkLegacy(const std::string& path, const std::string& field, GridSplit split,
+                      bool cellToPoint = false);
 
 /// Writes `mesh` as a legacy VTK 3.0 BINARY UNSTRUCTURED_GRID of tetra cells with the
 /// scalar as POINT_DATA SCALARS (double), which ParaView and VTK open. Throws

@@ -405,7 +405,18 @@ uint64_t componentsOf(const FileContext& ctx, const pugi::xml_node& array) {
 struct PieceData {
   std::vector<glm::dvec3> points;
   std::vector<PointField> fields;
+  std::vector<PointField> cellFields;
 };
+
+// The piece's <CellData> arrays, `cells` tuples each.
+void readCellData(const pugi::xml_node& piece, const FileContext& ctx, uint64_t cells,
+                  PieceData& out) {
+  for (const pugi::xml_node a : piece.child("CellData").children("DataArray")) {
+    const uint64_t nc = componentsOf(ctx, a);
+    out.cellFields.push_back(
+        {a.attribute("Name").value(), int(nc), readArray<double>(a, ctx, nc * cells)});
+  }
+}
 
 void readPoints(const pugi::xml_node& piece, const FileContext& ctx, uint64_t count,
                 PieceData& out) {
@@ -432,11 +443,18 @@ void readPoints(const pugi::xml_node& piece, const FileContext& ctx, uint64_t co
 }
 
 void checkSameArrays(const FileContext& ctx, const pugi::xml_node& piece,
-                     const std::vector<PointField>& first, const std::vector<PointField>& other) {
+                     const std::vector<PointField>& first, const std::vector<PointField>& other,
+                     const char* kind = "point") {
   bool same = first.size() == other.size();
   for (size_t i = 0; same && i < first.size(); ++i)
     same = first[i].name == other[i].name && first[i].components == other[i].components;
-  if (!same) failAt(ctx, piece, "Piece's point arrays differ from the first Piece's");
+  if (!same) failAt(ctx, piece, std::string("Piece's ") + kind + " arrays differ from the first Piece's");
+}
+
+// Appends the other piece's arrays to `all`.
+void appendArrays(std::vector<PointField>& all, std::vector<PointField>& more) {
+  for (size_t i = 0; i < all.size(); ++i)
+    all[i].values.insert(all[i].values.end(), more[i].values.begin(), more[i].values.end());
 }
 
 VtkDataset readUnstructured(const pugi::xml_node& grid, const FileContext& ctx) {
@@ -448,6 +466,8 @@ VtkDataset readUnstructured(const pugi::xml_node& grid, const FileContext& ctx) 
     if (out.points.size() + nPoints > UINT32_MAX) failAt(ctx, piece, "over 2^32 points");
     PieceData data;
     readPoints(piece, ctx, nPoints, data);
+    readCellData(piece, ctx, nCells, data);
+    const bool keepCells = pieceIndex == 0 ? !data.cellFields.empty() : !out.cellFields.empty();
     const pugi::xml_node cells = piece.child("Cells");
     pugi::xml_node conn, offs, types;
     for (const pugi::xml_node a : cells.children("DataArray")) {
@@ -485,15 +505,19 @@ VtkDataset readUnstructured(const pugi::xml_node& grid, const FileContext& ctx) 
       // Piece-local indices → global ones.
       for (size_t k = before; k < out.tets.size(); ++k)
         for (auto& v : out.tets[k]) v += uint32_t(base);
+      if (keepCells) out.tetCell.resize(out.tets.size(), uint32_t(out.cellCount + c));
       begin = end;
     }
+    if (out.cellCount + nCells > UINT32_MAX) failAt(ctx, piece, "over 2^32 cells");
+    out.cellCount += nCells;
     if (pieceIndex == 0) {
       out.fields = std::move(data.fields);
+      out.cellFields = std::move(data.cellFields);
     } else {
       checkSameArrays(ctx, piece, out.fields, data.fields);
-      for (size_t i = 0; i < out.fields.size(); ++i)
-        out.fields[i].values.insert(out.fields[i].values.end(), data.fields[i].values.begin(),
-                                    data.fields[i].values.end());
+      checkSameArrays(ctx, piece, out.cellFields, data.cellFields, "cell");
+      appendArrays(out.fields, data.fields);
+      appendArrays(out.cellFields, data.cellFields);
     }
     out.points.insert(out.points.end(), data.points.begin(), data.points.end());
     ++pieceIndex;
@@ -539,8 +563,14 @@ VtkDataset readStructured(const pugi::xml_node& grid, const FileContext& ctx) {
         uint64_t(e[1] - e[0] + 1) * uint64_t(e[3] - e[2] + 1) * uint64_t(e[5] - e[4] + 1);
     Placed placed{e, {}};
     readPoints(piece, ctx, n, placed.data);
-    if (!pieces.empty())
+    readCellData(piece, ctx,
+                 uint64_t(e[1] - e[0]) * uint64_t(e[3] - e[2]) * uint64_t(e[5] - e[4]),
+                 placed.data);
+    if (!pieces.empty()) {
       checkSameArrays(ctx, piece, pieces.front().data.fields, placed.data.fields);
+      checkSameArrays(ctx, piece, pieces.front().data.cellFields, placed.data.cellFields,
+                      "cell");
+    }
     covered += n;
     pieces.push_back(std::move(placed));
   }
@@ -553,10 +583,33 @@ VtkDataset readStructured(const pugi::xml_node& grid, const FileContext& ctx) {
   }
   VtkDataset out;
   out.grid = dims;
+  out.cellCount = dims.cellCount();
   if (pieces.size() == 1) {
     out.points = std::move(pieces[0].data.points);
     out.fields = std::move(pieces[0].data.fields);
+    out.cellFields = std::move(pieces[0].data.cellFields);
     return out;
+  }
+  // Cell arrays: each piece's cells (x fastest within its extent) to their place in the
+  // whole grid's cells.
+  for (const auto& f : pieces.front().data.cellFields)
+    out.cellFields.push_back(
+        {f.name, f.components, std::vector<double>(dims.cellCount() * f.components)});
+  for (const auto& p : pieces) {
+    const auto& e = p.extent;
+    size_t local = 0;
+    for (int64_t k = e[4]; k < e[5]; ++k)
+      for (int64_t j = e[2]; j < e[3]; ++j)
+        for (int64_t i = e[0]; i < e[1]; ++i, ++local) {
+          const size_t g = size_t(i - whole[0]) +
+                           size_t(dims.nx - 1) * (size_t(j - whole[2]) +
+                                                  size_t(dims.ny - 1) * size_t(k - whole[4]));
+          for (size_t f = 0; f < out.cellFields.size(); ++f) {
+            const int nc = out.cellFields[f].components;
+            for (int c = 0; c < nc; ++c)
+              out.cellFields[f].values[g * nc + c] = p.data.cellFields[f].values[local * nc + c];
+          }
+        }
   }
   out.points.resize(dims.pointCount());
   std::vector<char> filled(dims.pointCount(), 0);
@@ -670,9 +723,11 @@ VtkDataset parseVtkXml(const unsigned char* data, size_t size, const std::string
   failAt(ctx, root, "VTKFile type \"" + type + "\" is not UnstructuredGrid or StructuredGrid");
 }
 
-TetMesh readVtkXml(const std::string& path, const std::string& field, GridSplit split) {
+TetMesh readVtkXml(const std::string& path, const std::string& field, GridSplit split,
+                   bool cellToPoint) {
   const auto bytes = readWholeFile(path);
-  return vtkDatasetToTetMesh(parseVtkXml(bytes.data(), bytes.size(), path), field, split, path);
+  return vtkDatasetToTetMesh(parseVtkXml(bytes.data(), bytes.size(), path), field, split, path,
+                             cellToPoint);
 }
 
 }  // namespace tet

@@ -19,8 +19,10 @@ namespace tet {
 /// std::runtime_error "`source`: byte B: what".
 VtkDataset parseVtkXml(const unsigned char* data, size_t size, const std::string& source);
 
-/// Reads a `.vtu` or `.vts` file into a TetMesh (`field` as io/point_fields.h, `split`
-/// for structured grids).
-TetMesh readVtkXml(const std::string& path, const std::string& field, GridSplit split);
+/// Reads a `.vtu` or `.vts` file into a TetMesh (`field` and `cellToPoint` as
+/// meshFromArrays() of io/point_fields.h: `<PointData>` and `<CellData>` arrays; `split` for
+/// structured grids).
+TetMesh readVtkXml(const std::string& path, const std::string& field, GridSplit split,
+                   bool cellToPoint = false);
 
 }  // namespace tet

@@ -85,6 +85,11 @@ TetMesh gridToTetMesh(const GridDims& dims, std::vector<glm::dvec3> points,
         << " points, got " << points.size();
     throw std::invalid_argument(msg.str());
   }
+  return TetMesh(std::move(points), gridTets(dims, split), std::move(scalars),
+                 std::move(scalarName));
+}
+
+std::vector<Tet> gridTets(const GridDims& dims, GridSplit split) {
   auto tets = splitGrid(dims, split);
   // The split's vertex order is ours, not the file's: orient every tet positively in index
   // space (i,j,k), where the split's signs are fixed. A folded or left-handed curvilinear
@@ -94,7 +99,7 @@ TetMesh gridToTetMesh(const GridDims& dims, std::vector<glm::dvec3> points,
   };
   for (Tet& t : tets)
     if (orient3d(ijk(t[0]), ijk(t[1]), ijk(t[2]), ijk(t[3])) < 0.0) std::swap(t[2], t[3]);
-  return TetMesh(std::move(points), std::move(tets), std::move(scalars), std::move(scalarName));
+  return tets;
 }
 
 }  // namespace tet

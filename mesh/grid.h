@@ -45,6 +45,10 @@ int tetsPerCell(GridSplit split);
 /// per cell. Throws std::invalid_argument when the grid has over 2^32 points.
 std::vector<Tet> splitGrid(const GridDims& dims, GridSplit split);
 
+/// splitGrid() with every tet oriented positively in index space (i,j,k), as
+/// gridToTetMesh() builds them: `tetsPerCell` per cell, in cell order.
+std::vector<Tet> gridTets(const GridDims& dims, GridSplit split);
+
 /// A regular grid's point positions: origin + (i,j,k) ⊙ spacing.
 std::vector<glm::dvec3> regularGridPoints(const GridDims& dims, const glm::dvec3& origin,
                                           const glm::dvec3& spacing);

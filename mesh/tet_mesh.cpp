@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 #include "mesh/tet_mesh.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -34,19 +35,7 @@ TetMesh::TetMesh(std::vector<glm::dvec3> positions, std::vector<Tet> tets,
     }
     m_bounds.extend(p);
   }
-  bool haveScalar = false;
-  for (double s : m_scalars) {
-    if (!std::isfinite(s)) {
-      ++m_nonFiniteScalarCount;
-      continue;
-    }
-    if (!haveScalar) {
-      m_scalarMin = m_scalarMax = s;
-      haveScalar = true;
-    }
-    m_scalarMin = std::min(m_scalarMin, s);
-    m_scalarMax = std::max(m_scalarMax, s);
-  }
+  computeScalarRange();
   const uint64_t n = m_positions.size();
   for (size_t i = 0; i < m_tets.size(); ++i) {
     Tet& t = m_tets[i];
@@ -67,6 +56,40 @@ TetMesh::TetMesh(std::vector<glm::dvec3> positions, std::vector<Tet> tets,
     } else if (o == 0.0) {
       ++m_zeroVolumeCount;
     }
+  }
+}
+
+TetMesh TetMesh::withCellScalars(std::vector<glm::dvec3> positions, std::vector<Tet> tets,
+                                 std::vector<double> cellScalars, std::string scalarName) {
+  if (cellScalars.size() != tets.size()) {
+    std::ostringstream msg;
+    msg << "mesh has " << tets.size() << " tets but " << cellScalars.size() << " cell values";
+    throw std::invalid_argument(msg.str());
+  }
+  const size_t vertices = positions.size();
+  TetMesh mesh(std::move(positions), std::move(tets), std::vector<double>(vertices, 0.0),
+               std::move(scalarName));
+  mesh.m_cellScalars = std::move(cellScalars);
+  mesh.m_cellData = true;
+  mesh.m_nonFiniteScalarCount = 0;
+  mesh.computeScalarRange();
+  return mesh;
+}
+
+void TetMesh::computeScalarRange() {
+  bool haveScalar = false;
+  m_scalarMin = m_scalarMax = 0.0;
+  for (double s : fieldValues()) {
+    if (!std::isfinite(s)) {
+      ++m_nonFiniteScalarCount;
+      continue;
+    }
+    if (!haveScalar) {
+      m_scalarMin = m_scalarMax = s;
+      haveScalar = true;
+    }
+    m_scalarMin = std::min(m_scalarMin, s);
+    m_scalarMax = std::max(m_scalarMax, s);
   }
 }
 

@@ -12,6 +12,8 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <optional>
+
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -58,10 +60,16 @@ void requireShape(const py::array& a, const char* name, py::ssize_t ndim, py::ss
 /// The mesh from numpy arrays: one copy into the mesh's own arrays (the constructor
 /// validates them and reorients negative tets in place, so it cannot borrow the caller's).
 std::shared_ptr<TetMesh> meshFromArrays(const InArray<double>& points, const InArray<int64_t>& tets,
-                                        const InArray<double>& scalars, std::string name) {
+                                        const std::optional<InArray<double>>& pointScalars,
+                                        std::string name,
+                                        const std::optional<InArray<double>>& cellScalars) {
   requireShape(points, "points", 2, 3);
   requireShape(tets, "tets", 2, 4);
-  requireShape(scalars, "scalars", 1, 0);
+  if (pointScalars.has_value() == cellScalars.has_value())
+    throw std::invalid_argument("Mesh: give either scalars (one per point) or cell_scalars "
+                                "(one per tet)");
+  const InArray<double>& scalars = pointScalars ? *pointScalars : *cellScalars;
+  requireShape(scalars, pointScalars ? "scalars" : "cell_scalars", 1, 0);
   const size_t n = size_t(points.shape(0)), m = size_t(tets.shape(0));
   std::vector<glm::dvec3> positions(n);
   static_assert(sizeof(glm::dvec3) == 3 * sizeof(double));
@@ -83,6 +91,9 @@ std::shared_ptr<TetMesh> meshFromArrays(const InArray<double>& points, const InA
   }
   std::vector<double> values(scalars.data(), scalars.data() + scalars.shape(0));
   py::gil_scoped_release release;
+  if (cellScalars)
+    return std::make_shared<TetMesh>(TetMesh::withCellScalars(
+        std::move(positions), std::move(cells), std::move(values), std::move(name)));
   return std::make_shared<TetMesh>(std::move(positions), std::move(cells), std::move(values),
                                    std::move(name));
 }
@@ -225,11 +236,23 @@ PYBIND11_MODULE(_core, m) {
                                                 R"(A tetrahedral mesh with one scalar per vertex.
 
 Mesh(points, tets, scalars, name="scalar"): points (N, 3) float64, tets (M, 4) vertex
-indices (0-based), scalars (N,). The arrays are copied once into the mesh (which validates
-them and reorients negative tets); points, tets and scalars are read-only views of the
-mesh's own arrays, no copy.)")
-      .def(py::init(&meshFromArrays), py::arg("points"), py::arg("tets"), py::arg("scalars"),
-           py::arg("name") = "scalar")
+indices (0-based), scalars (N,). Or cell data, Mesh(points, tets, cell_scalars=values): one
+value per tet, constant over it. The arrays are copied once into the mesh (which validates
+them and reorients negative tets); points, tets, scalars and cell_scalars are read-only
+views of the mesh's own arrays, no copy.)")
+      .def(py::init(&meshFromArrays), py::arg("points"), py::arg("tets"),
+           py::arg("scalars") = py::none(), py::arg("name") = "scalar", py::kw_only(),
+           py::arg("cell_scalars") = py::none())
+      .def_property_readonly("cell_data", &TetMesh::cellData,
+                             "True when the scalar is per tet (cell_scalars), not per point.")
+      .def_property_readonly(
+          "cell_scalars",
+          [](py::object self) {
+            const auto& t = self.cast<const TetMesh&>();
+            return view(t.cellScalars().data(), t.cellScalars().size(), 1, self)
+                .attr("reshape")(-1);
+          },
+          "(M,) float64, read-only view: the per-tet scalar of cell data; empty for point data")
       .def_property_readonly("vertex_count", &TetMesh::vertexCount)
       .def_property_readonly("tet_count", &TetMesh::tetCount)
       .def_property_readonly("scalar_name", &TetMesh::scalarName)
@@ -266,7 +289,7 @@ mesh's own arrays, no copy.)")
             const auto& t = self.cast<const TetMesh&>();
             return view(t.scalars().data(), t.vertexCount(), 1, self).attr("reshape")(-1);
           },
-          "(N,) float64, read-only view")
+          "(N,) float64, read-only view (all 0 for cell data: see cell_scalars)")
       .def_property_readonly("total_volume", &TetMesh::totalVolume)
       .def("__repr__", [](const TetMesh& t) {
         return "<tetrender.Mesh: " + std::to_string(t.vertexCount()) + " vertices, " +

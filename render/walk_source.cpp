@@ -759,8 +759,12 @@ WalkSource::WalkSource(std::shared_ptr<const WalkMesh> walk, const Camera& camer
           bool shown = true;
           if (options.cull) {
             const bool solid = wm.occupiesSpace(t);
-            shown = solid && opacityReaches(tf, {wm.scalar(v[0]), wm.scalar(v[1]),
-                                                 wm.scalar(v[2]), wm.scalar(v[3])});
+            // Cell data: the tet's own value (TetMesh::tetScalars gives it four times).
+            shown = solid && opacityReaches(tf, mesh.cellData()
+                                                    ? mesh.tetScalars(wm.meshTet(t))
+                                                    : std::array<double, 4>{
+                                                          wm.scalar(v[0]), wm.scalar(v[1]),
+                                                          wm.scalar(v[2]), wm.scalar(v[3])});
             c.degenerate += !solid;
             c.invisible += solid && !shown;
           }
@@ -848,13 +852,14 @@ WalkSource::WalkSource(std::shared_ptr<const WalkMesh> walk, const Camera& camer
   m_entryBounds = &m_visibility->entryBounds;
   m_stepBound = uint64_t(mesh.tetCount()) * 2 + 1024;
   // The packet kernel where the CPU has it and `simd` lets it (it indexes tets and vertex
-  // coordinates by 32-bit lanes: meshes below 500 M tets and 700 M vertices).
+  // coordinates by 32-bit lanes: meshes below 500 M tets and 700 M vertices). Cell data
+  // goes through the scalar walk, which puts each tet's value on its crossings.
   if (options.simd == SimdChoice::kAvx512 && !walk_packet::supported())
     throw std::invalid_argument(
         "simd avx512: this CPU cannot run AVX-512 (avx512f, avx512dq and avx512vl)");
   m_packets = (options.simd == SimdChoice::kAuto || options.simd == SimdChoice::kAvx512) &&
               walk_packet::supported() && n > 0 && uint64_t(n) * 4 < (1ull << 31) &&
-              uint64_t(mesh.vertexCount()) * 3 < (1ull << 31);
+              uint64_t(mesh.vertexCount()) * 3 < (1ull << 31) && !mesh.cellData();
   m_stats.packets = m_packets;
   auto arrays = m_walk->memory();
   arrays.emplace_back("walk_flags", m_visibility->flags.capacity() * sizeof(uint16_t));
@@ -939,12 +944,30 @@ std::vector<uint32_t> WalkSource::locateLocal(const glm::dvec3& q) const {
   return holders;
 }
 
+namespace {
+// Cell data: a crossing's scalar is its tet's value at entry and exit (constant over the
+// tet); the walk's own interpolation of the (zero) vertex scalars is replaced. Point data
+// never comes here: its crossings go to the consumer untouched, on their own instantiation.
+template <class Consume>
+auto withCellValues(const double* cellValues, Consume& consume) {
+  return [cellValues, &consume](Segment seg) {
+    seg.sEnter = seg.sExit = cellValues[seg.tet];
+    return consume(seg);
+  };
+}
+}  // namespace
+
 void WalkSource::raySegments(const Ray& ray, std::vector<Segment>& out) const {
   Walker walker(*this, ray);
-  walker.run<false>([&](const Segment& seg) {
+  auto consume = [&](const Segment& seg) {
     out.push_back(seg);
     return true;
-  });
+  };
+  const TetMesh& mesh = m_walk->mesh();
+  if (mesh.cellData())
+    walker.run<false>(withCellValues(mesh.cellScalars().data(), consume));
+  else
+    walker.run<false>(consume);
 }
 
 void WalkSource::traceTile(const TileRect& tile, const Integrator& integrator, double termination,
@@ -955,6 +978,8 @@ void WalkSource::traceTile(const TileRect& tile, const Integrator& integrator, d
     return;
   }
 #endif
+  const double* cellValues =
+      m_walk->mesh().cellData() ? m_walk->mesh().cellScalars().data() : nullptr;
   std::visit(
       [&](const auto& integ) {
         for (int y = tile.y0; y < tile.y1; ++y) {
@@ -971,10 +996,14 @@ void WalkSource::traceTile(const TileRect& tile, const Integrator& integrator, d
             Walker walker(*this, ray, false, exitOfRegion);
             uint64_t produced = 0;
             if (compositor.wantsMore()) {
-              walker.run<false>([&](const Segment& seg) {
+              auto consume = [&](const Segment& seg) {
                 ++produced;
                 return compositor.add(seg);
-              });
+              };
+              if (cellValues)
+                walker.run<false>(withCellValues(cellValues, consume));
+              else
+                walker.run<false>(consume);
             }
             compositor.store(image.pixel(x, y));
             counts.segments += produced;

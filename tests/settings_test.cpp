@@ -40,6 +40,7 @@ std::string describe(const SceneSpec& p) {
   vec(p.read.raw.spacing);
   vec(p.read.raw.origin);
   out << p.read.tetgen.quality << ' ' << p.read.tetgen.maxVolume << ' ' << p.read.tetgen.keepBoundary
+      << ' ' << p.read.cellToPoint
       << ' ' << p.tfPath.value_or("-") << ' ' << (p.view ? int(*p.view) : -1) << ' ';
   opt(p.eye);
   opt(p.target);

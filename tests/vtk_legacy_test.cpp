@@ -291,7 +291,7 @@ TEST(VtkLegacy, BadInputGivesOneLineErrors) {
       {"points without data",
        "# vtk DataFile Version 3.0\nt\nASCII\nDATASET STRUCTURED_POINTS\nDIMENSIONS 1000 1000 "
        "1000\n",
-       "without a POINT_DATA array"},
+       "without a POINT_DATA or CELL_DATA array"},
       {"grid dims too big",
        "# vtk DataFile Version 3.0\nt\nASCII\nDATASET STRUCTURED_GRID\nDIMENSIONS 0 1 1\n",
        "out of 1..2^20"},

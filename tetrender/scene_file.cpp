@@ -142,6 +142,7 @@ std::string sceneJson(const SceneSpec& spec, const Scene& scene, const std::stri
   json j;
   if (!spec.mesh.empty()) j["mesh"] = relativePath(spec.mesh, baseDir);
   if (!spec.read.field.empty()) j["field"] = spec.read.field;
+  if (spec.read.cellToPoint) j["cell_to_point"] = true;
   const RawVolumeOptions& raw = spec.read.raw;
   if (raw.dims)
     j["dims"] = std::to_string(raw.dims->nx) + "x" + std::to_string(raw.dims->ny) + "x" +

@@ -57,9 +57,19 @@ std::vector<Setting> makeSettings() {
   std::vector<Setting> s;
   const auto add = [&](Setting setting) { s.push_back(std::move(setting)); };
   add({.key = "field", .kind = SettingKind::kText, .places = files, .valueName = "NAME",
-       .help = "point array used as the scalar (a surface: its analytic field)",
-       .defaultText = "the first (a surface: boundary-distance)", .reader = true,
+       .help = "point or cell array used as the scalar: NAME, point:NAME or cell:NAME (a "
+               "name both have: the point array), NAME:0|1|2|x|y|z a component, NAME:mag the "
+               "magnitude (a vector's default); a surface: its analytic field",
+       .defaultText = "the first point array, else the first cell array (a surface: "
+                      "boundary-distance)",
+       .reader = true,
        .store = [](SceneSpec& p, const SettingValue& v) { p.read.field = asText(v); }});
+  add({.key = "cell_to_point", .kind = SettingKind::kSwitch, .places = files, .valueName = "",
+       .help = "convert the cell array to point data as ParaView's Cell Data to Point Data "
+               "does (each point: the mean of the values of the cells using it) instead of "
+               "rendering it constant over each cell",
+       .reader = true,
+       .store = [](SceneSpec& p, const SettingValue& v) { p.read.cellToPoint = std::get<bool>(v); }});
   add({.key = "tf", .kind = SettingKind::kPath, .places = files,
        .valueName = "FILE.json",
        .help = "transfer function, ParaView preset JSON (docs/conventions.md §4)",

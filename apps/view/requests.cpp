@@ -228,7 +228,7 @@ MeshSummary summariseMesh(const TetMesh& mesh) {
   summary.check = meshSummaryJson(checkMesh(mesh));
   summary.histogram.assign(kHistogramBins, 0);
   const double lo = mesh.scalarMin(), hi = mesh.scalarMax();
-  for (double s : mesh.scalars()) {
+  for (double s : mesh.fieldValues()) {  // per tet for cell data
     if (!std::isfinite(s)) continue;
     const int bin = hi > lo ? int((s - lo) / (hi - lo) * kHistogramBins) : 0;
     ++summary.histogram[std::clamp(bin, 0, kHistogramBins - 1)];
