@@ -217,6 +217,37 @@ Generated writeNodeDataWithLibGmsh() {
   return {};
 }
 
+// Gmsh's library writes the hexahedra mesh with an element data view "density" = 0.25 × the
+// element's tag on every 3-D element, in the four .msh variants (cells_{22,22b,41,41b}.msh).
+Generated writeElementDataWithLibGmsh() {
+  const GmshSession session;
+  try {
+    gmsh::open((dir() / "hexes41.msh").string());
+    std::vector<int> types;
+    std::vector<std::vector<std::size_t>> elementTags, nodeTags;
+    gmsh::model::mesh::getElements(types, elementTags, nodeTags, 3);
+    std::vector<std::size_t> tags;
+    for (const auto& block : elementTags) tags.insert(tags.end(), block.begin(), block.end());
+    std::vector<double> values;
+    for (const std::size_t tag : tags) values.push_back(0.25 * double(tag));
+    const int view = gmsh::view::add("density");
+    std::vector<std::string> models;
+    gmsh::model::list(models);
+    gmsh::view::addHomogeneousModelData(view, 0, models[0], "ElementData", tags, values);
+    for (const auto& [suffix, version, binary] : {std::tuple{"22.msh", 2.2, 0},
+                                                  {"22b.msh", 2.2, 1},
+                                                  {"41.msh", 4.1, 0},
+                                                  {"41b.msh", 4.1, 1}}) {
+      gmsh::option::setNumber("Mesh.MshFileVersion", version);
+      gmsh::option::setNumber("Mesh.Binary", binary);
+      gmsh::view::write(view, (dir() / (std::string("cells") + suffix)).string());
+    }
+  } catch (const std::string& e) {
+    return {"libgmsh: " + e};
+  }
+  return {};
+}
+
 // The tets of a mesh as sorted vertex quadruples of positions, sorted: equal for two
 // readers that found the same tetrahedra whatever their vertex numbering and orientation.
 std::vector<std::array<std::array<double, 3>, 4>> tetSet(const TetMesh& mesh) {
@@ -242,6 +273,7 @@ class GmshFilesTest : public ::testing::Test {
     if (s_error.empty()) s_error = meshWithGmsh("hexes", kHexes).error;
     if (s_error.empty()) s_error = meshWithGmsh("prisms", kPrisms).error;
     if (s_error.empty()) s_error = writeNodeDataWithLibGmsh().error;
+    if (s_error.empty()) s_error = writeElementDataWithLibGmsh().error;
     if (s_error.empty() && run("/usr/bin/python3 '" + std::string(TET_SOURCE_DIR) +
                                    "/tests/write_with_meshio.py' '" + dir().string() + "'",
                                dir() / "meshio.log") != 0)
@@ -345,6 +377,24 @@ TEST_F(GmshFilesTest, NodeDataWrittenByGmshsLibrary) {
     ASSERT_EQ(gmsh.data.size(), file.points.size());
     for (size_t i = 0; i < file.points.size(); ++i)
       EXPECT_EQ(gmsh.data.at(file.nodeTags[i]).at(0), file.fields[0].values[i]);
+  }
+}
+
+// $ElementData as Gmsh writes it: each hexahedron's value (0.25 × its tag) on its six tets.
+TEST_F(GmshFilesTest, ElementDataWrittenByGmshsLibrary) {
+  for (const std::string suffix : {"22.msh", "22b.msh", "41.msh", "41b.msh"}) {
+    SCOPED_TRACE(suffix);
+    const fs::path path = dir() / ("cells" + suffix);
+    const GmshMesh file = readGmshFile(path.string());
+    ASSERT_EQ(file.cellFields.size(), 1u);
+    EXPECT_EQ(file.cellFields[0].name, "density");
+    ASSERT_EQ(file.cellCount, 27u);
+    const TetMesh mesh = readMesh(path.string(), {});
+    ASSERT_TRUE(mesh.cellData());
+    EXPECT_EQ(mesh.scalarName(), "density");
+    ASSERT_EQ(mesh.tetCount(), 6u * 27u);
+    for (size_t t = 0; t < mesh.tetCount(); ++t)
+      ASSERT_EQ(mesh.cellScalars()[t], 0.25 * double(file.cellTags[file.tetCell[t]])) << t;
   }
 }
 
