@@ -731,7 +731,8 @@ class MshParser {
   // become a cell array, other elements' (surfaces, lines) are read and dropped. Cells a
   // section does not list hold 0, paid from the same budget as sparse node data.
   void readElementData() {
-    const DataHeader h = readDataHeader("$ElementData", "element data entry count", "element data entries");
+    const DataHeader h =
+        readDataHeader("$ElementData", "element data entry count", "element data entries");
     const std::string name = uniqueName(h.name, h.step, m_out.cellFields, "elementdata");
     const uint64_t cells = m_out.cellCount;
     const uint64_t missing =
@@ -765,7 +766,8 @@ class MshParser {
   }
 
   void readNodeData() {
-    const DataHeader h = readDataHeader("$NodeData", "node data entry count", "node data entries");
+    const DataHeader h =
+        readDataHeader("$NodeData", "node data entry count", "node data entries");
     const int64_t components = h.components, entries = h.entries;
     std::string name = uniqueName(h.name, h.step, m_out.fields, "nodedata");
     // A field holds a value for every node, listed or not. Values the file does not list

@@ -42,8 +42,8 @@ std::optional<int> componentOf(const std::string& part) {
 
 // One value per tuple of `field`: a component, or the magnitude (a 1-component array as is).
 std::vector<double> extract(const PointField& field, const std::string& part, size_t tuples,
-                            const char* kind, const std::string& request,
-                            const std::string& source, std::string& chosenName) {
+                            const char* kind, const std::string& request, const std::string& source,
+                            std::string& chosenName) {
   const int nc = field.components;
   if (field.values.size() != tuples * size_t(nc)) {
     std::ostringstream msg;
@@ -54,8 +54,8 @@ std::vector<double> extract(const PointField& field, const std::string& part, si
   const std::optional<int> k = componentOf(part);
   if (!k || *k >= nc) {
     std::ostringstream msg;
-    msg << source << ": '" << request << "': " << kind << " array '" << field.name << "' has "
-        << nc << " component(s); use NAME:0.." << nc - 1
+    msg << source << ": '" << request << "': " << kind << " array '" << field.name << "' has " << nc
+        << " component(s); use NAME:0.." << nc - 1
         << ", NAME:x|y|z (components 0, 1, 2) or NAME:mag";
     throw std::runtime_error(msg.str());
   }
@@ -120,15 +120,16 @@ Choice resolve(const std::vector<PointField>& pointFields,
       }
       if (!first) continue;
       if (both)
-        std::cerr << source << ": note: '" << name << "' is both a point and a cell array; using the "
-                  << kindName(firstKind) << " array (" << kindName(firstKind == Kind::kPoint ? Kind::kCell : Kind::kPoint)
+        std::cerr << source << ": note: '" << name
+                  << "' is both a point and a cell array; using the " << kindName(firstKind)
+                  << " array (" << kindName(firstKind == Kind::kPoint ? Kind::kCell : Kind::kPoint)
                   << ":" << name << " for the other)\n";
       return {firstKind, first, part};
     }
   }
   std::ostringstream msg;
-  msg << source << ": no " << (only ? std::string(kindName(*only)) + " " : std::string())
-      << "array" << (request.empty() ? "" : " '" + request + "'");
+  msg << source << ": no " << (only ? std::string(kindName(*only)) + " " : std::string()) << "array"
+      << (request.empty() ? "" : " '" + request + "'");
   listArrays(msg, "point", pointFields);
   listArrays(msg, "cell", cellFields);
   throw std::runtime_error(msg.str());
@@ -205,8 +206,7 @@ TetMesh meshFromArrays(MeshArrays arrays, const std::string& field, bool cellToP
       rest = rest.substr(5);
     }
     const Kind preferred = cellToPoint ? Kind::kCell : Kind::kPoint;
-    const Choice c =
-        resolve(arrays.pointFields, arrays.cellFields, rest, only, preferred, source);
+    const Choice c = resolve(arrays.pointFields, arrays.cellFields, rest, only, preferred, source);
     std::string name;
     if (c.kind == Kind::kPoint) {
       auto values = extract(*c.field, c.part, pointCount, "point", field, source, name);
@@ -225,8 +225,8 @@ TetMesh meshFromArrays(MeshArrays arrays, const std::string& field, bool cellToP
       const int nc = cellField.components;
       if (cellField.values.size() != arrays.cellCount * size_t(nc)) {
         std::ostringstream msg;
-        msg << source << ": cell array '" << cellField.name << "' has "
-            << cellField.values.size() << " values, expected " << arrays.cellCount * size_t(nc);
+        msg << source << ": cell array '" << cellField.name << "' has " << cellField.values.size()
+            << " values, expected " << arrays.cellCount * size_t(nc);
         throw std::runtime_error(msg.str());
       }
       PointField converted{cellField.name, nc, std::vector<double>(pointCount * size_t(nc))};

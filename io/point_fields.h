@@ -32,7 +32,7 @@ struct MeshArrays {
   /// The file cell of each tet, nondecreasing (a cell's tets are consecutive); empty: tet i
   /// is cell i (a file of tetrahedra only).
   std::vector<uint32_t> tetCell;
-  size_t cellCount = 0;               ///< the file's volume cells
+  size_t cellCount = 0;                 ///< the file's volume cells
   std::vector<PointField> pointFields;  ///< points.size() tuples each
   std::vector<PointField> cellFields;   ///< cellCount tuples each
 };

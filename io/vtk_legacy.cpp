@@ -908,7 +908,8 @@ VtkDataset parse(Cursor cursor, const std::string& source) {
     const uint64_t cells = r.dims ? r.dims->cellCount() : r.cellCount;
     for (const auto& f : out.cellFields)
       if (f.values.size() != cells * size_t(f.components))
-        in.fail("cell array '" + f.name + "' has " + std::to_string(f.values.size() / f.components) +
+        in.fail("cell array '" + f.name + "' has " +
+                    std::to_string(f.values.size() / size_t(f.components)) +
                     " tuples, expected one per cell (" + std::to_string(cells) + ")",
                 in.position());
   }

@@ -448,7 +448,8 @@ void checkSameArrays(const FileContext& ctx, const pugi::xml_node& piece,
   bool same = first.size() == other.size();
   for (size_t i = 0; same && i < first.size(); ++i)
     same = first[i].name == other[i].name && first[i].components == other[i].components;
-  if (!same) failAt(ctx, piece, std::string("Piece's ") + kind + " arrays differ from the first Piece's");
+  if (!same)
+    failAt(ctx, piece, std::string("Piece's ") + kind + " arrays differ from the first Piece's");
 }
 
 // Appends the other piece's arrays to `all`.

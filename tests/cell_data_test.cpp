@@ -58,8 +58,8 @@ class CellDataBackends : public ::testing::TestWithParam<BackendKind> {};
 // L the chord through the box, and C = c(0.5)·A. (The mesh's per-vertex scalars are 0: a
 // renderer that read them would show nothing.)
 TEST_P(CellDataBackends, ConstantPerCellCubeGivesOneMinusExpSigmaL) {
-  const TetMesh mesh =
-      cellGrid({4, 4, 4}, {1.0 / 3, 1.0 / 3, 1.0 / 3}, GridSplit::kAlt5, [](size_t) { return 0.5; });
+  const TetMesh mesh = cellGrid({4, 4, 4}, {1.0 / 3, 1.0 / 3, 1.0 / 3}, GridSplit::kAlt5,
+                                [](size_t) { return 0.5; });
   ASSERT_TRUE(mesh.cellData());
   EXPECT_EQ(mesh.scalarMin(), 0.5);
   EXPECT_EQ(mesh.scalarMax(), 0.5);
@@ -152,8 +152,8 @@ class VtkCellFiles : public ::testing::Test {
     s_dir = fs::temp_directory_path() / ("tet_vtk_cells_" + std::to_string(::getpid()));
     fs::create_directories(s_dir);
     const std::string command = "/usr/bin/python3 '" + std::string(TET_SOURCE_DIR) +
-                                "/tests/write_cell_data_with_vtk.py' '" + s_dir.string() +
-                                "' >'" + (s_dir / "helper.log").string() + "' 2>&1";
+                                "/tests/write_cell_data_with_vtk.py' '" + s_dir.string() + "' >'" +
+                                (s_dir / "helper.log").string() + "' 2>&1";
     s_status = std::system(command.c_str());
   }
   static void TearDownTestSuite() {
@@ -161,8 +161,7 @@ class VtkCellFiles : public ::testing::Test {
     fs::remove_all(s_dir, ec);
   }
   void SetUp() override {
-    ASSERT_EQ(s_status, 0) << "tests/write_cell_data_with_vtk.py failed; see its log in "
-                           << s_dir;
+    ASSERT_EQ(s_status, 0) << "tests/write_cell_data_with_vtk.py failed; see its log in " << s_dir;
   }
   static TetMesh read(const std::string& name, const std::string& field = "",
                       bool cellToPoint = false) {
@@ -226,8 +225,8 @@ TEST_F(VtkCellFiles, BackendsAndTetrahedralisationsAgree) {
     ASSERT_TRUE(grid.cellData()) << name;
     EXPECT_EQ(grid.tetCount(), 5u * 120u) << name;
     for (const BackendKind backend : kAllBackends)
-      EXPECT_TRUE(testing::imagesWithin(renderWith(grid, view(grid), tf, backend, u), ref, 1e-5,
-                                        1e-6))
+      EXPECT_TRUE(
+          testing::imagesWithin(renderWith(grid, view(grid), tf, backend, u), ref, 1e-5, 1e-6))
           << name << " " << backendName(backend);
   }
 }
@@ -261,9 +260,9 @@ TEST_F(VtkCellFiles, ComponentsOfACellVector) {
   for (size_t t = 0; t < y.tetCount(); ++t) {
     const double c = double(t / 6);
     ASSERT_NEAR(y.cellScalars()[t], -0.5 + 0.01 * c, 1e-15);
-    const double m = std::sqrt(std::cos(0.3 * c) * std::cos(0.3 * c) +
-                               (-0.5 + 0.01 * c) * (-0.5 + 0.01 * c) +
-                               std::sin(0.2 * c) * std::sin(0.2 * c));
+    const double m =
+        std::sqrt(std::cos(0.3 * c) * std::cos(0.3 * c) + (-0.5 + 0.01 * c) * (-0.5 + 0.01 * c) +
+                  std::sin(0.2 * c) * std::sin(0.2 * c));
     ASSERT_NEAR(mag.cellScalars()[t], m, 1e-15);
   }
   EXPECT_THROW(read("cells.vtu", "flow:3"), std::runtime_error);
@@ -341,10 +340,10 @@ TEST(CellData, GmshElementDataIsACellArray) {
 // A file with no point or cell array keeps the documented zero field (with a note).
 TEST(CellData, GeometryOnlyFileGetsTheZeroField) {
   const fs::path dir = testing::scratchDir("tet_cell_none");
-  const fs::path file =
-      writeText(dir, "bare.vtk",
-                "# vtk DataFile Version 3.0\nbare\nASCII\nDATASET UNSTRUCTURED_GRID\n"
-                "POINTS 4 double\n0 0 0 1 0 0 0 1 0 0 0 1\nCELLS 1 5\n4 0 1 2 3\nCELL_TYPES 1\n10\n");
+  const fs::path file = writeText(
+      dir, "bare.vtk",
+      "# vtk DataFile Version 3.0\nbare\nASCII\nDATASET UNSTRUCTURED_GRID\n"
+      "POINTS 4 double\n0 0 0 1 0 0 0 1 0 0 0 1\nCELLS 1 5\n4 0 1 2 3\nCELL_TYPES 1\n10\n");
   const TetMesh mesh = readMesh(file.string(), {});
   EXPECT_FALSE(mesh.cellData());
   EXPECT_EQ(mesh.scalarName(), "zero");

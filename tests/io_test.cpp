@@ -83,6 +83,11 @@ TEST(PointFields, SelectsByNameMagnitudeAndComponent) {
   EXPECT_EQ(selectField(fields, "v", 2, "f"), (std::vector<double>{5, 2}));
   EXPECT_EQ(selectField(fields, "v:mag", 2, "f"), (std::vector<double>{5, 2}));
   EXPECT_EQ(selectField(fields, "v:1", 2, "f"), (std::vector<double>{4, 0}));
+  EXPECT_EQ(selectField(fields, "v:x", 2, "f"), (std::vector<double>{3, 0}));
+  EXPECT_EQ(selectField(fields, "v:y", 2, "f"), (std::vector<double>{4, 0}));
+  EXPECT_EQ(selectField(fields, "v:z", 2, "f"), (std::vector<double>{0, 2}));
+  EXPECT_EQ(selectField(fields, "point:v:z", 2, "f"), (std::vector<double>{0, 2}));
+  EXPECT_THROW(selectField(fields, "p:y", 2, "f"), std::runtime_error);  // 1 component
   EXPECT_THROW(selectField(fields, "v:3", 2, "f"), std::runtime_error);
   EXPECT_THROW(selectField(fields, "w", 2, "f"), std::runtime_error);
 }

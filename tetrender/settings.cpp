@@ -69,7 +69,9 @@ std::vector<Setting> makeSettings() {
                "does (each point: the mean of the values of the cells using it) instead of "
                "rendering it constant over each cell",
        .reader = true,
-       .store = [](SceneSpec& p, const SettingValue& v) { p.read.cellToPoint = std::get<bool>(v); }});
+       .store = [](SceneSpec& p, const SettingValue& v) {
+         p.read.cellToPoint = std::get<bool>(v);
+       }});
   add({.key = "tf", .kind = SettingKind::kPath, .places = files,
        .valueName = "FILE.json",
        .help = "transfer function, ParaView preset JSON (docs/conventions.md §4)",
