@@ -25,12 +25,12 @@ namespace {
 namespace fs = std::filesystem;
 
 Image renderWith(const TetMesh& mesh, const CameraSpec& spec, const TransferFunction& tf,
-                 BackendKind backend, double u) {
+                 BackendKind backend, double u, IntegratorKind kind = IntegratorKind::kExact) {
   const Camera camera(spec);
   const auto source = makeSegmentSource(backend, mesh, camera, tf);
   RenderSettings settings;
   settings.termination = 0.0;
-  return render(camera, *source, makeIntegrator({IntegratorKind::kExact, 1, u}, tf), settings);
+  return render(camera, *source, makeIntegrator({kind, 3, u}, tf), settings);
 }
 
 // A regular grid's cells, each holding `value(cell)`, through the reader's own path.
@@ -120,25 +120,32 @@ TEST_P(CellDataBackends, TwoCellSlabEqualsTheClosedForm) {
   spec.orthographic = true;
   spec.heightWorld = 1.5;
   spec.width = spec.height = 24;
-  const Image image = renderWith(mesh, spec, tf, GetParam(), u);
-  const Camera camera(spec);
-  int inside = 0;
-  for (int y = 0; y < 24; ++y) {
-    for (int x = 0; x < 24; ++x) {
-      const glm::dvec3 o = camera.pixelRay(x, y).origin;
-      const float* px = image.pixel(x, y);
-      if (o.x < 0.01 || o.x > 0.99 || o.y < 0.01 || o.y > 0.99) {
-        if (o.x < -0.01 || o.x > 1.01 || o.y < -0.01 || o.y > 1.01) {
-          ASSERT_EQ(px[3], 0.0f);
+  // A constant segment is exact for `samples` too (its colour is constant along it);
+  // `preintegrated` interpolates its table between nodes (here off by 5e-6).
+  for (const auto [kind, tolerance] : {std::pair{IntegratorKind::kExact, 2e-6},
+                                       {IntegratorKind::kSamples, 2e-6},
+                                       {IntegratorKind::kPreintegrated, 2e-5}}) {
+    SCOPED_TRACE(integratorName(kind));
+    const Image image = renderWith(mesh, spec, tf, GetParam(), u, kind);
+    const Camera camera(spec);
+    int inside = 0;
+    for (int y = 0; y < 24; ++y) {
+      for (int x = 0; x < 24; ++x) {
+        const glm::dvec3 o = camera.pixelRay(x, y).origin;
+        const float* px = image.pixel(x, y);
+        if (o.x < 0.01 || o.x > 0.99 || o.y < 0.01 || o.y > 0.99) {
+          if (o.x < -0.01 || o.x > 1.01 || o.y < -0.01 || o.y > 1.01) {
+            ASSERT_EQ(px[3], 0.0f);
+          }
+          continue;
         }
-        continue;
+        ++inside;
+        ASSERT_NEAR(px[3], alpha, tolerance) << x << "," << y;
+        for (int k = 0; k < 3; ++k) ASSERT_NEAR(px[k], expect[k], tolerance) << x << "," << y;
       }
-      ++inside;
-      ASSERT_NEAR(px[3], alpha, 2e-6) << x << "," << y;
-      for (int k = 0; k < 3; ++k) ASSERT_NEAR(px[k], expect[k], 2e-6) << x << "," << y;
     }
+    EXPECT_GT(inside, 200);
   }
-  EXPECT_GT(inside, 200);
 }
 
 INSTANTIATE_TEST_SUITE_P(AllBackends, CellDataBackends, ::testing::ValuesIn(kAllBackends),
