@@ -89,8 +89,11 @@ def _transfer_function(tf, options):
 
 def read(path, field=None, **options):
     """Reads any mesh file the CLI reads (chosen by extension), like `tetrender render PATH
-    --field FIELD`; further reader options as keywords: dims=(nx, ny, nz) or "NXxNYxNZ",
-    type=, split=, spacing=, origin= (for .raw volumes and structured grids)."""
+    --field FIELD`: a point or cell array, "point:NAME" / "cell:NAME", "NAME:x" (or :0, :y,
+    :mag ...) a component or the magnitude. Further reader options as keywords:
+    cell_to_point=True (a cell array converted as ParaView's Cell Data to Point Data does),
+    dims=(nx, ny, nz) or "NXxNYxNZ", type=, split=, spacing=, origin= (for .raw volumes and
+    structured grids)."""
     options = dict(field=field, **options)
     settings = _settings("read", options, _READER_SETTINGS)
     mesh = _native(lambda: _core.read(os.fspath(path), settings), options)
