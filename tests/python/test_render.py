@@ -203,7 +203,7 @@ def test_the_gil_is_released_while_rendering(tetrender):
 
     def work():
         window["start"] = time.perf_counter()
-        tetrender._core.render(mesh, json.dumps({"size": [192, 192], "threads": 1}), None)
+        tetrender._core.render(mesh, json.dumps({"size": [384, 384], "threads": 1}), None)
         window["end"] = time.perf_counter()
 
     ticks = []
