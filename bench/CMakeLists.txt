@@ -20,3 +20,6 @@ target_link_libraries(record_segments PRIVATE tet_api)
 # The walk's trace of the perf suite's wave frame, repeated, timed by CPU clock.
 add_executable(trace_bench trace_bench.cpp)
 target_link_libraries(trace_bench PRIVATE tet_api TBB::tbb)
+# The walk's prepare by lifetime: the per-mesh part, a transfer-function edit, a camera move.
+add_executable(prepare_bench prepare_bench.cpp)
+target_link_libraries(prepare_bench PRIVATE tet_api)

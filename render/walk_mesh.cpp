@@ -52,7 +52,40 @@ bool incoherentOrder(const TetMesh& mesh) {
   return total / double(samples) > 8.0 * spacing;
 }
 
+// The rank of each of a tet's vertex ids among the four (ties by position), 2 bits each.
+uint8_t rankCodeOf(const Tet& v) {
+  uint8_t code = 0;
+  for (int k = 0; k < 4; ++k) {
+    int rank = 0;
+    for (int j = 0; j < 4; ++j) rank += v[j] < v[k] || (v[j] == v[k] && j < k);
+    code |= uint8_t(rank << (2 * k));
+  }
+  return code;
+}
+
+// Every rank code is a permutation of 0..3 (ties are broken by position): its index among
+// the 24, by code.
+struct RankTables {
+  std::array<uint8_t, 24> codes{};
+  std::array<uint8_t, 256> index{};
+  RankTables() {
+    std::array<uint8_t, 4> p{0, 1, 2, 3};
+    int i = 0;
+    do {
+      codes[i] = uint8_t(p[0] | p[1] << 2 | p[2] << 4 | p[3] << 6);
+      index[codes[i]] = uint8_t(i);
+      ++i;
+    } while (std::next_permutation(p.begin(), p.end()));
+  }
+};
+const RankTables& rankTables() {
+  static const RankTables tables;
+  return tables;
+}
+
 }  // namespace
+
+const std::array<uint8_t, 24>& WalkMesh::rankCodes() { return rankTables().codes; }
 
 WalkMesh::WalkMesh(const TetMesh& mesh)
     : m_mesh(&mesh),
@@ -121,6 +154,7 @@ WalkMesh::WalkMesh(const TetMesh& mesh)
   // yields a crossing. Such tets occupy no space and are left out of the walk's topology.
   // The volume test of every backend's culling is per mesh too: done here, once.
   m_shape.resize(n);
+  const auto& rankIndex = rankTables().index;
   m_flatCount = tbb::parallel_reduce(
       blocks(n), size_t(0),
       [&](auto r, size_t count) {
@@ -135,7 +169,8 @@ WalkMesh::WalkMesh(const TetMesh& mesh)
             flat |= !(glm::dot(nrm, p[i] - p[f[0]]) != 0.0);
           }
           const bool volume = tet::occupiesSpace(mesh, meshTet(uint32_t(t)));
-          m_shape[t] = uint8_t((flat ? kFlatShape : 0) | (volume ? 0 : kNoVolume));
+          m_shape[t] = uint8_t(rankIndex[rankCodeOf(v)] | (flat ? kFlatShape : 0) |
+                               (volume ? 0 : kNoVolume));
           count += flat;
         }
         return count;

@@ -65,6 +65,16 @@ class WalkMesh {
   /// False for a tet of zero or negative volume (exact orientation): culled under every
   /// transfer function, as occupiesSpace() culls it for every backend.
   bool occupiesSpace(uint32_t tet) const { return (m_shape[tet] & kNoVolume) == 0; }
+  /// The rank of each of the (local) tet's four vertex ids among the four (ties by
+  /// position), two bits each from vertex 0: the order of canonicalFace() without sorting.
+  /// Per mesh, so that a transfer function's flags need not compute it.
+  uint8_t rankCode(uint32_t tet) const { return rankCodes()[m_shape[tet] & kRankMask]; }
+  /// The shape byte of the (local) tet: rankCodes() index in the low five bits, then
+  /// kFlatShape and kNoVolume. For a pass over every tet that wants all three at once.
+  uint8_t shape(uint32_t tet) const { return m_shape[tet]; }
+  static constexpr uint8_t kRankMask = 31, kFlatShape = 32, kNoVolume = 64;
+  /// The 24 rank codes (the permutations of 0..3, two bits each), by shape index.
+  static const std::array<uint8_t, 24>& rankCodes();
   /// Largest |coordinate| of the mesh: the scale of rounding in its face planes.
   double coordinateScale() const { return m_coordinateScale; }
 
@@ -85,8 +95,7 @@ class WalkMesh {
   const glm::dvec3* m_positions;    // the mesh's, or m_ownPositions
   const double* m_scalars;          // the mesh's, or m_ownScalars
   std::vector<Codes> m_next;
-  static constexpr uint8_t kFlatShape = 1, kNoVolume = 2;
-  std::vector<uint8_t> m_shape;     // per local tet: kFlatShape, kNoVolume
+  std::vector<uint8_t> m_shape;     // per local tet: rank index, kFlatShape, kNoVolume
   std::vector<uint32_t> m_meshTet;   // local → mesh tet; empty: the same
   std::vector<uint32_t> m_localTet;  // mesh → local tet; empty: the same
   std::vector<Tet> m_ownTets;        // only when reordered

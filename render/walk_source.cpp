@@ -35,20 +35,8 @@ constexpr size_t kStarLimit = 4096;
 // structure instead (bench/perf_suite.py, wave_64: see README "Gaps in the visible region").
 constexpr uint32_t kDarkSteps = 32;
 
-// The rank of each of a tet's vertex ids among the four (ties by position), 2 bits each:
-// canonicalFace()'s order without sorting on the hot path.
-uint8_t rankCode(const Tet& v) {
-  uint8_t code = 0;
-  for (int k = 0; k < 4; ++k) {
-    int rank = 0;
-    for (int j = 0; j < 4; ++j) rank += v[j] < v[k] || (v[j] == v[k] && j < k);
-    code |= uint8_t(rank << (2 * k));
-  }
-  return code;
-}
-
-// For every rank code, face i's three local vertices in ascending rank: the same order
-// canonicalFace() gives for the ids.
+// For every rank code (WalkMesh::rankCode()), face i's three local vertices in ascending
+// rank: the same order canonicalFace() gives for the ids.
 struct FaceOrders {
   std::array<std::array<std::array<uint8_t, 3>, 4>, 256> order{};
   FaceOrders() {
@@ -65,6 +53,47 @@ struct FaceOrders {
 const FaceOrders& faceOrders() {
   static const FaceOrders table;
   return table;
+}
+
+// Per vertex, what opacityReaches() needs of its scalar s under `tf`, so that a tet's
+// visibility is decided from four words and not four scalars searched in the knots:
+// kClassShown when the opacity is positive at s or an opacity knot of positive alpha sits
+// at s; kClassExact when s is not finite or so large that a sum of four could overflow
+// (opacityReaches() itself decides those tets); else the number of positive knots below s.
+// A tet whose four vertices are neither is invisible exactly when the four numbers are
+// equal: then its scalar range [lo, hi] holds no positive knot and both ends have opacity
+// 0, which is maxOpacity(lo, hi) == 0; unequal numbers put a positive knot strictly inside.
+constexpr uint32_t kClassShown = 0xFFFFFFFFu, kClassExact = 0xFFFFFFFEu;
+std::vector<uint32_t> opacityClasses(const TransferFunction& tf, const double* scalars,
+                                     size_t count) {
+  std::vector<double> positive;  // knots of positive alpha, ascending
+  for (const OpacityKnot& k : tf.opacityKnots())
+    if (k.alpha > 0.0) positive.push_back(k.s);
+  std::vector<uint32_t> classes(count);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, count, 1 << 14), [&](auto r) {
+    for (size_t v = r.begin(); v != r.end(); ++v) {
+      const double s = scalars[v];
+      if (!std::isfinite(s) || std::abs(s) > 0x1p1020) {
+        classes[v] = kClassExact;
+        continue;
+      }
+      const auto at = std::lower_bound(positive.begin(), positive.end(), s);
+      classes[v] = tf.opacity(s) > 0.0 || (at != positive.end() && *at == s)
+                       ? kClassShown
+                       : uint32_t(at - positive.begin());
+    }
+  });
+  return classes;
+}
+
+// opacityReaches() of the tet's scalars, from the classes of its vertices.
+bool tetShown(const TransferFunction& tf, const WalkMesh& wm, const uint32_t* classes,
+              const Tet& v) {
+  const uint32_t a = classes[v[0]], b = classes[v[1]], c = classes[v[2]], d = classes[v[3]];
+  if (a == kClassExact || b == kClassExact || c == kClassExact || d == kClassExact)
+    return opacityReaches(tf, {wm.scalar(v[0]), wm.scalar(v[1]), wm.scalar(v[2]), wm.scalar(v[3])});
+  if (a == kClassShown || b == kClassShown || c == kClassShown || d == kClassShown) return true;
+  return !(a == b && a == c && a == d);
 }
 
 // One tet as the walk holds it: its four evaluated faces and the clip they give.
@@ -742,30 +771,36 @@ WalkSource::WalkSource(std::shared_ptr<const WalkMesh> walk, const Camera& camer
   auto visibility = std::make_shared<Visibility>();
   std::vector<uint16_t>& flags = visibility->flags;
   // Only what the transfer function changes is decided here: whether each tet's scalar
-  // range has opacity (the volume test is the walk mesh's, per mesh).
+  // range has opacity. The rest of each flag (the face order, flatness) and the volume test
+  // are the walk mesh's, per mesh.
   struct Counts {
     uint64_t kept = 0, degenerate = 0, invisible = 0;
     Counts operator+(const Counts& o) const {
       return {kept + o.kept, degenerate + o.degenerate, invisible + o.invisible};
     }
   };
+  std::array<uint16_t, 128> shapeFlags{};  // by WalkMesh::shape(): face order and flatness
+  for (size_t s = 0; s < shapeFlags.size(); ++s)
+    shapeFlags[s] = uint16_t(WalkMesh::rankCodes()[std::min<size_t>(s & WalkMesh::kRankMask, 23)] |
+                             ((s & WalkMesh::kFlatShape) ? kFlat : 0));
+  const std::vector<uint32_t> classes =
+      options.cull ? opacityClasses(tf, wm.scalars(), mesh.vertexCount()) : std::vector<uint32_t>();
   // Two more than the tets: the packet kernel reads each flag as 32 bits.
   flags.resize(size_t(n) + 2);
   const Counts counts = tbb::parallel_reduce(
       blocks(n), Counts{},
       [&](auto r, Counts c) {
         for (uint32_t t = r.begin(); t != r.end(); ++t) {
-          const Tet& v = wm.tet(t);
+          const uint8_t shape = wm.shape(t);
           bool shown = true;
           if (options.cull) {
-            const bool solid = wm.occupiesSpace(t);
-            shown = solid && opacityReaches(tf, {wm.scalar(v[0]), wm.scalar(v[1]),
-                                                 wm.scalar(v[2]), wm.scalar(v[3])});
+            const bool solid = (shape & WalkMesh::kNoVolume) == 0;
+            shown = solid && tetShown(tf, wm, classes.data(), wm.tet(t));
             c.degenerate += !solid;
             c.invisible += solid && !shown;
           }
           c.kept += shown;
-          flags[t] = uint16_t(rankCode(v) | (shown ? kVisible : 0) | (wm.flat(t) ? kFlat : 0));
+          flags[t] = uint16_t(shapeFlags[shape] | (shown ? kVisible : 0));
         }
         return c;
       },

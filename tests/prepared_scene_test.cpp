@@ -109,6 +109,37 @@ TEST(PreparedScene, TheWalksPerMeshPartIsBuiltOnceAndSharedByEveryLook) {
   EXPECT_NE(renderOf(a).rgba, renderOf(b).rgba);
 }
 
+TEST(PreparedScene, ATransferFunctionEditRendersWhatAFreshPrepareOfTheNewOneRenders) {
+  // The viewer's edit: a new look over the kept mesh part (the walk's face pairing and
+  // shape pass are not rebuilt) against a scene prepared from nothing with the new
+  // transfer function; edits that hide part of the mesh, show all of it, and hide more.
+  const TetMesh mesh = gridMesh();
+  const std::vector<TransferFunction> edits{
+      TransferFunction({{0.0, {1, 1, 1}}, {1.0, {1, 0, 0}}}, {{0.3, 0.0}, {0.6, 0.8}}),
+      TransferFunction({{0.0, {0, 1, 1}}, {1.0, {1, 0, 1}}}, {{0.0, 0.2}, {1.0, 0.9}}),
+      TransferFunction({{0.0, {1, 1, 0}}}, {{0.5, 0.0}, {0.5, 0.7}, {0.55, 0.0}})};
+  for (const BackendKind backend : kAllBackends) {
+    const Scene scene = sceneOf(mesh, backend);
+    auto meshPart = std::make_shared<const PreparedMesh>(mesh, "grid");
+    const PreparedScene first =
+        prepare(meshPart, backend, scene.tf, scene.integrator, scene.camera);
+    const auto walk = meshPart->sourceOptions(BackendKind::kWalk).walkMesh;
+    for (const TransferFunction& tf : edits) {
+      const PreparedScene edited = prepare(meshPart, backend, tf, scene.integrator, scene.camera);
+      Scene fromNothing = scene;
+      fromNothing.tf = tf;
+      const PreparedScene fresh = prepare(fromNothing, mesh);
+      const Image a = renderOf(edited), b = renderOf(fresh);
+      EXPECT_EQ(a.rgba, b.rgba) << backendName(backend);
+      EXPECT_NE(a.rgba, renderOf(first).rgba) << backendName(backend) << ": the edit shows";
+      EXPECT_EQ(edited.source->stats().tetsKept, fresh.source->stats().tetsKept);
+      EXPECT_EQ(&edited.look->mesh(), meshPart.get());
+      EXPECT_EQ(meshPart->sourceOptions(BackendKind::kWalk).walkMesh, walk)
+          << "the walk's per-mesh part is kept";
+    }
+  }
+}
+
 TEST(PreparedScene, AMeshTheWalkRefusesIsRefusedWithTheSameReasonEveryTime) {
   // Three tets on one face: the walk cannot order their crossings (WalkSource's test).
   std::vector<glm::dvec3> points{{0, 0, 0},     {1, 0, 0},      {0, 1, 0},

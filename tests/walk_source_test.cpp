@@ -17,6 +17,7 @@
 
 #include "mesh/grid.h"
 #include "render/compositor.h"
+#include "render/cull_mask.h"
 #include "render/renderer.h"
 #include "render/segment_source.h"
 #include "render/walk_mesh.h"
@@ -354,6 +355,44 @@ TEST(WalkSource, SharedTransferFunctionPartGivesTheSameImageForANewView) {
     EXPECT_GT(a.segments, 0u);
     EXPECT_EQ(shared.stats().tetsKept, fresh.stats().tetsKept);
   }
+}
+
+// The walk decides each tet's visibility from classes of its vertices' scalars (one pass
+// over the vertices per transfer function); it must cull exactly what every backend's
+// cull (contributingTets: occupiesSpace, opacityReaches) culls. Scalars on a few values,
+// transfer functions with knots on those very values, steps (two knots at one value), zero
+// runs, and scalars so large that a sum of four overflows (opacityReaches: invisible).
+TEST(WalkSource, CullsExactlyWhatEveryBackendCulls) {
+  const GridDims d{7, 6, 5};
+  auto points = regularGridPoints(d, {0, 0, 0}, {1, 1, 1});
+  std::vector<double> scalars(points.size());
+  std::mt19937 rng(19);
+  for (size_t i = 0; i < scalars.size(); ++i) scalars[i] = double(rng() % 9) * 0.5;
+  for (size_t i = 0; i < scalars.size(); ++i)
+    if (rng() % 6 == 0) scalars[i] = rng() % 2 ? 1.6e308 : -1.6e308;
+  const TetMesh mesh = gridToTetMesh(d, std::move(points), std::move(scalars), GridSplit::kAlt5);
+  const Camera camera = perspective({-6.0, 1.3, 1.7}, {3.0, 2.5, 2.0}, 8, 40.0);
+  int differentKept = 0;
+  for (int round = 0; round < 300; ++round) {
+    std::vector<OpacityKnot> opacity;
+    const int knots = 1 + int(rng() % 6);
+    double at = double(rng() % 9) * 0.5 - 1.0;
+    for (int k = 0; k < knots; ++k) {
+      opacity.push_back({at, rng() % 3 == 0 ? 0.0 : 0.25 * double(rng() % 5)});
+      at += double(rng() % 3) * 0.5;  // 0: a step
+    }
+    if (round % 50 == 0) opacity = {{-1e308, 0.0}, {1e308, 1.0}};
+    const TransferFunction tf({{0.0, {1, 1, 1}}}, opacity);
+    SourceStats expected;
+    const size_t kept = contributingTets(mesh, tf, true, expected).size();
+    const auto walk = makeSegmentSource(BackendKind::kWalk, mesh, camera, tf);
+    const SourceStats& got = walk->stats();
+    ASSERT_EQ(got.tetsKept, kept) << "round " << round;
+    ASSERT_EQ(got.tetsCulledOpacity, expected.tetsCulledOpacity) << "round " << round;
+    ASSERT_EQ(got.tetsCulledDegenerate, expected.tetsCulledDegenerate) << "round " << round;
+    differentKept += kept > 0 && kept < mesh.tetCount();
+  }
+  EXPECT_GT(differentKept, 100) << "the transfer functions cull some tets and keep others";
 }
 
 }  // namespace
