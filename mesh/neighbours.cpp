@@ -46,7 +46,45 @@ struct BucketCounts {
   std::vector<NonManifoldFace> nonManifold;
   // (other two vertices packed, face code), reused across buckets.
   std::vector<std::pair<uint64_t, uint32_t>> scratch;
+  // The same packed in one word where the bucket allows (see packBucket()).
+  std::vector<uint64_t> packed;
 };
+
+// Per block of tets, the buckets (smallest and second smallest vertices) its tets go to,
+// and, where those vertices span a narrow range (a mesh whose tets are stored near their
+// neighbours: nearly every mesh, and the walk's own reordered ones), how many of each: so
+// that the block adds to each bucket's count, or reserves its slots, with one atomic
+// operation per vertex it touches instead of two per tet.
+constexpr size_t kTetBlock = size_t(1) << 13;
+struct BlockScratch {
+  std::vector<uint32_t> lowest, second;  // per tet of the block
+  std::vector<uint32_t> local;           // per vertex of the block's range
+};
+
+// Gathers the block's vertices: kOutOfRange when a tet names a vertex >= vertexCount
+// (nothing else done), kNarrow when they span a range narrow enough for `local` (then
+// sized and zeroed, indexed by vertex − first), else kWide.
+enum class Block { kOutOfRange, kNarrow, kWide };
+Block gatherBlock(const std::vector<Tet>& tets, size_t vertexCount, size_t begin, size_t end,
+                  BlockScratch& b, uint32_t& first) {
+  b.lowest.resize(end - begin);
+  b.second.resize(end - begin);
+  uint32_t lo = 0xFFFFFFFFu, hi = 0, top = 0;
+  for (size_t t = begin; t != end; ++t) {
+    const Tet& v = tets[t];
+    top = std::max(top, std::max(std::max(v[0], v[1]), std::max(v[2], v[3])));
+    const MinVertices m = minVertices(v);
+    b.lowest[t - begin] = m.lowest;
+    b.second[t - begin] = m.second;
+    lo = std::min(lo, m.lowest);
+    hi = std::max(hi, m.second);
+  }
+  if (top >= vertexCount) return Block::kOutOfRange;
+  first = lo;
+  if (size_t(hi - lo) >= 8 * (end - begin)) return Block::kWide;
+  b.local.assign(size_t(hi - lo) + 1, 0);
+  return Block::kNarrow;
+}
 
 }  // namespace
 
@@ -77,19 +115,28 @@ FaceNeighbours::FaceNeighbours(const std::vector<Tet>& tets, size_t vertexCount)
   // its second smallest for the face opposite the smallest (8 bytes a tet, not 16 for one
   // entry per face). offsets[v] .. offsets[v+1] is the bucket of vertex v.
   std::vector<uint32_t> cursor(vertexCount + 1, 0);
-  const auto tetRange = tbb::blocked_range<size_t>(0, n, 1 << 14);
+  const auto tetBlocks = tbb::blocked_range<size_t>(0, n, kTetBlock);
+  const auto add = [&](uint32_t v, uint32_t count) {
+    return std::atomic_ref<uint32_t>(cursor[v]).fetch_add(count, std::memory_order_relaxed);
+  };
   std::atomic<bool> outOfRange = false;
-  tbb::parallel_for(tetRange, [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t t = r.begin(); t != r.end(); ++t) {
-      const Tet& v = tets[t];
-      if (std::max(std::max(v[0], v[1]), std::max(v[2], v[3])) >= vertexCount) {
-        outOfRange.store(true, std::memory_order_relaxed);
-        continue;
-      }
-      const MinVertices m = minVertices(v);
-      std::atomic_ref<uint32_t>(cursor[m.lowest]).fetch_add(1, std::memory_order_relaxed);
-      std::atomic_ref<uint32_t>(cursor[m.second]).fetch_add(1, std::memory_order_relaxed);
+  tbb::enumerable_thread_specific<BlockScratch> blockScratch;
+  tbb::parallel_for(tetBlocks, [&](const tbb::blocked_range<size_t>& r) {
+    BlockScratch& b = blockScratch.local();
+    uint32_t first = 0;
+    const size_t count = r.end() - r.begin();
+    const Block kind = gatherBlock(tets, vertexCount, r.begin(), r.end(), b, first);
+    if (kind == Block::kOutOfRange) {
+      outOfRange.store(true, std::memory_order_relaxed);
+      return;
     }
+    if (kind == Block::kWide) {
+      for (size_t i = 0; i < count; ++i) add(b.lowest[i], 1), add(b.second[i], 1);
+      return;
+    }
+    for (size_t i = 0; i < count; ++i) ++b.local[b.lowest[i] - first], ++b.local[b.second[i] - first];
+    for (size_t k = 0; k < b.local.size(); ++k)
+      if (b.local[k]) add(uint32_t(first + k), b.local[k]);
   });
   if (outOfRange) throwOutOfRange();
   // 2n <= 2^31 entries (kMaxTets): 32-bit offsets.
@@ -100,15 +147,29 @@ FaceNeighbours::FaceNeighbours(const std::vector<Tet>& tets, size_t vertexCount)
   }
   // Not zero-filled: every slot is written once below (pages are touched in parallel).
   const std::unique_ptr<uint32_t[]> bucket(new uint32_t[2 * n]);
-  tbb::parallel_for(tetRange, [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t t = r.begin(); t != r.end(); ++t) {
-      const MinVertices m = minVertices(tets[t]);
-      bucket[offsets[m.lowest] +
-             std::atomic_ref<uint32_t>(cursor[m.lowest]).fetch_add(1, std::memory_order_relaxed)] =
-          uint32_t(2 * t);
-      bucket[offsets[m.second] +
-             std::atomic_ref<uint32_t>(cursor[m.second]).fetch_add(1, std::memory_order_relaxed)] =
-          uint32_t(2 * t + 1);
+  tbb::parallel_for(tetBlocks, [&](const tbb::blocked_range<size_t>& r) {
+    BlockScratch& b = blockScratch.local();
+    uint32_t first = 0;
+    const size_t count = r.end() - r.begin();
+    if (gatherBlock(tets, vertexCount, r.begin(), r.end(), b, first) != Block::kNarrow) {
+      for (size_t i = 0; i < count; ++i) {
+        const uint32_t t = uint32_t(r.begin() + i);
+        bucket[offsets[b.lowest[i]] + add(b.lowest[i], 1)] = 2 * t;
+        bucket[offsets[b.second[i]] + add(b.second[i], 1)] = 2 * t + 1;
+      }
+      return;
+    }
+    // Count, reserve each vertex's slots at once, then fill them in order.
+    for (size_t i = 0; i < count; ++i) ++b.local[b.lowest[i] - first], ++b.local[b.second[i] - first];
+    for (size_t k = 0; k < b.local.size(); ++k) {
+      if (!b.local[k]) continue;
+      const uint32_t v = uint32_t(first + k);
+      b.local[k] = offsets[v] + add(v, b.local[k]);
+    }
+    for (size_t i = 0; i < count; ++i) {
+      const uint32_t t = uint32_t(r.begin() + i);
+      bucket[b.local[b.lowest[i] - first]++] = 2 * t;
+      bucket[b.local[b.second[i] - first]++] = 2 * t + 1;
     }
   });
   std::vector<uint32_t>().swap(cursor);
