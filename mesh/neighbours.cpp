@@ -185,48 +185,84 @@ FaceNeighbours::FaceNeighbours(const std::vector<Tet>& tets, size_t vertexCount)
         for (size_t v = r.begin(); v != r.end(); ++v) {
           const uint32_t begin = offsets[v], end = offsets[v + 1];
           if (begin == end) continue;
-          scratch.clear();
-          const auto add = [&](const Tet& tet, uint32_t t, int face) {
-            const FaceVertices f = sortedFace(tet, face);
-            scratch.emplace_back((uint64_t(f[1]) << 32) | f[2], 4 * t + uint32_t(face));
-          };
-          for (uint32_t i = begin; i < end; ++i) {
-            const uint32_t t = bucket[i] >> 1;
-            const Tet& tet = tets[t];
-            const int lowestSlot = minVertices(tet).lowestSlot;
-            if (bucket[i] & 1u) {
-              add(tet, t, lowestSlot);
-            } else {
-              for (int k = 0; k < 4; ++k)
-                if (k != lowestSlot) add(tet, t, k);
-            }
-          }
-          std::sort(scratch.begin(), scratch.end());
-          for (size_t i = 0; i < scratch.size();) {
-            size_t j = i + 1;
-            while (j < scratch.size() && scratch[j].first == scratch[i].first) ++j;
-            const size_t run = j - i;
-            if (run == 1) {
-              const uint32_t a = scratch[i].second;
-              m_codes[a >> 2][a & 3u] = kBoundary;
-              ++acc.boundary;
-            } else if (run == 2) {
-              const uint32_t a = scratch[i].second, b = scratch[i + 1].second;
-              m_codes[a >> 2][a & 3u] = b;
-              m_codes[b >> 2][b & 3u] = a;
-              ++acc.interior;
-            } else {
-              const uint64_t key = scratch[i].first;
-              acc.nonManifold.push_back({{uint32_t(v), uint32_t(key >> 32), uint32_t(key)},
-                                         uint32_t(run),
-                                         scratch[i].second >> 2});
-              for (size_t k = i; k < j; ++k) {
-                const uint32_t c = scratch[k].second;
-                m_codes[c >> 2][c & 3u] = kNonManifold;
+          // Each face of the bucket once, as (its other two vertices, its code); `add`
+          // returns false when the word cannot hold it.
+          const auto gather = [&](auto&& add) {
+            for (uint32_t i = begin; i < end; ++i) {
+              const uint32_t t = bucket[i] >> 1;
+              const Tet& tet = tets[t];
+              const int lowestSlot = minVertices(tet).lowestSlot;
+              if (bucket[i] & 1u) {
+                if (!add(sortedFace(tet, lowestSlot), 4 * t + uint32_t(lowestSlot))) return false;
+              } else {
+                for (int k = 0; k < 4; ++k)
+                  if (k != lowestSlot && !add(sortedFace(tet, k), 4 * t + uint32_t(k))) return false;
               }
             }
-            i = j;
+            return true;
+          };
+          // Equal keys are one face: pair, mark boundary or report it. `key(i)` is the
+          // other two vertices of entry i, `code(i)` its face code.
+          const auto pairRuns = [&](size_t size, auto&& key, auto&& code) {
+            for (size_t i = 0; i < size;) {
+              size_t j = i + 1;
+              while (j < size && key(j) == key(i)) ++j;
+              const size_t run = j - i;
+              if (run == 1) {
+                const uint32_t a = code(i);
+                m_codes[a >> 2][a & 3u] = kBoundary;
+                ++acc.boundary;
+              } else if (run == 2) {
+                const uint32_t a = code(i), b = code(i + 1);
+                m_codes[a >> 2][a & 3u] = b;
+                m_codes[b >> 2][b & 3u] = a;
+                ++acc.interior;
+              } else {
+                const std::pair<uint32_t, uint32_t> k = key(i);
+                acc.nonManifold.push_back(
+                    {{uint32_t(v), k.first, k.second}, uint32_t(run), code(i) >> 2});
+                for (size_t m = i; m < j; ++m) {
+                  const uint32_t c = code(m);
+                  m_codes[c >> 2][c & 3u] = kNonManifold;
+                }
+              }
+              i = j;
+            }
+          };
+          // Most buckets: the other two vertices within 2^16 of v (a mesh stored with its
+          // tets' vertices near each other), so (b − v, c − v, code) is one word to sort.
+          auto& packed = acc.packed;
+          packed.clear();
+          const bool fits = gather([&](const FaceVertices& f, uint32_t code) {
+            const uint64_t b = f[1] - uint32_t(v), c = f[2] - uint32_t(v);
+            if ((b | c) >> 16) return false;
+            packed.push_back(b << 48 | c << 32 | code);
+            return true;
+          });
+          if (fits) {
+            std::sort(packed.begin(), packed.end());
+            pairRuns(
+                packed.size(),
+                [&](size_t i) {
+                  return std::pair<uint32_t, uint32_t>(uint32_t(v + (packed[i] >> 48)),
+                                                       uint32_t(v + ((packed[i] >> 32) & 0xFFFFu)));
+                },
+                [&](size_t i) { return uint32_t(packed[i]); });
+            continue;
           }
+          scratch.clear();
+          gather([&](const FaceVertices& f, uint32_t code) {
+            scratch.emplace_back((uint64_t(f[1]) << 32) | f[2], code);
+            return true;
+          });
+          std::sort(scratch.begin(), scratch.end());
+          pairRuns(
+              scratch.size(),
+              [&](size_t i) {
+                return std::pair<uint32_t, uint32_t>(uint32_t(scratch[i].first >> 32),
+                                                     uint32_t(scratch[i].first));
+              },
+              [&](size_t i) { return scratch[i].second; });
         }
       });
   for (BucketCounts& acc : perThread) {

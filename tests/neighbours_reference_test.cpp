@@ -6,7 +6,7 @@
 // non-manifold list, on the meshes of meshes/ (surfaces meshed by TetGen, coarser than
 // `tetrender render` meshes them, for time), on grids of every split, shuffled, and on
 // adversarial tets: faces held by three and more tets, duplicate tets, tets that repeat a
-// vertex, zero-volume tets, a tet of one vertex.
+// vertex, zero-volume tets, a tet of one vertex, vertex numbers far apart.
 // The walk's own pairing (WalkMesh: zero-volume tets left out) against the same reference.
 #include <gtest/gtest.h>
 #include <oneapi/tbb/global_control.h>
@@ -154,6 +154,14 @@ TEST(NeighboursReference, AdversarialTets) {
   tets.push_back({30, 31, 36, 37});
   expectSameOnAnyThreads(tets, d.pointCount(), "adversarial");
   expectSameOnAnyThreads(shuffled(tets, 3), d.pointCount(), "adversarial, shuffled");
+  // The same with its vertices renumbered far apart among 3 M (a tet's vertices then
+  // differ by more than the packed bucket keys hold), and half of them left as they were.
+  const uint32_t spread = 3000017;  // prime: i → i·1000003 mod spread is one to one
+  std::vector<Tet> far = tets;
+  for (Tet& t : far)
+    for (uint32_t& v : t)
+      if (v % 2) v = uint32_t(uint64_t(v) * 1000003u % spread);
+  expectSameOnAnyThreads(far, spread, "adversarial, vertices far apart");
 }
 
 TEST(NeighboursReference, TheWalkPairsTheTetsThatOccupySpace) {
