@@ -162,12 +162,25 @@ WalkMesh::WalkMesh(const TetMesh& mesh)
           const Tet& v = tets[t];
           const std::array<glm::dvec3, 4> p{m_positions[v[0]], m_positions[v[1]],
                                             m_positions[v[2]], m_positions[v[3]]};
-          bool flat = false;
-          for (int i = 0; i < 4; ++i) {
+          // The first face's height h decides for all four when it is far from zero:
+          // each face's height is the tet's determinant D (up to sign) computed with an
+          // error below 7ε times its permanent (Shewchuk's orient3d bound, the same
+          // differences, minors and sum), and the permanent is below 6·L³ for the tet's
+          // largest extent L. So |h| > 1e-9·L³ gives |D| > 1e-9·L³ − 5e-15·L³ and every
+          // other height at least |D| − 5e-15·L³ > 0. L within [1e-90, 1e90]: no
+          // underflow or overflow in L³ or the heights.
+          const auto height = [&](int i) {
             const auto f = canonicalFace(v, i);
             const glm::dvec3 nrm = glm::cross(p[f[1]] - p[f[0]], p[f[2]] - p[f[0]]);
-            flat |= !(glm::dot(nrm, p[i] - p[f[0]]) != 0.0);
-          }
+            return glm::dot(nrm, p[i] - p[f[0]]);
+          };
+          const glm::dvec3 extent = glm::max(glm::max(p[0], p[1]), glm::max(p[2], p[3])) -
+                                    glm::min(glm::min(p[0], p[1]), glm::min(p[2], p[3]));
+          const double L = std::max(std::max(extent.x, extent.y), extent.z);
+          const double h0 = height(0);
+          bool flat = !(h0 != 0.0);
+          if (!(L >= 1e-90 && L <= 1e90 && std::abs(h0) > 1e-9 * (L * L * L)))
+            for (int i = 1; i < 4; ++i) flat |= !(height(i) != 0.0);
           const bool volume = tet::occupiesSpace(mesh, meshTet(uint32_t(t)));
           m_shape[t] = uint8_t(rankIndex[rankCodeOf(v)] | (flat ? kFlatShape : 0) |
                                (volume ? 0 : kNoVolume));

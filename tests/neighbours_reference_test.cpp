@@ -22,6 +22,7 @@
 #include "mesh/grid.h"
 #include "mesh/neighbours.h"
 #include "render/cull_mask.h"
+#include "render/ray_tet.h"
 #include "render/walk_mesh.h"
 #include "test_paths.h"
 
@@ -196,6 +197,49 @@ TEST(NeighboursReference, TheWalkPairsTheTetsThatOccupySpace) {
       EXPECT_EQ(got, want) << "tet " << t << " face " << f;
     }
   }
+}
+
+TEST(NeighboursReference, TheWalksFlatTetsAreThoseWithAFaceOfZeroHeight) {
+  // WalkMesh decides flatness from one face where its height is far from zero; the
+  // definition is any of the four canonical face planes giving a height of exactly zero
+  // (ray_tet.h's canonicalFace order). Tets near flat at every scale: the fourth vertex
+  // off the plane of the other three by 0 to 1 times the tet's size, the tet tiny, huge
+  // or far from the origin.
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::vector<glm::dvec3> points;
+  std::vector<Tet> tets;
+  const double offsets[] = {0.0, 1e-17, 1e-16, 1e-14, 1e-12, 1e-10, 1e-9, 1e-8, 1e-6, 1.0};
+  const double scales[] = {1.0, 1e-3, 1e-80, 1e-95, 1e6, 1e95};
+  for (int k = 0; k < 3000; ++k) {
+    const double scale = scales[k % 6];
+    const glm::dvec3 origin = glm::dvec3(unit(rng), unit(rng), unit(rng)) * (k % 7 == 0 ? 1e7 : 0.0);
+    glm::dvec3 a(unit(rng), unit(rng), unit(rng)), b(unit(rng), unit(rng), unit(rng)),
+        c(unit(rng), unit(rng), unit(rng));
+    const glm::dvec3 n = glm::normalize(glm::cross(b - a, c - a));
+    const glm::dvec3 d = a + unit(rng) * (b - a) + unit(rng) * (c - a) + offsets[k % 10] * n;
+    const uint32_t base = uint32_t(points.size());
+    for (const glm::dvec3& q : {a, b, c, d}) points.push_back(origin + scale * q);
+    tets.push_back({base, base + 1, base + 2, base + 3});
+  }
+  const TetMesh mesh(points, tets, std::vector<double>(points.size(), 1.0));
+  const WalkMesh walk(mesh);
+  ASSERT_FALSE(walk.reordered());
+  size_t flat = 0;
+  for (uint32_t t = 0; t < mesh.tetCount(); ++t) {
+    const Tet& v = mesh.tets()[t];
+    const auto p = mesh.tetPoints(t);
+    bool expected = false;
+    for (int i = 0; i < 4; ++i) {
+      const auto f = canonicalFace(v, i);
+      const glm::dvec3 nrm = glm::cross(p[f[1]] - p[f[0]], p[f[2]] - p[f[0]]);
+      expected |= !(glm::dot(nrm, p[i] - p[f[0]]) != 0.0);
+    }
+    EXPECT_EQ(walk.flat(t), expected) << "tet " << t;
+    flat += expected;
+  }
+  EXPECT_GT(flat, 100u);
+  EXPECT_LT(flat, mesh.tetCount() - 1000);
 }
 
 }  // namespace
