@@ -15,6 +15,7 @@
 // interleaved with the mesh part so that the machine's load falls on both alike.
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <exception>
 #include <memory>
@@ -26,9 +27,25 @@
 
 namespace {
 
-double secondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
+// Wall and CPU (every thread of the process) seconds since construction.
+struct Timer {
+  std::chrono::steady_clock::time_point wall = std::chrono::steady_clock::now();
+  double cpu = cpuSeconds();
+  static double cpuSeconds() {
+    timespec ts{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+  }
+  std::pair<double, double> seconds() const {
+    return {std::chrono::duration<double>(std::chrono::steady_clock::now() - wall).count(),
+            cpuSeconds() - cpu};
+  }
+};
+
+struct Times {
+  std::vector<double> wall, cpu;
+  void add(std::pair<double, double> t) { wall.push_back(t.first), cpu.push_back(t.second); }
+};
 
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -72,38 +89,44 @@ int main(int argc, char** argv) {
     const auto& knots = scene.mesh.scalars();
     const auto [lo, hi] = std::minmax_element(knots.begin(), knots.end());
     const tet::TransferFunction tfB = shifted(tfA, 0.02 * (*hi - *lo));
-    std::vector<double> meshTimes, editTimes, viewTimes, totalTimes;
+    Times meshTimes, editTimes, viewTimes, totalTimes;
     uint64_t keptA = 0, keptB = 0;
     for (int r = 0; r < runs; ++r) {
-      auto start = std::chrono::steady_clock::now();
+      Timer timer;
       auto meshPart =
           std::make_shared<const tet::PreparedMesh>(scene.mesh, scene.meshLabel, scene.source);
       meshPart->sourceOptions(tet::BackendKind::kWalk);
-      const double meshSeconds = secondsSince(start);
-      meshTimes.push_back(meshSeconds);
+      const auto meshSeconds = timer.seconds();
+      meshTimes.add(meshSeconds);
       // The first look (as the viewer's first frame), then the edit.
-      start = std::chrono::steady_clock::now();
+      timer = Timer();
       const tet::PreparedScene first =
           tet::prepare(meshPart, tet::BackendKind::kWalk, tfA, scene.integrator, scene.camera);
-      totalTimes.push_back(meshSeconds + secondsSince(start));
+      const auto firstSeconds = timer.seconds();
+      totalTimes.add({meshSeconds.first + firstSeconds.first, meshSeconds.second + firstSeconds.second});
       keptA = first.source->stats().tetsKept;
-      start = std::chrono::steady_clock::now();
+      timer = Timer();
       const tet::PreparedScene edited =
           tet::prepare(meshPart, tet::BackendKind::kWalk, tfB, scene.integrator, scene.camera);
-      editTimes.push_back(secondsSince(start));
+      editTimes.add(timer.seconds());
       keptB = edited.source->stats().tetsKept;
-      start = std::chrono::steady_clock::now();
+      timer = Timer();
       const tet::PreparedScene moved = tet::prepareView(edited.look, scene.camera);
-      viewTimes.push_back(secondsSince(start));
+      viewTimes.add(timer.seconds());
     }
-    std::printf("%s: %zu tets, %zu vertices, %d threads, %d runs (medians)\n",
+    std::printf("%s: %zu tets, %zu vertices, %d threads, %d runs (medians; wall s, CPU s of all threads)\n",
                 scene.meshLabel.c_str(), scene.mesh.tetCount(), scene.mesh.vertexCount(),
                 limit.threads(), runs);
-    std::printf("mesh  %8.4f s  (face pairing, shape pass)\n", median(meshTimes));
-    std::printf("edit  %8.4f s  (transfer-function edit to tracing start; %llu / %llu tets kept)\n",
-                median(editTimes), (unsigned long long)keptA, (unsigned long long)keptB);
-    std::printf("view  %8.4f s  (camera move)\n", median(viewTimes));
-    std::printf("total %8.4f s  (first frame's prepare)\n", median(totalTimes));
+    const auto row = [](const char* name, const Times& t, const std::string& what) {
+      std::printf("%-5s %8.4f s  cpu %8.4f s  (%s)\n", name, median(t.wall), median(t.cpu),
+                  what.c_str());
+    };
+    row("mesh", meshTimes, "face pairing, shape pass");
+    row("edit", editTimes,
+        "transfer-function edit to tracing start; " + std::to_string(keptA) + " / " +
+            std::to_string(keptB) + " tets kept");
+    row("view", viewTimes, "camera move");
+    row("total", totalTimes, "first frame's prepare");
   } catch (const std::exception& e) {
     std::fprintf(stderr, "prepare_bench: %s\n", e.what());
     return 1;

@@ -8,6 +8,7 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstring>
 #include <exception>
 #include <fstream>
 #include <limits>
@@ -53,18 +54,25 @@ void TextReader::fillBytes(size_t bytes) {
   const size_t local = m_pos - m_base;
   bytes = std::min(bytes, m_size - m_pos);
   if (m_text.size() - local >= bytes) return;
-  // Drop what was read (the tokens of the previous line go with it), read on.
-  m_buffer.erase(0, local);
+  // Drop what was read (the tokens of the previous line go with it), read on. The buffer
+  // only grows (zero-filled once, not at every read: the window is refilled in place).
+  const size_t kept = m_text.size() - local;
+  if (m_buffer.size() < bytes) {
+    std::string grown;
+    grown.resize(bytes);
+    if (kept > 0) std::memcpy(grown.data(), m_text.data() + local, kept);
+    m_buffer.swap(grown);
+  } else {
+    if (kept > 0) std::memmove(m_buffer.data(), m_text.data() + local, kept);
+  }
   m_base = m_pos;
-  const size_t kept = m_buffer.size();
-  m_buffer.resize(bytes);
   size_t have = kept;
   while (have < bytes) {
     const size_t got = std::fread(m_buffer.data() + have, 1, bytes - have, m_file);
     if (got == 0) throw std::runtime_error(m_source + ": read failed");
     have += got;
   }
-  m_text = m_buffer;
+  m_text = std::string_view(m_buffer.data(), bytes);
 }
 
 void TextReader::parseRecords(uint64_t from, uint64_t to, const char* what,
