@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 // Loading speed and memory of one mesh file: `load_bench FILE [--field NAME] [--runs K]`
 // reads FILE K times with readMesh() (default 3) and prints the file size, the median load
-// time, MB/s (10^6 bytes of the file, and of the .ele beside a .node, per second), the peak
+// time, MB/s (10^6 bytes of the file, and of the .ele beside a .node, per second), the
+// median CPU seconds of all threads (what a shared machine's load does not inflate), the peak
 // resident memory of this process, the mesh's own size, and the difference: what loading
 // held beyond the mesh it built. Run it in a fresh process per file (the peak is the
 // process's). The file is read from the page cache after the first run: run it once first,
@@ -11,6 +12,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -26,6 +28,13 @@ double peakRssMb() {
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
   return double(usage.ru_maxrss) / 1024.0;
+}
+
+// CPU seconds of every thread of the process.
+double cpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
 }
 
 double currentRssMb() {
@@ -76,14 +85,16 @@ int main(int argc, char** argv) {
     const double baseline = currentRssMb();
     tet::MeshReadOptions options;
     options.field = field;
-    std::vector<double> seconds;
+    std::vector<double> seconds, cpu;
     size_t tets = 0, vertices = 0;
     double mesh = 0.0;
     for (int r = 0; r < runs; ++r) {
       const auto start = std::chrono::steady_clock::now();
+      const double cpuStart = cpuSeconds();
       const tet::TetMesh m = tet::readMesh(path, options);
       seconds.push_back(
           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+      cpu.push_back(cpuSeconds() - cpuStart);
       tets = m.tetCount();
       vertices = m.vertexCount();
       mesh = meshMb(m);
@@ -91,10 +102,12 @@ int main(int argc, char** argv) {
     std::vector<double> sorted = seconds;
     std::sort(sorted.begin(), sorted.end());
     const double median = sorted[sorted.size() / 2];
+    std::sort(cpu.begin(), cpu.end());
+    const double cpuMedian = cpu[cpu.size() / 2];
     const double peak = peakRssMb();
     std::printf("%s: %.1f MB, %zu vertices, %zu tets\n", path.c_str(), bytes / 1e6, vertices, tets);
-    std::printf("load: median %.3f s of %d (first %.3f s), %.0f MB/s\n", median, runs, seconds[0],
-                bytes / 1e6 / median);
+    std::printf("load: median %.3f s of %d (first %.3f s), %.0f MB/s; CPU of all threads %.3f s\n",
+                median, runs, seconds[0], bytes / 1e6 / median, cpuMedian);
     std::printf(
         "memory: peak RSS %.1f MiB, before loading %.1f MiB, mesh %.1f MiB, "
         "peak - before - mesh %.1f MiB\n",

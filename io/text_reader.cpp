@@ -55,24 +55,24 @@ void TextReader::fillBytes(size_t bytes) {
   bytes = std::min(bytes, m_size - m_pos);
   if (m_text.size() - local >= bytes) return;
   // Drop what was read (the tokens of the previous line go with it), read on. The buffer
-  // only grows (zero-filled once, not at every read: the window is refilled in place).
+  // only grows, and is refilled in place: no zero-fill, no fresh pages at every read.
   const size_t kept = m_text.size() - local;
-  if (m_buffer.size() < bytes) {
-    std::string grown;
-    grown.resize(bytes);
-    if (kept > 0) std::memcpy(grown.data(), m_text.data() + local, kept);
-    m_buffer.swap(grown);
-  } else {
-    if (kept > 0) std::memmove(m_buffer.data(), m_text.data() + local, kept);
+  if (m_bufferSize < bytes) {
+    std::unique_ptr<char[]> grown(new char[bytes]);
+    if (kept > 0) std::memcpy(grown.get(), m_text.data() + local, kept);
+    m_buffer = std::move(grown);
+    m_bufferSize = bytes;
+  } else if (kept > 0) {
+    std::memmove(m_buffer.get(), m_text.data() + local, kept);
   }
   m_base = m_pos;
   size_t have = kept;
   while (have < bytes) {
-    const size_t got = std::fread(m_buffer.data() + have, 1, bytes - have, m_file);
+    const size_t got = std::fread(m_buffer.get() + have, 1, bytes - have, m_file);
     if (got == 0) throw std::runtime_error(m_source + ": read failed");
     have += got;
   }
-  m_text = std::string_view(m_buffer.data(), bytes);
+  m_text = std::string_view(m_buffer.get(), bytes);
 }
 
 void TextReader::parseRecords(uint64_t from, uint64_t to, const char* what,

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <functional>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -78,7 +79,8 @@ class TextReader {
   size_t m_base = 0;
   size_t m_size = 0;  // of the whole text
   std::FILE* m_file = nullptr;
-  std::string m_buffer;
+  std::unique_ptr<char[]> m_buffer;  // the window's bytes (not zero-filled)
+  size_t m_bufferSize = 0;
   std::string m_source;
   bool m_hashComments;
   size_t m_pos = 0;
