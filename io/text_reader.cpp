@@ -26,6 +26,18 @@ constexpr std::array<bool, 256> kSeparator = [] {
   return t;
 }();
 
+// What each byte is to nextLine(): part of a token, a separator, the line break, or (with
+// `#` comments) the start of a comment.
+constexpr uint8_t kTokenByte = 0, kSeparatorByte = 1, kBreakByte = 2, kHashByte = 3;
+constexpr std::array<uint8_t, 256> byteKinds(bool hash) {
+  std::array<uint8_t, 256> t{};
+  for (unsigned char c : {' ', '\t', '\v', '\f', '\r', ','}) t[c] = kSeparatorByte;
+  t['\n'] = kBreakByte;
+  if (hash) t['#'] = kHashByte;
+  return t;
+}
+constexpr std::array<uint8_t, 256> kByteKind = byteKinds(false), kByteKindHash = byteKinds(true);
+
 constexpr size_t kWindow = size_t(4) << 20;
 
 }  // namespace
@@ -193,28 +205,35 @@ void TextReader::parseRecords(uint64_t from, uint64_t to, const char* what,
 
 bool TextReader::nextLine() {
   fillLine();
+  // One pass per line: the tokens, the comment and the line break found together.
+  const auto& kind = m_hashComments ? kByteKindHash : kByteKind;
   while (m_pos < m_base + m_text.size()) {
     const size_t local = m_pos - m_base;
-    size_t end = m_text.find('\n', local);
-    if (end == std::string_view::npos) end = m_text.size();
-    std::string_view line = m_text.substr(local, end - local);
+    const char* const begin = m_text.data() + local;
+    const char* const stop = m_text.data() + m_text.size();
+    const char* p = begin;
+    const char* lineEnd = nullptr;  // where the line's text ends (a comment, the break)
     m_lineStart = m_pos;
-    m_pos = m_base + (end < m_text.size() ? end + 1 : end);
     m_line = m_nextLine++;
-    if (m_hashComments) {
-      if (const size_t hash = line.find('#'); hash != std::string_view::npos)
-        line = line.substr(0, hash);
-    }
-    m_lineText = line;
     m_tokens.clear();
-    const char* p = line.data();
-    const char* const stop = p + line.size();
-    while (p < stop) {
-      while (p < stop && kSeparator[static_cast<unsigned char>(*p)]) ++p;
+    while (true) {
+      while (p < stop && kind[static_cast<unsigned char>(*p)] == kSeparatorByte) ++p;
+      if (p == stop) break;
+      const uint8_t k = kind[static_cast<unsigned char>(*p)];
+      if (k == kBreakByte) break;
+      if (k == kHashByte) {
+        lineEnd = p;
+        const void* nl = std::memchr(p, '\n', size_t(stop - p));
+        p = nl ? static_cast<const char*>(nl) : stop;
+        break;
+      }
       const char* start = p;
-      while (p < stop && !kSeparator[static_cast<unsigned char>(*p)]) ++p;
-      if (p > start) m_tokens.emplace_back(start, size_t(p - start));
+      while (p < stop && kind[static_cast<unsigned char>(*p)] == kTokenByte) ++p;
+      m_tokens.emplace_back(start, size_t(p - start));
     }
+    if (!lineEnd) lineEnd = p;
+    m_lineText = std::string_view(begin, size_t(lineEnd - begin));
+    m_pos = m_base + size_t(p - m_text.data()) + (p < stop ? 1 : 0);  // past the break
     if (!m_tokens.empty()) return true;
     fillLine();
   }
