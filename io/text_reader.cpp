@@ -39,6 +39,9 @@ constexpr std::array<uint8_t, 256> byteKinds(bool hash) {
 constexpr std::array<uint8_t, 256> kByteKind = byteKinds(false), kByteKindHash = byteKinds(true);
 
 constexpr size_t kWindow = size_t(4) << 20;
+// parseRecords()'s block and a line beyond it.
+constexpr size_t kRecordBlock = size_t(16) << 20;
+constexpr size_t kLargestWindow = kRecordBlock + kWindow;
 
 }  // namespace
 
@@ -66,24 +69,33 @@ void TextReader::fillBytes(size_t bytes) {
   const size_t local = m_pos - m_base;
   bytes = std::min(bytes, m_size - m_pos);
   if (m_text.size() - local >= bytes) return;
+  const auto readInto = [&](size_t from, size_t to) {
+    for (size_t have = from; have < to;) {
+      const size_t got = std::fread(m_buffer.get() + have, 1, to - have, m_file);
+      if (got == 0) throw std::runtime_error(m_source + ": read failed");
+      have += got;
+    }
+  };
+  if (local + bytes <= m_bufferSize) {  // room after what is there: read on in place
+    readInto(m_text.size(), local + bytes);
+    m_text = std::string_view(m_buffer.get(), local + bytes);
+    return;
+  }
   // Drop what was read (the tokens of the previous line go with it), read on. The buffer
-  // only grows, and is refilled in place: no zero-fill, no fresh pages at every read.
+  // is not zero-filled and only grows, at once to the size parseRecords() asks for (or
+  // the rest of the file), so that its larger requests are read in place.
   const size_t kept = m_text.size() - local;
   if (m_bufferSize < bytes) {
-    std::unique_ptr<char[]> grown(new char[bytes]);
+    const size_t size = std::max(bytes, std::min(m_size - m_pos, kLargestWindow));
+    std::unique_ptr<char[]> grown(new char[size]);
     if (kept > 0) std::memcpy(grown.get(), m_text.data() + local, kept);
     m_buffer = std::move(grown);
-    m_bufferSize = bytes;
+    m_bufferSize = size;
   } else if (kept > 0) {
     std::memmove(m_buffer.get(), m_text.data() + local, kept);
   }
   m_base = m_pos;
-  size_t have = kept;
-  while (have < bytes) {
-    const size_t got = std::fread(m_buffer.get() + have, 1, bytes - have, m_file);
-    if (got == 0) throw std::runtime_error(m_source + ": read failed");
-    have += got;
-  }
+  readInto(kept, bytes);
   m_text = std::string_view(m_buffer.get(), bytes);
 }
 
@@ -93,7 +105,7 @@ void TextReader::parseRecords(uint64_t from, uint64_t to, const char* what,
   // counts each piece's lines and records (so each knows its first line number and record
   // index), a second parses them; a piece stops at its first error, and the earliest
   // failing record's error is the one thrown.
-  constexpr size_t kBlock = size_t(16) << 20, kPiece = size_t(256) << 10;
+  constexpr size_t kBlock = kRecordBlock, kPiece = size_t(256) << 10;
   uint64_t done = from;
   while (done < to) {
     fillBytes(kBlock);
