@@ -9,7 +9,6 @@ add_library(tet_io
   mesh_writer.cpp
   atomic_file.cpp
   point_fields.cpp
-  huge_pages.cpp
   text_reader.cpp
   tetgen_files.cpp
   gmsh_files.cpp

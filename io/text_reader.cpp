@@ -15,6 +15,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "mesh/huge_pages.h"
+
 namespace tet {
 
 namespace {
@@ -88,6 +90,7 @@ void TextReader::fillBytes(size_t bytes) {
   if (m_bufferSize < bytes) {
     const size_t size = std::max(bytes, std::min(m_size - m_pos, kLargestWindow));
     std::unique_ptr<char[]> grown(new char[size]);
+    adviseHugePages(grown.get(), size);
     if (kept > 0) std::memcpy(grown.get(), m_text.data() + local, kept);
     m_buffer = std::move(grown);
     m_bufferSize = size;

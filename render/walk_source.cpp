@@ -12,6 +12,7 @@
 #include <limits>
 #include <optional>
 
+#include "mesh/huge_pages.h"
 #include "render/compositor.h"
 #include "render/cull_mask.h"
 #include "render/entry_bvh.h"
@@ -786,6 +787,7 @@ WalkSource::WalkSource(std::shared_ptr<const WalkMesh> walk, const Camera& camer
   const std::vector<uint32_t> classes =
       options.cull ? opacityClasses(tf, wm.scalars(), mesh.vertexCount()) : std::vector<uint32_t>();
   // Two more than the tets: the packet kernel reads each flag as 32 bits.
+  reserveHuge(flags, size_t(n) + 2);
   flags.resize(size_t(n) + 2);
   const Counts counts = tbb::parallel_reduce(
       blocks(n), Counts{},

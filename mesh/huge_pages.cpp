@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
-#include "io/huge_pages.h"
+#include "mesh/huge_pages.h"
 
 #include <sys/mman.h>
 
