@@ -780,7 +780,9 @@ WalkSource::WalkSource(std::shared_ptr<const WalkMesh> walk, const Camera& camer
       return {kept + o.kept, degenerate + o.degenerate, invisible + o.invisible};
     }
   };
-  std::array<uint16_t, 128> shapeFlags{};  // by WalkMesh::shape(): face order and flatness
+  // By WalkMesh::shape(): face order and flatness (rank indices 24–31 never occur; they
+  // are filled only to keep the table whole).
+  std::array<uint16_t, 128> shapeFlags{};
   for (size_t s = 0; s < shapeFlags.size(); ++s)
     shapeFlags[s] = uint16_t(WalkMesh::rankCodes()[std::min<size_t>(s & WalkMesh::kRankMask, 23)] |
                              ((s & WalkMesh::kFlatShape) ? kFlat : 0));
