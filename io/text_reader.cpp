@@ -8,11 +8,14 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstring>
 #include <exception>
 #include <fstream>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+
+#include "mesh/huge_pages.h"
 
 namespace tet {
 
@@ -25,7 +28,22 @@ constexpr std::array<bool, 256> kSeparator = [] {
   return t;
 }();
 
+// What each byte is to nextLine(): part of a token, a separator, the line break, or (with
+// `#` comments) the start of a comment.
+constexpr uint8_t kTokenByte = 0, kSeparatorByte = 1, kBreakByte = 2, kHashByte = 3;
+constexpr std::array<uint8_t, 256> byteKinds(bool hash) {
+  std::array<uint8_t, 256> t{};
+  for (unsigned char c : {' ', '\t', '\v', '\f', '\r', ','}) t[c] = kSeparatorByte;
+  t['\n'] = kBreakByte;
+  if (hash) t['#'] = kHashByte;
+  return t;
+}
+constexpr std::array<uint8_t, 256> kByteKind = byteKinds(false), kByteKindHash = byteKinds(true);
+
 constexpr size_t kWindow = size_t(4) << 20;
+// parseRecords()'s block and a line beyond it.
+constexpr size_t kRecordBlock = size_t(16) << 20;
+constexpr size_t kLargestWindow = kRecordBlock + kWindow;
 
 }  // namespace
 
@@ -53,18 +71,35 @@ void TextReader::fillBytes(size_t bytes) {
   const size_t local = m_pos - m_base;
   bytes = std::min(bytes, m_size - m_pos);
   if (m_text.size() - local >= bytes) return;
-  // Drop what was read (the tokens of the previous line go with it), read on.
-  m_buffer.erase(0, local);
-  m_base = m_pos;
-  const size_t kept = m_buffer.size();
-  m_buffer.resize(bytes);
-  size_t have = kept;
-  while (have < bytes) {
-    const size_t got = std::fread(m_buffer.data() + have, 1, bytes - have, m_file);
-    if (got == 0) throw std::runtime_error(m_source + ": read failed");
-    have += got;
+  const auto readInto = [&](size_t from, size_t to) {
+    for (size_t have = from; have < to;) {
+      const size_t got = std::fread(m_buffer.get() + have, 1, to - have, m_file);
+      if (got == 0) throw std::runtime_error(m_source + ": read failed");
+      have += got;
+    }
+  };
+  if (local + bytes <= m_bufferSize) {  // room after what is there: read on in place
+    readInto(m_text.size(), local + bytes);
+    m_text = std::string_view(m_buffer.get(), local + bytes);
+    return;
   }
-  m_text = m_buffer;
+  // Drop what was read (the tokens of the previous line go with it), read on. The buffer
+  // is not zero-filled and only grows, at once to the size parseRecords() asks for (or
+  // the rest of the file), so that its larger requests are read in place.
+  const size_t kept = m_text.size() - local;
+  if (m_bufferSize < bytes) {
+    const size_t size = std::max(bytes, std::min(m_size - m_pos, kLargestWindow));
+    std::unique_ptr<char[]> grown(new char[size]);
+    adviseHugePages(grown.get(), size);
+    if (kept > 0) std::memcpy(grown.get(), m_text.data() + local, kept);
+    m_buffer = std::move(grown);
+    m_bufferSize = size;
+  } else if (kept > 0) {
+    std::memmove(m_buffer.get(), m_text.data() + local, kept);
+  }
+  m_base = m_pos;
+  readInto(kept, bytes);
+  m_text = std::string_view(m_buffer.get(), bytes);
 }
 
 void TextReader::parseRecords(uint64_t from, uint64_t to, const char* what,
@@ -73,7 +108,7 @@ void TextReader::parseRecords(uint64_t from, uint64_t to, const char* what,
   // counts each piece's lines and records (so each knows its first line number and record
   // index), a second parses them; a piece stops at its first error, and the earliest
   // failing record's error is the one thrown.
-  constexpr size_t kBlock = size_t(16) << 20, kPiece = size_t(256) << 10;
+  constexpr size_t kBlock = kRecordBlock, kPiece = size_t(256) << 10;
   uint64_t done = from;
   while (done < to) {
     fillBytes(kBlock);
@@ -185,28 +220,35 @@ void TextReader::parseRecords(uint64_t from, uint64_t to, const char* what,
 
 bool TextReader::nextLine() {
   fillLine();
+  // One pass per line: the tokens, the comment and the line break found together.
+  const auto& kind = m_hashComments ? kByteKindHash : kByteKind;
   while (m_pos < m_base + m_text.size()) {
     const size_t local = m_pos - m_base;
-    size_t end = m_text.find('\n', local);
-    if (end == std::string_view::npos) end = m_text.size();
-    std::string_view line = m_text.substr(local, end - local);
+    const char* const begin = m_text.data() + local;
+    const char* const stop = m_text.data() + m_text.size();
+    const char* p = begin;
+    const char* lineEnd = nullptr;  // where the line's text ends (a comment, the break)
     m_lineStart = m_pos;
-    m_pos = m_base + (end < m_text.size() ? end + 1 : end);
     m_line = m_nextLine++;
-    if (m_hashComments) {
-      if (const size_t hash = line.find('#'); hash != std::string_view::npos)
-        line = line.substr(0, hash);
-    }
-    m_lineText = line;
     m_tokens.clear();
-    const char* p = line.data();
-    const char* const stop = p + line.size();
-    while (p < stop) {
-      while (p < stop && kSeparator[static_cast<unsigned char>(*p)]) ++p;
+    while (true) {
+      while (p < stop && kind[static_cast<unsigned char>(*p)] == kSeparatorByte) ++p;
+      if (p == stop) break;
+      const uint8_t k = kind[static_cast<unsigned char>(*p)];
+      if (k == kBreakByte) break;
+      if (k == kHashByte) {
+        lineEnd = p;
+        const void* nl = std::memchr(p, '\n', size_t(stop - p));
+        p = nl ? static_cast<const char*>(nl) : stop;
+        break;
+      }
       const char* start = p;
-      while (p < stop && !kSeparator[static_cast<unsigned char>(*p)]) ++p;
-      if (p > start) m_tokens.emplace_back(start, size_t(p - start));
+      while (p < stop && kind[static_cast<unsigned char>(*p)] == kTokenByte) ++p;
+      m_tokens.emplace_back(start, size_t(p - start));
     }
+    if (!lineEnd) lineEnd = p;
+    m_lineText = std::string_view(begin, size_t(lineEnd - begin));
+    m_pos = m_base + size_t(p - m_text.data()) + (p < stop ? 1 : 0);  // past the break
     if (!m_tokens.empty()) return true;
     fillLine();
   }

@@ -12,6 +12,8 @@
 #include <stdexcept>
 #include <utility>
 
+#include "mesh/huge_pages.h"
+
 namespace tet {
 namespace {
 
@@ -46,7 +48,45 @@ struct BucketCounts {
   std::vector<NonManifoldFace> nonManifold;
   // (other two vertices packed, face code), reused across buckets.
   std::vector<std::pair<uint64_t, uint32_t>> scratch;
+  // The same packed in one word where the bucket allows (see packBucket()).
+  std::vector<uint64_t> packed;
 };
+
+// Per block of tets, the buckets (smallest and second smallest vertices) its tets go to,
+// and, where those vertices span a narrow range (a mesh whose tets are stored near their
+// neighbours: nearly every mesh, and the walk's own reordered ones), how many of each: so
+// that the block adds to each bucket's count, or reserves its slots, with one atomic
+// operation per vertex it touches instead of two per tet.
+constexpr size_t kTetBlock = size_t(1) << 13;
+struct BlockScratch {
+  std::vector<uint32_t> lowest, second;  // per tet of the block
+  std::vector<uint32_t> local;           // per vertex of the block's range
+};
+
+// Gathers the block's vertices: kOutOfRange when a tet names a vertex >= vertexCount
+// (nothing else done), kNarrow when they span a range narrow enough for `local` (then
+// sized and zeroed, indexed by vertex − first), else kWide.
+enum class Block { kOutOfRange, kNarrow, kWide };
+Block gatherBlock(const std::vector<Tet>& tets, size_t vertexCount, size_t begin, size_t end,
+                  BlockScratch& b, uint32_t& first) {
+  b.lowest.resize(end - begin);
+  b.second.resize(end - begin);
+  uint32_t lo = 0xFFFFFFFFu, hi = 0, top = 0;
+  for (size_t t = begin; t != end; ++t) {
+    const Tet& v = tets[t];
+    top = std::max(top, std::max(std::max(v[0], v[1]), std::max(v[2], v[3])));
+    const MinVertices m = minVertices(v);
+    b.lowest[t - begin] = m.lowest;
+    b.second[t - begin] = m.second;
+    lo = std::min(lo, m.lowest);
+    hi = std::max(hi, m.second);
+  }
+  if (top >= vertexCount) return Block::kOutOfRange;
+  first = lo;
+  if (size_t(hi - lo) >= 8 * (end - begin)) return Block::kWide;
+  b.local.assign(size_t(hi - lo) + 1, 0);
+  return Block::kNarrow;
+}
 
 }  // namespace
 
@@ -70,6 +110,9 @@ FaceNeighbours::FaceNeighbours(const std::vector<Tet>& tets, size_t vertexCount)
   };
   const size_t n = tets.size();
   if (n == 0) return;
+  // Huge pages for the large arrays: on a virtual machine their page faults are a good
+  // part of the build.
+  reserveHuge(m_codes, n);
   m_codes.resize(n);  // every face is written by the pairing below
 
   // Counting sort by smallest vertex, two entries per tet: `2·t` in the bucket of its
@@ -77,19 +120,28 @@ FaceNeighbours::FaceNeighbours(const std::vector<Tet>& tets, size_t vertexCount)
   // its second smallest for the face opposite the smallest (8 bytes a tet, not 16 for one
   // entry per face). offsets[v] .. offsets[v+1] is the bucket of vertex v.
   std::vector<uint32_t> cursor(vertexCount + 1, 0);
-  const auto tetRange = tbb::blocked_range<size_t>(0, n, 1 << 14);
+  const auto tetBlocks = tbb::blocked_range<size_t>(0, n, kTetBlock);
+  const auto add = [&](uint32_t v, uint32_t count) {
+    return std::atomic_ref<uint32_t>(cursor[v]).fetch_add(count, std::memory_order_relaxed);
+  };
   std::atomic<bool> outOfRange = false;
-  tbb::parallel_for(tetRange, [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t t = r.begin(); t != r.end(); ++t) {
-      const Tet& v = tets[t];
-      if (std::max(std::max(v[0], v[1]), std::max(v[2], v[3])) >= vertexCount) {
-        outOfRange.store(true, std::memory_order_relaxed);
-        continue;
-      }
-      const MinVertices m = minVertices(v);
-      std::atomic_ref<uint32_t>(cursor[m.lowest]).fetch_add(1, std::memory_order_relaxed);
-      std::atomic_ref<uint32_t>(cursor[m.second]).fetch_add(1, std::memory_order_relaxed);
+  tbb::enumerable_thread_specific<BlockScratch> blockScratch;
+  tbb::parallel_for(tetBlocks, [&](const tbb::blocked_range<size_t>& r) {
+    BlockScratch& b = blockScratch.local();
+    uint32_t first = 0;
+    const size_t count = r.end() - r.begin();
+    const Block kind = gatherBlock(tets, vertexCount, r.begin(), r.end(), b, first);
+    if (kind == Block::kOutOfRange) {
+      outOfRange.store(true, std::memory_order_relaxed);
+      return;
     }
+    if (kind == Block::kWide) {
+      for (size_t i = 0; i < count; ++i) add(b.lowest[i], 1), add(b.second[i], 1);
+      return;
+    }
+    for (size_t i = 0; i < count; ++i) ++b.local[b.lowest[i] - first], ++b.local[b.second[i] - first];
+    for (size_t k = 0; k < b.local.size(); ++k)
+      if (b.local[k]) add(uint32_t(first + k), b.local[k]);
   });
   if (outOfRange) throwOutOfRange();
   // 2n <= 2^31 entries (kMaxTets): 32-bit offsets.
@@ -100,15 +152,30 @@ FaceNeighbours::FaceNeighbours(const std::vector<Tet>& tets, size_t vertexCount)
   }
   // Not zero-filled: every slot is written once below (pages are touched in parallel).
   const std::unique_ptr<uint32_t[]> bucket(new uint32_t[2 * n]);
-  tbb::parallel_for(tetRange, [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t t = r.begin(); t != r.end(); ++t) {
-      const MinVertices m = minVertices(tets[t]);
-      bucket[offsets[m.lowest] +
-             std::atomic_ref<uint32_t>(cursor[m.lowest]).fetch_add(1, std::memory_order_relaxed)] =
-          uint32_t(2 * t);
-      bucket[offsets[m.second] +
-             std::atomic_ref<uint32_t>(cursor[m.second]).fetch_add(1, std::memory_order_relaxed)] =
-          uint32_t(2 * t + 1);
+  adviseHugePages(bucket.get(), 2 * n * sizeof(uint32_t));
+  tbb::parallel_for(tetBlocks, [&](const tbb::blocked_range<size_t>& r) {
+    BlockScratch& b = blockScratch.local();
+    uint32_t first = 0;
+    const size_t count = r.end() - r.begin();
+    if (gatherBlock(tets, vertexCount, r.begin(), r.end(), b, first) != Block::kNarrow) {
+      for (size_t i = 0; i < count; ++i) {
+        const uint32_t t = uint32_t(r.begin() + i);
+        bucket[offsets[b.lowest[i]] + add(b.lowest[i], 1)] = 2 * t;
+        bucket[offsets[b.second[i]] + add(b.second[i], 1)] = 2 * t + 1;
+      }
+      return;
+    }
+    // Count, reserve each vertex's slots at once, then fill them in order.
+    for (size_t i = 0; i < count; ++i) ++b.local[b.lowest[i] - first], ++b.local[b.second[i] - first];
+    for (size_t k = 0; k < b.local.size(); ++k) {
+      if (!b.local[k]) continue;
+      const uint32_t v = uint32_t(first + k);
+      b.local[k] = offsets[v] + add(v, b.local[k]);
+    }
+    for (size_t i = 0; i < count; ++i) {
+      const uint32_t t = uint32_t(r.begin() + i);
+      bucket[b.local[b.lowest[i] - first]++] = 2 * t;
+      bucket[b.local[b.second[i] - first]++] = 2 * t + 1;
     }
   });
   std::vector<uint32_t>().swap(cursor);
@@ -124,48 +191,84 @@ FaceNeighbours::FaceNeighbours(const std::vector<Tet>& tets, size_t vertexCount)
         for (size_t v = r.begin(); v != r.end(); ++v) {
           const uint32_t begin = offsets[v], end = offsets[v + 1];
           if (begin == end) continue;
-          scratch.clear();
-          const auto add = [&](const Tet& tet, uint32_t t, int face) {
-            const FaceVertices f = sortedFace(tet, face);
-            scratch.emplace_back((uint64_t(f[1]) << 32) | f[2], 4 * t + uint32_t(face));
-          };
-          for (uint32_t i = begin; i < end; ++i) {
-            const uint32_t t = bucket[i] >> 1;
-            const Tet& tet = tets[t];
-            const int lowestSlot = minVertices(tet).lowestSlot;
-            if (bucket[i] & 1u) {
-              add(tet, t, lowestSlot);
-            } else {
-              for (int k = 0; k < 4; ++k)
-                if (k != lowestSlot) add(tet, t, k);
-            }
-          }
-          std::sort(scratch.begin(), scratch.end());
-          for (size_t i = 0; i < scratch.size();) {
-            size_t j = i + 1;
-            while (j < scratch.size() && scratch[j].first == scratch[i].first) ++j;
-            const size_t run = j - i;
-            if (run == 1) {
-              const uint32_t a = scratch[i].second;
-              m_codes[a >> 2][a & 3u] = kBoundary;
-              ++acc.boundary;
-            } else if (run == 2) {
-              const uint32_t a = scratch[i].second, b = scratch[i + 1].second;
-              m_codes[a >> 2][a & 3u] = b;
-              m_codes[b >> 2][b & 3u] = a;
-              ++acc.interior;
-            } else {
-              const uint64_t key = scratch[i].first;
-              acc.nonManifold.push_back({{uint32_t(v), uint32_t(key >> 32), uint32_t(key)},
-                                         uint32_t(run),
-                                         scratch[i].second >> 2});
-              for (size_t k = i; k < j; ++k) {
-                const uint32_t c = scratch[k].second;
-                m_codes[c >> 2][c & 3u] = kNonManifold;
+          // Each face of the bucket once, as (its other two vertices, its code); `add`
+          // returns false when the word cannot hold it.
+          const auto gather = [&](auto&& add) {
+            for (uint32_t i = begin; i < end; ++i) {
+              const uint32_t t = bucket[i] >> 1;
+              const Tet& tet = tets[t];
+              const int lowestSlot = minVertices(tet).lowestSlot;
+              if (bucket[i] & 1u) {
+                if (!add(sortedFace(tet, lowestSlot), 4 * t + uint32_t(lowestSlot))) return false;
+              } else {
+                for (int k = 0; k < 4; ++k)
+                  if (k != lowestSlot && !add(sortedFace(tet, k), 4 * t + uint32_t(k))) return false;
               }
             }
-            i = j;
+            return true;
+          };
+          // Equal keys are one face: pair, mark boundary or report it. `key(i)` is the
+          // other two vertices of entry i, `code(i)` its face code.
+          const auto pairRuns = [&](size_t size, auto&& key, auto&& code) {
+            for (size_t i = 0; i < size;) {
+              size_t j = i + 1;
+              while (j < size && key(j) == key(i)) ++j;
+              const size_t run = j - i;
+              if (run == 1) {
+                const uint32_t a = code(i);
+                m_codes[a >> 2][a & 3u] = kBoundary;
+                ++acc.boundary;
+              } else if (run == 2) {
+                const uint32_t a = code(i), b = code(i + 1);
+                m_codes[a >> 2][a & 3u] = b;
+                m_codes[b >> 2][b & 3u] = a;
+                ++acc.interior;
+              } else {
+                const std::pair<uint32_t, uint32_t> k = key(i);
+                acc.nonManifold.push_back(
+                    {{uint32_t(v), k.first, k.second}, uint32_t(run), code(i) >> 2});
+                for (size_t m = i; m < j; ++m) {
+                  const uint32_t c = code(m);
+                  m_codes[c >> 2][c & 3u] = kNonManifold;
+                }
+              }
+              i = j;
+            }
+          };
+          // Most buckets: the other two vertices within 2^16 of v (a mesh stored with its
+          // tets' vertices near each other), so (b − v, c − v, code) is one word to sort.
+          auto& packed = acc.packed;
+          packed.clear();
+          const bool fits = gather([&](const FaceVertices& f, uint32_t code) {
+            const uint64_t b = f[1] - uint32_t(v), c = f[2] - uint32_t(v);
+            if ((b | c) >> 16) return false;
+            packed.push_back(b << 48 | c << 32 | code);
+            return true;
+          });
+          if (fits) {
+            std::sort(packed.begin(), packed.end());
+            pairRuns(
+                packed.size(),
+                [&](size_t i) {
+                  return std::pair<uint32_t, uint32_t>(uint32_t(v + (packed[i] >> 48)),
+                                                       uint32_t(v + ((packed[i] >> 32) & 0xFFFFu)));
+                },
+                [&](size_t i) { return uint32_t(packed[i]); });
+            continue;
           }
+          scratch.clear();
+          gather([&](const FaceVertices& f, uint32_t code) {
+            scratch.emplace_back((uint64_t(f[1]) << 32) | f[2], code);
+            return true;
+          });
+          std::sort(scratch.begin(), scratch.end());
+          pairRuns(
+              scratch.size(),
+              [&](size_t i) {
+                return std::pair<uint32_t, uint32_t>(uint32_t(scratch[i].first >> 32),
+                                                     uint32_t(scratch[i].first));
+              },
+              [&](size_t i) { return scratch[i].second; });
         }
       });
   for (BucketCounts& acc : perThread) {

@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "mesh/huge_pages.h"
 #include "render/cull_mask.h"
 #include "render/ray_tet.h"
 
@@ -52,7 +53,40 @@ bool incoherentOrder(const TetMesh& mesh) {
   return total / double(samples) > 8.0 * spacing;
 }
 
+// The rank of each of a tet's vertex ids among the four (ties by position), 2 bits each.
+uint8_t rankCodeOf(const Tet& v) {
+  uint8_t code = 0;
+  for (int k = 0; k < 4; ++k) {
+    int rank = 0;
+    for (int j = 0; j < 4; ++j) rank += v[j] < v[k] || (v[j] == v[k] && j < k);
+    code |= uint8_t(rank << (2 * k));
+  }
+  return code;
+}
+
+// Every rank code is a permutation of 0..3 (ties are broken by position): its index among
+// the 24, by code.
+struct RankTables {
+  std::array<uint8_t, 24> codes{};
+  std::array<uint8_t, 256> index{};
+  RankTables() {
+    std::array<uint8_t, 4> p{0, 1, 2, 3};
+    int i = 0;
+    do {
+      codes[i] = uint8_t(p[0] | p[1] << 2 | p[2] << 4 | p[3] << 6);
+      index[codes[i]] = uint8_t(i);
+      ++i;
+    } while (std::next_permutation(p.begin(), p.end()));
+  }
+};
+const RankTables& rankTables() {
+  static const RankTables tables;
+  return tables;
+}
+
 }  // namespace
+
+const std::array<uint8_t, 24>& WalkMesh::rankCodes() { return rankTables().codes; }
 
 WalkMesh::WalkMesh(const TetMesh& mesh)
     : m_mesh(&mesh),
@@ -120,7 +154,9 @@ WalkMesh::WalkMesh(const TetMesh& mesh)
   // The very test clipTet() starts with: a face of zero (or NaN) height means the tet never
   // yields a crossing. Such tets occupy no space and are left out of the walk's topology.
   // The volume test of every backend's culling is per mesh too: done here, once.
+  reserveHuge(m_shape, n);
   m_shape.resize(n);
+  const auto& rankIndex = rankTables().index;
   m_flatCount = tbb::parallel_reduce(
       blocks(n), size_t(0),
       [&](auto r, size_t count) {
@@ -128,14 +164,28 @@ WalkMesh::WalkMesh(const TetMesh& mesh)
           const Tet& v = tets[t];
           const std::array<glm::dvec3, 4> p{m_positions[v[0]], m_positions[v[1]],
                                             m_positions[v[2]], m_positions[v[3]]};
-          bool flat = false;
-          for (int i = 0; i < 4; ++i) {
+          // The first face's height h decides for all four when it is far from zero:
+          // each face's height is the tet's determinant D (up to sign) computed with an
+          // error below 7ε times its permanent (Shewchuk's orient3d bound, the same
+          // differences, minors and sum), and the permanent is below 6·L³ for the tet's
+          // largest extent L. So |h| > 1e-9·L³ gives |D| > 1e-9·L³ − 5e-15·L³ and every
+          // other height at least |D| − 5e-15·L³ > 0. L within [1e-90, 1e90]: no
+          // underflow or overflow in L³ or the heights.
+          const auto height = [&](int i) {
             const auto f = canonicalFace(v, i);
             const glm::dvec3 nrm = glm::cross(p[f[1]] - p[f[0]], p[f[2]] - p[f[0]]);
-            flat |= !(glm::dot(nrm, p[i] - p[f[0]]) != 0.0);
-          }
+            return glm::dot(nrm, p[i] - p[f[0]]);
+          };
+          const glm::dvec3 extent = glm::max(glm::max(p[0], p[1]), glm::max(p[2], p[3])) -
+                                    glm::min(glm::min(p[0], p[1]), glm::min(p[2], p[3]));
+          const double L = std::max(std::max(extent.x, extent.y), extent.z);
+          const double h0 = height(0);
+          bool flat = !(h0 != 0.0);
+          if (!(L >= 1e-90 && L <= 1e90 && std::abs(h0) > 1e-9 * (L * L * L)))
+            for (int i = 1; i < 4; ++i) flat |= !(height(i) != 0.0);
           const bool volume = tet::occupiesSpace(mesh, meshTet(uint32_t(t)));
-          m_shape[t] = uint8_t((flat ? kFlatShape : 0) | (volume ? 0 : kNoVolume));
+          m_shape[t] = uint8_t(rankIndex[rankCodeOf(v)] | (flat ? kFlatShape : 0) |
+                               (volume ? 0 : kNoVolume));
           count += flat;
         }
         return count;
