@@ -187,6 +187,18 @@ GmshView readWithLibGmsh(const fs::path& path) {
   }
 }
 
+// Writes Gmsh view `view` as PREFIX{22,22b,41,41b}.msh: versions 2.2 and 4.1, ASCII and binary.
+void writeInEveryVariant(int view, const std::string& prefix) {
+  for (const auto& [suffix, version, binary] : {std::tuple{"22.msh", 2.2, 0},
+                                                {"22b.msh", 2.2, 1},
+                                                {"41.msh", 4.1, 0},
+                                                {"41b.msh", 4.1, 1}}) {
+    gmsh::option::setNumber("Mesh.MshFileVersion", version);
+    gmsh::option::setNumber("Mesh.Binary", binary);
+    gmsh::view::write(view, (dir() / (prefix + suffix)).string());
+  }
+}
+
 // Gmsh's library writes the two-boxes mesh with a node data view "pressure" = x + 10y +
 // 100z in the four .msh variants (nodes_{22,22b,41,41b}.msh).
 Generated writeNodeDataWithLibGmsh() {
@@ -203,14 +215,7 @@ Generated writeNodeDataWithLibGmsh() {
     std::vector<std::string> models;
     gmsh::model::list(models);
     gmsh::view::addHomogeneousModelData(view, 0, models[0], "NodeData", tags, values);
-    for (const auto& [suffix, version, binary] : {std::tuple{"22.msh", 2.2, 0},
-                                                  {"22b.msh", 2.2, 1},
-                                                  {"41.msh", 4.1, 0},
-                                                  {"41b.msh", 4.1, 1}}) {
-      gmsh::option::setNumber("Mesh.MshFileVersion", version);
-      gmsh::option::setNumber("Mesh.Binary", binary);
-      gmsh::view::write(view, (dir() / (std::string("nodes") + suffix)).string());
-    }
+    writeInEveryVariant(view, "nodes");
   } catch (const std::string& e) {
     return {"libgmsh: " + e};
   }
@@ -234,14 +239,7 @@ Generated writeElementDataWithLibGmsh() {
     std::vector<std::string> models;
     gmsh::model::list(models);
     gmsh::view::addHomogeneousModelData(view, 0, models[0], "ElementData", tags, values);
-    for (const auto& [suffix, version, binary] : {std::tuple{"22.msh", 2.2, 0},
-                                                  {"22b.msh", 2.2, 1},
-                                                  {"41.msh", 4.1, 0},
-                                                  {"41b.msh", 4.1, 1}}) {
-      gmsh::option::setNumber("Mesh.MshFileVersion", version);
-      gmsh::option::setNumber("Mesh.Binary", binary);
-      gmsh::view::write(view, (dir() / (std::string("cells") + suffix)).string());
-    }
+    writeInEveryVariant(view, "cells");
   } catch (const std::string& e) {
     return {"libgmsh: " + e};
   }

@@ -39,6 +39,17 @@ def cell_image():
     return image
 
 
+def write(writer, data, out, name):
+    """Writes `data` with `writer` in binary (XML: binary data mode) as OUT/NAME."""
+    writer.SetInputData(data)
+    if hasattr(writer, "SetDataModeToBinary"):
+        writer.SetDataModeToBinary()
+    else:
+        writer.SetFileTypeToBinary()
+    writer.SetFileName(os.path.join(out, name))
+    assert writer.Write() == 1
+
+
 def main(out):
     os.makedirs(out, exist_ok=True)
     image = cell_image()
@@ -48,43 +59,20 @@ def main(out):
     grid = append.GetOutput()
     assert grid.GetCellType(0) == vtk.VTK_VOXEL
 
-    w = vtk.vtkXMLUnstructuredGridWriter()
-    w.SetInputData(grid)
-    w.SetDataModeToBinary()
-    w.SetFileName(os.path.join(out, "cells.vtu"))
-    assert w.Write() == 1
-
-    w = vtk.vtkUnstructuredGridWriter()
-    w.SetInputData(grid)
-    w.SetFileTypeToBinary()
-    w.SetFileName(os.path.join(out, "cells.vtk"))
-    assert w.Write() == 1
-
+    write(vtk.vtkXMLUnstructuredGridWriter(), grid, out, "cells.vtu")
+    write(vtk.vtkUnstructuredGridWriter(), grid, out, "cells.vtk")
     to_grid = vtk.vtkImageDataToPointSet()
     to_grid.SetInputData(image)
     to_grid.Update()
-    w = vtk.vtkXMLStructuredGridWriter()
-    w.SetInputData(to_grid.GetOutput())
-    w.SetDataModeToBinary()
-    w.SetFileName(os.path.join(out, "cells.vts"))
-    assert w.Write() == 1
-
-    w = vtk.vtkStructuredPointsWriter()
-    w.SetInputData(image)
-    w.SetFileTypeToBinary()
-    w.SetFileName(os.path.join(out, "cells_image.vtk"))
-    assert w.Write() == 1
+    write(vtk.vtkXMLStructuredGridWriter(), to_grid.GetOutput(), out, "cells.vts")
+    write(vtk.vtkStructuredPointsWriter(), image, out, "cells_image.vtk")
 
     ctp = vtk.vtkCellDataToPointData()
     ctp.SetInputData(grid)
     ctp.Update()
     converted = ctp.GetOutput()
     assert converted.GetPointData().GetArray("heat").GetDataType() == vtk.VTK_DOUBLE
-    w = vtk.vtkXMLUnstructuredGridWriter()
-    w.SetInputData(converted)
-    w.SetDataModeToBinary()
-    w.SetFileName(os.path.join(out, "cells_ctp.vtu"))
-    assert w.Write() == 1
+    write(vtk.vtkXMLUnstructuredGridWriter(), converted, out, "cells_ctp.vtu")
 
 
 if __name__ == "__main__":
