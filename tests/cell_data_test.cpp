@@ -16,6 +16,7 @@
 #include "mesh/grid.h"
 #include "render/renderer.h"
 #include "render/segment_source.h"
+#include "tetrender/scene.h"
 #include "test_paths.h"
 #include "test_support.h"
 
@@ -357,6 +358,22 @@ TEST(CellData, GeometryOnlyFileGetsTheZeroField) {
   MeshReadOptions options;
   options.field = "t";
   EXPECT_THROW(readMesh(file.string(), options), std::runtime_error);
+  // Rendered with the default transfer function it would be blank: refused in one line
+  // naming the file; with a transfer function of the user's it renders its shape.
+  SceneSpec spec;
+  spec.width = spec.height = 16;
+  try {
+    (void)resolveSceneFor(mesh, file.string(), spec);
+    FAIL() << "a geometry-only file was accepted without a transfer function";
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(file.string()), std::string::npos) << what;
+    EXPECT_NE(what.find("geometry only"), std::string::npos) << what;
+    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+  }
+  spec.tf = TransferFunction({{0.0, {1.0, 1.0, 1.0}}}, {{0.0, 1.0}});
+  const Scene scene = resolveSceneFor(mesh, file.string(), spec);
+  EXPECT_EQ(scene.tf.opacity(0.0), 1.0);
 }
 
 }  // namespace

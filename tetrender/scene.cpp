@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
 
 #include "io/transfer_function_json.h"
 #include "mesh/option_error.h"
@@ -94,6 +95,14 @@ Scene resolveScene(TetMesh mesh, std::string label, const SceneSpec& spec, bool 
 
 Scene resolveSceneFor(const TetMesh& mesh, std::string label, const SceneSpec& spec,
                       bool isDefaultScene) {
+  // A file with no point or cell array (geometry only) holds the constant field 0, which the
+  // default ramp shows as nothing: refused, rather than a blank image, unless a transfer
+  // function of the user's says what 0 looks like.
+  if (mesh.scalarName() == "zero" && !spec.tf && !spec.tfPath && !isDefaultScene)
+    throw std::runtime_error(label +
+                             ": no point or cell array to render (the file holds geometry only: "
+                             "the scalar is 0 everywhere, which the default transfer function "
+                             "shows as nothing); give a transfer function with opacity at 0");
   Scene scene = resolveSceneForExtent(mesh.bounds(), mesh.scalarMin(), mesh.scalarMax(),
                                       std::move(label), spec, isDefaultScene);
   scene.fieldName = mesh.scalarName();

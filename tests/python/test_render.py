@@ -118,17 +118,25 @@ def test_render_of_a_gmsh_or_medit_file_equals_the_cli_image(tetrender, tmp_path
     meshio.write(str(path), meshio.Mesh(points, [("tetra", tets)], point_data=data),
                  file_format=file_format)
     out = tmp_path / "cli.exr"
-    run_cli("render", path, "--size", "40x30", "--out", out, "--quiet", "--view", "iso")
     mesh = tetrender.read(path)
     assert mesh.tet_count == len(tets)
+    assert mesh.total_volume == pytest.approx(1.0, rel=1e-12)
+    if not data:
+        # Medit files carry no point data: geometry only, the scalar 0 everywhere, which the
+        # default transfer function would show as nothing; both refuse to render it blank.
+        proc = run_cli("render", path, "--size", "40x30", "--out", out, "--quiet", check=False)
+        assert proc.returncode != 0 and "geometry only" in proc.stderr, proc.stderr
+        assert not out.exists()
+        with pytest.raises(RuntimeError, match="geometry only"):
+            tetrender.render(mesh, size=(40, 30), view="iso")
+        return
+    run_cli("render", path, "--size", "40x30", "--out", out, "--quiet", "--view", "iso")
     image = tetrender.render(mesh, size=(40, 30), view="iso")
     np.testing.assert_array_equal(image[..., :3], tetrender.read_image(out)[..., :3])
-    assert mesh.total_volume == pytest.approx(1.0, rel=1e-12)
-    if data:  # (Medit files carry no point data: their scalar is constant, the image empty)
-        assert image[..., 3].max() > 0.1  # the view shows the mesh
-        from_arrays = tetrender.render(tetrender.Mesh(points, tets, scalars), size=(40, 30),
-                                       view="iso")
-        np.testing.assert_array_equal(from_arrays, image)
+    assert image[..., 3].max() > 0.1  # the view shows the mesh
+    from_arrays = tetrender.render(tetrender.Mesh(points, tets, scalars), size=(40, 30),
+                                   view="iso")
+    np.testing.assert_array_equal(from_arrays, image)
 
 
 def test_alpha_is_one_minus_transmittance(tetrender):
