@@ -95,10 +95,12 @@ Scene resolveScene(TetMesh mesh, std::string label, const SceneSpec& spec, bool 
 
 Scene resolveSceneFor(const TetMesh& mesh, std::string label, const SceneSpec& spec,
                       bool isDefaultScene) {
-  // A file with no point or cell array (geometry only) holds the constant field 0, which the
-  // default ramp shows as nothing: refused, rather than a blank image, unless a transfer
-  // function of the user's says what 0 looks like.
-  if (mesh.scalarName() == "zero" && !spec.tf && !spec.tfPath && !isDefaultScene)
+  // A file with no point or cell array (geometry only) holds the constant field 0 named
+  // "zero" (io/point_fields.cpp), which the default ramp shows as nothing: refused, rather
+  // than a blank image, unless a transfer function of the user's says what 0 looks like. (A
+  // real array of that name is refused only when it is 0 everywhere too: blank as well.)
+  if (mesh.scalarName() == "zero" && mesh.scalarMin() == 0.0 && mesh.scalarMax() == 0.0 &&
+      !spec.tf && !spec.tfPath && !isDefaultScene)
     throw std::runtime_error(label +
                              ": no point or cell array to render (the file holds geometry only: "
                              "the scalar is 0 everywhere, which the default transfer function "
