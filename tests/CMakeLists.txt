@@ -111,7 +111,7 @@ tet_test(walk_source_test tet_render)
 tet_test(walk_packet_test tet_io)
 
 # The adversarial ray suite (issue 9): TET_ADVERSARIAL_RAYS rays per mesh class.
-tet_test(adversarial_rays_test tet_io TBB::tbb PROPERTIES LABELS slow COST 12)
+tet_test(adversarial_rays_test tet_io TBB::tbb PROPERTIES LABELS slow COST 30)
 tet_test(ray_tet_robustness_test tet_io)
 tet_test(hostile_inputs_test tet_app)
 

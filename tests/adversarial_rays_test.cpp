@@ -11,6 +11,7 @@
 #include <oneapi/tbb/parallel_for.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <iostream>
@@ -271,14 +272,21 @@ Scene delaunayScene(uint32_t side) {
 
 // ---- the check --------------------------------------------------------------------------
 
-class AdversarialRays : public ::testing::TestWithParam<BackendKind> {
+// One test per mesh class, every backend in it: the exact chords (CGAL intervals and
+// rationals, ~90% of the time) are computed once per ray and every backend is checked
+// against them, rather than once per backend in a test of its own.
+class AdversarialRays : public ::testing::Test {
  protected:
   static size_t rays() { return testing::adversarialRayCount(); }
 
-  // Runs every view of every scene of a class through the backend; returns the report.
+  // Runs every view of every scene of a class through every backend, each against the same
+  // exact chords, and checks each backend's report.
   void runClass(const std::string& className, const std::vector<Scene>& scenes) {
     const auto start = std::chrono::steady_clock::now();
-    ClassReport report;
+    constexpr size_t kBackends = std::size(kAllBackends);
+    std::array<ClassReport, kBackends> reports;
+    std::array<double, kBackends> backendSeconds{};
+    double exactSeconds = 0.0;
     std::mutex mutex;
     const TransferFunction tf({{0.0, {1, 1, 1}}}, {{0.0, 0.5}});  // σ = 0.5 / unit
     for (const Scene& scene : scenes) {
@@ -289,91 +297,116 @@ class AdversarialRays : public ::testing::TestWithParam<BackendKind> {
       const double unit = 0.25 * diag;
       for (const ViewCase& view : scene.views) {
         const Camera camera(view.spec);
-        const std::unique_ptr<SegmentSource> source =
-            makeSegmentSource(GetParam(), scene.mesh, camera, tf, SourceOptions{true, {}});
         const int w = camera.width(), h = camera.height();
-        std::vector<double> chords(size_t(w) * h, 0.0);
-        std::vector<uint8_t> excused(size_t(w) * h, 0);  // ill-conditioned, counted already
         const int tilesX = (w + 15) / 16, tilesY = (h + 15) / 16;
-        tbb::enumerable_thread_specific<std::vector<std::vector<Segment>>> lists(
-            [] { return std::vector<std::vector<Segment>>(256); });
+        auto tileOf = [&](int tile) {
+          return TileRect{tile % tilesX * 16, tile / tilesX * 16,
+                          std::min(w, tile % tilesX * 16 + 16), std::min(h, tile / tilesX * 16 + 16)};
+        };
+        // The exact chord of every pixel's ray, once for all backends.
+        const auto exactStart = std::chrono::steady_clock::now();
+        std::vector<ExactChord> exact(size_t(w) * h);
         tbb::parallel_for(0, tilesX * tilesY, [&](int tile) {
-          const TileRect rect{tile % tilesX * 16, tile / tilesX * 16,
-                              std::min(w, tile % tilesX * 16 + 16),
-                              std::min(h, tile / tilesX * 16 + 16)};
-          auto& out = lists.local();
-          source->tileSegments(rect, out);
-          ClassReport local;
-          for (int y = rect.y0; y < rect.y1; ++y) {
+          const TileRect rect = tileOf(tile);
+          for (int y = rect.y0; y < rect.y1; ++y)
             for (int x = rect.x0; x < rect.x1; ++x) {
-              auto& segs = out[size_t(y - rect.y0) * rect.width() + (x - rect.x0)];
               const Ray ray = camera.pixelRay(x, y);
               const auto [v1, v2] = testing::sosDisplacement(ray.dir);
-              const ExactChord exact = reference.chord(ray.origin, ray.dir, v1, v2);
-              chords[size_t(y) * w + x] = exact.chord;
-              const uint64_t before = local.illConditioned;
-              checkRay(scene, view, x, y, ray, exact, segs, diag, local);
-              excused[size_t(y) * w + x] = local.illConditioned != before;
+              exact[size_t(y) * w + x] = reference.chord(ray.origin, ray.dir, v1, v2);
             }
-          }
-          std::lock_guard lock(mutex);
-          merge(report, local);
         });
-        // A constant field through render(): 1 − exp(−σ·chord) at every pixel.
-        const Integrator integrator =
-            makeIntegrator(IntegratorSettings{IntegratorKind::kExact, 8, unit, 128}, tf);
-        RenderSettings settings;
-        settings.termination = 0.0;
-        const Image image = render(camera, *source, integrator, settings);
-        for (int y = 0; y < h; ++y) {
-          for (int x = 0; x < w; ++x) {
-            const double expected = -std::expm1(-0.5 / unit * chords[size_t(y) * w + x]);
-            const float* px = image.pixel(x, y);
-            const double err = std::abs(double(px[3]) - expected);
-            if (!excused[size_t(y) * w + x])
-              report.worstOpacity = std::max(report.worstOpacity, std::isnan(px[3]) ? 1.0 : err);
-            if (!(err <= kOpacityTolerance) && !excused[size_t(y) * w + x]) {
-              ++report.failures;
-              if (report.messages.size() < 10) {
-                std::ostringstream msg;
-                msg << scene.name << ", " << view.kind << ", pixel " << x << "," << y
-                    << ": opacity " << px[3] << ", expected 1 − exp(−σ·"
-                    << chords[size_t(y) * w + x] << ") = " << expected;
-                report.messages.push_back(msg.str());
+        exactSeconds += secondsSince(exactStart);
+        for (size_t b = 0; b < kBackends; ++b) {
+          const auto backendStart = std::chrono::steady_clock::now();
+          ClassReport& report = reports[b];
+          const std::unique_ptr<SegmentSource> source =
+              makeSegmentSource(kAllBackends[b], scene.mesh, camera, tf, SourceOptions{true, {}});
+          std::vector<uint8_t> excused(size_t(w) * h, 0);  // ill-conditioned, counted already
+          tbb::enumerable_thread_specific<std::vector<std::vector<Segment>>> lists(
+              [] { return std::vector<std::vector<Segment>>(256); });
+          tbb::parallel_for(0, tilesX * tilesY, [&](int tile) {
+            const TileRect rect = tileOf(tile);
+            auto& out = lists.local();
+            source->tileSegments(rect, out);
+            ClassReport local;
+            for (int y = rect.y0; y < rect.y1; ++y) {
+              for (int x = rect.x0; x < rect.x1; ++x) {
+                auto& segs = out[size_t(y - rect.y0) * rect.width() + (x - rect.x0)];
+                const uint64_t before = local.illConditioned;
+                checkRay(scene, view, x, y, camera.pixelRay(x, y), exact[size_t(y) * w + x], segs,
+                         diag, local);
+                excused[size_t(y) * w + x] = local.illConditioned != before;
+              }
+            }
+            std::lock_guard lock(mutex);
+            merge(report, local);
+          });
+          // A constant field through render(): 1 − exp(−σ·chord) at every pixel.
+          const Integrator integrator =
+              makeIntegrator(IntegratorSettings{IntegratorKind::kExact, 8, unit, 128}, tf);
+          RenderSettings settings;
+          settings.termination = 0.0;
+          const Image image = render(camera, *source, integrator, settings);
+          for (int y = 0; y < h; ++y) {
+            for (int x = 0; x < w; ++x) {
+              const double chord = exact[size_t(y) * w + x].chord;
+              const double expected = -std::expm1(-0.5 / unit * chord);
+              const float* px = image.pixel(x, y);
+              const double err = std::abs(double(px[3]) - expected);
+              if (!excused[size_t(y) * w + x])
+                report.worstOpacity = std::max(report.worstOpacity, std::isnan(px[3]) ? 1.0 : err);
+              if (!(err <= kOpacityTolerance) && !excused[size_t(y) * w + x]) {
+                ++report.failures;
+                if (report.messages.size() < 10) {
+                  std::ostringstream msg;
+                  msg << scene.name << ", " << view.kind << ", pixel " << x << "," << y
+                      << ": opacity " << px[3] << ", expected 1 − exp(−σ·" << chord << ") = "
+                      << expected;
+                  report.messages.push_back(msg.str());
+                }
               }
             }
           }
+          backendSeconds[b] += secondsSince(backendStart);
         }
       }
     }
-    const double seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::ostringstream summary;
-    summary.precision(3);
-    summary << backendName(GetParam()) << " / " << className << ": " << report.rays << " rays ("
-            << report.raysInside << " with a chord), " << report.exactPieces << " exact crossings ("
-            << report.touchPieces << " along faces or edges), worst "
-            << "relative chord error " << report.worst.relative << " at " << report.worst.where
-            << "; worst slab-chord difference " << report.worstSlab << "; worst opacity error "
-            << report.worstOpacity << "; tiny crossings dropped " << report.tinyMissed
-            << "; ill-conditioned rays that failed (known defect) " << report.illConditioned;
-    if (report.illConditioned)
-      summary << ", worst " << report.worstIllConditioned.relative << " at "
-              << report.worstIllConditioned.where;
-    summary << "; " << seconds << " s";
-    std::cout << summary.str() << "\n";
-    RecordProperty("rays", std::to_string(report.rays));
-    RecordProperty("worst_relative_chord_error", std::to_string(report.worst.relative));
-    RecordProperty("worst_case", report.worst.where);
-    RecordProperty("ill_conditioned_failures", std::to_string(report.illConditioned));
-    EXPECT_GE(report.rays, rays());
-    EXPECT_EQ(report.failures, 0u) << [&] {
-      std::string all;
-      for (const auto& m : report.messages) all += m + "\n";
-      return all;
-    }();
+    std::cout << className << ": the exact chords (CGAL) " << exactSeconds << " s, all "
+              << secondsSince(start) << " s\n";
+    for (size_t b = 0; b < kBackends; ++b) {
+      const ClassReport& report = reports[b];
+      const char* backend = backendName(kAllBackends[b]);
+      std::ostringstream summary;
+      summary.precision(3);
+      summary << backend << " / " << className << ": " << report.rays << " rays ("
+              << report.raysInside << " with a chord), " << report.exactPieces
+              << " exact crossings (" << report.touchPieces << " along faces or edges), worst "
+              << "relative chord error " << report.worst.relative << " at " << report.worst.where
+              << "; worst slab-chord difference " << report.worstSlab << "; worst opacity error "
+              << report.worstOpacity << "; tiny crossings dropped " << report.tinyMissed
+              << "; ill-conditioned rays that failed (known defect) " << report.illConditioned;
+      if (report.illConditioned)
+        summary << ", worst " << report.worstIllConditioned.relative << " at "
+                << report.worstIllConditioned.where;
+      summary << "; " << backendSeconds[b] << " s";
+      std::cout << summary.str() << "\n";
+      const std::string key = std::string(backend) + "_";
+      RecordProperty(key + "rays", std::to_string(report.rays));
+      RecordProperty(key + "worst_relative_chord_error", std::to_string(report.worst.relative));
+      RecordProperty(key + "worst_case", report.worst.where);
+      RecordProperty(key + "ill_conditioned_failures", std::to_string(report.illConditioned));
+      EXPECT_GE(report.rays, rays()) << backend;
+      EXPECT_EQ(report.failures, 0u) << backend << ":\n" << [&] {
+        std::string all;
+        for (const auto& m : report.messages) all += m + "\n";
+        return all;
+      }();
+    }
   }
 
+  static double secondsSince(std::chrono::steady_clock::time_point start) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
   static void merge(ClassReport& into, const ClassReport& from) {
     into.rays += from.rays;
     into.raysInside += from.raysInside;
@@ -399,10 +432,15 @@ class AdversarialRays : public ::testing::TestWithParam<BackendKind> {
     r.exactPieces += exact.pieces.size();
     const double scale = std::max(exact.chord, 1e-3 * diag);
     const double tol = kChordTolerance * scale;
-    std::ostringstream where;
-    where.precision(17);
-    where << scene.name << ", " << view.kind << ", pixel " << x << "," << y << ", origin "
-          << vecText(ray.origin) << ", dir " << vecText(ray.dir);
+    // Written only when it is reported (a failure, or a new worst case): formatting it for
+    // every ray cost more than some backends' work.
+    auto where = [&] {
+      std::ostringstream w;
+      w.precision(17);
+      w << scene.name << ", " << view.kind << ", pixel " << x << "," << y << ", origin "
+        << vecText(ray.origin) << ", dir " << vecText(ray.dir);
+      return w.str();
+    };
     std::vector<std::string> failed;
     auto fail = [&](const std::string& what) { failed.push_back(what); };
     std::sort(segs.begin(), segs.end(),
@@ -453,18 +491,18 @@ class AdversarialRays : public ::testing::TestWithParam<BackendKind> {
     }
     if (!failed.empty() && illConditioned(scene.mesh, ray, exact, segs)) {
       ++r.illConditioned;
-      if (err >= r.worstIllConditioned.relative) {
+      if (err > r.worstIllConditioned.relative || r.worstIllConditioned.where.empty()) {
         std::ostringstream w;
         w.precision(17);
-        w << where.str() << ": sum " << sum << ", exact chord " << exact.chord << " ("
+        w << where() << ": sum " << sum << ", exact chord " << exact.chord << " ("
           << failed.front() << ")";
         r.worstIllConditioned = {err, w.str()};
       }
       failed.clear();
-    } else if (err >= r.worst.relative) {
+    } else if (err > r.worst.relative || r.worst.where.empty()) {
       std::ostringstream w;
       w.precision(17);
-      w << where.str() << ": sum " << sum << ", exact chord " << exact.chord;
+      w << where() << ": sum " << sum << ", exact chord " << exact.chord;
       r.worst = {err, w.str()};
     }
     if (scene.box) {
@@ -482,7 +520,7 @@ class AdversarialRays : public ::testing::TestWithParam<BackendKind> {
     }
     r.failures += failed.size();
     for (const auto& m : failed)
-      if (r.messages.size() < 10) r.messages.push_back(where.str() + ": " + m);
+      if (r.messages.size() < 10) r.messages.push_back(where() + ": " + m);
   }
 
   // True when the ray runs within 1e-12 rad of a face plane of a tet it meets or was
@@ -507,38 +545,35 @@ class AdversarialRays : public ::testing::TestWithParam<BackendKind> {
   }
 };
 
-TEST_P(AdversarialRays, GridAlt5) {
+TEST_F(AdversarialRays, GridAlt5) {
   const uint32_t side = sideFor(rays(), 12);
   runClass("grid alt5", {gridScene(GridSplit::kAlt5, side)});
 }
 
-TEST_P(AdversarialRays, GridKuhn6) {
+TEST_F(AdversarialRays, GridKuhn6) {
   runClass("grid kuhn6", {gridScene(GridSplit::kKuhn6, sideFor(rays(), 12))});
 }
 
 // paper5 is not conforming (neighbouring cells' face diagonals cross), but each cell is
 // split into tets with disjoint interiors, so the chords must still add up.
-TEST_P(AdversarialRays, GridPaper5NonConforming) {
+TEST_F(AdversarialRays, GridPaper5NonConforming) {
   runClass("grid paper5", {gridScene(GridSplit::kPaper5, sideFor(rays(), 12))});
 }
 
-TEST_P(AdversarialRays, JitteredGrid) {
+TEST_F(AdversarialRays, JitteredGrid) {
   runClass("jittered grid", {jitteredScene(sideFor(rays(), 12))});
 }
 
-TEST_P(AdversarialRays, TetGenSurfacesWithoutQuality) {
+TEST_F(AdversarialRays, TetGenSurfacesWithoutQuality) {
   // The rays of the class are shared among three surfaces.
   const uint32_t side = sideFor(rays(), 3 * 12);
   runClass("TetGen surfaces", {tetgenScene("sphere.off", side), tetgenScene("star.off", side),
                                tetgenScene("example.poly", side)});
 }
 
-TEST_P(AdversarialRays, DelaunayOfLatticePoints) {
+TEST_F(AdversarialRays, DelaunayOfLatticePoints) {
   runClass("lattice Delaunay", {delaunayScene(sideFor(rays(), 12))});
 }
-
-INSTANTIATE_TEST_SUITE_P(Backends, AdversarialRays, ::testing::ValuesIn(kAllBackends),
-                         [](const auto& info) { return std::string(backendName(info.param)); });
 
 }  // namespace
 }  // namespace tet
