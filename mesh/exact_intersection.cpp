@@ -158,7 +158,10 @@ ExactTetIntersection intersectTetExact(const glm::dvec3& origin, const glm::dvec
 
 namespace {
 
-using Interval = CGAL::Interval_nt<>;
+// Unprotected intervals: their operations assume the FPU rounds upward, which the one
+// Protect_FPU_rounding around the interval pass sets (CGAL's "advanced" intervals), instead
+// of switching the rounding mode in every operation.
+using Interval = CGAL::Interval_nt_advanced;
 using Rational = CGAL::Exact_rational;
 
 // The sign of x, or nullopt when the number type cannot tell (an interval holding 0).
@@ -276,6 +279,7 @@ PerturbedTetCrossing intersectTetPerturbedExact(const glm::dvec3& origin, const 
                                                 const std::array<glm::dvec3, 4>& p) {
   {
     // Interval arithmetic decides almost every case; its midpoints are within a few ulps.
+    // Rounding upward for the whole pass, as Interval (unprotected) requires.
     CGAL::Protect_FPU_rounding<true> protect;
     if (auto r = perturbedCrossing<Interval>(origin, dir, v1, v2, p)) return *r;
   }
