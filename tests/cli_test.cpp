@@ -249,9 +249,18 @@ TEST_F(CliTest, MeshTooLargeForMemoryIsRefusedUpFront) {
 // stderr is a file here, not a terminal: progress comes as plain lines, one per tenth at
 // most, never as carriage-return redraws. The render is made to last well over the second
 // after which progress shows (one thread, 64 samples per segment).
+// The render must outlast the progress line's first second: 512² on one thread takes ~3 s
+// in the release build; the sanitizer build is ~17x slower, so a tenth of the pixels there
+// lasts as long (~5 s) and spares the suite some 45 s of a core.
+#if defined(TET_ASAN)
+constexpr const char* kSlowRenderSize = "160x160";
+#else
+constexpr const char* kSlowRenderSize = "512x512";
+#endif
+
 TEST_F(CliTest, ProgressIntoAFileHasNoRedraws) {
-  const RunResult r =
-      run("render --size 512x512 --threads 1 --integrator samples --samples 64 --out p.png");
+  const RunResult r = run(std::string("render --size ") + kSlowRenderSize +
+                          " --threads 1 --integrator samples --samples 64 --out p.png");
   ASSERT_EQ(r.exitCode, 0) << r.err;
   EXPECT_EQ(r.err.find('\r'), std::string::npos) << r.err;
   EXPECT_EQ(r.err.find('\033'), std::string::npos) << r.err;

@@ -114,7 +114,13 @@ TEST(ExactTetIntersection, FloatingPointIntersectionAgreesOnRandomRays) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   std::uniform_real_distribution<double> box(-2.0, 2.0);
   auto randomPoint = [&] { return glm::dvec3(unit(rng), unit(rng), unit(rng)); };
+  // A fifth of the rays under the sanitizers (~10x slower), as the adversarial suite does:
+  // the same code paths, without 30 s of a core.
+#if defined(TET_ASAN)
+  constexpr int kRays = 20000;
+#else
   constexpr int kRays = 100000;
+#endif
   int crossings = 0, agreed = 0, noise = 0;
   for (int n = 0; n < kRays; ++n) {
     std::array<glm::dvec3, 4> p;
