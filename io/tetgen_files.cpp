@@ -3,6 +3,8 @@
 
 #include <unistd.h>
 
+#include <charconv>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -35,6 +37,86 @@ uint32_t nodeIndex(const TextReader& r, size_t token, const TetGenFiles& files,
   return uint32_t(i);
 }
 
+// The fast paths (TextReader::FastRecordParser) take only the common form of a record:
+// tokens split by separators, node numbers as plain digits; anything else (a comment, a
+// sign, a value malformed or out of range, too few tokens) returns 0 and goes to the
+// generic path, which parses it or reports the error.
+
+// Skips a token the record does not read; false at a comment.
+inline bool skipToken(const char*& p, const char* end) {
+  for (; p < end && *p != '\n' && !isTokenSeparator(*p); ++p)
+    if (*p == '#') return false;
+  return true;
+}
+
+// The end of the token at p (a separator, the line break or the end).
+inline const char* tokenEnd(const char* p, const char* end) {
+  while (p < end && *p != '\n' && !isTokenSeparator(*p)) ++p;
+  return p;
+}
+
+// A node number of at most 10 digits (so it fits in int64 as from_chars reads it) minus the
+// index base, if in [0, nodes).
+inline bool plainNode(const char*& p, const char* end, int64_t firstIndex, uint64_t nodes,
+                      uint32_t& index) {
+  const char* const start = p;
+  uint64_t n = 0;
+  while (p < end && uint8_t(*p - '0') <= 9) n = n * 10 + uint64_t(*p++ - '0');
+  if (p == start || p - start > 10) return false;
+  if (p < end && *p != '\n' && !isTokenSeparator(*p)) return false;
+  const int64_t i = int64_t(n) - firstIndex;
+  if (i < 0 || uint64_t(i) >= nodes) return false;
+  index = uint32_t(i);
+  return true;
+}
+
+// Returns the bytes of the line and its break, or 0.
+inline size_t bytesUsed(const char* begin, const char* p, const char* end) {
+  return size_t(p - begin) + (p < end ? 1 : 0);
+}
+
+// One .ele record: number, 4 nodes, then at least `tokens` tokens in all.
+size_t fastTet(std::string_view rest, size_t tokens, int64_t firstIndex, uint64_t nodes,
+               Tet& tet) {
+  const char* const begin = rest.data();
+  const char* const end = begin + rest.size();
+  const char* p = begin;
+  Tet t;
+  size_t n = 0;
+  while (true) {
+    while (p < end && isTokenSeparator(*p)) ++p;
+    if (p == end || *p == '\n') break;
+    if (n >= 1 && n <= 4) {
+      if (!plainNode(p, end, firstIndex, nodes, t[n - 1])) return 0;
+    } else if (!skipToken(p, end)) {
+      return 0;
+    }
+    ++n;
+  }
+  if (n < tokens) return 0;
+  tet = t;
+  return bytesUsed(begin, p, end);
+}
+
+// A number token as TextReader::number() reads it when from_chars takes it whole and in
+// range (and, if `finite`, finite); false otherwise.
+inline bool plainNumber(const char*& p, const char* end, bool finite, double& v) {
+  const char* const stop = tokenEnd(p, end);
+  const auto [q, ec] = std::from_chars(p, stop, v);
+  if (ec != std::errc() || q != stop || (finite && !std::isfinite(v))) return false;
+  p = stop;
+  return true;
+}
+
+// As plainNumber() for an integer token in [lo, hi].
+inline bool plainInteger(const char*& p, const char* end, int64_t lo, int64_t hi, int64_t& v) {
+  const char* const stop = tokenEnd(p, end);
+  const auto [q, ec] = std::from_chars(p, stop, v);
+  if (ec != std::errc() || q != stop || v < lo || v > hi) return false;
+  p = stop;
+  return true;
+}
+
 void requireEnd(TextReader& r, int64_t count, const std::string& what) {
   if (r.nextLine()) {
     std::ostringstream msg;
@@ -51,12 +133,17 @@ void readEle(TextReader& r, TetGenFiles& out) {
   const int64_t attributes = r.tokenCount() > 2 ? r.integer(2, "attribute count", 0, 1000) : 0;
   const size_t tokens = size_t(1 + corners + attributes);
   r.checkCountFits(uint64_t(count), 2 * tokens, "tetrahedra");
-  reserveHuge(out.tets, size_t(count));
-  out.tets.resize(size_t(count));
-  r.parseRecords(0, uint64_t(count), "tetrahedron", [&](const TextReader& line, uint64_t t) {
-    line.requireTokens(tokens, "a tetrahedron");
-    for (int k = 0; k < 4; ++k) out.tets[t][k] = nodeIndex(line, 1 + k, out, "node");
-  });
+  resizeHuge(out.tets, size_t(count));
+  const uint64_t nodes = out.points.size();
+  r.parseRecords(
+      0, uint64_t(count), "tetrahedron",
+      [&](const TextReader& line, uint64_t t) {
+        line.requireTokens(tokens, "a tetrahedron");
+        for (int k = 0; k < 4; ++k) out.tets[t][k] = nodeIndex(line, 1 + k, out, "node");
+      },
+      [&](std::string_view rest, uint64_t t) {
+        return fastTet(rest, tokens, out.firstIndex, nodes, out.tets[t]);
+      });
   requireEnd(r, count, "tetrahedra");
 }
 
@@ -87,14 +174,12 @@ void readNodeSection(TextReader& r, TetGenFiles& out) {
   if (count == 0) return;
   const size_t tokens = size_t(4 + attributes + markers);
   r.checkCountFits(uint64_t(count), 2 * tokens, "points");
-  reserveHuge(out.points, size_t(count));
-  out.points.resize(size_t(count));
+  resizeHuge(out.points, size_t(count));
   std::vector<PointField> fields(size_t(attributes + markers));
   for (int64_t a = 0; a < attributes; ++a) fields[a].name = fieldName(int(a));
   if (markers) fields.back().name = "boundary_marker";
   for (auto& f : fields) {
-    reserveHuge(f.values, size_t(count));
-    f.values.resize(size_t(count));
+    resizeHuge(f.values, size_t(count));
   }
   const auto point = [&](const TextReader& line, uint64_t i) {
     line.requireTokens(tokens, "a point");
@@ -114,6 +199,39 @@ void readNodeSection(TextReader& r, TetGenFiles& out) {
           double(line.integer(4 + attributes, "boundary marker", std::numeric_limits<int>::min(),
                               std::numeric_limits<int>::max()));
   };
+  // Number, x, y, z, attributes, marker, then any further tokens.
+  const auto fastPoint = [&](std::string_view rest, uint64_t i) -> size_t {
+    const char* const begin = rest.data();
+    const char* const end = begin + rest.size();
+    const char* p = begin;
+    size_t n = 0;
+    glm::dvec3 xyz;
+    while (true) {
+      while (p < end && isTokenSeparator(*p)) ++p;
+      if (p == end || *p == '\n') break;
+      if (n == 0) {
+        int64_t number = 0;
+        const int64_t expected = out.firstIndex + int64_t(i);
+        if (!plainInteger(p, end, expected, expected, number)) return 0;
+      } else if (n <= 3) {
+        if (!plainNumber(p, end, true, xyz[int(n - 1)])) return 0;
+      } else if (n < size_t(4 + attributes)) {
+        if (!plainNumber(p, end, false, fields[n - 4].values[i])) return 0;
+      } else if (markers && n == size_t(4 + attributes)) {
+        int64_t marker = 0;
+        if (!plainInteger(p, end, std::numeric_limits<int>::min(), std::numeric_limits<int>::max(),
+                          marker))
+          return 0;
+        fields.back().values[i] = double(marker);
+      } else if (!skipToken(p, end)) {
+        return 0;
+      }
+      ++n;
+    }
+    if (n < tokens) return 0;
+    out.points[i] = xyz;
+    return bytesUsed(begin, p, end);
+  };
   // TetGen's rule: the first point's number decides the base of every index.
   r.requireLine("point", 0);
   r.requireTokens(tokens, "a point");
@@ -122,7 +240,7 @@ void readNodeSection(TextReader& r, TetGenFiles& out) {
                        ? 0
                        : 1;
   point(r, 0);
-  r.parseRecords(1, uint64_t(count), "point", point);
+  r.parseRecords(1, uint64_t(count), "point", point, fastPoint);
   out.fields = std::move(fields);
 }
 
@@ -160,12 +278,14 @@ struct InputFile {
 
 TetGenFiles parseTetGen(std::string_view node, std::string_view ele, std::string_view face,
                         const std::string& nodeName, const std::string& eleName,
-                        const std::string& faceName) {
+                        const std::string& faceName, const TextReader::RecordTuning& tuning) {
   TextReader nodeReader(node, nodeName), eleReader(ele, eleName), faceReader(face, faceName);
+  nodeReader.setRecordTuning(tuning);
+  eleReader.setRecordTuning(tuning);
   return parseTetGen(nodeReader, eleReader, face.empty() ? nullptr : &faceReader);
 }
 
-TetGenFiles readTetGenFiles(const std::string& nodePath) {
+TetGenFiles readTetGenFiles(const std::string& nodePath, const TextReader::RecordTuning& tuning) {
   std::filesystem::path ele = nodePath, face = nodePath;
   ele.replace_extension(".ele");
   face.replace_extension(".face");
@@ -177,6 +297,8 @@ TetGenFiles readTetGenFiles(const std::string& nodePath) {
   if (std::filesystem::exists(face)) faceFile.emplace(face.string());
   TextReader nodeReader(nodeFile.file, nodeFile.size, nodePath);
   TextReader eleReader(eleFile.file, eleFile.size, ele.string());
+  nodeReader.setRecordTuning(tuning);
+  eleReader.setRecordTuning(tuning);
   std::optional<TextReader> faceReader;
   if (faceFile && faceFile->size > 0)
     faceReader.emplace(faceFile->file, faceFile->size, face.string());

@@ -32,13 +32,16 @@ struct TetGenFiles {
 void readNodeSection(TextReader& reader, TetGenFiles& out);
 
 /// Parses TetGen files held in memory. `face` may be empty (no .face). The names are used
-/// in error messages only.
+/// in error messages only; `tuning` (for tests) changes how records are cut and parsed,
+/// never what is read.
 TetGenFiles parseTetGen(std::string_view node, std::string_view ele, std::string_view face,
                         const std::string& nodeName, const std::string& eleName,
-                        const std::string& faceName);
+                        const std::string& faceName,
+                        const TextReader::RecordTuning& tuning = {});
 
 /// Reads `X.node`, `X.ele` beside it (required) and `X.face` (when present).
-TetGenFiles readTetGenFiles(const std::string& nodePath);
+TetGenFiles readTetGenFiles(const std::string& nodePath,
+                            const TextReader::RecordTuning& tuning = {});
 
 /// Reads a TetGen mesh with the scalar picked by `field` (selectField(); "" = attribute0,
 /// a constant 0 when the file has no attributes).

@@ -3,6 +3,10 @@
 
 #include <oneapi/tbb/parallel_for.h>
 
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
+
 #include <algorithm>
 #include <array>
 #include <cctype>
@@ -41,9 +45,6 @@ constexpr std::array<uint8_t, 256> byteKinds(bool hash) {
 constexpr std::array<uint8_t, 256> kByteKind = byteKinds(false), kByteKindHash = byteKinds(true);
 
 constexpr size_t kWindow = size_t(4) << 20;
-// parseRecords()'s block and a line beyond it.
-constexpr size_t kRecordBlock = size_t(16) << 20;
-constexpr size_t kLargestWindow = kRecordBlock + kWindow;
 
 }  // namespace
 
@@ -88,7 +89,8 @@ void TextReader::fillBytes(size_t bytes) {
   // the rest of the file), so that its larger requests are read in place.
   const size_t kept = m_text.size() - local;
   if (m_bufferSize < bytes) {
-    const size_t size = std::max(bytes, std::min(m_size - m_pos, kLargestWindow));
+    const size_t size =
+        std::max(bytes, std::min(m_size - m_pos, m_tuning.blockBytes + kWindow));
     std::unique_ptr<char[]> grown(new char[size]);
     adviseHugePages(grown.get(), size);
     if (kept > 0) std::memcpy(grown.get(), m_text.data() + local, kept);
@@ -102,13 +104,63 @@ void TextReader::fillBytes(size_t bytes) {
   m_text = std::string_view(m_buffer.get(), bytes);
 }
 
+namespace {
+
+// A piece's lines, and its records when every line starts with a digit (the common case:
+// no comment, blank line or indented record), in one pass 16 bytes at a time; `false`
+// leaves the records to a scan line by line.
+bool countPlainLines(std::string_view text, uint64_t& lines, uint64_t& records) {
+  const auto* t = reinterpret_cast<const unsigned char*>(text.data());
+  const size_t n = text.size();
+  if (n == 0 || uint8_t(t[0] - '0') > 9) return false;
+  // Over the bytes but the last: a break, and a break followed by a byte not a digit.
+  uint64_t breaks = 0;
+  bool odd = false;
+  size_t i = 0;
+#ifdef __SSE2__
+  const __m128i newline = _mm_set1_epi8('\n'), zero = _mm_set1_epi8('0'),
+                ten = _mm_set1_epi8(10);
+  while (i + 16 < n) {
+    // Up to 255 rounds of byte counters, then their sum.
+    __m128i count = _mm_setzero_si128(), bad = _mm_setzero_si128();
+    for (int round = 0; round < 255 && i + 16 < n; ++round, i += 16) {
+      const __m128i here = _mm_loadu_si128(reinterpret_cast<const __m128i*>(t + i));
+      const __m128i next = _mm_loadu_si128(reinterpret_cast<const __m128i*>(t + i + 1));
+      const __m128i isBreak = _mm_cmpeq_epi8(here, newline);
+      const __m128i digit = _mm_sub_epi8(next, zero);  // 0..9 for a digit
+      const __m128i notDigit = _mm_cmpeq_epi8(_mm_max_epu8(digit, ten), digit);
+      count = _mm_sub_epi8(count, isBreak);  // isBreak is −1 per break
+      bad = _mm_or_si128(bad, _mm_and_si128(isBreak, notDigit));
+    }
+    const __m128i sums = _mm_sad_epu8(count, _mm_setzero_si128());
+    breaks += uint64_t(_mm_cvtsi128_si64(sums)) +
+              uint64_t(_mm_cvtsi128_si64(_mm_unpackhi_epi64(sums, sums)));
+    odd = odd || _mm_movemask_epi8(bad) != 0;
+  }
+#endif
+  for (; i + 1 < n; ++i) {
+    if (t[i] != '\n') continue;
+    ++breaks;
+    odd = odd || uint8_t(t[i + 1] - '0') > 9;
+  }
+  if (odd) return false;
+  // The first line, and one more after each break but a last byte's (which ends the last
+  // line); each starts with a digit, so each is a record.
+  lines = records = breaks + 1;
+  return true;
+}
+
+}  // namespace
+
 void TextReader::parseRecords(uint64_t from, uint64_t to, const char* what,
-                              const RecordParser& parse) {
+                              const RecordParser& parse, const FastRecordParser& fast) {
   // Blocks of ~16 MB are cut at line breaks into pieces of ~256 KB. A first parallel pass
   // counts each piece's lines and records (so each knows its first line number and record
   // index), a second parses them; a piece stops at its first error, and the earliest
   // failing record's error is the one thrown.
-  constexpr size_t kBlock = kRecordBlock, kPiece = size_t(256) << 10;
+  const size_t kBlock = std::max<size_t>(m_tuning.blockBytes, 1);
+  const size_t kPiece = std::max<size_t>(m_tuning.pieceBytes, 1);
+  const bool useFast = m_tuning.fastRecords && fast;
   uint64_t done = from;
   while (done < to) {
     fillBytes(kBlock);
@@ -148,6 +200,8 @@ void TextReader::parseRecords(uint64_t from, uint64_t to, const char* what,
     }
     tbb::parallel_for(size_t(0), pieces.size(), [&](size_t i) {
       Piece& piece = pieces[i];
+      if (countPlainLines(piece.text, piece.lines, piece.records)) return;
+      piece.lines = piece.records = 0;
       for (size_t at = 0; at < piece.text.size();) {
         size_t end = piece.text.find('\n', at);
         if (end == std::string_view::npos) end = piece.text.size();
@@ -184,6 +238,19 @@ void TextReader::parseRecords(uint64_t from, uint64_t to, const char* what,
       uint64_t k = piece.firstRecord;
       try {
         for (uint64_t j = 0; j < piece.take; ++j, ++k) {
+          // The fast path on every record line but the piece's last, which the reader
+          // parses so that its line and tokens are there for the caller afterwards.
+          if (useFast && j + 1 < piece.take) {
+            const size_t local = reader.m_pos - piece.offset;
+            const std::string_view rest = piece.text.substr(local);
+            if (!rest.empty() && rest[0] >= '0' && rest[0] <= '9') {
+              if (const size_t used = fast(rest, k)) {
+                reader.m_pos += used;
+                ++reader.m_nextLine;
+                continue;
+              }
+            }
+          }
           reader.nextLine();
           parse(reader, k);
         }

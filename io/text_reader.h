@@ -37,7 +37,24 @@ class TextReader {
   /// would throw first: the error of the earliest record that fails, or the end of the
   /// file before record k. Afterwards the reader is on the last record.
   using RecordParser = std::function<void(const TextReader& record, uint64_t k)>;
-  void parseRecords(uint64_t from, uint64_t to, const char* what, const RecordParser& parse);
+  /// A faster way to parse one record, tried first on each record line that starts with a
+  /// digit: gets the text from the line's first byte to the end of its piece (the line ends
+  /// at the first '\n', or at the end) and k, and returns the bytes it parsed (the line and
+  /// its break), having written just what `parse` would write for record k; or 0 to leave
+  /// the line to `parse` (anything unusual: a comment, a value malformed, out of range or
+  /// not in the common form), which then parses it or reports the error it always did.
+  using FastRecordParser = std::function<size_t(std::string_view rest, uint64_t k)>;
+  void parseRecords(uint64_t from, uint64_t to, const char* what, const RecordParser& parse,
+                    const FastRecordParser& fast = {});
+
+  /// How parseRecords() cuts and parses the text; tests and benchmarks change it to put
+  /// piece and block boundaries everywhere, or to compare with the generic path alone.
+  struct RecordTuning {
+    size_t blockBytes = size_t(16) << 20;  ///< read (when streamed) and cut per block
+    size_t pieceBytes = size_t(256) << 10;  ///< a block's pieces, parsed in parallel
+    bool fastRecords = true;               ///< try the FastRecordParser first
+  };
+  void setRecordTuning(const RecordTuning& tuning) { m_tuning = tuning; }
 
   /// 1-based number of the current line (at the end: the last line).
   size_t lineNumber() const { return m_line; }
@@ -89,7 +106,14 @@ class TextReader {
   size_t m_nextLine = 1;
   std::string_view m_lineText;
   std::vector<std::string_view> m_tokens;
+  RecordTuning m_tuning;
 };
+
+/// True for the bytes that separate the tokens of a line (whitespace other than the line
+/// break, and commas), as TextReader splits them.
+inline bool isTokenSeparator(char c) {
+  return c == ' ' || c == '\t' || c == ',' || c == '\r' || c == '\v' || c == '\f';
+}
 
 /// Throws "source: header says COUNT WHAT, but the file has only BYTES bytes left" when
 /// `count` records of at least `minBytes` bytes each cannot fit in `bytesLeft`: checked

@@ -3,6 +3,9 @@
 
 #include <sys/mman.h>
 
+#include <oneapi/tbb/parallel_for.h>
+
+#include <algorithm>
 #include <cstdint>
 
 namespace tet {
@@ -12,6 +15,16 @@ void adviseHugePages(const void* data, size_t bytes) {
   const uintptr_t begin = (reinterpret_cast<uintptr_t>(data) + kHuge - 1) & ~(kHuge - 1);
   const uintptr_t end = (reinterpret_cast<uintptr_t>(data) + bytes) & ~(kHuge - 1);
   if (end > begin) ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+}
+
+void faultInParallel(void* data, size_t bytes) {
+  constexpr size_t kPage = 4096, kChunk = size_t(2) << 20;
+  if (bytes < 2 * kChunk) return;  // not worth a task: the filling thread takes them
+  auto* const bytePtr = static_cast<volatile unsigned char*>(data);
+  tbb::parallel_for(size_t(0), (bytes + kChunk - 1) / kChunk, [&](size_t c) {
+    const size_t end = std::min(bytes, (c + 1) * kChunk);
+    for (size_t at = c * kChunk; at < end; at += kPage) bytePtr[at] = 0;
+  });
 }
 
 }  // namespace tet
