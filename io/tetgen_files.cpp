@@ -3,8 +3,10 @@
 
 #include <unistd.h>
 
+#include <array>
 #include <charconv>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -40,42 +42,90 @@ uint32_t nodeIndex(const TextReader& r, size_t token, const TetGenFiles& files,
 // The fast paths (TextReader::FastRecordParser) take only the common form of a record:
 // tokens split by separators, node numbers as plain digits; anything else (a comment, a
 // sign, a value malformed or out of range, too few tokens) returns 0 and goes to the
-// generic path, which parses it or reports the error.
+// generic path, which parses it or reports the error. They rely on the line's break lying
+// inside the text they get, as parseRecords() promises, so they look for it, not the end.
 
-// Skips a token the record does not read; false at a comment.
-inline bool skipToken(const char*& p, const char* end) {
-  for (; p < end && *p != '\n' && !isTokenSeparator(*p); ++p)
-    if (*p == '#') return false;
-  return true;
+// What a byte is to the fast paths: a digit, another token byte, a separator, the line
+// break, or the start of a comment.
+constexpr uint8_t kDigit = 0, kOther = 1, kSeparator = 2, kBreak = 3, kHash = 4;
+constexpr std::array<uint8_t, 256> kClass = [] {
+  std::array<uint8_t, 256> t{};
+  for (int c = 0; c < 256; ++c) {
+    t[c] = c >= '0' && c <= '9'               ? kDigit
+           : c == '\n'                        ? kBreak
+           : c == '#'                         ? kHash
+           : isTokenSeparator(char(c))        ? kSeparator
+                                              : kOther;
+  }
+  return t;
+}();
+
+inline uint8_t classOf(const char* p) { return kClass[static_cast<unsigned char>(*p)]; }
+
+// Skips the separators before a token; false at the line break.
+inline bool nextToken(const char*& p) {
+  uint8_t c;
+  while ((c = classOf(p)) == kSeparator) ++p;
+  return c != kBreak;
 }
 
-// The end of the token at p (a separator, the line break or the end).
-inline const char* tokenEnd(const char* p, const char* end) {
-  while (p < end && *p != '\n' && !isTokenSeparator(*p)) ++p;
-  return p;
+// Skips a token the record does not read; false at a comment.
+inline bool skipToken(const char*& p) {
+  uint8_t c;
+  while ((c = classOf(p)) <= kOther) ++p;
+  return c != kHash;
+}
+
+// True when the token ended at p (a separator or the line break follows).
+inline bool tokenEnds(const char* p) {
+  const uint8_t c = classOf(p);
+  return c == kSeparator || c == kBreak;
+}
+
+// The run of digits at p when 8 bytes can be read there and it is shorter than 8 (the
+// common case): its length and value, 8 bytes at a time. Returns the length, 0 when this
+// does not apply (then the caller reads byte by byte).
+inline int swarDigits(const char* p, const char* end, uint64_t& value) {
+  if (end - p < 8) return 0;
+  uint64_t x;
+  std::memcpy(&x, p, 8);  // the first character in the lowest byte
+  // A byte's top bit is set in one of the two when it is not a digit; the carries and
+  // borrows only ever move to later bytes, past the first non-digit, which is what counts.
+  const uint64_t nonDigit =
+      ((x + 0x4646464646464646ull) | (x - 0x3030303030303030ull)) & 0x8080808080808080ull;
+  if (nonDigit == 0) return 0;
+  const int count = __builtin_ctzll(nonDigit) / 8;
+  if (count == 0) return 0;
+  // The digits into the high bytes, leading zeros below, then pairs, fours, eights.
+  uint64_t d = (x - 0x3030303030303030ull) << (8 * (8 - count));
+  d = (d * 10 + (d >> 8)) & 0x00FF00FF00FF00FFull;
+  d = (d * 100 + (d >> 16)) & 0x0000FFFF0000FFFFull;
+  d = (d * 10000 + (d >> 32)) & 0xFFFFFFFFull;
+  value = d;
+  return count;
 }
 
 // A node number of at most 10 digits (so it fits in int64 as from_chars reads it) minus the
 // index base, if in [0, nodes).
 inline bool plainNode(const char*& p, const char* end, int64_t firstIndex, uint64_t nodes,
                       uint32_t& index) {
-  const char* const start = p;
   uint64_t n = 0;
-  while (p < end && uint8_t(*p - '0') <= 9) n = n * 10 + uint64_t(*p++ - '0');
-  if (p == start || p - start > 10) return false;
-  if (p < end && *p != '\n' && !isTokenSeparator(*p)) return false;
+  if (const int count = swarDigits(p, end, n)) {
+    p += count;
+    if (!tokenEnds(p)) return false;
+  } else {
+    const char* const start = p;
+    while (classOf(p) == kDigit) n = n * 10 + uint64_t(*p++ - '0');
+    if (p == start || p - start > 10 || !tokenEnds(p)) return false;
+  }
   const int64_t i = int64_t(n) - firstIndex;
   if (i < 0 || uint64_t(i) >= nodes) return false;
   index = uint32_t(i);
   return true;
 }
 
-// Returns the bytes of the line and its break, or 0.
-inline size_t bytesUsed(const char* begin, const char* p, const char* end) {
-  return size_t(p - begin) + (p < end ? 1 : 0);
-}
-
-// One .ele record: number, 4 nodes, then at least `tokens` tokens in all.
+// One .ele record: number, 4 nodes, then at least `tokens` tokens in all. Returns the bytes
+// of the line and its break, or 0.
 size_t fastTet(std::string_view rest, size_t tokens, int64_t firstIndex, uint64_t nodes,
                Tet& tet) {
   const char* const begin = rest.data();
@@ -83,37 +133,33 @@ size_t fastTet(std::string_view rest, size_t tokens, int64_t firstIndex, uint64_
   const char* p = begin;
   Tet t;
   size_t n = 0;
-  while (true) {
-    while (p < end && isTokenSeparator(*p)) ++p;
-    if (p == end || *p == '\n') break;
-    if (n >= 1 && n <= 4) {
+  for (; nextToken(p); ++n) {
+    if (n - 1 < 4) {  // tokens 1 to 4
       if (!plainNode(p, end, firstIndex, nodes, t[n - 1])) return 0;
-    } else if (!skipToken(p, end)) {
+    } else if (!skipToken(p)) {
       return 0;
     }
-    ++n;
   }
   if (n < tokens) return 0;
   tet = t;
-  return bytesUsed(begin, p, end);
+  return size_t(p - begin) + 1;
 }
 
 // A number token as TextReader::number() reads it when from_chars takes it whole and in
-// range (and, if `finite`, finite); false otherwise.
+// range (and, if `finite`, finite); false otherwise. from_chars never reads a separator or
+// a line break, so the token it takes whole is the one TextReader splits.
 inline bool plainNumber(const char*& p, const char* end, bool finite, double& v) {
-  const char* const stop = tokenEnd(p, end);
-  const auto [q, ec] = std::from_chars(p, stop, v);
-  if (ec != std::errc() || q != stop || (finite && !std::isfinite(v))) return false;
-  p = stop;
+  const auto [q, ec] = std::from_chars(p, end, v);
+  if (ec != std::errc() || !tokenEnds(q) || (finite && !std::isfinite(v))) return false;
+  p = q;
   return true;
 }
 
 // As plainNumber() for an integer token in [lo, hi].
 inline bool plainInteger(const char*& p, const char* end, int64_t lo, int64_t hi, int64_t& v) {
-  const char* const stop = tokenEnd(p, end);
-  const auto [q, ec] = std::from_chars(p, stop, v);
-  if (ec != std::errc() || q != stop || v < lo || v > hi) return false;
-  p = stop;
+  const auto [q, ec] = std::from_chars(p, end, v);
+  if (ec != std::errc() || !tokenEnds(q) || v < lo || v > hi) return false;
+  p = q;
   return true;
 }
 
@@ -206,9 +252,7 @@ void readNodeSection(TextReader& r, TetGenFiles& out) {
     const char* p = begin;
     size_t n = 0;
     glm::dvec3 xyz;
-    while (true) {
-      while (p < end && isTokenSeparator(*p)) ++p;
-      if (p == end || *p == '\n') break;
+    for (; nextToken(p); ++n) {
       if (n == 0) {
         int64_t number = 0;
         const int64_t expected = out.firstIndex + int64_t(i);
@@ -223,14 +267,13 @@ void readNodeSection(TextReader& r, TetGenFiles& out) {
                           marker))
           return 0;
         fields.back().values[i] = double(marker);
-      } else if (!skipToken(p, end)) {
+      } else if (!skipToken(p)) {
         return 0;
       }
-      ++n;
     }
     if (n < tokens) return 0;
     out.points[i] = xyz;
-    return bytesUsed(begin, p, end);
+    return size_t(p - begin) + 1;
   };
   // TetGen's rule: the first point's number decides the base of every index.
   r.requireLine("point", 0);

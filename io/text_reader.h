@@ -39,7 +39,8 @@ class TextReader {
   using RecordParser = std::function<void(const TextReader& record, uint64_t k)>;
   /// A faster way to parse one record, tried first on each record line that starts with a
   /// digit: gets the text from the line's first byte to the end of its piece (the line ends
-  /// at the first '\n', or at the end) and k, and returns the bytes it parsed (the line and
+  /// at the first '\n', which always lies inside it: the last record of a piece is left to
+  /// `parse`) and k, and returns the bytes it parsed (the line and
   /// its break), having written just what `parse` would write for record k; or 0 to leave
   /// the line to `parse` (anything unusual: a comment, a value malformed, out of range or
   /// not in the common form), which then parses it or reports the error it always did.
@@ -111,7 +112,7 @@ class TextReader {
 
 /// True for the bytes that separate the tokens of a line (whitespace other than the line
 /// break, and commas), as TextReader splits them.
-inline bool isTokenSeparator(char c) {
+constexpr bool isTokenSeparator(char c) {
   return c == ' ' || c == '\t' || c == ',' || c == '\r' || c == '\v' || c == '\f';
 }
 
