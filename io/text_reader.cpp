@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 #include "io/text_reader.h"
 
+#include <unistd.h>
+
 #include <oneapi/tbb/parallel_for.h>
 
 #ifdef __SSE2__
@@ -55,7 +57,11 @@ TextReader::TextReader(std::string_view text, std::string source, bool hashComme
       m_hashComments(hashComments) {}
 
 TextReader::TextReader(std::FILE* file, size_t size, std::string source, bool hashComments)
-    : m_size(size), m_file(file), m_source(std::move(source)), m_hashComments(hashComments) {}
+    : m_size(size),
+      m_file(file),
+      m_fileStart(size_t(std::max<off_t>(0, ::ftello(file)))),
+      m_source(std::move(source)),
+      m_hashComments(hashComments) {}
 
 void TextReader::fillLine() {
   if (!m_file) return;
@@ -72,12 +78,23 @@ void TextReader::fillBytes(size_t bytes) {
   const size_t local = m_pos - m_base;
   bytes = std::min(bytes, m_size - m_pos);
   if (m_text.size() - local >= bytes) return;
-  const auto readInto = [&](size_t from, size_t to) {
+  // Buffer bytes [from, to) from the file (the buffer starts at m_base): large reads in
+  // parallel parts (pread, never moving the stream's position), as the copy out of the page
+  // cache is a good part of a load and would otherwise leave the other threads waiting.
+  const auto readPart = [&](size_t from, size_t to) {
     for (size_t have = from; have < to;) {
-      const size_t got = std::fread(m_buffer.get() + have, 1, to - have, m_file);
-      if (got == 0) throw std::runtime_error(m_source + ": read failed");
-      have += got;
+      const ssize_t got = ::pread(::fileno(m_file), m_buffer.get() + have, to - have,
+                                  off_t(m_fileStart + m_base + have));
+      if (got <= 0) throw std::runtime_error(m_source + ": read failed");
+      have += size_t(got);
     }
+  };
+  const auto readInto = [&](size_t from, size_t to) {
+    constexpr size_t kPart = size_t(1) << 20;
+    if (to - from < 2 * kPart) return readPart(from, to);
+    tbb::parallel_for(size_t(0), (to - from + kPart - 1) / kPart, [&](size_t i) {
+      readPart(from + i * kPart, std::min(to, from + (i + 1) * kPart));
+    });
   };
   if (local + bytes <= m_bufferSize) {  // room after what is there: read on in place
     readInto(m_text.size(), local + bytes);

@@ -19,8 +19,9 @@ class TextReader {
  public:
   /// `text` must outlive the reader; `source` names it in error messages.
   TextReader(std::string_view text, std::string source, bool hashComments = true);
-  /// Reads the `size` bytes of `file` as they are needed (`file` must outlive the reader);
-  /// only the current line is kept, so a large file is never held whole.
+  /// Reads the `size` bytes of `file` from its current position as they are needed (`file`
+  /// must outlive the reader; its position is left as it is); only the current line is kept,
+  /// so a large file is never held whole.
   TextReader(std::FILE* file, size_t size, std::string source, bool hashComments = true);
 
   /// Moves to the next line with at least one token; false at the end of the text.
@@ -96,7 +97,8 @@ class TextReader {
   std::string_view m_text;  // the window: bytes [m_base, m_base + m_text.size())
   size_t m_base = 0;
   size_t m_size = 0;  // of the whole text
-  std::FILE* m_file = nullptr;
+  std::FILE* m_file = nullptr;  // read with pread() from m_fileStart, its position then
+  size_t m_fileStart = 0;
   std::unique_ptr<char[]> m_buffer;  // the window's bytes (not zero-filled)
   size_t m_bufferSize = 0;
   std::string m_source;
