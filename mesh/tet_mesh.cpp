@@ -1,8 +1,11 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 #include "mesh/tet_mesh.h"
 
+#include <oneapi/tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <sstream>
 #include <stdexcept>
 
@@ -36,27 +39,54 @@ TetMesh::TetMesh(std::vector<glm::dvec3> positions, std::vector<Tet> tets,
     m_bounds.extend(p);
   }
   computeScalarRange();
+  // Blocks of tets checked and oriented in parallel (a large mesh's load waited on this one
+  // pass); the first bad tet and the reoriented list come out in tet order, as from one
+  // pass in order.
   const uint64_t n = m_positions.size();
-  for (size_t i = 0; i < m_tets.size(); ++i) {
-    Tet& t = m_tets[i];
-    for (int k = 0; k < 4; ++k) {
-      if (t[k] >= n) {
-        std::ostringstream msg;
-        msg << "tet " << i << " refers to vertex " << t[k] << ", but the mesh has " << n
-            << " vertices";
-        throw std::invalid_argument(msg.str());
+  constexpr size_t kBlock = size_t(1) << 16;
+  struct Block {
+    std::vector<uint32_t> reoriented;
+    size_t zeroVolume = 0;
+    size_t badTet = SIZE_MAX;
+  };
+  std::vector<Block> blocks((m_tets.size() + kBlock - 1) / kBlock);
+  tbb::parallel_for(size_t(0), blocks.size(), [&](size_t b) {
+    Block& block = blocks[b];
+    const size_t end = std::min(m_tets.size(), (b + 1) * kBlock);
+    for (size_t i = b * kBlock; i < end; ++i) {
+      Tet& t = m_tets[i];
+      if (t[0] >= n || t[1] >= n || t[2] >= n || t[3] >= n) {
+        block.badTet = i;
+        return;
+      }
+      const double o =
+          orient3d(m_positions[t[0]], m_positions[t[1]], m_positions[t[2]], m_positions[t[3]]);
+      if (o < 0.0) {
+        std::swap(t[2], t[3]);
+        block.reoriented.push_back(uint32_t(i));
+      } else if (o == 0.0) {
+        ++block.zeroVolume;
       }
     }
-    const double o =
-        orient3d(m_positions[t[0]], m_positions[t[1]], m_positions[t[2]], m_positions[t[3]]);
-    if (o < 0.0) {
-      std::swap(t[2], t[3]);
-      ++m_reorientedCount;
-      m_reorientedTets.push_back(uint32_t(i));
-    } else if (o == 0.0) {
-      ++m_zeroVolumeCount;
+  });
+  size_t reoriented = 0;
+  for (const Block& block : blocks) {
+    if (block.badTet != SIZE_MAX) {
+      const Tet& t = m_tets[block.badTet];
+      const uint32_t v = *std::find_if(t.begin(), t.end(), [&](uint32_t k) { return k >= n; });
+      std::ostringstream msg;
+      msg << "tet " << block.badTet << " refers to vertex " << v << ", but the mesh has " << n
+          << " vertices";
+      throw std::invalid_argument(msg.str());
     }
+    reoriented += block.reoriented.size();
+    m_zeroVolumeCount += block.zeroVolume;
   }
+  m_reorientedTets.reserve(reoriented);
+  for (const Block& block : blocks)
+    m_reorientedTets.insert(m_reorientedTets.end(), block.reoriented.begin(),
+                            block.reoriented.end());
+  m_reorientedCount = reoriented;
 }
 
 TetMesh TetMesh::withCellScalars(std::vector<glm::dvec3> positions, std::vector<Tet> tets,

@@ -5,6 +5,9 @@
 
 #include <algorithm>
 #include <map>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "test_support.h"
 
@@ -51,6 +54,50 @@ TEST_P(GridSplitTest, TotalVolumeEqualsGridVolume) {
   for (size_t i = 0; i < mesh.tetCount(); ++i) {
     const auto p = mesh.tetPoints(i);
     ASSERT_GT(orient3d(p[0], p[1], p[2], p[3]), 0.0) << "tet " << i;
+  }
+}
+
+// A mesh of many blocks of tets (the constructor orients them in parallel): tets inverted
+// on purpose are the reoriented ones, listed in tet order, and come back as the grid made
+// them; tets that repeat a vertex are counted flat; the first tet with a vertex out of range
+// is the one named, though a later block fails too.
+TEST(TetMeshConstruction, ReorientsInTetOrderOverManyBlocks) {
+  const GridDims d{40, 40, 30};
+  const auto points = regularGridPoints(d, {0, 0, 0}, {1.0, 1.0, 1.0});
+  const std::vector<Tet> grid = gridTets(d, GridSplit::kAlt5);  // all positive
+  ASSERT_GT(grid.size(), size_t(200000));
+  std::vector<Tet> tets = grid;
+  std::vector<uint32_t> inverted;
+  size_t flat = 0;
+  for (size_t i = 0; i < tets.size(); ++i) {
+    if (i % 11 == 5) {
+      tets[i][3] = tets[i][0], ++flat;
+    } else if (i % 7 == 3 || i == tets.size() - 1) {
+      std::swap(tets[i][2], tets[i][3]);
+      inverted.push_back(uint32_t(i));
+    }
+  }
+  const std::vector<double> zero(points.size(), 0.0);
+  const TetMesh mesh(points, tets, zero, "s");
+  EXPECT_EQ(mesh.reorientedTets(), inverted);
+  EXPECT_EQ(mesh.reorientedCount(), inverted.size());
+  EXPECT_EQ(mesh.zeroVolumeCount(), flat);
+  for (size_t i = 0; i < tets.size(); ++i)
+    if (i % 11 != 5) {
+      ASSERT_EQ(mesh.tets()[i], grid[i]) << "tet " << i;
+    }
+
+  const uint32_t n = uint32_t(points.size());
+  tets = grid;
+  tets[250001][1] = n + 7;
+  tets[190003][3] = n;
+  tets[190003][2] = n + 1;
+  try {
+    const TetMesh bad(points, tets, zero, "s");
+    ADD_FAILURE() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()), "tet 190003 refers to vertex " + std::to_string(n + 1) +
+                                         ", but the mesh has " + std::to_string(n) + " vertices");
   }
 }
 
