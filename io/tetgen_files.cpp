@@ -86,6 +86,7 @@ inline bool tokenEnds(const char* p) {
 // common case): its length and value, 8 bytes at a time. Returns the length, 0 when this
 // does not apply (then the caller reads byte by byte).
 inline int swarDigits(const char* p, const char* end, uint64_t& value) {
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
   if (end - p < 8) return 0;
   uint64_t x;
   std::memcpy(&x, p, 8);  // the first character in the lowest byte
@@ -103,6 +104,10 @@ inline int swarDigits(const char* p, const char* end, uint64_t& value) {
   d = (d * 10000 + (d >> 32)) & 0xFFFFFFFFull;
   value = d;
   return count;
+#else
+  (void)p, (void)end, (void)value;
+  return 0;  // the byte order this is written for only
+#endif
 }
 
 // A node number of at most 10 digits (so it fits in int64 as from_chars reads it) minus the

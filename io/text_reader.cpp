@@ -5,8 +5,9 @@
 
 #include <oneapi/tbb/parallel_for.h>
 
-#ifdef __SSE2__
+#if defined(__SSE2__) && defined(__x86_64__)
 #include <emmintrin.h>
+#define TET_SSE2_LINES 1
 #endif
 
 #include <algorithm>
@@ -134,7 +135,7 @@ bool countPlainLines(std::string_view text, uint64_t& lines, uint64_t& records) 
   uint64_t breaks = 0;
   bool odd = false;
   size_t i = 0;
-#ifdef __SSE2__
+#ifdef TET_SSE2_LINES
   const __m128i newline = _mm_set1_epi8('\n'), zero = _mm_set1_epi8('0'),
                 ten = _mm_set1_epi8(10);
   while (i + 16 < n) {
