@@ -19,8 +19,9 @@ class TextReader {
  public:
   /// `text` must outlive the reader; `source` names it in error messages.
   TextReader(std::string_view text, std::string source, bool hashComments = true);
-  /// Reads the `size` bytes of `file` as they are needed (`file` must outlive the reader);
-  /// only the current line is kept, so a large file is never held whole.
+  /// Reads the `size` bytes of `file` from its current position as they are needed (`file`
+  /// must outlive the reader; its position is left as it is); only the current line is kept,
+  /// so a large file is never held whole.
   TextReader(std::FILE* file, size_t size, std::string source, bool hashComments = true);
 
   /// Moves to the next line with at least one token; false at the end of the text.
@@ -37,7 +38,25 @@ class TextReader {
   /// would throw first: the error of the earliest record that fails, or the end of the
   /// file before record k. Afterwards the reader is on the last record.
   using RecordParser = std::function<void(const TextReader& record, uint64_t k)>;
-  void parseRecords(uint64_t from, uint64_t to, const char* what, const RecordParser& parse);
+  /// A faster way to parse one record, tried first on each record line that starts with a
+  /// digit: gets the text from the line's first byte to the end of its piece (the line ends
+  /// at the first '\n', which always lies inside it: the last record of a piece is left to
+  /// `parse`) and k, and returns the bytes it parsed (the line and
+  /// its break), having written just what `parse` would write for record k; or 0 to leave
+  /// the line to `parse` (anything unusual: a comment, a value malformed, out of range or
+  /// not in the common form), which then parses it or reports the error it always did.
+  using FastRecordParser = std::function<size_t(std::string_view rest, uint64_t k)>;
+  void parseRecords(uint64_t from, uint64_t to, const char* what, const RecordParser& parse,
+                    const FastRecordParser& fast = {});
+
+  /// How parseRecords() cuts and parses the text; tests and benchmarks change it to put
+  /// piece and block boundaries everywhere, or to compare with the generic path alone.
+  struct RecordTuning {
+    size_t blockBytes = size_t(16) << 20;  ///< read (when streamed) and cut per block
+    size_t pieceBytes = size_t(256) << 10;  ///< a block's pieces, parsed in parallel
+    bool fastRecords = true;               ///< try the FastRecordParser first
+  };
+  void setRecordTuning(const RecordTuning& tuning) { m_tuning = tuning; }
 
   /// 1-based number of the current line (at the end: the last line).
   size_t lineNumber() const { return m_line; }
@@ -78,7 +97,8 @@ class TextReader {
   std::string_view m_text;  // the window: bytes [m_base, m_base + m_text.size())
   size_t m_base = 0;
   size_t m_size = 0;  // of the whole text
-  std::FILE* m_file = nullptr;
+  std::FILE* m_file = nullptr;  // read with pread() from m_fileStart, its position then
+  size_t m_fileStart = 0;
   std::unique_ptr<char[]> m_buffer;  // the window's bytes (not zero-filled)
   size_t m_bufferSize = 0;
   std::string m_source;
@@ -89,7 +109,14 @@ class TextReader {
   size_t m_nextLine = 1;
   std::string_view m_lineText;
   std::vector<std::string_view> m_tokens;
+  RecordTuning m_tuning;
 };
+
+/// True for the bytes that separate the tokens of a line (whitespace other than the line
+/// break, and commas), as TextReader splits them.
+constexpr bool isTokenSeparator(char c) {
+  return c == ' ' || c == '\t' || c == ',' || c == '\r' || c == '\v' || c == '\f';
+}
 
 /// Throws "source: header says COUNT WHAT, but the file has only BYTES bytes left" when
 /// `count` records of at least `minBytes` bytes each cannot fit in `bytesLeft`: checked
