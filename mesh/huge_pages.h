@@ -2,6 +2,10 @@
 #pragma once
 
 #include <cstddef>
+#include <memory>
+#include <new>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace tet {
@@ -13,9 +17,49 @@ namespace tet {
 /// Small ranges and failures are ignored: it is a hint.
 void adviseHugePages(const void* data, size_t bytes);
 
-/// Reserves room for `count` elements of `v` and advises huge pages for it.
+/// std::allocator, except that a value-less construction (`resize(n)`, `vector(n)`) leaves
+/// the elements uninitialised (default-initialised) instead of zeroing them: for a large
+/// array that a parallel pass writes whole, so that its pages are first touched by that
+/// pass's threads and not by one thread's memset before it (on this VM the page faults of
+/// fresh memory cost as much as the pass itself). Only for trivial element types.
 template <typename T>
-void reserveHuge(std::vector<T>& v, size_t count) {
+struct UninitAllocator : std::allocator<T> {
+  static_assert(std::is_trivially_default_constructible_v<T>);
+  using value_type = T;
+  UninitAllocator() noexcept = default;
+  template <typename U>
+  UninitAllocator(const UninitAllocator<U>&) noexcept {}
+  template <typename U>
+  struct rebind {
+    using other = UninitAllocator<U>;
+  };
+  template <typename U>
+  void construct(U* p) noexcept {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <typename U, typename... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
+};
+/// Every UninitAllocator is interchangeable (stateless, as std::allocator).
+template <typename T, typename U>
+bool operator==(const UninitAllocator<T>&, const UninitAllocator<U>&) noexcept {
+  return true;
+}
+/// See operator==.
+template <typename T, typename U>
+bool operator!=(const UninitAllocator<T>&, const UninitAllocator<U>&) noexcept {
+  return false;
+}
+
+/// A vector whose resize() does not initialise its elements (see UninitAllocator).
+template <typename T>
+using UninitVector = std::vector<T, UninitAllocator<T>>;
+
+/// Reserves room for `count` elements of `v` and advises huge pages for it.
+template <typename T, typename Allocator>
+void reserveHuge(std::vector<T, Allocator>& v, size_t count) {
   v.reserve(count);
   adviseHugePages(v.data(), v.capacity() * sizeof(T));
 }

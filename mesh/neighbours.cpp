@@ -113,7 +113,7 @@ FaceNeighbours::FaceNeighbours(const std::vector<Tet>& tets, size_t vertexCount)
   // Huge pages for the large arrays: on a virtual machine their page faults are a good
   // part of the build.
   reserveHuge(m_codes, n);
-  m_codes.resize(n);  // every face is written by the pairing below
+  m_codes.resize(n);  // not zeroed: every face is written by the pairing below, in parallel
 
   // Counting sort by smallest vertex, two entries per tet: `2·t` in the bucket of its
   // smallest vertex stands for the three faces that hold it, `2·t + 1` in the bucket of

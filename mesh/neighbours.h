@@ -6,6 +6,7 @@
 #include <utility>
 #include <vector>
 
+#include "mesh/huge_pages.h"
 #include "mesh/tet_mesh.h"
 
 namespace tet {
@@ -21,6 +22,10 @@ inline FaceVertices tetFace(const Tet& t, int face) {
     if (k != face) f[n++] = t[k];
   return f;
 }
+
+/// The four packed neighbour codes of every tet (FaceNeighbours::code()), in an array that
+/// its builder writes whole, so not zeroed first.
+using NeighbourCodes = UninitVector<std::array<uint32_t, 4>>;
 
 /// A face held by more than two tets: the face walk cannot say which one is across.
 struct NonManifoldFace {
@@ -73,9 +78,9 @@ class FaceNeighbours {
     return c >= kNonManifold ? -1 : int(c & 3u);
   }
   /// All codes, one array of four per tet.
-  const std::vector<std::array<uint32_t, 4>>& codes() const& { return m_codes; }
+  const NeighbourCodes& codes() const& { return m_codes; }
   /// The codes moved out of a structure about to be dropped (no copy of 16 bytes a tet).
-  std::vector<std::array<uint32_t, 4>> codes() && { return std::move(m_codes); }
+  NeighbourCodes codes() && { return std::move(m_codes); }
 
   /// Faces held by exactly one tet.
   size_t boundaryFaceCount() const { return m_boundaryFaceCount; }
@@ -85,7 +90,7 @@ class FaceNeighbours {
   const std::vector<NonManifoldFace>& nonManifoldFaces() const { return m_nonManifoldFaces; }
 
  private:
-  std::vector<std::array<uint32_t, 4>> m_codes;
+  NeighbourCodes m_codes;
   size_t m_boundaryFaceCount = 0;
   size_t m_interiorFaceCount = 0;
   std::vector<NonManifoldFace> m_nonManifoldFaces;

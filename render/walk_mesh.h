@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "mesh/huge_pages.h"
 #include "mesh/neighbours.h"
 #include "mesh/tet_mesh.h"
 
@@ -94,8 +95,8 @@ class WalkMesh {
   const Tet* m_tets;                // the mesh's, or m_ownTets
   const glm::dvec3* m_positions;    // the mesh's, or m_ownPositions
   const double* m_scalars;          // the mesh's, or m_ownScalars
-  std::vector<Codes> m_next;
-  std::vector<uint8_t> m_shape;     // per local tet: rank index, kFlatShape, kNoVolume
+  NeighbourCodes m_next;
+  UninitVector<uint8_t> m_shape;     // per local tet: rank index, kFlatShape, kNoVolume
   std::vector<uint32_t> m_meshTet;   // local → mesh tet; empty: the same
   std::vector<uint32_t> m_localTet;  // mesh → local tet; empty: the same
   std::vector<Tet> m_ownTets;        // only when reordered

@@ -770,7 +770,7 @@ WalkSource::WalkSource(std::shared_ptr<const WalkMesh> walk, const Camera& camer
   const uint32_t n = uint32_t(mesh.tetCount());
   const auto blocks = [](uint32_t count) { return tbb::blocked_range<uint32_t>(0, count, 1 << 14); };
   auto visibility = std::make_shared<Visibility>();
-  std::vector<uint16_t>& flags = visibility->flags;
+  UninitVector<uint16_t>& flags = visibility->flags;
   // Only what the transfer function changes is decided here: whether each tet's scalar
   // range has opacity. The rest of each flag (the face order, flatness) and the volume test
   // are the walk mesh's, per mesh.
@@ -791,7 +791,8 @@ WalkSource::WalkSource(std::shared_ptr<const WalkMesh> walk, const Camera& camer
                                        : std::vector<uint32_t>();
   // Two more than the tets: the packet kernel reads each flag as 32 bits.
   reserveHuge(flags, size_t(n) + 2);
-  flags.resize(size_t(n) + 2);
+  flags.resize(size_t(n) + 2);  // not zeroed: the pass below writes every tet's flag
+  flags[n] = flags[n + 1] = 0;
   const Counts counts = tbb::parallel_reduce(
       blocks(n), Counts{},
       [&](auto r, Counts c) {
@@ -836,16 +837,20 @@ WalkSource::WalkSource(std::shared_ptr<const WalkMesh> walk, const Camera& camer
   });
   // The entry tets and the separating faces themselves (the region's boundary, which the
   // entry structure also holds as triangles), in the walk's order, gathered per block in
-  // parallel and joined in order.
+  // parallel and joined in order; the entry tets' box (the visible region's) in the same
+  // pass.
   constexpr uint32_t kBlock = 1 << 16;
   std::vector<std::vector<uint32_t>> perBlock((n + kBlock - 1) / kBlock);
   std::vector<std::vector<EntryBvh::Face>> facesPerBlock(perBlock.size());
+  std::vector<Bounds> boundsPerBlock(perBlock.size());  // of the block's entry tets
   tbb::parallel_for(uint32_t(0), uint32_t(perBlock.size()), [&](uint32_t b) {
     for (uint32_t t = b * kBlock, end = std::min(n, t + kBlock); t < end; ++t) {
       if (!inRegion(t)) continue;
       const Tet& v = wm.tet(t);
-      if (separating[v[0]] || separating[v[1]] || separating[v[2]] || separating[v[3]])
-        perBlock[b].push_back(t);
+      if (separating[v[0]] || separating[v[1]] || separating[v[2]] || separating[v[3]]) {
+        perBlock[b].push_back(wm.meshTet(t));  // the BVH holds the mesh's tets
+        for (const uint32_t k : v) boundsPerBlock[b].extend(wm.position(k));
+      }
       const WalkMesh::Codes& next = wm.next(t);
       for (uint32_t f = 0; f < 4; ++f)
         if (!(next[f] < WalkMesh::kNoNeighbour && inRegion(next[f] >> 2)))
@@ -867,22 +872,11 @@ WalkSource::WalkSource(std::shared_ptr<const WalkMesh> walk, const Camera& camer
     entryFaces.insert(entryFaces.end(), block.begin(), block.end());
     std::vector<EntryBvh::Face>().swap(block);
   }
-  visibility->entryBounds = tbb::parallel_reduce(
-      tbb::blocked_range<size_t>(0, entryTets.size(), 1 << 14), Bounds{},
-      [&](auto r, Bounds box) {
-        for (size_t i = r.begin(); i != r.end(); ++i)
-          for (const uint32_t v : wm.tet(entryTets[i])) box.extend(wm.position(v));
-        return box;
-      },
-      [](Bounds a, const Bounds& b) {
-        if (!b.empty()) {
-          a.extend(b.lo);
-          a.extend(b.hi);
-        }
-        return a;
-      });
-  // The BVH holds the mesh's tets: its boxes come from the mesh.
-  for (uint32_t& t : entryTets) t = wm.meshTet(t);
+  for (const Bounds& box : boundsPerBlock) {
+    if (box.empty()) continue;
+    visibility->entryBounds.extend(box.lo);
+    visibility->entryBounds.extend(box.hi);
+  }
   visibility->entry = std::make_unique<EntryBvh>(mesh, std::move(entryTets), std::move(entryFaces));
   m_visibility = std::move(visibility);
   m_flags = m_visibility->flags.data();

@@ -6,6 +6,7 @@
 #include <memory>
 #include <vector>
 
+#include "mesh/huge_pages.h"
 #include "render/entry_bvh.h"
 #include "render/exact_integrator.h"
 #include "render/segment_source.h"
@@ -72,7 +73,7 @@ class WalkSource final : public RaySegmentSource {
   struct Walker;
   /// What depends on the mesh and the transfer function only.
   struct Visibility {
-    std::vector<uint16_t> flags;  // per tet: face-order code, visible, flat
+    UninitVector<uint16_t> flags;  // per tet: face-order code, visible, flat
     std::unique_ptr<EntryBvh> entry;
     Bounds entryBounds;  // the box of the entry tets' vertices: the visible region's box
   };
