@@ -252,13 +252,23 @@ void BvhSource::raySegments(const Ray& ray, std::vector<Segment>& out) const {
 
 namespace {
 
-// What the entry BVH's bounds callback reads during the build.
+// What the entry BVH's bounds callback reads during the build: each group's widened box
+// as six floats (lower x, y, z, upper x, y, z), relative to the mesh's centre.
 struct EntryInput {
-  const TetMesh* mesh = nullptr;
-  const std::vector<uint32_t>* tets = nullptr;
-  glm::dvec3 centre{0.0};
-  double padding = 0.0;
+  std::vector<float> boxes;
 };
+
+// A group of the entry BVH: at most this many consecutive tets of the list share one box.
+// Embree's build of user primitives costs ~0.4 µs each on this machine (most of a
+// transfer function's prepare), a group hit a few more double tests of the tets it holds.
+constexpr uint32_t kGroupTets = 8;
+// ... and only while the group's box stays within this many times the extent of its
+// largest tet's box on every axis: the list is in the walk's order, where consecutive tets
+// mostly touch, but it jumps where the region's boundary leaves a row of the mesh.
+constexpr double kGroupGrowth = 2.0;
+// Tets grouped by one task: groups never straddle two chunks, so the grouping does not
+// depend on the thread count.
+constexpr size_t kGroupChunk = size_t(1) << 12;
 
 }  // namespace
 
@@ -310,17 +320,14 @@ namespace {
 
 void entryBounds(const RTCBoundsFunctionArguments* args) {
   const auto* e = static_cast<const EntryInput*>(args->geometryUserPtr);
-  const auto p = e->mesh->tetPoints((*e->tets)[args->primID]);
-  glm::dvec3 lo = p[0] - e->centre, hi = lo;
-  for (int i = 1; i < 4; ++i)
-    lo = glm::min(lo, p[i] - e->centre), hi = glm::max(hi, p[i] - e->centre);
+  const float* box = &e->boxes[6 * size_t(args->primID)];
   RTCBounds* b = args->bounds_o;
-  b->lower_x = floatBelow(lo.x - e->padding);
-  b->lower_y = floatBelow(lo.y - e->padding);
-  b->lower_z = floatBelow(lo.z - e->padding);
-  b->upper_x = floatAbove(hi.x + e->padding);
-  b->upper_y = floatAbove(hi.y + e->padding);
-  b->upper_z = floatAbove(hi.z + e->padding);
+  b->lower_x = box[0];
+  b->lower_y = box[1];
+  b->lower_z = box[2];
+  b->upper_x = box[3];
+  b->upper_y = box[4];
+  b->upper_z = box[5];
 }
 
 // Per query: the caller's test, and how to turn its answer into Embree's tfar.
@@ -328,17 +335,21 @@ struct EntryContext {
   RTCIntersectContext base;
   EntryBvh::Test test;
   void* user;
-  const std::vector<uint32_t>* tets;
+  const uint32_t* tets;
+  const uint32_t* groups;  // group g holds tets[groups[g] .. groups[g + 1])
   double tOffset;   // world t of the float ray's origin
   double tPadding;  // how far Embree's t may lag behind the double one
 };
 
-// Calls the caller's test; when it reports a segment, commits a hit just beyond its entry
-// so that traversal skips the boxes behind it (the decision itself stays in double).
+// Calls the caller's test on each tet of the group; when it reports a segment, commits a
+// hit just beyond its entry so that traversal skips the boxes behind it (the decision
+// itself stays in double).
 void testEntryCandidate(const RTCIntersectFunctionNArguments* args) {
   if (!args->valid[0]) return;
   auto* ctx = reinterpret_cast<EntryContext*>(args->context);
-  const double limit = ctx->test(ctx->user, (*ctx->tets)[args->primID]);
+  double limit = std::numeric_limits<double>::infinity();
+  for (uint32_t i = ctx->groups[args->primID], end = ctx->groups[args->primID + 1]; i < end; ++i)
+    limit = ctx->test(ctx->user, ctx->tets[i]);
   if (!(limit < std::numeric_limits<double>::infinity())) return;
   auto* rayhit = reinterpret_cast<RTCRayHit*>(args->rayhit);
   const float tfar = floatAbove(limit - ctx->tOffset + ctx->tPadding);
@@ -350,6 +361,68 @@ void testEntryCandidate(const RTCIntersectFunctionNArguments* args) {
 }
 
 }  // namespace
+
+void EntryBvh::groupTets(const TetMesh& mesh, std::vector<float>& boxes) {
+  const size_t count = m_tets.size();
+  const size_t chunks = (count + kGroupChunk - 1) / kGroupChunk;
+  // Per chunk: where each of its groups starts, and the groups' boxes (double, relative to
+  // the centre, not yet widened).
+  struct Chunk {
+    std::vector<uint32_t> starts;
+    std::vector<Bounds> boxes;
+  };
+  std::vector<Chunk> perChunk(chunks);
+  tbb::parallel_for(size_t(0), chunks, [&](size_t c) {
+    Chunk& out = perChunk[c];
+    Bounds group;
+    double largest = 0.0;  // the largest extent of a tet box in the group
+    uint32_t size = 0;
+    for (size_t i = c * kGroupChunk, end = std::min(count, i + kGroupChunk); i < end; ++i) {
+      Bounds box;
+      for (const glm::dvec3& p : mesh.tetPoints(m_tets[i])) box.extend(p - m_centre);
+      const glm::dvec3 extent = box.extent();
+      const double own = std::max(std::max(extent.x, extent.y), extent.z);
+      Bounds joined = group;
+      joined.extend(box.lo);
+      joined.extend(box.hi);
+      const glm::dvec3 grown = joined.extent();
+      const double limit = kGroupGrowth * std::max(largest, own);
+      if (size == 0 || size == kGroupTets || grown.x > limit || grown.y > limit ||
+          grown.z > limit) {
+        if (size > 0) out.boxes.push_back(group);
+        out.starts.push_back(uint32_t(i));
+        group = box;
+        largest = own;
+        size = 1;
+        continue;
+      }
+      group = joined;
+      largest = std::max(largest, own);
+      ++size;
+    }
+    if (size > 0) out.boxes.push_back(group);
+  });
+  size_t groups = 0;
+  for (const Chunk& c : perChunk) groups += c.starts.size();
+  m_groups.reserve(groups + 1);
+  boxes.resize(6 * groups);
+  size_t g = 0;
+  for (Chunk& c : perChunk) {
+    for (size_t k = 0; k < c.starts.size(); ++k, ++g) {
+      m_groups.push_back(c.starts[k]);
+      const Bounds& b = c.boxes[k];
+      float* out = &boxes[6 * g];
+      out[0] = floatBelow(b.lo.x - m_padding);
+      out[1] = floatBelow(b.lo.y - m_padding);
+      out[2] = floatBelow(b.lo.z - m_padding);
+      out[3] = floatAbove(b.hi.x + m_padding);
+      out[4] = floatAbove(b.hi.y + m_padding);
+      out[5] = floatAbove(b.hi.z + m_padding);
+    }
+    c = Chunk();
+  }
+  m_groups.push_back(uint32_t(count));
+}
 
 EntryBvh::EntryBvh(const TetMesh& mesh, std::vector<uint32_t> tets, std::vector<Face> faces)
     : m_tets(std::move(tets)) {
@@ -368,13 +441,13 @@ EntryBvh::EntryBvh(const TetMesh& mesh, std::vector<uint32_t> tets, std::vector<
   m_embree = std::make_unique<Embree>();
   Embree& e = *m_embree;
   e.check("creating the device");
-  e.input = EntryInput{&mesh, &m_tets, m_centre, m_padding};
+  groupTets(mesh, e.input.boxes);
   e.scene = rtcNewScene(e.device);
   rtcSetSceneFlags(e.scene, RTC_SCENE_FLAG_ROBUST);
   rtcSetSceneBuildQuality(e.scene, RTC_BUILD_QUALITY_MEDIUM);
   if (!m_tets.empty()) {
     RTCGeometry geometry = rtcNewGeometry(e.device, RTC_GEOMETRY_TYPE_USER);
-    rtcSetGeometryUserPrimitiveCount(geometry, unsigned(m_tets.size()));
+    rtcSetGeometryUserPrimitiveCount(geometry, unsigned(groupCount()));
     rtcSetGeometryUserData(geometry, &e.input);
     rtcSetGeometryBoundsFunction(geometry, entryBounds, &e.input);
     rtcSetGeometryIntersectFunction(geometry, testEntryCandidate);
@@ -387,6 +460,7 @@ EntryBvh::EntryBvh(const TetMesh& mesh, std::vector<uint32_t> tets, std::vector<
     rtcCommitScene(e.scene);
   }
   e.check("building");
+  std::vector<float>().swap(e.input.boxes);  // read only by the build
   if (faces.empty()) return;
 
   m_triangles = std::make_unique<Triangles>();
@@ -462,7 +536,7 @@ size_t EntryBvh::faceCount() const { return m_triangles ? m_triangles->faces.siz
 
 uint64_t EntryBvh::memoryBytes() const {
   uint64_t bytes = uint64_t(std::max<int64_t>(0, m_embree->bytes.load())) +
-                   m_tets.capacity() * sizeof(uint32_t);
+                   (m_tets.capacity() + m_groups.capacity()) * sizeof(uint32_t);
   if (m_triangles) {
     const Triangles& t = *m_triangles;
     bytes += uint64_t(std::max<int64_t>(0, t.bytes.load())) + t.faces.capacity() * sizeof(Face) +
@@ -541,7 +615,8 @@ void EntryBvh::query(const Ray& ray, double tStart, double tEnd, Test test, void
   rtcInitIntersectContext(&context.base);
   context.test = test;
   context.user = user;
-  context.tets = &m_tets;
+  context.tets = m_tets.data();
+  context.groups = m_groups.data();
   context.tOffset = tStart;
   context.tPadding = 4.0 * m_padding;
   RTCRayHit query = floatRay(o, ray.dir, tEnd - tStart + context.tPadding);

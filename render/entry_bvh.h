@@ -43,9 +43,10 @@ class EntryBvh {
   EntryBvh(const EntryBvh&) = delete;
   EntryBvh& operator=(const EntryBvh&) = delete;
 
-  /// Calls `test` for every indexed tet whose widened box the ray meets within
-  /// [tStart, tEnd], in roughly front-to-back order, skipping boxes beyond the parameter
-  /// the last call returned.
+  /// Calls `test` for every indexed tet whose group's widened box (groupCount()) the ray
+  /// meets within [tStart, tEnd], in roughly front-to-back order, skipping boxes beyond the
+  /// parameter the last call returned. A group's box holds each of its tets' boxes, so
+  /// every tet whose own box the ray meets before that parameter is tested.
   void query(const Ray& ray, double tStart, double tEnd, Test test, void* user) const;
 
   /// The face the float ray meets first from a little before tStart (so that a face at
@@ -54,6 +55,9 @@ class EntryBvh {
   bool firstFace(const Ray& ray, double tStart, Face& hit) const;
 
   size_t tetCount() const { return m_tets.size(); }
+  /// How many boxes the BVH holds: runs of up to eight consecutive tets of the list whose
+  /// boxes lie close together share one (the union of theirs).
+  size_t groupCount() const { return m_groups.empty() ? 0 : m_groups.size() - 1; }
   size_t faceCount() const;
   uint64_t memoryBytes() const;
 
@@ -63,7 +67,10 @@ class EntryBvh {
   // The ray clipped to the padded bounds: false when it misses them; else [tStart, tEnd]
   // narrowed to them and the float ray's origin at tStart.
   bool clipToBounds(const Ray& ray, double& tStart, double& tEnd) const;
+  // Splits m_tets into the groups (m_groups) and gives each group's widened float box.
+  void groupTets(const TetMesh& mesh, std::vector<float>& boxes);
   std::vector<uint32_t> m_tets;
+  std::vector<uint32_t> m_groups;  // group g: m_tets[m_groups[g] .. m_groups[g + 1])
   glm::dvec3 m_centre{0.0};
   glm::dvec3 m_lo{0.0}, m_hi{0.0};  // the mesh's bounds, relative to m_centre
   double m_padding = 0.0;

@@ -17,6 +17,7 @@
 #include "render/entry_bvh.h"
 #include "mesh/grid.h"
 #include "render/renderer.h"
+#include "render/segment_source.h"
 
 namespace tet {
 namespace {
@@ -400,6 +401,76 @@ TEST(EntryBvh, FirstFaceIsWhereTheRayComesIn) {
   // A ray through an edge or vertex of the boundary (exactly, or within float rounding) may
   // be given a neighbour of the first tet: the walk then asks the boxes.
   EXPECT_GE(agree, hits - hits / 100) << agree << " of " << hits;
+}
+
+// The entry boxes hold groups of consecutive tets of the list under one box: a query must
+// still find, for every ray, the least (entry, tet) crossing among the indexed tets, as a
+// test of every one of them does. On a jittered grid of 20,250 tets (five grouping chunks),
+// with the list in mesh order (groups form), with holes in it (groups end at the jumps) and
+// shuffled (far-apart tets are not grouped), the query from t = 0 and from part way along.
+TEST(EntryBvh, GroupedBoxesFindTheFirstCrossingAsEveryTetTested) {
+  const GridDims dims{16, 16, 16};
+  auto points = regularGridPoints(dims, {-1.0, 0.5, 2.0}, {0.3, 0.25, 0.35});
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (auto& p : points) p += 0.08 * glm::dvec3(u(rng), u(rng), u(rng));
+  std::vector<double> scalars(points.size(), 0.5);
+  const TetMesh mesh = gridToTetMesh(dims, std::move(points), std::move(scalars), GridSplit::kKuhn6);
+  ASSERT_EQ(mesh.tetCount(), 20250u);
+  std::vector<uint32_t> ordered(mesh.tetCount());
+  std::iota(ordered.begin(), ordered.end(), 0u);
+  std::vector<uint32_t> holes;
+  for (uint32_t t = 0; t < mesh.tetCount(); ++t)
+    if (t % 97 < 60) holes.push_back(t);
+  std::vector<uint32_t> shuffled = holes;
+  std::shuffle(shuffled.begin(), shuffled.end(), rng);
+  // The least (entry, tet) crossing past tFrom among the candidates it is shown.
+  struct Best {
+    const TetMesh* mesh;
+    const Ray* ray;
+    double tFrom;
+    Segment seg{};
+    bool any = false;
+    void consider(uint32_t tet) {
+      const auto s = crossTet(*mesh, tet, *ray);
+      if (s && s->tExit > tFrom && (!any || segmentBefore(*s, seg))) seg = *s, any = true;
+    }
+    double limit() const { return any ? seg.tEnter : std::numeric_limits<double>::infinity(); }
+  };
+  const EntryBvh::Test test = [](void* user, uint32_t tet) {
+    auto& b = *static_cast<Best*>(user);
+    b.consider(tet);
+    return b.limit();
+  };
+  for (const auto* list : {&ordered, &holes, &shuffled}) {
+    const EntryBvh bvh(mesh, *list);
+    ASSERT_EQ(bvh.tetCount(), list->size());
+    ASSERT_GT(bvh.groupCount(), 0u);
+    ASSERT_LE(bvh.groupCount(), list->size());
+    if (list == &ordered) {
+      EXPECT_LT(bvh.groupCount(), list->size() / 3);
+    }
+    std::vector<Ray> rays;
+    for (const CameraSpec& spec : randomCameras(mesh, 5)) {
+      const Camera camera(spec);
+      for (int y = 0; y < camera.height(); y += 2)
+        for (int x = 0; x < camera.width(); x += 2) rays.push_back(camera.pixelRay(x, y));
+    }
+    int found = 0;
+    for (const Ray& ray : rays) {
+      for (const double tFrom : {0.0, 0.5 * mesh.bounds().diagonal()}) {
+        Best viaBvh{&mesh, &ray, tFrom}, every{&mesh, &ray, tFrom};
+        bvh.query(ray, tFrom, std::numeric_limits<double>::infinity(), test, &viaBvh);
+        for (const uint32_t t : *list) every.consider(t);
+        ASSERT_EQ(viaBvh.any, every.any) << "from t = " << tFrom;
+        if (!every.any) continue;
+        ++found;
+        EXPECT_EQ(viaBvh.seg.tet, every.seg.tet);
+        EXPECT_EQ(viaBvh.seg.tEnter, every.seg.tEnter);
+      }
+    }
+    EXPECT_GT(found, int(rays.size()) / 2);
+  }
 }
 
 TEST(BvhSource, EmptySceneGivesNoSegments) {
