@@ -820,25 +820,12 @@ WalkSource::WalkSource(std::shared_ptr<const WalkMesh> walk, const Camera& camer
   // Where a ray comes into the visible region: visible tets with a vertex on a face that
   // separates it from the rest (no tet across, or an invisible or zero-volume one). A ray
   // reaching a visible tet from outside that region, through a face, an edge or a vertex,
-  // enters one of these.
+  // enters one of these. The separating faces themselves (the region's boundary, which
+  // the entry structure also holds as triangles) are gathered in the same pass, then the
+  // entry tets and their box (the visible region's) in a second one, once every
+  // separating vertex is known; both per block in parallel and joined in the walk's order.
   std::vector<uint8_t> separating(mesh.vertexCount(), 0);
   const auto inRegion = [&](uint32_t t) { return (flags[t] & (kFlat | kVisible)) == kVisible; };
-  tbb::parallel_for(blocks(n), [&](auto r) {
-    for (uint32_t t = r.begin(); t != r.end(); ++t) {
-      if (!inRegion(t)) continue;
-      const Tet& v = wm.tet(t);
-      const WalkMesh::Codes& next = wm.next(t);
-      for (int f = 0; f < 4; ++f) {
-        if (next[f] < WalkMesh::kNoNeighbour && inRegion(next[f] >> 2)) continue;
-        for (int k = 0; k < 4; ++k)
-          if (k != f) std::atomic_ref<uint8_t>(separating[v[k]]).store(1, std::memory_order_relaxed);
-      }
-    }
-  });
-  // The entry tets and the separating faces themselves (the region's boundary, which the
-  // entry structure also holds as triangles), in the walk's order, gathered per block in
-  // parallel and joined in order; the entry tets' box (the visible region's) in the same
-  // pass.
   constexpr uint32_t kBlock = 1 << 16;
   std::vector<std::vector<uint32_t>> perBlock((n + kBlock - 1) / kBlock);
   std::vector<std::vector<EntryBvh::Face>> facesPerBlock(perBlock.size());
@@ -847,14 +834,23 @@ WalkSource::WalkSource(std::shared_ptr<const WalkMesh> walk, const Camera& camer
     for (uint32_t t = b * kBlock, end = std::min(n, t + kBlock); t < end; ++t) {
       if (!inRegion(t)) continue;
       const Tet& v = wm.tet(t);
+      const WalkMesh::Codes& next = wm.next(t);
+      for (uint32_t f = 0; f < 4; ++f) {
+        if (next[f] < WalkMesh::kNoNeighbour && inRegion(next[f] >> 2)) continue;
+        facesPerBlock[b].push_back({wm.meshTet(t), f});
+        for (uint32_t k = 0; k < 4; ++k)
+          if (k != f) std::atomic_ref<uint8_t>(separating[v[k]]).store(1, std::memory_order_relaxed);
+      }
+    }
+  });
+  tbb::parallel_for(uint32_t(0), uint32_t(perBlock.size()), [&](uint32_t b) {
+    for (uint32_t t = b * kBlock, end = std::min(n, t + kBlock); t < end; ++t) {
+      if (!inRegion(t)) continue;
+      const Tet& v = wm.tet(t);
       if (separating[v[0]] || separating[v[1]] || separating[v[2]] || separating[v[3]]) {
         perBlock[b].push_back(wm.meshTet(t));  // the BVH holds the mesh's tets
         for (const uint32_t k : v) boundsPerBlock[b].extend(wm.position(k));
       }
-      const WalkMesh::Codes& next = wm.next(t);
-      for (uint32_t f = 0; f < 4; ++f)
-        if (!(next[f] < WalkMesh::kNoNeighbour && inRegion(next[f] >> 2)))
-          facesPerBlock[b].push_back({wm.meshTet(t), f});
     }
   });
   size_t entryCount = 0, faceCount = 0;
