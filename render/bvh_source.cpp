@@ -17,6 +17,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "mesh/huge_pages.h"
 #include "render/entry_bvh.h"
 
 namespace tet {
@@ -492,15 +493,28 @@ EntryBvh::EntryBvh(const TetMesh& mesh, std::vector<uint32_t> tets, std::vector<
         std::atomic_ref<uint8_t>(used[ids[k]]).store(1, std::memory_order_relaxed);
     }
   });
-  std::vector<uint32_t> local(mesh.vertexCount());
-  uint32_t vertexCount = 0;
-  for (size_t v = 0; v < used.size(); ++v) local[v] = used[v] ? vertexCount++ : 0;
+  // The used vertices' new numbers: counted per block, the blocks' first numbers summed in
+  // order, then numbered and copied per block.
+  constexpr size_t kVertexBlock = size_t(1) << 16;
+  const size_t vertexBlocks = (used.size() + kVertexBlock - 1) / kVertexBlock;
+  std::vector<uint32_t> blockFirst(vertexBlocks + 1, 0);
+  tbb::parallel_for(size_t(0), vertexBlocks, [&](size_t b) {
+    uint32_t count = 0;
+    for (size_t v = b * kVertexBlock, end = std::min(used.size(), v + kVertexBlock); v < end; ++v)
+      count += used[v];
+    blockFirst[b + 1] = count;
+  });
+  for (size_t b = 0; b < vertexBlocks; ++b) blockFirst[b + 1] += blockFirst[b];
+  const uint32_t vertexCount = blockFirst[vertexBlocks];
+  UninitVector<uint32_t> local(mesh.vertexCount());  // read only where `used`
   vertices.resize(3 * size_t(vertexCount) + 1, 0.0f);  // + 1: Embree loads 16 bytes
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, used.size(), 1 << 14), [&](auto r) {
-    for (size_t v = r.begin(); v != r.end(); ++v) {
+  tbb::parallel_for(size_t(0), vertexBlocks, [&](size_t b) {
+    uint32_t next = blockFirst[b];
+    for (size_t v = b * kVertexBlock, end = std::min(used.size(), v + kVertexBlock); v < end; ++v) {
       if (!used[v]) continue;
+      local[v] = next;
       const glm::dvec3 p = positions[v] - m_centre;
-      float* out = &vertices[3 * size_t(local[v])];
+      float* out = &vertices[3 * size_t(next++)];
       out[0] = float(p.x), out[1] = float(p.y), out[2] = float(p.z);
     }
   });
@@ -508,7 +522,7 @@ EntryBvh::EntryBvh(const TetMesh& mesh, std::vector<uint32_t> tets, std::vector<
     for (size_t i = r.begin(); i != r.end(); ++i) indices[i] = local[indices[i]];
   });
   std::vector<uint8_t>().swap(used);
-  std::vector<uint32_t>().swap(local);
+  UninitVector<uint32_t>().swap(local);
   t.check("creating the device");
   t.scene = rtcNewScene(t.device);
   rtcSetSceneFlags(t.scene, RTC_SCENE_FLAG_ROBUST);

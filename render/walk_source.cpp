@@ -65,12 +65,12 @@ const FaceOrders& faceOrders() {
 // equal: then its scalar range [lo, hi] holds no positive knot and both ends have opacity
 // 0, which is maxOpacity(lo, hi) == 0; unequal numbers put a positive knot strictly inside.
 constexpr uint32_t kClassShown = 0xFFFFFFFFu, kClassExact = 0xFFFFFFFEu;
-std::vector<uint32_t> opacityClasses(const TransferFunction& tf, const double* scalars,
-                                     size_t count) {
+UninitVector<uint32_t> opacityClasses(const TransferFunction& tf, const double* scalars,
+                                      size_t count) {
   std::vector<double> positive;  // knots of positive alpha, ascending
   for (const OpacityKnot& k : tf.opacityKnots())
     if (k.alpha > 0.0) positive.push_back(k.s);
-  std::vector<uint32_t> classes(count);
+  UninitVector<uint32_t> classes(count);  // every vertex's written below
   tbb::parallel_for(tbb::blocked_range<size_t>(0, count, 1 << 14), [&](auto r) {
     for (size_t v = r.begin(); v != r.end(); ++v) {
       const double s = scalars[v];
@@ -786,9 +786,9 @@ WalkSource::WalkSource(std::shared_ptr<const WalkMesh> walk, const Camera& camer
   for (size_t s = 0; s < shapeFlags.size(); ++s)
     shapeFlags[s] = uint16_t(WalkMesh::rankCodes()[std::min<size_t>(s & WalkMesh::kRankMask, 23)] |
                              ((s & WalkMesh::kFlatShape) ? kFlat : 0));
-  const std::vector<uint32_t> classes =
+  const UninitVector<uint32_t> classes =
       options.cull && !mesh.cellData() ? opacityClasses(tf, wm.scalars(), mesh.vertexCount())
-                                       : std::vector<uint32_t>();
+                                       : UninitVector<uint32_t>();
   // Two more than the tets: the packet kernel reads each flag as 32 bits.
   reserveHuge(flags, size_t(n) + 2);
   flags.resize(size_t(n) + 2);  // not zeroed: the pass below writes every tet's flag
