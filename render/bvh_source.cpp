@@ -338,19 +338,41 @@ struct EntryContext {
   void* user;
   const uint32_t* tets;
   const uint32_t* groups;  // group g holds tets[groups[g] .. groups[g + 1])
+  const float* boxes;      // each tet's widened box, six floats
+  glm::dvec3 origin{0.0};  // the double ray relative to the centre, at world t = 0 ...
+  glm::dvec3 inverse{0.0}; // ... and 1 / its direction, per axis
   double tOffset;   // world t of the float ray's origin
   double tPadding;  // how far Embree's t may lag behind the double one
+  double limit;     // the test's last answer (world t), +∞ before any
 };
 
-// Calls the caller's test on each tet of the group; when it reports a segment, commits a
-// hit just beyond its entry so that traversal skips the boxes behind it (the decision
-// itself stays in double).
+// Whether the double ray meets the widened box within [tNear, tFar]: the slab test, where a
+// NaN (a zero direction component on a box face) never narrows the span, so that it can
+// only keep a box, never lose one.
+bool meetsBox(const EntryContext& ctx, const float* box, double tNear, double tFar) {
+  for (int a = 0; a < 3; ++a) {
+    double t0 = (double(box[a]) - ctx.origin[a]) * ctx.inverse[a];
+    double t1 = (double(box[a + 3]) - ctx.origin[a]) * ctx.inverse[a];
+    if (t0 > t1) std::swap(t0, t1);
+    if (t0 > tNear) tNear = t0;
+    if (t1 < tFar) tFar = t1;
+  }
+  return !(tNear > tFar);
+}
+
+// Calls the caller's test on each tet of the group whose own box the double ray meets
+// before the best entry so far (a tet whose box it misses has no crossing there: the boxes
+// are widened far beyond double rounding); when that reports a segment, commits a hit
+// just beyond its entry so that traversal skips the boxes behind it (the decision itself
+// stays in double).
 void testEntryCandidate(const RTCIntersectFunctionNArguments* args) {
   if (!args->valid[0]) return;
   auto* ctx = reinterpret_cast<EntryContext*>(args->context);
-  double limit = std::numeric_limits<double>::infinity();
   for (uint32_t i = ctx->groups[args->primID], end = ctx->groups[args->primID + 1]; i < end; ++i)
-    limit = ctx->test(ctx->user, ctx->tets[i]);
+    if (meetsBox(*ctx, &ctx->boxes[6 * size_t(i)], ctx->tOffset - ctx->tPadding,
+                 ctx->limit + ctx->tPadding))
+      ctx->limit = ctx->test(ctx->user, ctx->tets[i]);
+  const double limit = ctx->limit;
   if (!(limit < std::numeric_limits<double>::infinity())) return;
   auto* rayhit = reinterpret_cast<RTCRayHit*>(args->rayhit);
   const float tfar = floatAbove(limit - ctx->tOffset + ctx->tPadding);
@@ -365,61 +387,63 @@ void testEntryCandidate(const RTCIntersectFunctionNArguments* args) {
 
 void EntryBvh::groupTets(const TetMesh& mesh, std::vector<float>& boxes) {
   const size_t count = m_tets.size();
+  // Each tet's box, relative to the centre, widened by the padding and rounded outwards.
+  m_boxes.resize(6 * count);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, count, 1 << 12), [&](auto r) {
+    for (size_t i = r.begin(); i != r.end(); ++i) {
+      Bounds box;
+      for (const glm::dvec3& p : mesh.tetPoints(m_tets[i])) box.extend(p - m_centre);
+      float* out = &m_boxes[6 * i];
+      for (int a = 0; a < 3; ++a) {
+        out[a] = floatBelow(box.lo[a] - m_padding);
+        out[a + 3] = floatAbove(box.hi[a] + m_padding);
+      }
+    }
+  });
+  // Per chunk: where each of its groups starts, and the groups' boxes (the union of their
+  // tets' boxes).
   const size_t chunks = (count + kGroupChunk - 1) / kGroupChunk;
-  // Per chunk: where each of its groups starts, and the groups' boxes (double, relative to
-  // the centre, not yet widened).
   struct Chunk {
     std::vector<uint32_t> starts;
-    std::vector<Bounds> boxes;
+    std::vector<float> boxes;
   };
   std::vector<Chunk> perChunk(chunks);
   tbb::parallel_for(size_t(0), chunks, [&](size_t c) {
     Chunk& out = perChunk[c];
-    Bounds group;
-    double largest = 0.0;  // the largest extent of a tet box in the group
+    float group[6] = {};
+    float largest = 0.0f;  // the largest extent of a tet box in the group
     uint32_t size = 0;
     for (size_t i = c * kGroupChunk, end = std::min(count, i + kGroupChunk); i < end; ++i) {
-      Bounds box;
-      for (const glm::dvec3& p : mesh.tetPoints(m_tets[i])) box.extend(p - m_centre);
-      const glm::dvec3 extent = box.extent();
-      const double own = std::max(std::max(extent.x, extent.y), extent.z);
-      Bounds joined = group;
-      joined.extend(box.lo);
-      joined.extend(box.hi);
-      const glm::dvec3 grown = joined.extent();
-      const double limit = kGroupGrowth * std::max(largest, own);
-      if (size == 0 || size == kGroupTets || grown.x > limit || grown.y > limit ||
-          grown.z > limit) {
-        if (size > 0) out.boxes.push_back(group);
+      const float* box = &m_boxes[6 * i];
+      float own = 0.0f, grown = 0.0f, joined[6];
+      for (int a = 0; a < 3; ++a) {
+        own = std::max(own, box[a + 3] - box[a]);
+        joined[a] = std::min(group[a], box[a]);
+        joined[a + 3] = std::max(group[a + 3], box[a + 3]);
+        grown = std::max(grown, joined[a + 3] - joined[a]);
+      }
+      if (size == 0 || size == kGroupTets ||
+          double(grown) > kGroupGrowth * double(std::max(largest, own))) {
+        if (size > 0) out.boxes.insert(out.boxes.end(), group, group + 6);
         out.starts.push_back(uint32_t(i));
-        group = box;
+        std::copy(box, box + 6, group);
         largest = own;
         size = 1;
         continue;
       }
-      group = joined;
+      std::copy(joined, joined + 6, group);
       largest = std::max(largest, own);
       ++size;
     }
-    if (size > 0) out.boxes.push_back(group);
+    if (size > 0) out.boxes.insert(out.boxes.end(), group, group + 6);
   });
   size_t groups = 0;
   for (const Chunk& c : perChunk) groups += c.starts.size();
   m_groups.reserve(groups + 1);
-  boxes.resize(6 * groups);
-  size_t g = 0;
+  boxes.reserve(6 * groups);
   for (Chunk& c : perChunk) {
-    for (size_t k = 0; k < c.starts.size(); ++k, ++g) {
-      m_groups.push_back(c.starts[k]);
-      const Bounds& b = c.boxes[k];
-      float* out = &boxes[6 * g];
-      out[0] = floatBelow(b.lo.x - m_padding);
-      out[1] = floatBelow(b.lo.y - m_padding);
-      out[2] = floatBelow(b.lo.z - m_padding);
-      out[3] = floatAbove(b.hi.x + m_padding);
-      out[4] = floatAbove(b.hi.y + m_padding);
-      out[5] = floatAbove(b.hi.z + m_padding);
-    }
+    m_groups.insert(m_groups.end(), c.starts.begin(), c.starts.end());
+    boxes.insert(boxes.end(), c.boxes.begin(), c.boxes.end());
     c = Chunk();
   }
   m_groups.push_back(uint32_t(count));
@@ -550,7 +574,8 @@ size_t EntryBvh::faceCount() const { return m_triangles ? m_triangles->faces.siz
 
 uint64_t EntryBvh::memoryBytes() const {
   uint64_t bytes = uint64_t(std::max<int64_t>(0, m_embree->bytes.load())) +
-                   (m_tets.capacity() + m_groups.capacity()) * sizeof(uint32_t);
+                   (m_tets.capacity() + m_groups.capacity()) * sizeof(uint32_t) +
+                   m_boxes.capacity() * sizeof(float);
   if (m_triangles) {
     const Triangles& t = *m_triangles;
     bytes += uint64_t(std::max<int64_t>(0, t.bytes.load())) + t.faces.capacity() * sizeof(Face) +
@@ -631,8 +656,12 @@ void EntryBvh::query(const Ray& ray, double tStart, double tEnd, Test test, void
   context.user = user;
   context.tets = m_tets.data();
   context.groups = m_groups.data();
+  context.boxes = m_boxes.data();
+  context.origin = ray.origin - m_centre;
+  context.inverse = 1.0 / ray.dir;
   context.tOffset = tStart;
   context.tPadding = 4.0 * m_padding;
+  context.limit = std::numeric_limits<double>::infinity();
   RTCRayHit query = floatRay(o, ray.dir, tEnd - tStart + context.tPadding);
   FlushDenormals ftz;
   rtcIntersect1(m_embree->scene, &context.base, &query);

@@ -43,10 +43,10 @@ class EntryBvh {
   EntryBvh(const EntryBvh&) = delete;
   EntryBvh& operator=(const EntryBvh&) = delete;
 
-  /// Calls `test` for every indexed tet whose group's widened box (groupCount()) the ray
-  /// meets within [tStart, tEnd], in roughly front-to-back order, skipping boxes beyond the
-  /// parameter the last call returned. A group's box holds each of its tets' boxes, so
-  /// every tet whose own box the ray meets before that parameter is tested.
+  /// Calls `test` for every indexed tet whose widened box the ray meets within
+  /// [tStart, tEnd], in roughly front-to-back order, skipping boxes beyond the parameter
+  /// the last call returned (Embree traverses the groups' boxes, groupCount(), each the
+  /// union of its tets' boxes; a group met, its tets' own boxes are tested in double).
   void query(const Ray& ray, double tStart, double tEnd, Test test, void* user) const;
 
   /// The face the float ray meets first from a little before tStart (so that a face at
@@ -71,6 +71,7 @@ class EntryBvh {
   void groupTets(const TetMesh& mesh, std::vector<float>& boxes);
   std::vector<uint32_t> m_tets;
   std::vector<uint32_t> m_groups;  // group g: m_tets[m_groups[g] .. m_groups[g + 1])
+  std::vector<float> m_boxes;      // per tet of m_tets: its widened box, lower x, y, z, upper
   glm::dvec3 m_centre{0.0};
   glm::dvec3 m_lo{0.0}, m_hi{0.0};  // the mesh's bounds, relative to m_centre
   double m_padding = 0.0;
