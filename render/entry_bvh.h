@@ -12,7 +12,8 @@ namespace tet {
 
 /// First hit for the neighbour walk: an Embree BVH over the boxes of the tets where a ray
 /// can enter the mesh (those touching its boundary), so that a ray coming from outside, or
-/// leaving a non-convex mesh, finds the tet it enters next.
+/// leaving a non-convex mesh, finds the tet it enters next. Consecutive tets of the list
+/// whose boxes lie close share one box in Embree (groupCount()): its build is per box.
 ///
 /// Embree only prunes: every box is widened by a bound on the gap between Embree's float
 /// ray and the double ray, and the caller's double-precision test decides (the same
