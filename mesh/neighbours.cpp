@@ -201,8 +201,18 @@ FaceNeighbours::FaceNeighbours(const std::vector<Tet>& tets, size_t vertexCount)
               if (bucket[i] & 1u) {
                 if (!add(sortedFace(tet, lowestSlot), 4 * t + uint32_t(lowestSlot))) return false;
               } else {
-                for (int k = 0; k < 4; ++k)
-                  if (k != lowestSlot && !add(sortedFace(tet, k), 4 * t + uint32_t(k))) return false;
+                // The three faces that hold the lowest vertex v: the other two vertices of
+                // the face opposite slot k are the tet's two slots that are neither k nor
+                // v's, ascending (v is the least of all four), without sorting each face.
+                int slot[3];
+                for (int k = 0, m = 0; k < 4; ++k)
+                  if (k != lowestSlot) slot[m++] = k;
+                for (int m = 0; m < 3; ++m) {
+                  const uint32_t p = tet[slot[(m + 1) % 3]], q = tet[slot[(m + 2) % 3]];
+                  if (!add(FaceVertices{uint32_t(v), std::min(p, q), std::max(p, q)},
+                           4 * t + uint32_t(slot[m])))
+                    return false;
+                }
               }
             }
             return true;
