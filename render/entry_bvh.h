@@ -68,7 +68,8 @@ class EntryBvh {
   // The ray clipped to the padded bounds: false when it misses them; else [tStart, tEnd]
   // narrowed to them and the float ray's origin at tStart.
   bool clipToBounds(const Ray& ray, double& tStart, double& tEnd) const;
-  // Splits m_tets into the groups (m_groups) and gives each group's widened float box.
+  // Gives each tet its widened float box (m_boxes), splits m_tets into the groups
+  // (m_groups) and gives each group's box, the union of its tets', in `boxes`.
   void groupTets(const TetMesh& mesh, std::vector<float>& boxes);
   std::vector<uint32_t> m_tets;
   std::vector<uint32_t> m_groups;  // group g: m_tets[m_groups[g] .. m_groups[g + 1])
