@@ -17,6 +17,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "mesh/huge_pages.h"
 #include "render/entry_bvh.h"
 
 namespace tet {
@@ -252,13 +253,23 @@ void BvhSource::raySegments(const Ray& ray, std::vector<Segment>& out) const {
 
 namespace {
 
-// What the entry BVH's bounds callback reads during the build.
+// What the entry BVH's bounds callback reads during the build: each group's widened box
+// as six floats (lower x, y, z, upper x, y, z), relative to the mesh's centre.
 struct EntryInput {
-  const TetMesh* mesh = nullptr;
-  const std::vector<uint32_t>* tets = nullptr;
-  glm::dvec3 centre{0.0};
-  double padding = 0.0;
+  std::vector<float> boxes;
 };
+
+// A group of the entry BVH: at most this many consecutive tets of the list share one box.
+// Embree's build of user primitives costs ~0.4 µs each on this machine (most of a
+// transfer function's prepare), a group hit a few more double tests of the tets it holds.
+constexpr uint32_t kGroupTets = 8;
+// ... and only while the group's box stays within this many times the extent of its
+// largest tet's box on every axis: the list is in the walk's order, where consecutive tets
+// mostly touch, but it jumps where the region's boundary leaves a row of the mesh.
+constexpr double kGroupGrowth = 2.0;
+// Tets grouped by one task: groups never straddle two chunks, so the grouping does not
+// depend on the thread count.
+constexpr size_t kGroupChunk = size_t(1) << 12;
 
 }  // namespace
 
@@ -310,17 +321,14 @@ namespace {
 
 void entryBounds(const RTCBoundsFunctionArguments* args) {
   const auto* e = static_cast<const EntryInput*>(args->geometryUserPtr);
-  const auto p = e->mesh->tetPoints((*e->tets)[args->primID]);
-  glm::dvec3 lo = p[0] - e->centre, hi = lo;
-  for (int i = 1; i < 4; ++i)
-    lo = glm::min(lo, p[i] - e->centre), hi = glm::max(hi, p[i] - e->centre);
+  const float* box = &e->boxes[6 * size_t(args->primID)];
   RTCBounds* b = args->bounds_o;
-  b->lower_x = floatBelow(lo.x - e->padding);
-  b->lower_y = floatBelow(lo.y - e->padding);
-  b->lower_z = floatBelow(lo.z - e->padding);
-  b->upper_x = floatAbove(hi.x + e->padding);
-  b->upper_y = floatAbove(hi.y + e->padding);
-  b->upper_z = floatAbove(hi.z + e->padding);
+  b->lower_x = box[0];
+  b->lower_y = box[1];
+  b->lower_z = box[2];
+  b->upper_x = box[3];
+  b->upper_y = box[4];
+  b->upper_z = box[5];
 }
 
 // Per query: the caller's test, and how to turn its answer into Embree's tfar.
@@ -328,17 +336,43 @@ struct EntryContext {
   RTCIntersectContext base;
   EntryBvh::Test test;
   void* user;
-  const std::vector<uint32_t>* tets;
+  const uint32_t* tets;
+  const uint32_t* groups;  // group g holds tets[groups[g] .. groups[g + 1])
+  const float* boxes;      // each tet's widened box, six floats
+  glm::dvec3 origin{0.0};  // the double ray relative to the centre, at world t = 0 ...
+  glm::dvec3 inverse{0.0}; // ... and 1 / its direction, per axis
   double tOffset;   // world t of the float ray's origin
   double tPadding;  // how far Embree's t may lag behind the double one
+  double limit;     // the test's last answer (world t), +∞ before any
 };
 
-// Calls the caller's test; when it reports a segment, commits a hit just beyond its entry
-// so that traversal skips the boxes behind it (the decision itself stays in double).
+// Whether the double ray meets the widened box within [tNear, tFar]: the slab test, where a
+// NaN (a zero direction component on a box face) never narrows the span, so that it can
+// only keep a box, never lose one.
+bool meetsBox(const EntryContext& ctx, const float* box, double tNear, double tFar) {
+  for (int a = 0; a < 3; ++a) {
+    double t0 = (double(box[a]) - ctx.origin[a]) * ctx.inverse[a];
+    double t1 = (double(box[a + 3]) - ctx.origin[a]) * ctx.inverse[a];
+    if (t0 > t1) std::swap(t0, t1);
+    if (t0 > tNear) tNear = t0;
+    if (t1 < tFar) tFar = t1;
+  }
+  return !(tNear > tFar);
+}
+
+// Calls the caller's test on each tet of the group whose own box the double ray meets
+// before the best entry so far (a tet whose box it misses has no crossing there: the boxes
+// are widened far beyond double rounding); when that reports a segment, commits a hit
+// just beyond its entry so that traversal skips the boxes behind it (the decision itself
+// stays in double).
 void testEntryCandidate(const RTCIntersectFunctionNArguments* args) {
   if (!args->valid[0]) return;
   auto* ctx = reinterpret_cast<EntryContext*>(args->context);
-  const double limit = ctx->test(ctx->user, (*ctx->tets)[args->primID]);
+  for (uint32_t i = ctx->groups[args->primID], end = ctx->groups[args->primID + 1]; i < end; ++i)
+    if (meetsBox(*ctx, &ctx->boxes[6 * size_t(i)], ctx->tOffset - ctx->tPadding,
+                 ctx->limit + ctx->tPadding))
+      ctx->limit = ctx->test(ctx->user, ctx->tets[i]);
+  const double limit = ctx->limit;
   if (!(limit < std::numeric_limits<double>::infinity())) return;
   auto* rayhit = reinterpret_cast<RTCRayHit*>(args->rayhit);
   const float tfar = floatAbove(limit - ctx->tOffset + ctx->tPadding);
@@ -350,6 +384,70 @@ void testEntryCandidate(const RTCIntersectFunctionNArguments* args) {
 }
 
 }  // namespace
+
+void EntryBvh::groupTets(const TetMesh& mesh, std::vector<float>& boxes) {
+  const size_t count = m_tets.size();
+  // Each tet's box, relative to the centre, widened by the padding and rounded outwards.
+  m_boxes.resize(6 * count);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, count, 1 << 12), [&](auto r) {
+    for (size_t i = r.begin(); i != r.end(); ++i) {
+      Bounds box;
+      for (const glm::dvec3& p : mesh.tetPoints(m_tets[i])) box.extend(p - m_centre);
+      float* out = &m_boxes[6 * i];
+      for (int a = 0; a < 3; ++a) {
+        out[a] = floatBelow(box.lo[a] - m_padding);
+        out[a + 3] = floatAbove(box.hi[a] + m_padding);
+      }
+    }
+  });
+  // Per chunk: where each of its groups starts, and the groups' boxes (the union of their
+  // tets' boxes).
+  const size_t chunks = (count + kGroupChunk - 1) / kGroupChunk;
+  struct Chunk {
+    std::vector<uint32_t> starts;
+    std::vector<float> boxes;
+  };
+  std::vector<Chunk> perChunk(chunks);
+  tbb::parallel_for(size_t(0), chunks, [&](size_t c) {
+    Chunk& out = perChunk[c];
+    float group[6] = {};
+    float largest = 0.0f;  // the largest extent of a tet box in the group
+    uint32_t size = 0;
+    for (size_t i = c * kGroupChunk, end = std::min(count, i + kGroupChunk); i < end; ++i) {
+      const float* box = &m_boxes[6 * i];
+      float own = 0.0f, grown = 0.0f, joined[6];
+      for (int a = 0; a < 3; ++a) {
+        own = std::max(own, box[a + 3] - box[a]);
+        joined[a] = std::min(group[a], box[a]);
+        joined[a + 3] = std::max(group[a + 3], box[a + 3]);
+        grown = std::max(grown, joined[a + 3] - joined[a]);
+      }
+      if (size == 0 || size == kGroupTets ||
+          double(grown) > kGroupGrowth * double(std::max(largest, own))) {
+        if (size > 0) out.boxes.insert(out.boxes.end(), group, group + 6);
+        out.starts.push_back(uint32_t(i));
+        std::copy(box, box + 6, group);
+        largest = own;
+        size = 1;
+        continue;
+      }
+      std::copy(joined, joined + 6, group);
+      largest = std::max(largest, own);
+      ++size;
+    }
+    if (size > 0) out.boxes.insert(out.boxes.end(), group, group + 6);
+  });
+  size_t groups = 0;
+  for (const Chunk& c : perChunk) groups += c.starts.size();
+  m_groups.reserve(groups + 1);
+  boxes.reserve(6 * groups);
+  for (Chunk& c : perChunk) {
+    m_groups.insert(m_groups.end(), c.starts.begin(), c.starts.end());
+    boxes.insert(boxes.end(), c.boxes.begin(), c.boxes.end());
+    c = Chunk();
+  }
+  m_groups.push_back(uint32_t(count));
+}
 
 EntryBvh::EntryBvh(const TetMesh& mesh, std::vector<uint32_t> tets, std::vector<Face> faces)
     : m_tets(std::move(tets)) {
@@ -368,13 +466,13 @@ EntryBvh::EntryBvh(const TetMesh& mesh, std::vector<uint32_t> tets, std::vector<
   m_embree = std::make_unique<Embree>();
   Embree& e = *m_embree;
   e.check("creating the device");
-  e.input = EntryInput{&mesh, &m_tets, m_centre, m_padding};
+  groupTets(mesh, e.input.boxes);
   e.scene = rtcNewScene(e.device);
   rtcSetSceneFlags(e.scene, RTC_SCENE_FLAG_ROBUST);
   rtcSetSceneBuildQuality(e.scene, RTC_BUILD_QUALITY_MEDIUM);
   if (!m_tets.empty()) {
     RTCGeometry geometry = rtcNewGeometry(e.device, RTC_GEOMETRY_TYPE_USER);
-    rtcSetGeometryUserPrimitiveCount(geometry, unsigned(m_tets.size()));
+    rtcSetGeometryUserPrimitiveCount(geometry, unsigned(groupCount()));
     rtcSetGeometryUserData(geometry, &e.input);
     rtcSetGeometryBoundsFunction(geometry, entryBounds, &e.input);
     rtcSetGeometryIntersectFunction(geometry, testEntryCandidate);
@@ -387,6 +485,7 @@ EntryBvh::EntryBvh(const TetMesh& mesh, std::vector<uint32_t> tets, std::vector<
     rtcCommitScene(e.scene);
   }
   e.check("building");
+  std::vector<float>().swap(e.input.boxes);  // read only by the build
   if (faces.empty()) return;
 
   m_triangles = std::make_unique<Triangles>();
@@ -418,15 +517,28 @@ EntryBvh::EntryBvh(const TetMesh& mesh, std::vector<uint32_t> tets, std::vector<
         std::atomic_ref<uint8_t>(used[ids[k]]).store(1, std::memory_order_relaxed);
     }
   });
-  std::vector<uint32_t> local(mesh.vertexCount());
-  uint32_t vertexCount = 0;
-  for (size_t v = 0; v < used.size(); ++v) local[v] = used[v] ? vertexCount++ : 0;
+  // The used vertices' new numbers: counted per block, the blocks' first numbers summed in
+  // order, then numbered and copied per block.
+  constexpr size_t kVertexBlock = size_t(1) << 16;
+  const size_t vertexBlocks = (used.size() + kVertexBlock - 1) / kVertexBlock;
+  std::vector<uint32_t> blockFirst(vertexBlocks + 1, 0);
+  tbb::parallel_for(size_t(0), vertexBlocks, [&](size_t b) {
+    uint32_t count = 0;
+    for (size_t v = b * kVertexBlock, end = std::min(used.size(), v + kVertexBlock); v < end; ++v)
+      count += used[v];
+    blockFirst[b + 1] = count;
+  });
+  for (size_t b = 0; b < vertexBlocks; ++b) blockFirst[b + 1] += blockFirst[b];
+  const uint32_t vertexCount = blockFirst[vertexBlocks];
+  UninitVector<uint32_t> local(mesh.vertexCount());  // read only where `used`
   vertices.resize(3 * size_t(vertexCount) + 1, 0.0f);  // + 1: Embree loads 16 bytes
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, used.size(), 1 << 14), [&](auto r) {
-    for (size_t v = r.begin(); v != r.end(); ++v) {
+  tbb::parallel_for(size_t(0), vertexBlocks, [&](size_t b) {
+    uint32_t next = blockFirst[b];
+    for (size_t v = b * kVertexBlock, end = std::min(used.size(), v + kVertexBlock); v < end; ++v) {
       if (!used[v]) continue;
+      local[v] = next;
       const glm::dvec3 p = positions[v] - m_centre;
-      float* out = &vertices[3 * size_t(local[v])];
+      float* out = &vertices[3 * size_t(next++)];
       out[0] = float(p.x), out[1] = float(p.y), out[2] = float(p.z);
     }
   });
@@ -434,7 +546,7 @@ EntryBvh::EntryBvh(const TetMesh& mesh, std::vector<uint32_t> tets, std::vector<
     for (size_t i = r.begin(); i != r.end(); ++i) indices[i] = local[indices[i]];
   });
   std::vector<uint8_t>().swap(used);
-  std::vector<uint32_t>().swap(local);
+  UninitVector<uint32_t>().swap(local);
   t.check("creating the device");
   t.scene = rtcNewScene(t.device);
   rtcSetSceneFlags(t.scene, RTC_SCENE_FLAG_ROBUST);
@@ -462,7 +574,8 @@ size_t EntryBvh::faceCount() const { return m_triangles ? m_triangles->faces.siz
 
 uint64_t EntryBvh::memoryBytes() const {
   uint64_t bytes = uint64_t(std::max<int64_t>(0, m_embree->bytes.load())) +
-                   m_tets.capacity() * sizeof(uint32_t);
+                   (m_tets.capacity() + m_groups.capacity()) * sizeof(uint32_t) +
+                   m_boxes.capacity() * sizeof(float);
   if (m_triangles) {
     const Triangles& t = *m_triangles;
     bytes += uint64_t(std::max<int64_t>(0, t.bytes.load())) + t.faces.capacity() * sizeof(Face) +
@@ -541,9 +654,14 @@ void EntryBvh::query(const Ray& ray, double tStart, double tEnd, Test test, void
   rtcInitIntersectContext(&context.base);
   context.test = test;
   context.user = user;
-  context.tets = &m_tets;
+  context.tets = m_tets.data();
+  context.groups = m_groups.data();
+  context.boxes = m_boxes.data();
+  context.origin = ray.origin - m_centre;
+  context.inverse = 1.0 / ray.dir;
   context.tOffset = tStart;
   context.tPadding = 4.0 * m_padding;
+  context.limit = std::numeric_limits<double>::infinity();
   RTCRayHit query = floatRay(o, ray.dir, tEnd - tStart + context.tPadding);
   FlushDenormals ftz;
   rtcIntersect1(m_embree->scene, &context.base, &query);

@@ -12,7 +12,8 @@ namespace tet {
 
 /// First hit for the neighbour walk: an Embree BVH over the boxes of the tets where a ray
 /// can enter the mesh (those touching its boundary), so that a ray coming from outside, or
-/// leaving a non-convex mesh, finds the tet it enters next.
+/// leaving a non-convex mesh, finds the tet it enters next. Consecutive tets of the list
+/// whose boxes lie close share one box in Embree (groupCount()): its build is per box.
 ///
 /// Embree only prunes: every box is widened by a bound on the gap between Embree's float
 /// ray and the double ray, and the caller's double-precision test decides (the same
@@ -45,7 +46,8 @@ class EntryBvh {
 
   /// Calls `test` for every indexed tet whose widened box the ray meets within
   /// [tStart, tEnd], in roughly front-to-back order, skipping boxes beyond the parameter
-  /// the last call returned.
+  /// the last call returned (Embree traverses the groups' boxes, groupCount(), each the
+  /// union of its tets' boxes; a group met, its tets' own boxes are tested in double).
   void query(const Ray& ray, double tStart, double tEnd, Test test, void* user) const;
 
   /// The face the float ray meets first from a little before tStart (so that a face at
@@ -54,6 +56,9 @@ class EntryBvh {
   bool firstFace(const Ray& ray, double tStart, Face& hit) const;
 
   size_t tetCount() const { return m_tets.size(); }
+  /// How many boxes the BVH holds: runs of up to eight consecutive tets of the list whose
+  /// boxes lie close together share one (the union of theirs).
+  size_t groupCount() const { return m_groups.empty() ? 0 : m_groups.size() - 1; }
   size_t faceCount() const;
   uint64_t memoryBytes() const;
 
@@ -63,7 +68,12 @@ class EntryBvh {
   // The ray clipped to the padded bounds: false when it misses them; else [tStart, tEnd]
   // narrowed to them and the float ray's origin at tStart.
   bool clipToBounds(const Ray& ray, double& tStart, double& tEnd) const;
+  // Gives each tet its widened float box (m_boxes), splits m_tets into the groups
+  // (m_groups) and gives each group's box, the union of its tets', in `boxes`.
+  void groupTets(const TetMesh& mesh, std::vector<float>& boxes);
   std::vector<uint32_t> m_tets;
+  std::vector<uint32_t> m_groups;  // group g: m_tets[m_groups[g] .. m_groups[g + 1])
+  std::vector<float> m_boxes;      // per tet of m_tets: its widened box, lower x, y, z, upper
   glm::dvec3 m_centre{0.0};
   glm::dvec3 m_lo{0.0}, m_hi{0.0};  // the mesh's bounds, relative to m_centre
   double m_padding = 0.0;

@@ -65,12 +65,12 @@ const FaceOrders& faceOrders() {
 // equal: then its scalar range [lo, hi] holds no positive knot and both ends have opacity
 // 0, which is maxOpacity(lo, hi) == 0; unequal numbers put a positive knot strictly inside.
 constexpr uint32_t kClassShown = 0xFFFFFFFFu, kClassExact = 0xFFFFFFFEu;
-std::vector<uint32_t> opacityClasses(const TransferFunction& tf, const double* scalars,
-                                     size_t count) {
+UninitVector<uint32_t> opacityClasses(const TransferFunction& tf, const double* scalars,
+                                      size_t count) {
   std::vector<double> positive;  // knots of positive alpha, ascending
   for (const OpacityKnot& k : tf.opacityKnots())
     if (k.alpha > 0.0) positive.push_back(k.s);
-  std::vector<uint32_t> classes(count);
+  UninitVector<uint32_t> classes(count);  // every vertex's written below
   tbb::parallel_for(tbb::blocked_range<size_t>(0, count, 1 << 14), [&](auto r) {
     for (size_t v = r.begin(); v != r.end(); ++v) {
       const double s = scalars[v];
@@ -770,7 +770,7 @@ WalkSource::WalkSource(std::shared_ptr<const WalkMesh> walk, const Camera& camer
   const uint32_t n = uint32_t(mesh.tetCount());
   const auto blocks = [](uint32_t count) { return tbb::blocked_range<uint32_t>(0, count, 1 << 14); };
   auto visibility = std::make_shared<Visibility>();
-  std::vector<uint16_t>& flags = visibility->flags;
+  UninitVector<uint16_t>& flags = visibility->flags;
   // Only what the transfer function changes is decided here: whether each tet's scalar
   // range has opacity. The rest of each flag (the face order, flatness) and the volume test
   // are the walk mesh's, per mesh.
@@ -786,12 +786,13 @@ WalkSource::WalkSource(std::shared_ptr<const WalkMesh> walk, const Camera& camer
   for (size_t s = 0; s < shapeFlags.size(); ++s)
     shapeFlags[s] = uint16_t(WalkMesh::rankCodes()[std::min<size_t>(s & WalkMesh::kRankMask, 23)] |
                              ((s & WalkMesh::kFlatShape) ? kFlat : 0));
-  const std::vector<uint32_t> classes =
+  const UninitVector<uint32_t> classes =
       options.cull && !mesh.cellData() ? opacityClasses(tf, wm.scalars(), mesh.vertexCount())
-                                       : std::vector<uint32_t>();
+                                       : UninitVector<uint32_t>();
   // Two more than the tets: the packet kernel reads each flag as 32 bits.
   reserveHuge(flags, size_t(n) + 2);
-  flags.resize(size_t(n) + 2);
+  flags.resize(size_t(n) + 2);  // not zeroed: the pass below writes every tet's flag
+  flags[n] = flags[n + 1] = 0;
   const Counts counts = tbb::parallel_reduce(
       blocks(n), Counts{},
       [&](auto r, Counts c) {
@@ -819,37 +820,37 @@ WalkSource::WalkSource(std::shared_ptr<const WalkMesh> walk, const Camera& camer
   // Where a ray comes into the visible region: visible tets with a vertex on a face that
   // separates it from the rest (no tet across, or an invisible or zero-volume one). A ray
   // reaching a visible tet from outside that region, through a face, an edge or a vertex,
-  // enters one of these.
+  // enters one of these. The separating faces themselves (the region's boundary, which
+  // the entry structure also holds as triangles) are gathered in the same pass, then the
+  // entry tets and their box (the visible region's) in a second one, once every
+  // separating vertex is known; both per block in parallel and joined in the walk's order.
   std::vector<uint8_t> separating(mesh.vertexCount(), 0);
   const auto inRegion = [&](uint32_t t) { return (flags[t] & (kFlat | kVisible)) == kVisible; };
-  tbb::parallel_for(blocks(n), [&](auto r) {
-    for (uint32_t t = r.begin(); t != r.end(); ++t) {
-      if (!inRegion(t)) continue;
-      const Tet& v = wm.tet(t);
-      const WalkMesh::Codes& next = wm.next(t);
-      for (int f = 0; f < 4; ++f) {
-        if (next[f] < WalkMesh::kNoNeighbour && inRegion(next[f] >> 2)) continue;
-        for (int k = 0; k < 4; ++k)
-          if (k != f) std::atomic_ref<uint8_t>(separating[v[k]]).store(1, std::memory_order_relaxed);
-      }
-    }
-  });
-  // The entry tets and the separating faces themselves (the region's boundary, which the
-  // entry structure also holds as triangles), in the walk's order, gathered per block in
-  // parallel and joined in order.
   constexpr uint32_t kBlock = 1 << 16;
   std::vector<std::vector<uint32_t>> perBlock((n + kBlock - 1) / kBlock);
   std::vector<std::vector<EntryBvh::Face>> facesPerBlock(perBlock.size());
+  std::vector<Bounds> boundsPerBlock(perBlock.size());  // of the block's entry tets
   tbb::parallel_for(uint32_t(0), uint32_t(perBlock.size()), [&](uint32_t b) {
     for (uint32_t t = b * kBlock, end = std::min(n, t + kBlock); t < end; ++t) {
       if (!inRegion(t)) continue;
       const Tet& v = wm.tet(t);
-      if (separating[v[0]] || separating[v[1]] || separating[v[2]] || separating[v[3]])
-        perBlock[b].push_back(t);
       const WalkMesh::Codes& next = wm.next(t);
-      for (uint32_t f = 0; f < 4; ++f)
-        if (!(next[f] < WalkMesh::kNoNeighbour && inRegion(next[f] >> 2)))
-          facesPerBlock[b].push_back({wm.meshTet(t), f});
+      for (uint32_t f = 0; f < 4; ++f) {
+        if (next[f] < WalkMesh::kNoNeighbour && inRegion(next[f] >> 2)) continue;
+        facesPerBlock[b].push_back({wm.meshTet(t), f});
+        for (uint32_t k = 0; k < 4; ++k)
+          if (k != f) std::atomic_ref<uint8_t>(separating[v[k]]).store(1, std::memory_order_relaxed);
+      }
+    }
+  });
+  tbb::parallel_for(uint32_t(0), uint32_t(perBlock.size()), [&](uint32_t b) {
+    for (uint32_t t = b * kBlock, end = std::min(n, t + kBlock); t < end; ++t) {
+      if (!inRegion(t)) continue;
+      const Tet& v = wm.tet(t);
+      if (separating[v[0]] || separating[v[1]] || separating[v[2]] || separating[v[3]]) {
+        perBlock[b].push_back(wm.meshTet(t));  // the BVH holds the mesh's tets
+        for (const uint32_t k : v) boundsPerBlock[b].extend(wm.position(k));
+      }
     }
   });
   size_t entryCount = 0, faceCount = 0;
@@ -867,22 +868,11 @@ WalkSource::WalkSource(std::shared_ptr<const WalkMesh> walk, const Camera& camer
     entryFaces.insert(entryFaces.end(), block.begin(), block.end());
     std::vector<EntryBvh::Face>().swap(block);
   }
-  visibility->entryBounds = tbb::parallel_reduce(
-      tbb::blocked_range<size_t>(0, entryTets.size(), 1 << 14), Bounds{},
-      [&](auto r, Bounds box) {
-        for (size_t i = r.begin(); i != r.end(); ++i)
-          for (const uint32_t v : wm.tet(entryTets[i])) box.extend(wm.position(v));
-        return box;
-      },
-      [](Bounds a, const Bounds& b) {
-        if (!b.empty()) {
-          a.extend(b.lo);
-          a.extend(b.hi);
-        }
-        return a;
-      });
-  // The BVH holds the mesh's tets: its boxes come from the mesh.
-  for (uint32_t& t : entryTets) t = wm.meshTet(t);
+  for (const Bounds& box : boundsPerBlock) {
+    if (box.empty()) continue;
+    visibility->entryBounds.extend(box.lo);
+    visibility->entryBounds.extend(box.hi);
+  }
   visibility->entry = std::make_unique<EntryBvh>(mesh, std::move(entryTets), std::move(entryFaces));
   m_visibility = std::move(visibility);
   m_flags = m_visibility->flags.data();
