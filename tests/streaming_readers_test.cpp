@@ -51,14 +51,7 @@ std::string binaryStrip(uint32_t n, int64_t badId = -1) {
   return out + "\n";
 }
 
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::runtime_error& e) {
-    return e.what();
-  }
-  return "";
-}
+using testing::errorOf;
 
 TEST(StreamingReaders, LargeBinaryVtkReadsAsInMemory) {
   const std::string bytes = binaryStrip(200000);

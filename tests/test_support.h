@@ -11,10 +11,12 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <map>
 #include <numeric>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -28,6 +30,17 @@
 #include "render/segment.h"
 
 namespace tet::testing {
+
+/// The message of the std::runtime_error `f` throws (a reader's one-line error), or "" when
+/// it throws none; any other exception fails the test as it propagates.
+inline std::string errorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "";
+}
 
 /// The chord of an axis-aligned box along a ray with t >= 0 (slab method): the exact
 /// length a watertight renderer must account for.
