@@ -249,9 +249,9 @@ TEST_F(CliTest, MeshTooLargeForMemoryIsRefusedUpFront) {
 // stderr is a file here, not a terminal: progress comes as plain lines, one per tenth at
 // most, never as carriage-return redraws. The render is made to last well over the second
 // after which progress shows (one thread, 64 samples per segment).
-// The render must outlast the progress line's first second: 512² on one thread takes ~3 s
+// The render must outlast the progress line's first second: 512² on one thread takes 2–3 s
 // in the release build; the sanitizer build is ~17x slower, so a tenth of the pixels there
-// lasts as long (~5 s) and spares the suite some 45 s of a core.
+// lasts as long (3–5 s, all ten progress lines printed) and spares the suite 15–45 s of a core.
 #if defined(TET_ASAN)
 constexpr const char* kSlowRenderSize = "160x160";
 #else
