@@ -192,7 +192,9 @@ inline tet::Segment asSegment(const tet::bench::RecordedSegment& c) {
 // 4 samples N = 1, 5 reading the crossings only (the floor: the loop, the compositing and
 // the memory traffic of the fixture), 6 and 7 the batch as 3 with the portable (SSE2) and the
 // AVX2 kernel (3 uses the widest the CPU has, ExactIntegrator::batchIsa()), 8 the packets read
-// and composited without integrating (the batch's floor, as 5 is the scalar one). Arg 1: the
+// and composited without integrating (the batch's floor, as 5 is the scalar one), 9 the batch
+// in the form the walk's packets call (ExactIntegrator::BatchLanes: the eight crossings'
+// fields as four aligned rows, the results likewise; the widest kernel). Arg 1: the
 // crossings in memory as 40-byte Segments (0; the 13 M crossings of wave_64 stream 0.5 GB from
 // memory per pass, which is most of the floor) or as 24-byte records (1; the batch builds its
 // eight Segments on the stack). Counter: ns per real crossing.
@@ -202,10 +204,11 @@ void integrateRealSegments(benchmark::State& state, const tet::bench::SegmentsFi
   static const char* const kLabels[] = {
       "legacy exact",      "exact",        "exact + cursor",   "exact batch (widest)",
       "samples N=1",       "reading only", "exact batch SSE2", "exact batch AVX2",
-      "batch reading only"};
+      "batch reading only", "exact batch, packets' lane form"};
   const char* layout = sizeof(Crossing) == sizeof(tet::Segment) ? ", 40 B" : ", 24 B";
   state.SetLabel(std::string(kLabels[mode]) + layout);
   const bool batch = mode == 3 || mode >= 6;
+  const bool laneForm = mode == 9;
   const bool batchFloor = mode == 8;
   const tet::TransferFunction tf(file.colour, file.opacity);
   const tet::legacy::ExactIntegrator legacy(tf, file.unitDistance);
@@ -252,9 +255,40 @@ void integrateRealSegments(benchmark::State& state, const tet::bench::SegmentsFi
       packetSteps.push_back(steps);
     }
   }
+  // The lane form: each step's eight crossings as the packets hold them, built before timing.
+  std::vector<tet::ExactIntegrator::BatchLanes> laneSteps;
+  if (laneForm) {
+    laneSteps.resize(packets.size() / kLanes);
+    for (size_t k = 0; k < laneSteps.size(); ++k)
+      for (int i = 0; i < kLanes; ++i) {
+        const tet::Segment lane = asSegment(packets[k * kLanes + i]);
+        laneSteps[k].tEnter[i] = lane.tEnter;
+        laneSteps[k].tExit[i] = lane.tExit;
+        laneSteps[k].sEnter[i] = lane.sEnter;
+        laneSteps[k].sExit[i] = lane.sExit;
+      }
+  }
   double sink = 0.0;
   for (auto _ : state) {
-    if (batch) {
+    if (laneForm) {
+      const tet::ExactIntegrator::BatchLanes* step = laneSteps.data();
+      for (const uint32_t steps : packetSteps) {
+        tet::ExactCursor cursor[kLanes];
+        alignas(64) double red[kLanes] = {}, green[kLanes] = {}, blue[kLanes] = {};
+        alignas(64) double trans[kLanes] = {1, 1, 1, 1, 1, 1, 1, 1};
+        tet::ExactIntegrator::BatchResult out;
+        for (uint32_t k = 0; k < steps; ++k, ++step) {
+          exact.integrateBatch(*step, cursor, out);
+          for (int i = 0; i < kLanes; ++i) {
+            red[i] += trans[i] * out.red[i];
+            green[i] += trans[i] * out.green[i];
+            blue[i] += trans[i] * out.blue[i];
+            trans[i] *= out.transmittance[i];
+          }
+        }
+        for (int i = 0; i < kLanes; ++i) sink += green[i] + trans[i];
+      }
+    } else if (batch) {
       const Crossing* seg = packets.data();
       for (const uint32_t steps : packetSteps) {
         tet::ExactCursor cursor[kLanes];
@@ -322,7 +356,7 @@ void BM_IntegrateRealSegments(benchmark::State& state) {
     integrateRealSegments<tet::bench::RecordedSegment>(state, *file);
 }
 BENCHMARK(BM_IntegrateRealSegments)
-    ->ArgsProduct({benchmark::CreateDenseRange(0, 8, 1), {0, 1}})
+    ->ArgsProduct({benchmark::CreateDenseRange(0, 9, 1), {0, 1}})
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -4,7 +4,7 @@
 // them (ExactIntegrator::batchIsaSupported). The arithmetic is the shared lane loops of
 // exact_kernel.h (computeLanes, vectorised by the compiler); the gather is written out here,
 // because the portable one is a scalar loop over the lanes that costs more than the series:
-// the segments' fields come in by gathers, and the interval fields, for a transfer function
+// the segments' fields come in by loads and a transpose, and the interval fields, for a transfer function
 // of at most 16 intervals (the usual case), by one two-register permute each instead of a
 // memory gather.
 #include <immintrin.h>
@@ -18,7 +18,7 @@ namespace tet::exact_batch {
 static_assert(sizeof(Segment) == 40 && offsetof(Segment, tEnter) == 8 &&
                   offsetof(Segment, tExit) == 16 && offsetof(Segment, sEnter) == 24 &&
                   offsetof(Segment, sExit) == 32,
-              "the segment gathers below assume this layout");
+              "the segment loads below assume this layout");
 static_assert(sizeof(ExactCursor) == 4, "eight cursors are one 256-bit load");
 
 namespace {
@@ -81,19 +81,30 @@ template <class Out>
 
 uint32_t avx512(const ExactIntegrator::Tables& t, const Segment* seg, const ExactCursor* cursor,
                 SegmentRadiance* out) {
-  // Segment i's doubles start at double index 5i (its tet index and padding fill slot 0).
-  // Gathers and widening with an explicit source and mask: the unmasked forms start from
-  // _mm512_undefined_pd(), which GCC 12 reports as used uninitialised (its bug 105593).
-  const __m512d zero = _mm512_setzero_pd();
-  auto gather = [&](__m256i index, const double* base) {
-    return _mm512_mask_i32gather_pd(zero, __mmask8(0xff), index, base, 8);
+  // A segment's tEnter, tExit, sEnter, sExit are four consecutive doubles: one 256-bit load
+  // each, then a 4×8 transpose in registers. (Four 8-lane gathers did the same and cost
+  // twice the rest of the batch on an AMD EPYC: walk_bench mode 3, 16.5 ns a crossing
+  // against 5.5 for the lane form, whose fields come in by plain loads.)
+  auto row = [&](int i) { return _mm256_loadu_pd(&seg[i].tEnter); };
+  // Zero-masked forms throughout: the plain ones start from an undefined register (GCC 12's
+  // bug 105593, as below).
+  const __mmask8 all = 0xff;
+  auto join = [&](int lo, int hi) {
+    const __m512d low = _mm512_maskz_insertf64x4(all, _mm512_setzero_pd(), row(lo), 0);
+    return _mm512_maskz_insertf64x4(all, low, row(hi), 1);
   };
-  const __m256i segIndex = _mm256_setr_epi32(0, 5, 10, 15, 20, 25, 30, 35);
-  const double* segDoubles = reinterpret_cast<const double*>(seg);
-  const __m512d tEnter = gather(segIndex, segDoubles + 1);
-  const __m512d tExit = gather(segIndex, segDoubles + 2);
-  const __m512d sa = gather(segIndex, segDoubles + 3);
-  const __m512d sb = gather(segIndex, segDoubles + 4);
+  const __m512d z0 = join(0, 4), z1 = join(1, 5), z2 = join(2, 6), z3 = join(3, 7);
+  // Per 256-bit half: (tEnter, tExit, sEnter, sExit) of segments i, j interleaved in pairs.
+  const __m512d enter01 = _mm512_maskz_unpacklo_pd(all, z0, z1);
+  const __m512d exit01 = _mm512_maskz_unpackhi_pd(all, z0, z1);
+  const __m512d enter23 = _mm512_maskz_unpacklo_pd(all, z2, z3);
+  const __m512d exit23 = _mm512_maskz_unpackhi_pd(all, z2, z3);
+  const __m512i tPart = _mm512_setr_epi64(0, 1, 8, 9, 4, 5, 12, 13);
+  const __m512i sPart = _mm512_setr_epi64(2, 3, 10, 11, 6, 7, 14, 15);
+  const __m512d tEnter = _mm512_permutex2var_pd(enter01, tPart, enter23);
+  const __m512d sa = _mm512_permutex2var_pd(enter01, sPart, enter23);
+  const __m512d tExit = _mm512_permutex2var_pd(exit01, tPart, exit23);
+  const __m512d sb = _mm512_permutex2var_pd(exit01, sPart, exit23);
 
   return lanesFrom(t, tEnter, tExit, sa, sb, cursor,
                    [&](const LaneInputs& lanes) { return computeLanes(lanes, out); });
