@@ -123,7 +123,7 @@ TEST_P(CellDataBackends, TwoCellSlabEqualsTheClosedForm) {
   spec.width = spec.height = 24;
   // A constant segment is exact for `samples` too (its colour is constant along it);
   // `preintegrated` interpolates its table between nodes (here off by 5e-6).
-  for (const auto [kind, tolerance] : {std::pair{IntegratorKind::kExact, 2e-6},
+  for (const auto& [kind, tolerance] : {std::pair{IntegratorKind::kExact, 2e-6},
                                        {IntegratorKind::kSamples, 2e-6},
                                        {IntegratorKind::kPreintegrated, 2e-5}}) {
     SCOPED_TRACE(integratorName(kind));
