@@ -124,8 +124,8 @@ TEST_P(CellDataBackends, TwoCellSlabEqualsTheClosedForm) {
   // A constant segment is exact for `samples` too (its colour is constant along it);
   // `preintegrated` interpolates its table between nodes (here off by 5e-6).
   for (const auto& [kind, tolerance] : {std::pair{IntegratorKind::kExact, 2e-6},
-                                       {IntegratorKind::kSamples, 2e-6},
-                                       {IntegratorKind::kPreintegrated, 2e-5}}) {
+                                        {IntegratorKind::kSamples, 2e-6},
+                                        {IntegratorKind::kPreintegrated, 2e-5}}) {
     SCOPED_TRACE(integratorName(kind));
     const Image image = renderWith(mesh, spec, tf, GetParam(), u, kind);
     const Camera camera(spec);
