@@ -22,6 +22,16 @@ struct IntegratorCursor<Integ> {
   using type = typename Integ::Cursor;
 };
 
+/// One segment's radiance by `integ`, from and into the ray's cursor where it has one.
+template <class Integ>
+SegmentRadiance integrateSegment(const Integ& integ, const Segment& seg,
+                                 typename IntegratorCursor<Integ>::type& cursor) {
+  if constexpr (requires { typename Integ::Cursor; })
+    return integ.integrate(seg, cursor);
+  else
+    return integ.integrate(seg);
+}
+
 /// Front-to-back compositing of one ray (seed paper eq. 4–5 with the colour premultiplied):
 /// C += T·c_seg, T *= T_seg, until T falls below the termination threshold. The consumer
 /// end of the streaming seam: a source hands segments in front-to-back order to add() and
@@ -39,11 +49,7 @@ class Compositor {
   bool wantsMore() const { return !(m_transmittance < m_termination); }
   /// Integrates and composites one segment; returns wantsMore() afterwards.
   bool add(const Segment& seg) {
-    SegmentRadiance r;
-    if constexpr (requires { typename Integ::Cursor; })
-      r = m_integ->integrate(seg, m_cursor);
-    else
-      r = m_integ->integrate(seg);
+    const SegmentRadiance r = integrateSegment(*m_integ, seg, m_cursor);
     m_color += m_transmittance * r.color;
     m_transmittance *= r.transmittance;
     ++m_integrated;

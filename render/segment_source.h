@@ -102,7 +102,7 @@ inline const char* backendName(BackendKind kind) {
   return enumName<BackendKind>(kBackendNames, kind);
 }
 
-/// Which kernel the walk traces `exact` with (`--simd`): the widest this CPU runs (auto),
+/// Which kernel the walk traces with (`--simd`): the widest this CPU runs (auto),
 /// eight-ray AVX-512 packets, or one ray at a time in scalar double code (avx2 and sse2: the
 /// walk has no AVX2 packet kernel). Every choice gives the same image, bit for bit.
 enum class SimdChoice { kAuto, kAvx512, kAvx2, kSse2 };

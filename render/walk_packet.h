@@ -13,6 +13,7 @@
 // the step bound. The scalar walk then takes that step and goes on from there.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 
 #include "render/exact_integrator.h"
@@ -35,9 +36,21 @@ struct Mesh {
   uint16_t visibleBit = 0, flatBit = 0;
   uint32_t darkSteps = 0;               ///< invisible tets walked through before a query
   uint64_t stepBound = 0;
-  const ExactIntegrator* integrator = nullptr;
+  /// Integrates one step's crossings, for any integrator, in ExactIntegrator's batch form by
+  /// field: the lanes set in `lanes` (the others' results are not read), lane i from and
+  /// into its cursor, the i-th of an array of the integrator's cursor type at `cursors`
+  /// (Packet::cursors). Lane i's results are bit for bit those of the scalar walk's
+  /// Compositor::add() for that crossing. Defined with the rest of the walk, in a unit of
+  /// the baseline target.
+  using Integrate = void (*)(const void* integrator, const ExactIntegrator::BatchLanes& in,
+                             uint32_t lanes, void* cursors, ExactIntegrator::BatchResult& out);
+  Integrate integrate = nullptr;
+  const void* integrator = nullptr;
   double termination = 0.0;
 };
+
+/// Room for one lane's integrator cursor (ExactCursor, SamplingIntegrator::Cursor, or none).
+constexpr size_t kCursorBytes = 8;
 
 /// Eight rays' walk and compositing state, a field per array, lane i at index i.
 struct alignas(64) Packet {
@@ -61,9 +74,10 @@ struct alignas(64) Packet {
   /// took since it joined, and row moved on (mod kRecent) after every step.
   uint32_t ring[kRecent][kLanes];
   uint32_t row;
-  // The compositor: C (premultiplied), T, the integrator's cursor, counts.
+  // The compositor: C (premultiplied), T, the integrator's cursors, counts.
   double red[kLanes], green[kLanes], blue[kLanes], transmittance[kLanes];
-  ExactCursor cursor[kLanes];
+  /// The lanes' cursors as an array of the integrator's cursor type (Mesh::integrate).
+  alignas(8) unsigned char cursors[kLanes * kCursorBytes];
   uint64_t integrated[kLanes];
 };
 

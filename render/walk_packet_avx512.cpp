@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 // The walk's packet kernel for AVX-512 (render/walk_packet.h): eight rays' fast steps in one
-// pass of vector instructions, their crossings integrated by ExactIntegrator's batch form and
-// composited here. Built with -mavx512f -mavx512dq -mavx512vl (render/CMakeLists.txt) and
+// pass of vector instructions, their crossings integrated by the integrator's batch call
+// (Mesh::integrate) and composited here. Built with -mavx512f -mavx512dq -mavx512vl (render/CMakeLists.txt) and
 // called only where the CPU has them. Each operation is the scalar step's own, in its order
 // (WalkSource::Walker::stepFast, orient2d), on doubles, so that every lane gives the scalar
 // walk's bits; what the scalar step would decide another way sends the lane back to it.
@@ -16,7 +16,6 @@ namespace tet::walk_packet {
 static_assert(sizeof(Segment) == 40 && offsetof(Segment, tEnter) == 8,
               "the segment scatters below assume this layout");
 static_assert(sizeof(SegmentRadiance) == 32, "the radiance gathers below assume this layout");
-static_assert(sizeof(ExactCursor) == 4, "the batch reads eight cursors in a row");
 
 namespace {
 
@@ -173,7 +172,7 @@ inline V orient(V dx, V dy, V ex, V ey, M& decided, M& positive) {
       _mm512_store_pd(in.tExit, _mm512_maskz_mov_pd(emit, tOut));
       _mm512_store_pd(in.sEnter, _mm512_maskz_mov_pd(emit, ld(p.sIn)));
       _mm512_store_pd(in.sExit, _mm512_maskz_mov_pd(emit, sOut));
-      m.integrator->integrateBatch(in, p.cursor, out);
+      m.integrate(m.integrator, in, uint32_t(emit), p.cursors, out);
       const V t = ld(p.transmittance);
       st(p.red, emit, _mm512_add_pd(ld(p.red), _mm512_mul_pd(t, ld(out.red))));
       st(p.green, emit, _mm512_add_pd(ld(p.green), _mm512_mul_pd(t, ld(out.green))));

@@ -8,9 +8,11 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <functional>
 #include <limits>
 #include <optional>
+#include <type_traits>
 
 #include "mesh/huge_pages.h"
 #include "render/compositor.h"
@@ -1001,8 +1003,9 @@ void WalkSource::raySegments(const Ray& ray, std::vector<Segment>& out) const {
 void WalkSource::traceTile(const TileRect& tile, const Integrator& integrator, double termination,
                            Image& image, TraceScratch& /*scratch*/, TraceCounts& counts) const {
 #ifdef TET_WALK_AVX512
-  if (const auto* exact = std::get_if<ExactIntegrator>(&integrator); exact && m_packets) {
-    tracePackets(tile, *exact, termination, image, counts);
+  if (m_packets) {
+    std::visit([&](const auto& integ) { tracePackets(tile, integ, termination, image, counts); },
+               integrator);
     return;
   }
 #endif
@@ -1044,14 +1047,45 @@ void WalkSource::traceTile(const TileRect& tile, const Integrator& integrator, d
 }
 
 #ifdef TET_WALK_AVX512
+namespace {
+// walk_packet::Mesh::integrate for `Integ`: ExactIntegrator's batch kernel for `exact`, the
+// scalar integrator lane by lane for the others (Compositor::add()'s own call, so the same
+// bits).
+template <class Integ>
+void integrateLanes(const void* integrator, const ExactIntegrator::BatchLanes& in,
+                    uint32_t lanes, void* cursors, ExactIntegrator::BatchResult& out) {
+  const Integ& integ = *static_cast<const Integ*>(integrator);
+  using Cursor = typename IntegratorCursor<Integ>::type;
+  Cursor* cursor = static_cast<Cursor*>(cursors);
+  if constexpr (std::is_same_v<Integ, ExactIntegrator>) {
+    // The kernel takes every lane; the ones not in `lanes` are empty crossings there.
+    integ.integrateBatch(in, cursor, out);
+  } else {
+    for (; lanes != 0; lanes &= lanes - 1) {
+      const int i = __builtin_ctz(lanes);
+      Segment seg;
+      seg.tEnter = in.tEnter[i], seg.tExit = in.tExit[i];
+      seg.sEnter = in.sEnter[i], seg.sExit = in.sExit[i];
+      const SegmentRadiance r = integrateSegment(integ, seg, cursor[i]);
+      out.red[i] = r.color.r, out.green[i] = r.color.g, out.blue[i] = r.color.b;
+      out.transmittance[i] = r.transmittance;
+    }
+  }
+}
+}  // namespace
+
 // Eight rays in flight, stepped together by the AVX-512 kernel (render/walk_packet.h) for as
 // long as each takes the common step, and one at a time by the scalar walk otherwise: after
 // the double path hands over (the first steps of a fast run), and for the step the kernel
 // sent back. A ray's crossings are integrated and composited where they are found, by the
 // same operations either way, so the image is the scalar walk's, bit for bit.
-void WalkSource::tracePackets(const TileRect& tile, const ExactIntegrator& integ,
-                              double termination, Image& image, TraceCounts& counts) const {
-  using Comp = Compositor<ExactIntegrator>;
+template <class Integ>
+void WalkSource::tracePackets(const TileRect& tile, const Integ& integ, double termination,
+                              Image& image, TraceCounts& counts) const {
+  using Comp = Compositor<Integ>;
+  using Cursor = typename IntegratorCursor<Integ>::type;
+  static_assert(sizeof(Cursor) <= walk_packet::kCursorBytes && alignof(Cursor) <= 8,
+                "a lane's cursor fits its room in the packet");
   struct Lane {
     int x = 0, y = 0;
     Ray ray;
@@ -1081,6 +1115,7 @@ void WalkSource::tracePackets(const TileRect& tile, const ExactIntegrator& integ
   mesh.flatBit = kFlat;
   mesh.darkSteps = kDarkSteps;
   mesh.stepBound = m_stepBound;
+  mesh.integrate = &integrateLanes<Integ>;
   mesh.integrator = &integ;
   mesh.termination = termination;
   constexpr int kPerPacket = walk_packet::kLanes;
@@ -1113,7 +1148,7 @@ void WalkSource::tracePackets(const TileRect& tile, const ExactIntegrator& integ
       }
       lane.walker.emplace(*this, lane.ray, false, exitOfRegion);
       lane.produced = 0;
-      if (lane.compositor->wantsMore() && lane.walker->begin<false>(Visit{&lane})) return true;
+      if (lane.compositor->wantsMore() && lane.walker->template begin<false>(Visit{&lane})) return true;
       finish(lane);
     }
     return false;
@@ -1144,7 +1179,7 @@ void WalkSource::tracePackets(const TileRect& tile, const ExactIntegrator& integ
     Comp& c = *lane.compositor;
     p.red[l] = c.color().r, p.green[l] = c.color().g, p.blue[l] = c.color().b;
     p.transmittance[l] = c.transmittance();
-    p.cursor[l] = c.cursor();
+    std::memcpy(p.cursors + l * sizeof(Cursor), &c.cursor(), sizeof(Cursor));
     p.integrated[l] = lane.integratedAtJoin = c.integrated();
     active |= 1u << i;
   };
@@ -1170,7 +1205,7 @@ void WalkSource::tracePackets(const TileRect& tile, const ExactIntegrator& integ
     w.steps = p.steps[l];
     w.emitted = p.emitted[l];
     Comp& c = *lane.compositor;
-    c.cursor() = p.cursor[l];
+    std::memcpy(&c.cursor(), p.cursors + l * sizeof(Cursor), sizeof(Cursor));
     c.restore(glm::dvec3(p.red[l], p.green[l], p.blue[l]), p.transmittance[l], p.integrated[l]);
     lane.produced += p.integrated[l] - lane.integratedAtJoin;
     active &= ~(1u << i);
@@ -1184,8 +1219,8 @@ void WalkSource::tracePackets(const TileRect& tile, const ExactIntegrator& integ
       bool more = true;
       while (more && (forced || lane.walker->fast.fresh < 4)) {
         forced = false;
-        const auto end = lane.walker->stepFast<false>(Visit{&lane});
-        more = end == Walker::RunEnd::kContinue || lane.walker->resume<false>(end, Visit{&lane});
+        const auto end = lane.walker->template stepFast<false>(Visit{&lane});
+        more = end == Walker::RunEnd::kContinue || lane.walker->template resume<false>(end, Visit{&lane});
       }
       if (more) {
         join(i);

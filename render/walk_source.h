@@ -78,9 +78,11 @@ class WalkSource final : public RaySegmentSource {
     Bounds entryBounds;  // the box of the entry tets' vertices: the visible region's box
   };
   void startView(const Camera& camera);
-  /// traceTile() for `exact` with eight rays in flight (the AVX-512 packet kernel).
-  void tracePackets(const TileRect& tile, const ExactIntegrator& integ, double termination,
-                    Image& image, TraceCounts& counts) const;
+  /// traceTile() with rays in flight eight to a packet (the AVX-512 packet kernel), for
+  /// each alternative of Integrator.
+  template <class Integ>
+  void tracePackets(const TileRect& tile, const Integ& integ, double termination, Image& image,
+                    TraceCounts& counts) const;
   /// locate() in the walk's own numbering (WalkMesh::meshTet()).
   std::vector<uint32_t> locateLocal(const glm::dvec3& q) const;
   std::shared_ptr<const WalkMesh> m_walk;
@@ -91,7 +93,7 @@ class WalkSource final : public RaySegmentSource {
   bool m_sharedOrigin = false;        // perspective: every ray starts at the eye
   std::vector<uint32_t> m_eyeTets;    // ... and these (local) tets may hold it
   uint64_t m_stepBound = 0;
-  bool m_packets = false;  // traceTile() runs the packet kernel for `exact`
+  bool m_packets = false;  // traceTile() runs the packet kernel
   SourceStats m_stats;
 };
 

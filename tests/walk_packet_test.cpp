@@ -13,6 +13,7 @@
 
 #include "io/mesh_reader.h"
 #include "mesh/grid.h"
+#include "render/integrator.h"
 #include "render/renderer.h"
 #include "render/segment_source.h"
 #include "render/walk_packet.h"
@@ -126,31 +127,40 @@ TEST(WalkPacket, SameImageAndCountsAsTheScalarWalk) {
     const WalkSource plain(walkMesh, c.camera, *c.tf, scalar);
     ASSERT_TRUE(vector.stats().packets);
     ASSERT_FALSE(plain.stats().packets);
-    const Integrator integ =
-        makeIntegrator({IntegratorKind::kExact, 8, c.unitDistance, 128}, *c.tf);
-    TraceStats a, b;
-    const Image one = render(c.camera, vector, integ, RenderSettings{}, &a);
-    const Image two = render(c.camera, plain, integ, RenderSettings{}, &b);
-    EXPECT_EQ(one.rgba, two.rgba);
-    EXPECT_EQ(a.segments, b.segments);
-    EXPECT_EQ(a.integrated, b.integrated);
-    EXPECT_EQ(a.steps, b.steps);
-    EXPECT_EQ(a.entries, b.entries);
-    EXPECT_EQ(a.fallbacks, b.fallbacks);
-    EXPECT_EQ(a.abandoned, 0u);
-    // Enough happened for the comparison to mean something: many crossings per ray, and
-    // pixels that are neither empty nor opaque.
-    EXPECT_GT(a.segments, 8u * uint64_t(c.camera.width() * c.camera.height()) / 4);
-    size_t partial = 0;
-    for (size_t i = 3; i < one.rgba.size(); i += 4) partial += one.rgba[i] > 0.02f && one.rgba[i] < 0.98f;
-    if (c.tf != &kDense) {
-      EXPECT_GT(partial, one.rgba.size() / 4 / 16);
+    // Every integrator: `exact` by its batch kernel, the others lane by lane, each with its
+    // own cursor (or none) carried in and out of the packet.
+    for (const IntegratorSettings& settings :
+         {IntegratorSettings{IntegratorKind::kExact, 8, c.unitDistance, 128},
+          IntegratorSettings{IntegratorKind::kSamples, 1, c.unitDistance, 128},
+          IntegratorSettings{IntegratorKind::kSamples, 3, c.unitDistance, 128},
+          IntegratorSettings{IntegratorKind::kPreintegrated, 8, c.unitDistance, 64}}) {
+      SCOPED_TRACE(integratorName(settings.kind) + std::to_string(settings.samples));
+      const Integrator integ = makeIntegrator(settings, *c.tf);
+      TraceStats a, b;
+      const Image one = render(c.camera, vector, integ, RenderSettings{}, &a);
+      const Image two = render(c.camera, plain, integ, RenderSettings{}, &b);
+      EXPECT_EQ(one.rgba, two.rgba);
+      EXPECT_EQ(a.segments, b.segments);
+      EXPECT_EQ(a.integrated, b.integrated);
+      EXPECT_EQ(a.steps, b.steps);
+      EXPECT_EQ(a.entries, b.entries);
+      EXPECT_EQ(a.fallbacks, b.fallbacks);
+      EXPECT_EQ(a.abandoned, 0u);
+      // Enough happened for the comparison to mean something: many crossings per ray, and
+      // pixels that are neither empty nor opaque.
+      EXPECT_GT(a.segments, 8u * uint64_t(c.camera.width() * c.camera.height()) / 4);
+      size_t partial = 0;
+      for (size_t i = 3; i < one.rgba.size(); i += 4)
+        partial += one.rgba[i] > 0.02f && one.rgba[i] < 0.98f;
+      if (c.tf != &kDense) {
+        EXPECT_GT(partial, one.rgba.size() / 4 / 16);
+      }
     }
   }
 }
 
-// Only `exact` and `auto`/`avx512` take the packets; the other kernels' names choose the
-// scalar walk, and the image does not change with them.
+// Only `auto` and `avx512` take the packets; the other kernels' names choose the scalar
+// walk, and the image does not change with them.
 TEST(WalkPacket, SimdChoiceSelectsTheKernel) {
   const TetMesh mesh = gridMesh({6, 6, 6}, {0, 0, 0});
   const Camera camera = perspective({-8, 2.3, 9}, {2.5, 2.5, 2.5}, 24, 40.0);
