@@ -27,23 +27,12 @@ SegmentRadiance SamplingIntegrator::integrate(const Segment& seg) const {
   return integrate(seg, fresh);
 }
 
-SegmentRadiance SamplingIntegrator::integrate(const Segment& seg, Cursor& cursor) const {
-  // (x / 1 and x + (finite)·0 are exact: the divisions are skipped where they change
-  // nothing.)
-  const double piece = m_samples == 1 ? seg.length() : seg.length() / m_samples;
+SegmentRadiance SamplingIntegrator::integrateSamples(const Segment& seg, Cursor& cursor) const {
+  // (x + (finite)·0 is exact: the entry's sample skips it.)
+  const double piece = seg.length() / m_samples;
   SegmentRadiance out;
   if (!(piece > 0.0)) return out;
-  for (int k = 0; k < m_samples; ++k) {
-    const double s =
-        k == 0 && std::isfinite(seg.sExit - seg.sEnter)
-            ? seg.sEnter
-            : seg.sEnter + (seg.sExit - seg.sEnter) * (double(k) / m_samples);
-    const double alpha = m_tf->opacityFrom(s, cursor.opacity);
-    if (alpha <= 0.0) continue;
-    const double opacity = -std::expm1(-alpha * m_invUnit * piece);
-    out.color += out.transmittance * opacity * m_tf->colorFrom(s, cursor.color);
-    out.transmittance *= 1.0 - opacity;
-  }
+  for (int k = 0; k < m_samples; ++k) addSample(out, sampleScalar(seg, k), piece, cursor);
   return out;
 }
 

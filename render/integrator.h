@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <glm/glm.hpp>
 #include <optional>
@@ -12,6 +13,7 @@
 #include "render/preintegrated_integrator.h"
 #include "render/segment.h"
 #include "render/segment_radiance.h"
+#include "render/special_functions.h"
 #include "render/transfer_function.h"
 
 namespace tet {
@@ -52,10 +54,36 @@ class SamplingIntegrator {
     uint32_t color = 0, opacity = 0;
   };
   SegmentRadiance integrate(const Segment& seg) const;
-  /// The same, bit for bit, starting the lookups from `cursor` and updating it.
-  SegmentRadiance integrate(const Segment& seg, Cursor& cursor) const;
+  /// The same, bit for bit, starting the lookups from `cursor` and updating it. One sample
+  /// (N = 1, the cheapest setting) is inline.
+  SegmentRadiance integrate(const Segment& seg, Cursor& cursor) const {
+    if (m_samples != 1) return integrateSamples(seg, cursor);
+    SegmentRadiance out;
+    const double piece = seg.length();
+    if (piece > 0.0) addSample(out, sampleScalar(seg, 0), piece, cursor);
+    return out;
+  }
 
  private:
+  SegmentRadiance integrateSamples(const Segment& seg, Cursor& cursor) const;
+  // Sample k's scalar: the entry's own for k = 0 (unless the scalars are not finite), else
+  // linear between entry and exit.
+  double sampleScalar(const Segment& seg, int k) const {
+    return k == 0 && std::isfinite(seg.sExit - seg.sEnter)
+               ? seg.sEnter
+               : seg.sEnter + (seg.sExit - seg.sEnter) * (double(k) / m_samples);
+  }
+  // Composites one piece of length `piece` at scalar s behind `out`: a homogeneous slab,
+  // 1 − exp(−σΔ) to a few ulp, inline (render/special_functions.h; a libm expm1 call was
+  // an eighth of a `samples --samples 1` frame on wave_64).
+  void addSample(SegmentRadiance& out, double s, double piece, Cursor& cursor) const {
+    const double alpha = m_tf->opacityFrom(s, cursor.opacity);
+    if (alpha <= 0.0) return;
+    const double opacity = expDecay(alpha * m_invUnit * piece).opacity;
+    out.color += out.transmittance * opacity * m_tf->colorFrom(s, cursor.color);
+    out.transmittance *= 1.0 - opacity;
+  }
+
   const TransferFunction* m_tf;
   double m_invUnit;
   int m_samples;

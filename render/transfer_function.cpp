@@ -37,7 +37,8 @@ void checkUnit(double v, const char* what, size_t i) {
 
 // Piecewise-linear lookup. upper_bound puts s exactly on a duplicated knot above the step.
 // `hint` (may be null) is the answer of the last lookup, upper_bound's index: while s stays
-// in that knot segment a compare against its ends replaces the search, with the same result.
+// in that knot segment a compare against its ends replaces the search, with the same result
+// (the header's inline colorFrom()/opacityFrom() take the strict inside of it the same way).
 template <class Knot, class Value>
 Value lookup(const std::vector<Knot>& knots, double s, Value Knot::*value, uint32_t* hint) {
   if (!(s > knots.front().s)) return knots.front().*value;
@@ -87,11 +88,11 @@ double TransferFunction::opacity(double s) const {
   return lookup(m_opacity, s, &OpacityKnot::alpha, nullptr);
 }
 
-glm::dvec3 TransferFunction::colorFrom(double s, uint32_t& hint) const {
+glm::dvec3 TransferFunction::colorSearching(double s, uint32_t& hint) const {
   return lookup(m_color, s, &ColorKnot::rgb, &hint);
 }
 
-double TransferFunction::opacityFrom(double s, uint32_t& hint) const {
+double TransferFunction::opacitySearching(double s, uint32_t& hint) const {
   return lookup(m_opacity, s, &OpacityKnot::alpha, &hint);
 }
 

@@ -35,9 +35,29 @@ class TransferFunction {
   glm::dvec3 color(double s) const;
   double opacity(double s) const;
   /// The same values, starting the search from `hint` (a per-ray state, 0 at first) and
-  /// updating it: along a ray the scalar is continuous, so it is almost always right.
-  glm::dvec3 colorFrom(double s, uint32_t& hint) const;
-  double opacityFrom(double s, uint32_t& hint) const;
+  /// updating it: along a ray the scalar is continuous, so it is almost always right. The
+  /// common case, s strictly inside the hinted knot segment, is inline and interpolates as
+  /// the search does (the same bits); the rest calls the search.
+  glm::dvec3 colorFrom(double s, uint32_t& hint) const {
+    const uint32_t hi = hint;
+    if (hi > 0 && hi < m_color.size() && m_color[hi - 1].s < s && s < m_color[hi].s) {
+      const ColorKnot& lo = m_color[hi - 1];
+      const ColorKnot& up = m_color[hi];
+      const double w = (s - lo.s) / (up.s - lo.s);
+      return lo.rgb + w * (up.rgb - lo.rgb);
+    }
+    return colorSearching(s, hint);
+  }
+  double opacityFrom(double s, uint32_t& hint) const {
+    const uint32_t hi = hint;
+    if (hi > 0 && hi < m_opacity.size() && m_opacity[hi - 1].s < s && s < m_opacity[hi].s) {
+      const OpacityKnot& lo = m_opacity[hi - 1];
+      const OpacityKnot& up = m_opacity[hi];
+      const double w = (s - lo.s) / (up.s - lo.s);
+      return lo.alpha + w * (up.alpha - lo.alpha);
+    }
+    return opacitySearching(s, hint);
+  }
   /// The largest opacity over [min(s0,s1), max(s0,s1)]: zero means a tet whose scalar
   /// stays in that range is invisible.
   double maxOpacity(double s0, double s1) const;
@@ -53,6 +73,8 @@ class TransferFunction {
   }
 
  private:
+  glm::dvec3 colorSearching(double s, uint32_t& hint) const;
+  double opacitySearching(double s, uint32_t& hint) const;
   std::vector<ColorKnot> m_color;
   std::vector<OpacityKnot> m_opacity;
   std::vector<double> m_breakpoints;
