@@ -35,22 +35,20 @@ inline double expm1OverR(double r) {
 /// exp(−τ) and 1 − exp(−τ) for 0 <= τ (finite), both to a few ulp relative (4e-16
 /// measured), with no libm call: −τ = n·ln 2 + r with |r| <= ln 2 / 2 (Cody–Waite: ln 2 in
 /// two parts), p = expm1(r) = r·expm1OverR(r), then T = 2ⁿ + 2ⁿ·p and 1 − T = (1 − 2ⁿ) −
-/// 2ⁿ·p: for n = 0 the opacity is −p itself, so thin segments keep their precision, for
-/// n < 0 nothing cancels. Depths up to ln 2 / 2 (n = 0: most segments of a fine mesh) skip
-/// the reduction. Depths above 708 are taken as 708 (T ≈ 3e-308 instead of a smaller
-/// number or 0).
-inline ExpDecay expDecay(double tau) {
+/// 2ⁿ·p: for n = 0 the opacity is 0 − p = −p itself, so thin segments keep their
+/// precision, for n < 0 nothing cancels. Depths up to ln 2 / 2 (most segments of a fine
+/// mesh) take n = 0, so r = −τ exactly. Depths above 708 are taken as 708 (T ≈ 3e-308
+/// instead of a smaller number or 0). No branch: n = 0 is a select (a branch on the depth
+/// was mispredicted often enough to make this an eighth of a `preintegrated` frame).
+[[gnu::always_inline]] inline ExpDecay expDecay(double tau) {
   constexpr double kHalfLn2 = 0.34657359027997264;
-  if (tau <= kHalfLn2) {
-    const double p = -tau * expm1OverR(-tau);
-    return {1.0 + p, -p};
-  }
   constexpr double kInvLn2 = 1.4426950408889634;
   constexpr double kLn2Hi = 6.93147180369123816490e-01;  // 32 significant bits: n·kLn2Hi exact
   constexpr double kLn2Lo = 1.90821492927058770002e-10;
   constexpr double kShift = 6755399441055744.0;  // 1.5·2⁵²: adding it rounds to an integer
   const double x = -std::min(tau, 708.0);
-  const double n = (x * kInvLn2 + kShift) - kShift;
+  const double rounded = (x * kInvLn2 + kShift) - kShift;
+  const double n = tau <= kHalfLn2 ? 0.0 : rounded;
   const double r = (x - n * kLn2Hi) - n * kLn2Lo;
   const double scale = std::bit_cast<double>(uint64_t(int64_t(n) + 1023) << 52);  // 2ⁿ
   const double scaledP = (scale * r) * expm1OverR(r);  // 2ⁿ·p (2ⁿ·r is ready before the sum)
