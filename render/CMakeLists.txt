@@ -44,9 +44,9 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
       "-mavx512f;-mavx512dq;-mavx512vl;-mprefer-vector-width=512")
     target_compile_definitions(tet_render PRIVATE TET_EXACT_AVX512)
     # The walk's packet kernel (render/walk_packet.h), likewise.
-    target_sources(tet_render PRIVATE walk_packet_avx512.cpp)
-    set_source_files_properties(walk_packet_avx512.cpp PROPERTIES COMPILE_OPTIONS
-      "-mavx512f;-mavx512dq;-mavx512vl")
+    target_sources(tet_render PRIVATE walk_packet_avx512.cpp sampling_batch_avx512.cpp)
+    set_source_files_properties(walk_packet_avx512.cpp sampling_batch_avx512.cpp PROPERTIES
+      COMPILE_OPTIONS "-mavx512f;-mavx512dq;-mavx512vl")
     target_compile_definitions(tet_render PRIVATE TET_WALK_AVX512)
   endif()
 endif()

@@ -54,6 +54,10 @@ class SamplingIntegrator {
     uint32_t color = 0, opacity = 0;
   };
   SegmentRadiance integrate(const Segment& seg) const;
+  /// Samples per crossing (N), the transfer function, 1 / unit distance.
+  int samples() const { return m_samples; }
+  const TransferFunction& transferFunction() const { return *m_tf; }
+  double inverseUnit() const { return m_invUnit; }
   /// The same, bit for bit, starting the lookups from `cursor` and updating it. One sample
   /// (N = 1, the cheapest setting) is inline.
   SegmentRadiance integrate(const Segment& seg, Cursor& cursor) const {

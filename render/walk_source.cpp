@@ -8,6 +8,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstddef>
 #include <cstring>
 #include <functional>
 #include <limits>
@@ -20,6 +21,7 @@
 #include "render/entry_bvh.h"
 #include "render/orient2d.h"
 #include "render/ray_tet.h"
+#include "render/sampling_batch.h"
 #include "render/walk_packet.h"
 
 namespace tet {
@@ -1048,19 +1050,36 @@ void WalkSource::traceTile(const TileRect& tile, const Integrator& integrator, d
 
 #ifdef TET_WALK_AVX512
 namespace {
-// walk_packet::Mesh::integrate for `Integ`: ExactIntegrator's batch kernel for `exact`, the
-// scalar integrator lane by lane for the others (Compositor::add()'s own call, so the same
-// bits).
+// What the packets' integrate call reads: the integrator, and for `samples` with N = 1 its
+// knots as the batch kernel wants them (opacity null otherwise).
 template <class Integ>
-void integrateLanes(const void* integrator, const ExactIntegrator::BatchLanes& in,
-                    uint32_t lanes, void* cursors, ExactIntegrator::BatchResult& out) {
-  const Integ& integ = *static_cast<const Integ*>(integrator);
+struct PacketIntegrator {
+  const Integ* integ;
+  sampling_batch::Knots knots;
+};
+
+// walk_packet::Mesh::integrate for `Integ`: ExactIntegrator's batch kernel for `exact`, the
+// `samples` N = 1 batch kernel, and the scalar integrator lane by lane for the rest and for
+// the lanes the kernels leave (Compositor::add()'s own call: the same bits).
+template <class Integ>
+void integrateLanes(const void* context, const ExactIntegrator::BatchLanes& in, uint32_t lanes,
+                    void* cursors, ExactIntegrator::BatchResult& out) {
+  const auto& packet = *static_cast<const PacketIntegrator<Integ>*>(context);
+  const Integ& integ = *packet.integ;
   using Cursor = typename IntegratorCursor<Integ>::type;
   Cursor* cursor = static_cast<Cursor*>(cursors);
   if constexpr (std::is_same_v<Integ, ExactIntegrator>) {
     // The kernel takes every lane; the ones not in `lanes` are empty crossings there.
     integ.integrateBatch(in, cursor, out);
   } else {
+    if constexpr (std::is_same_v<Integ, SamplingIntegrator>) {
+      static_assert(sizeof(Cursor) == 8 && offsetof(Cursor, color) == 0 &&
+                        offsetof(Cursor, opacity) == 4,
+                    "the batch reads a lane's cursor as (colour, opacity)");
+      if (packet.knots.opacity)
+        lanes = sampling_batch::avx512(packet.knots, in, lanes,
+                                       reinterpret_cast<const uint32_t*>(cursor), out);
+    }
     for (; lanes != 0; lanes &= lanes - 1) {
       const int i = __builtin_ctz(lanes);
       Segment seg;
@@ -1115,8 +1134,22 @@ void WalkSource::tracePackets(const TileRect& tile, const Integ& integ, double t
   mesh.flatBit = kFlat;
   mesh.darkSteps = kDarkSteps;
   mesh.stepBound = m_stepBound;
+  PacketIntegrator<Integ> packetIntegrator{&integ, {}};
+  if constexpr (std::is_same_v<Integ, SamplingIntegrator>) {
+    static_assert(sizeof(OpacityKnot) == 2 * sizeof(double) && sizeof(ColorKnot) == 4 * sizeof(double),
+                  "the batch reads the knots as consecutive doubles");
+    if (integ.samples() == 1) {
+      const TransferFunction& tf = integ.transferFunction();
+      auto& k = packetIntegrator.knots;
+      k.opacity = &tf.opacityKnots()[0].s;
+      k.opacityCount = uint32_t(tf.opacityKnots().size());
+      k.color = &tf.colorKnots()[0].s;
+      k.colorCount = uint32_t(tf.colorKnots().size());
+      k.invUnit = integ.inverseUnit();
+    }
+  }
   mesh.integrate = &integrateLanes<Integ>;
-  mesh.integrator = &integ;
+  mesh.integrator = &packetIntegrator;
   mesh.termination = termination;
   constexpr int kPerPacket = walk_packet::kLanes;
   walk_packet::Packet packets[walk_packet::kPackets];

@@ -1,0 +1,34 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+// `samples` with one sample per crossing (SamplingIntegrator, N = 1) for eight crossings in
+// AVX-512 lanes: what the walk's packets (render/walk_packet.h) integrate that setting with.
+// Internal to render/walk_source.cpp and render/sampling_batch_avx512.cpp; plain data only,
+// for the reason walk_packet.h gives.
+#pragma once
+
+#include <cstdint>
+
+#include "render/exact_integrator.h"
+
+namespace tet::sampling_batch {
+
+/// The transfer function's knots as the kernel reads them: opacity knots (s, α) and colour
+/// knots (s, r, g, b), consecutive doubles (TransferFunction's OpacityKnot and ColorKnot),
+/// and 1 / unit distance.
+struct Knots {
+  const double* opacity = nullptr;
+  uint32_t opacityCount = 0;
+  const double* color = nullptr;
+  uint32_t colorCount = 0;
+  double invUnit = 1.0;
+};
+
+/// For the lanes set in `lanes`: lane i's crossing (in.tEnter[i] … in.sExit[i]) integrated
+/// as SamplingIntegrator::integrate(seg, cursor) does with N = 1, bit for bit, with lane i's
+/// cursor at cursors[2i] (colour knot segment) and cursors[2i + 1] (opacity), into out's lane
+/// i. Only lookups inside their cursor's knot segment are taken here, so the cursors do not
+/// change; returns the lanes left for the scalar call (a lookup elsewhere, a scalar that is
+/// not finite). Needs an AVX-512 CPU (walk_packet::supported()).
+uint32_t avx512(const Knots& knots, const ExactIntegrator::BatchLanes& in, uint32_t lanes,
+                const uint32_t* cursors, ExactIntegrator::BatchResult& out);
+
+}  // namespace tet::sampling_batch

@@ -1,0 +1,122 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+// The `samples` N = 1 batch for AVX-512 (render/sampling_batch.h). Built with -mavx512f
+// -mavx512dq -mavx512vl (render/CMakeLists.txt), called only where the CPU has them. Each
+// operation is the scalar one's, in its order, on doubles (no contraction: the build's
+// -ffp-contract=off): SamplingIntegrator::addSample, TransferFunction's inline hinted
+// lookups, expDecay and expm1OverR (render/special_functions.h), written out here rather than
+// called (see render/exact_kernel.h on inline functions in a unit of another instruction set).
+#include <immintrin.h>
+
+#include "render/sampling_batch.h"
+
+namespace tet::sampling_batch {
+namespace {
+
+using V = __m512d;
+using I = __m256i;
+using M = __mmask8;
+constexpr M kAll = 0xff;
+
+inline V ld(const double* p) { return _mm512_loadu_pd(p); }
+inline V pick(M m, V a, V b) { return _mm512_mask_blend_pd(m, a, b); }  // b where m
+inline V mul(V a, V b) { return _mm512_mul_pd(a, b); }
+inline V add(V a, V b) { return _mm512_add_pd(a, b); }
+inline V sub(V a, V b) { return _mm512_sub_pd(a, b); }
+inline M less(V a, V b) { return _mm512_cmp_pd_mask(a, b, _CMP_LT_OQ); }
+
+// expm1(r)/r, Estrin's scheme term for term as expm1OverR().
+inline V expm1OverR(V r) {
+  double c[13];
+  double factorial = 1.0;
+  for (int k = 0; k < 13; ++k) c[k] = 1.0 / (factorial *= k + 1);
+  auto k = [&](int i) { return _mm512_set1_pd(c[i]); };
+  const V r2 = mul(r, r), r4 = mul(r2, r2), r8 = mul(r4, r4);
+  const V a0 = add(k(0), mul(k(1), r)), a1 = add(k(2), mul(k(3), r)), a2 = add(k(4), mul(k(5), r));
+  const V a3 = add(k(6), mul(k(7), r)), a4 = add(k(8), mul(k(9), r)), a5 = add(k(10), mul(k(11), r));
+  const V b0 = add(a0, mul(a1, r2)), b1 = add(a2, mul(a3, r2)), b2 = add(a4, mul(a5, r2));
+  return add(add(b0, mul(b1, r4)), mul(add(b2, mul(k(12), r4)), r8));
+}
+
+// expDecay(τ).opacity, as there.
+inline V opacityOf(V tau) {
+  const V kHalfLn2 = _mm512_set1_pd(0.34657359027997264);
+  const V kInvLn2 = _mm512_set1_pd(1.4426950408889634);
+  const V kLn2Hi = _mm512_set1_pd(6.93147180369123816490e-01);
+  const V kLn2Lo = _mm512_set1_pd(1.90821492927058770002e-10);
+  const V kShift = _mm512_set1_pd(6755399441055744.0);
+  const V cap = _mm512_set1_pd(708.0);
+  const V capped = pick(less(cap, tau), tau, cap);  // std::min(τ, 708)
+  const V x = _mm512_xor_pd(capped, _mm512_set1_pd(-0.0));
+  const V rounded = sub(add(mul(x, kInvLn2), kShift), kShift);
+  const V n = _mm512_maskz_mov_pd(M(~_mm512_cmp_pd_mask(tau, kHalfLn2, _CMP_LE_OQ)), rounded);
+  const V r = sub(sub(x, mul(n, kLn2Hi)), mul(n, kLn2Lo));
+  const __m512i exponent =
+      _mm512_add_epi64(_mm512_maskz_cvttpd_epi64(kAll, n), _mm512_set1_epi64(1023));
+  const V scale = _mm512_castsi512_pd(_mm512_maskz_slli_epi64(kAll, exponent, 52));
+  const V scaledP = mul(mul(scale, r), expm1OverR(r));
+  return sub(sub(_mm512_set1_pd(1.0), scale), scaledP);
+}
+
+}  // namespace
+
+uint32_t avx512(const Knots& knots, const ExactIntegrator::BatchLanes& in, uint32_t lanes,
+                const uint32_t* cursors, ExactIntegrator::BatchResult& out) {
+  const V zero = _mm512_setzero_pd(), one = _mm512_set1_pd(1.0);
+  const M live = M(lanes);
+  const V sa = ld(in.sEnter), sb = ld(in.sExit);
+  const V piece = sub(ld(in.tExit), ld(in.tEnter));
+  const M positive = live & _mm512_cmp_pd_mask(piece, zero, _CMP_GT_OQ);
+  const V diff = sub(sb, sa);
+  const M finite = _mm512_cmp_pd_mask(sub(diff, diff), zero, _CMP_EQ_OQ);
+  uint32_t scalar = uint32_t(positive & M(~finite));
+  M work = positive & finite;
+  // The cursors: (colour, opacity) pairs, one 64-bit pair per lane.
+  // (Zero-masked forms: the plain ones start from an undefined register, which GCC 12
+  // reports as used uninitialised, its bug 105593.)
+  const __m512i pairs = _mm512_loadu_si512(cursors);
+  const I colorHint = _mm512_maskz_cvtepi64_epi32(kAll, pairs);
+  const I opacityHint = _mm512_maskz_cvtepi64_epi32(kAll, _mm512_maskz_srli_epi64(kAll, pairs, 32));
+  // A knot list's hinted segment [lo, hi): lanes where hi is in 1 … count − 1 and s strictly
+  // inside, and the interpolation weight there; `stride` doubles per knot.
+  struct Segment {
+    M inside;
+    V w;
+    I lo, hi;
+  };
+  auto segment = [&](I hint, uint32_t count, const double* k, int stride, M want) {
+    const I countV = _mm256_set1_epi32(int(count));
+    const M valid = want & _mm256_cmpgt_epu32_mask(hint, _mm256_setzero_si256()) &
+                    _mm256_cmplt_epu32_mask(hint, countV);
+    const I hi = _mm256_mullo_epi32(hint, _mm256_set1_epi32(stride));
+    const I lo = _mm256_sub_epi32(hi, _mm256_set1_epi32(stride));
+    const V loS = _mm512_mask_i32gather_pd(zero, valid, lo, k, 8);
+    const V upS = _mm512_mask_i32gather_pd(zero, valid, hi, k, 8);
+    const M inside = valid & less(loS, sa) & less(sa, upS);
+    const V w = _mm512_div_pd(sub(sa, loS), sub(upS, loS));
+    return Segment{inside, w, lo, hi};
+  };
+  auto lerp = [&](const Segment& g, const double* field) {
+    const V lo = _mm512_mask_i32gather_pd(zero, g.inside, g.lo, field, 8);
+    const V up = _mm512_mask_i32gather_pd(zero, g.inside, g.hi, field, 8);
+    return add(lo, mul(g.w, sub(up, lo)));
+  };
+  const Segment o = segment(opacityHint, knots.opacityCount, knots.opacity, 2, work);
+  scalar |= uint32_t(work & M(~o.inside));
+  work &= o.inside;
+  const V alpha = lerp(o, knots.opacity + 1);
+  // `if (alpha <= 0) return;`: the rest where it is not (NaN included), {0, 1} elsewhere.
+  const M shown = work & _mm512_cmp_pd_mask(alpha, zero, _CMP_NLE_UQ);
+  const Segment c = segment(colorHint, knots.colorCount, knots.color, 4, shown);
+  scalar |= uint32_t(shown & M(~c.inside));
+  const M lit = shown & c.inside;
+  const V opacity = opacityOf(mul(mul(alpha, _mm512_set1_pd(knots.invUnit)), piece));
+  const V weight = mul(one, opacity);  // T·opacity with T = 1, as the scalar has it
+  auto channel = [&](int k) { return add(zero, mul(weight, lerp(c, knots.color + k))); };
+  _mm512_store_pd(out.red, _mm512_maskz_mov_pd(lit, channel(1)));
+  _mm512_store_pd(out.green, _mm512_maskz_mov_pd(lit, channel(2)));
+  _mm512_store_pd(out.blue, _mm512_maskz_mov_pd(lit, channel(3)));
+  _mm512_store_pd(out.transmittance, pick(lit, one, mul(one, sub(one, opacity))));
+  return scalar;
+}
+
+}  // namespace tet::sampling_batch
