@@ -5,21 +5,23 @@
 // for the reason walk_packet.h gives.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 
 #include "render/exact_integrator.h"
 
 namespace tet::sampling_batch {
 
-/// The transfer function's knots as the kernel reads them: opacity knots (s, α) and colour
-/// knots (s, r, g, b), consecutive doubles (TransferFunction's OpacityKnot and ColorKnot),
-/// and 1 / unit distance.
+/// The transfer function's knots as the kernel reads them, by field: rows of `stride`
+/// doubles (the knot count rounded up to a multiple of 16, zero padded), so that with at
+/// most 16 knots a field of every lane's knot is one two-register permute, not a gather.
 struct Knots {
-  const double* opacity = nullptr;
-  uint32_t opacityCount = 0;
-  const double* color = nullptr;
-  uint32_t colorCount = 0;
+  enum Row { kOpacityS, kAlpha, kColorS, kRed, kGreen, kBlue, kRows };
+  const double* rows = nullptr;  ///< kRows rows
+  uint32_t stride = 0;
+  uint32_t opacityCount = 0, colorCount = 0;
   double invUnit = 1.0;
+  const double* row(Row r) const { return rows + size_t(r) * stride; }
 };
 
 /// For the lanes set in `lanes`: lane i's crossing (in.tEnter[i] … in.sExit[i]) integrated

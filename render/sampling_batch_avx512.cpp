@@ -76,45 +76,54 @@ uint32_t avx512(const Knots& knots, const ExactIntegrator::BatchLanes& in, uint3
   const __m512i pairs = _mm512_loadu_si512(cursors);
   const I colorHint = _mm512_maskz_cvtepi64_epi32(kAll, pairs);
   const I opacityHint = _mm512_maskz_cvtepi64_epi32(kAll, _mm512_maskz_srli_epi64(kAll, pairs, 32));
+  // Knot k's field of each lane: a permute of the row with at most 16 knots, else a gather.
+  struct Index {
+    I k32;
+    __m512i k64;
+  };
+  auto indexOf = [&](I k) { return Index{k, _mm512_maskz_cvtepu32_epi64(kAll, k)}; };
+  auto fetch = [&](const double* row, uint32_t count, const Index& k, M want) {
+    if (count <= 16)
+      return _mm512_permutex2var_pd(ld(row), k.k64, ld(row + 8));  // (low 4 bits of k)
+    return _mm512_mask_i32gather_pd(zero, want, k.k32, row, 8);
+  };
   // A knot list's hinted segment [lo, hi): lanes where hi is in 1 … count − 1 and s strictly
-  // inside, and the interpolation weight there; `stride` doubles per knot.
+  // inside, and the interpolation weight there.
   struct Segment {
     M inside;
     V w;
-    I lo, hi;
+    Index lo, hi;
   };
-  auto segment = [&](I hint, uint32_t count, const double* k, int stride, M want) {
-    const I countV = _mm256_set1_epi32(int(count));
+  auto segment = [&](I hint, uint32_t count, const double* s, M want) {
     const M valid = want & _mm256_cmpgt_epu32_mask(hint, _mm256_setzero_si256()) &
-                    _mm256_cmplt_epu32_mask(hint, countV);
-    const I hi = _mm256_mullo_epi32(hint, _mm256_set1_epi32(stride));
-    const I lo = _mm256_sub_epi32(hi, _mm256_set1_epi32(stride));
-    const V loS = _mm512_mask_i32gather_pd(zero, valid, lo, k, 8);
-    const V upS = _mm512_mask_i32gather_pd(zero, valid, hi, k, 8);
+                    _mm256_cmplt_epu32_mask(hint, _mm256_set1_epi32(int(count)));
+    const Index hi = indexOf(hint), lo = indexOf(_mm256_sub_epi32(hint, _mm256_set1_epi32(1)));
+    const V loS = fetch(s, count, lo, valid), upS = fetch(s, count, hi, valid);
     const M inside = valid & less(loS, sa) & less(sa, upS);
     const V w = _mm512_div_pd(sub(sa, loS), sub(upS, loS));
     return Segment{inside, w, lo, hi};
   };
-  auto lerp = [&](const Segment& g, const double* field) {
-    const V lo = _mm512_mask_i32gather_pd(zero, g.inside, g.lo, field, 8);
-    const V up = _mm512_mask_i32gather_pd(zero, g.inside, g.hi, field, 8);
+  auto lerp = [&](const Segment& g, const double* row, uint32_t count) {
+    const V lo = fetch(row, count, g.lo, g.inside), up = fetch(row, count, g.hi, g.inside);
     return add(lo, mul(g.w, sub(up, lo)));
   };
-  const Segment o = segment(opacityHint, knots.opacityCount, knots.opacity, 2, work);
+  using R = Knots::Row;
+  const uint32_t nO = knots.opacityCount, nC = knots.colorCount;
+  const Segment o = segment(opacityHint, nO, knots.row(R::kOpacityS), work);
   scalar |= uint32_t(work & M(~o.inside));
   work &= o.inside;
-  const V alpha = lerp(o, knots.opacity + 1);
+  const V alpha = lerp(o, knots.row(R::kAlpha), nO);
   // `if (alpha <= 0) return;`: the rest where it is not (NaN included), {0, 1} elsewhere.
   const M shown = work & _mm512_cmp_pd_mask(alpha, zero, _CMP_NLE_UQ);
-  const Segment c = segment(colorHint, knots.colorCount, knots.color, 4, shown);
+  const Segment c = segment(colorHint, nC, knots.row(R::kColorS), shown);
   scalar |= uint32_t(shown & M(~c.inside));
   const M lit = shown & c.inside;
   const V opacity = opacityOf(mul(mul(alpha, _mm512_set1_pd(knots.invUnit)), piece));
   const V weight = mul(one, opacity);  // T·opacity with T = 1, as the scalar has it
-  auto channel = [&](int k) { return add(zero, mul(weight, lerp(c, knots.color + k))); };
-  _mm512_store_pd(out.red, _mm512_maskz_mov_pd(lit, channel(1)));
-  _mm512_store_pd(out.green, _mm512_maskz_mov_pd(lit, channel(2)));
-  _mm512_store_pd(out.blue, _mm512_maskz_mov_pd(lit, channel(3)));
+  auto channel = [&](R r) { return add(zero, mul(weight, lerp(c, knots.row(r), nC))); };
+  _mm512_store_pd(out.red, _mm512_maskz_mov_pd(lit, channel(R::kRed)));
+  _mm512_store_pd(out.green, _mm512_maskz_mov_pd(lit, channel(R::kGreen)));
+  _mm512_store_pd(out.blue, _mm512_maskz_mov_pd(lit, channel(R::kBlue)));
   _mm512_store_pd(out.transmittance, pick(lit, one, mul(one, sub(one, opacity))));
   return scalar;
 }

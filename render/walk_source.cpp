@@ -1051,11 +1051,35 @@ void WalkSource::traceTile(const TileRect& tile, const Integrator& integrator, d
 #ifdef TET_WALK_AVX512
 namespace {
 // What the packets' integrate call reads: the integrator, and for `samples` with N = 1 its
-// knots as the batch kernel wants them (opacity null otherwise).
+// knots as the batch kernel wants them (rows null otherwise).
 template <class Integ>
 struct PacketIntegrator {
   const Integ* integ;
   sampling_batch::Knots knots;
+  std::vector<double> rows;
+  explicit PacketIntegrator(const Integ& i) : integ(&i) {
+    if constexpr (std::is_same_v<Integ, SamplingIntegrator>) {
+      if (i.samples() != 1) return;
+      using R = sampling_batch::Knots::Row;
+      const TransferFunction& tf = i.transferFunction();
+      const auto& opacity = tf.opacityKnots();
+      const auto& color = tf.colorKnots();
+      knots.opacityCount = uint32_t(opacity.size());
+      knots.colorCount = uint32_t(color.size());
+      knots.stride = (std::max(knots.opacityCount, knots.colorCount) + 15) / 16 * 16;
+      knots.invUnit = i.inverseUnit();
+      rows.assign(size_t(R::kRows) * knots.stride, 0.0);
+      auto row = [&](R r) { return rows.data() + size_t(r) * knots.stride; };
+      for (size_t k = 0; k < opacity.size(); ++k)
+        row(R::kOpacityS)[k] = opacity[k].s, row(R::kAlpha)[k] = opacity[k].alpha;
+      for (size_t k = 0; k < color.size(); ++k) {
+        row(R::kColorS)[k] = color[k].s;
+        row(R::kRed)[k] = color[k].rgb.r, row(R::kGreen)[k] = color[k].rgb.g;
+        row(R::kBlue)[k] = color[k].rgb.b;
+      }
+      knots.rows = rows.data();
+    }
+  }
 };
 
 // walk_packet::Mesh::integrate for `Integ`: ExactIntegrator's batch kernel for `exact`, the
@@ -1076,7 +1100,7 @@ void integrateLanes(const void* context, const ExactIntegrator::BatchLanes& in, 
       static_assert(sizeof(Cursor) == 8 && offsetof(Cursor, color) == 0 &&
                         offsetof(Cursor, opacity) == 4,
                     "the batch reads a lane's cursor as (colour, opacity)");
-      if (packet.knots.opacity)
+      if (packet.knots.rows)
         lanes = sampling_batch::avx512(packet.knots, in, lanes,
                                        reinterpret_cast<const uint32_t*>(cursor), out);
     }
@@ -1134,20 +1158,7 @@ void WalkSource::tracePackets(const TileRect& tile, const Integ& integ, double t
   mesh.flatBit = kFlat;
   mesh.darkSteps = kDarkSteps;
   mesh.stepBound = m_stepBound;
-  PacketIntegrator<Integ> packetIntegrator{&integ, {}};
-  if constexpr (std::is_same_v<Integ, SamplingIntegrator>) {
-    static_assert(sizeof(OpacityKnot) == 2 * sizeof(double) && sizeof(ColorKnot) == 4 * sizeof(double),
-                  "the batch reads the knots as consecutive doubles");
-    if (integ.samples() == 1) {
-      const TransferFunction& tf = integ.transferFunction();
-      auto& k = packetIntegrator.knots;
-      k.opacity = &tf.opacityKnots()[0].s;
-      k.opacityCount = uint32_t(tf.opacityKnots().size());
-      k.color = &tf.colorKnots()[0].s;
-      k.colorCount = uint32_t(tf.colorKnots().size());
-      k.invUnit = integ.inverseUnit();
-    }
-  }
+  const PacketIntegrator<Integ> packetIntegrator(integ);
   mesh.integrate = &integrateLanes<Integ>;
   mesh.integrator = &packetIntegrator;
   mesh.termination = termination;

@@ -9,7 +9,9 @@
 // and vector halves of a ray meet many times per image.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <string>
+#include <vector>
 
 #include "io/mesh_reader.h"
 #include "mesh/grid.h"
@@ -75,6 +77,18 @@ const TransferFunction kPatchy({{-1.0, {0.1, 0.2, 0.9}}, {0.0, {0.2, 0.9, 0.3}},
                                {{-1.0, 0.0}, {-0.2, 0.0}, {0.1, 0.4}, {0.5, 0.05}, {0.8, 0.9}});
 // Dense: most rays turn opaque after a few tets.
 const TransferFunction kDense({{-1.0, {1, 0.5, 0.2}}, {1.5, {0.2, 0.5, 1}}}, {{-1.0, 1.0}});
+// More knots than the `samples` batch holds in registers (16): its gathers.
+TransferFunction manyKnots() {
+  std::vector<ColorKnot> color;
+  std::vector<OpacityKnot> opacity;
+  for (int k = 0; k < 23; ++k) {
+    const double s = -1.0 + 2.2 * k / 22.0;
+    color.push_back({s, {0.5 + 0.5 * std::sin(k), 0.5 + 0.5 * std::cos(1.3 * k), k / 22.0}});
+    opacity.push_back({s, k % 5 == 0 ? 0.0 : 0.2 + 0.15 * std::sin(0.7 * k)});
+  }
+  return TransferFunction(std::move(color), std::move(opacity));
+}
+const TransferFunction kManyKnots = manyKnots();
 
 struct Case {
   const char* name;
@@ -90,6 +104,7 @@ std::vector<Case> cases() {
   std::vector<Case> out;
   out.push_back({"oblique", grid, perspective({-14, 5.3, 21}, centre, 64, 40.0), &kPatchy, 1.0});
   out.push_back({"dense", grid, perspective({-14, 5.3, 21}, centre, 64, 40.0), &kDense, 0.2});
+  out.push_back({"many knots", grid, perspective({-14, 5.3, 21}, centre, 64, 40.0), &kManyKnots, 1.0});
   out.push_back({"inside", grid, perspective({6.2, 6.4, 6.1}, {20, 9, 8}, 64, 70.0), &kPatchy, 1.0});
   out.push_back({"ortho along an axis", grid, orthoAlongY(centre, 15.0, 64), &kPatchy, 1.0});
   out.push_back({"two blocks", twoBlocks(), perspective({-9, 2.7, 3.9}, {10, 3.1, 3.2}, 64, 35.0),
