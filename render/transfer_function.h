@@ -39,24 +39,12 @@ class TransferFunction {
   /// common case, s strictly inside the hinted knot segment, is inline and interpolates as
   /// the search does (the same bits); the rest calls the search.
   glm::dvec3 colorFrom(double s, uint32_t& hint) const {
-    const uint32_t hi = hint;
-    if (hi > 0 && hi < m_color.size() && m_color[hi - 1].s < s && s < m_color[hi].s) {
-      const ColorKnot& lo = m_color[hi - 1];
-      const ColorKnot& up = m_color[hi];
-      const double w = (s - lo.s) / (up.s - lo.s);
-      return lo.rgb + w * (up.rgb - lo.rgb);
-    }
-    return colorSearching(s, hint);
+    return insideHint(m_color, s, hint) ? lerpAt(m_color, s, hint, &ColorKnot::rgb)
+                                        : colorSearching(s, hint);
   }
   double opacityFrom(double s, uint32_t& hint) const {
-    const uint32_t hi = hint;
-    if (hi > 0 && hi < m_opacity.size() && m_opacity[hi - 1].s < s && s < m_opacity[hi].s) {
-      const OpacityKnot& lo = m_opacity[hi - 1];
-      const OpacityKnot& up = m_opacity[hi];
-      const double w = (s - lo.s) / (up.s - lo.s);
-      return lo.alpha + w * (up.alpha - lo.alpha);
-    }
-    return opacitySearching(s, hint);
+    return insideHint(m_opacity, s, hint) ? lerpAt(m_opacity, s, hint, &OpacityKnot::alpha)
+                                          : opacitySearching(s, hint);
   }
   /// The largest opacity over [min(s0,s1), max(s0,s1)]: zero means a tet whose scalar
   /// stays in that range is invisible.
@@ -73,6 +61,19 @@ class TransferFunction {
   }
 
  private:
+  // s strictly inside knot segment hi (upper_bound's index: knots hi − 1 and hi).
+  template <class Knot>
+  static bool insideHint(const std::vector<Knot>& knots, double s, uint32_t hi) {
+    return hi > 0 && hi < knots.size() && knots[hi - 1].s < s && s < knots[hi].s;
+  }
+  // The value there, interpolated as the search interpolates.
+  template <class Knot, class Value>
+  static Value lerpAt(const std::vector<Knot>& knots, double s, uint32_t hi, Value Knot::*value) {
+    const Knot& lo = knots[hi - 1];
+    const Knot& up = knots[hi];
+    const double w = (s - lo.s) / (up.s - lo.s);
+    return lo.*value + w * (up.*value - lo.*value);
+  }
   glm::dvec3 colorSearching(double s, uint32_t& hint) const;
   double opacitySearching(double s, uint32_t& hint) const;
   std::vector<ColorKnot> m_color;
