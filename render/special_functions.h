@@ -38,8 +38,9 @@ inline double expm1OverR(double r) {
 /// 2ⁿ·p: for n = 0 the opacity is 0 − p = −p itself, so thin segments keep their
 /// precision, for n < 0 nothing cancels. Depths up to ln 2 / 2 (most segments of a fine
 /// mesh) take n = 0, so r = −τ exactly. Depths above 708 are taken as 708 (T ≈ 3e-308
-/// instead of a smaller number or 0). No branch: n = 0 is a select (a branch on the depth
-/// was mispredicted often enough to make this an eighth of a `preintegrated` frame).
+/// instead of a smaller number or 0). No branch: n = 0 is a select, and the function is
+/// always inlined (as a call with a branch on the depth it was an eighth of a
+/// `preintegrated` frame on wave_64; without both, 48 → 45 ns a crossing).
 [[gnu::always_inline]] inline ExpDecay expDecay(double tau) {
   constexpr double kHalfLn2 = 0.34657359027997264;
   constexpr double kInvLn2 = 1.4426950408889634;

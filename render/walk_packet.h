@@ -41,11 +41,11 @@ struct Mesh {
   /// into its cursor, the i-th of an array of the integrator's cursor type at `cursors`
   /// (Packet::cursors). Lane i's results are bit for bit those of the scalar walk's
   /// Compositor::add() for that crossing. Defined with the rest of the walk, in a unit of
-  /// the baseline target.
-  using Integrate = void (*)(const void* integrator, const ExactIntegrator::BatchLanes& in,
+  /// the baseline target; `context` is what it reads (the integrator and its tables).
+  using Integrate = void (*)(const void* context, const ExactIntegrator::BatchLanes& in,
                              uint32_t lanes, void* cursors, ExactIntegrator::BatchResult& out);
   Integrate integrate = nullptr;
-  const void* integrator = nullptr;
+  const void* context = nullptr;
   double termination = 0.0;
 };
 

@@ -172,7 +172,7 @@ inline V orient(V dx, V dy, V ex, V ey, M& decided, M& positive) {
       _mm512_store_pd(in.tExit, _mm512_maskz_mov_pd(emit, tOut));
       _mm512_store_pd(in.sEnter, _mm512_maskz_mov_pd(emit, ld(p.sIn)));
       _mm512_store_pd(in.sExit, _mm512_maskz_mov_pd(emit, sOut));
-      m.integrate(m.integrator, in, uint32_t(emit), p.cursors, out);
+      m.integrate(m.context, in, uint32_t(emit), p.cursors, out);
       const V t = ld(p.transmittance);
       st(p.red, emit, _mm512_add_pd(ld(p.red), _mm512_mul_pd(t, ld(out.red))));
       st(p.green, emit, _mm512_add_pd(ld(p.green), _mm512_mul_pd(t, ld(out.green))));

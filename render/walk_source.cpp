@@ -1160,7 +1160,7 @@ void WalkSource::tracePackets(const TileRect& tile, const Integ& integ, double t
   mesh.stepBound = m_stepBound;
   const PacketIntegrator<Integ> packetIntegrator(integ);
   mesh.integrate = &integrateLanes<Integ>;
-  mesh.integrator = &packetIntegrator;
+  mesh.context = &packetIntegrator;
   mesh.termination = termination;
   constexpr int kPerPacket = walk_packet::kLanes;
   walk_packet::Packet packets[walk_packet::kPackets];
