@@ -15,9 +15,12 @@ all settings, then the next), and the table gives medians. A backend that fails 
 in this build) is recorded as n/a. VTK renders offscreen under xvfb-run (Debian's xvfb).
 --quick: wave_16 and wave_32 only, K = 1 (the ctest smoke test).
 --baseline BIN: a second tetrender binary (e.g. the commit before a change) runs every
-setting right after this one, interleaved in the same passes, so a speed change is
-measured against its baseline under the same machine load; its rows say "baseline" in the
-"binary" column and "new_over_baseline" gives the trace-time ratio of this binary's row.
+setting next to this one, interleaved in the same passes, so a speed change is measured
+against its baseline under the same machine load; the two take turns at running first
+(this one on even passes), and each scene's mesh file is read once before its runs, so
+that neither pays alone for reading it back into the page cache after VTK's render of a
+large mesh. Its rows say "baseline" in the "binary" column and "new_over_baseline" gives
+the trace-time ratio of this binary's row.
 --integrators: exact (the default), samples1 (`samples --samples 1`), samplesN, preintegrated.
 process_s: the wall time of the whole `tetrender render` command (start, load, prepare, trace
 and the image file), the first frame as a user waits for it.
@@ -168,6 +171,16 @@ def make_wave(work, n):
     writer.Write()
     os.replace(path + ".tmp", path)
     return path
+
+
+def warm_files(scene_args):
+    """Reads the scene's input files once, so that every timed run finds them in the page
+    cache (a render of a large mesh by VTK just before can have pushed them out)."""
+    for arg in scene_args:
+        if os.path.isfile(arg):
+            with open(arg, "rb") as f:
+                while f.read(1 << 24):
+                    pass
 
 
 def scenes(args):
@@ -419,9 +432,10 @@ def main():
     stats = os.path.join(args.work, "stats.json")
     for k in range(args.runs):
         for name, scene_args, vtk_mesh, tf in plan:
+            warm_files(scene_args)
             for b in backends:
                 for integ in integrators:
-                    for label, binary in binaries:
+                    for label, binary in (binaries if k % 2 == 0 else binaries[::-1]):
                         key = (name, label, b, integ)
                         if k > 0 and not results.get(key):
                             continue  # failed on the first pass: n/a
