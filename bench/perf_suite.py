@@ -17,10 +17,12 @@ in this build) is recorded as n/a. VTK renders offscreen under xvfb-run (Debian'
 --baseline BIN: a second tetrender binary (e.g. the commit before a change) runs every
 setting next to this one, interleaved in the same passes, so a speed change is measured
 against its baseline under the same machine load; the two take turns at running first
-(this one on even passes), and each scene's mesh file is read once before its runs, so
-that neither pays alone for reading it back into the page cache after VTK's render of a
-large mesh. Its rows say "baseline" in the "binary" column and "new_over_baseline" gives
-the trace-time ratio of this binary's row.
+(this one on even passes), and before a scene's timed runs its files are read once and it
+is rendered once untimed, so that no timed run pays alone for what a large render before
+it (VTK's of wave_128) left behind: its files out of the page cache, the memory it freed
+(the first run after it loaded wave_128 in 1.0-1.2 s, the next in 0.4-0.5 s). Its rows
+say "baseline" in the "binary" column and "new_over_baseline" gives the trace-time ratio
+of this binary's row.
 --integrators: exact (the default), samples1 (`samples --samples 1`), samplesN, preintegrated.
 process_s: the wall time of the whole `tetrender render` command (start, load, prepare, trace
 and the image file), the first frame as a user waits for it.
@@ -433,6 +435,8 @@ def main():
     for k in range(args.runs):
         for name, scene_args, vtk_mesh, tf in plan:
             warm_files(scene_args)
+            if args.baseline:
+                run_tetrender(args.tetrender, args, scene_args, backends[0], integrators[0], stats)
             for b in backends:
                 for integ in integrators:
                     for label, binary in (binaries if k % 2 == 0 else binaries[::-1]):
