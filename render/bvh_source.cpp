@@ -572,6 +572,11 @@ EntryBvh::~EntryBvh() = default;
 
 size_t EntryBvh::faceCount() const { return m_triangles ? m_triangles->faces.size() : 0; }
 
+const std::vector<EntryBvh::Face>& EntryBvh::faces() const {
+  static const std::vector<Face> none;
+  return m_triangles ? m_triangles->faces : none;
+}
+
 uint64_t EntryBvh::memoryBytes() const {
   uint64_t bytes = uint64_t(std::max<int64_t>(0, m_embree->bytes.load())) +
                    (m_tets.capacity() + m_groups.capacity()) * sizeof(uint32_t) +

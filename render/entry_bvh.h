@@ -60,6 +60,8 @@ class EntryBvh {
   /// boxes lie close together share one (the union of theirs).
   size_t groupCount() const { return m_groups.empty() ? 0 : m_groups.size() - 1; }
   size_t faceCount() const;
+  /// The faces it holds as triangles (empty without faces).
+  const std::vector<Face>& faces() const;
   uint64_t memoryBytes() const;
 
  private:

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 #include "render/walk_source.h"
 
+#include <oneapi/tbb/blocked_range.h>
+#include <oneapi/tbb/enumerable_thread_specific.h>
 #include <oneapi/tbb/parallel_for.h>
 #include <oneapi/tbb/parallel_reduce.h>
 
@@ -922,6 +924,100 @@ void WalkSource::startView(const Camera& camera) {
   m_sharedOrigin = !camera.orthographic();
   m_eyeTets.clear();
   if (m_sharedOrigin) m_eyeTets = locateLocal(camera.eye());
+  buildTileExits(camera);
+}
+
+// pixelExit() per tile. A ray that comes into the visible region from outside it crosses
+// its boundary, the entry BVH's faces (closed: their edges and vertices included), at a
+// point p, at t = |p − eye| (perspective: the rays start at the eye, unit directions) or
+// t = depth(p) (orthographic: they start on the eye's plane, along the forward axis). Both
+// are convex in p, so t is at most the largest of the face's three vertices'. And p
+// projects to the ray's pixel centre, which then lies in the triangle of the vertices'
+// projections when the face is wholly in front of the eye's plane (a perspective
+// projection maps a triangle there to a triangle), so in the box of their pixel
+// coordinates. All of it is computed in double, rounding ~1e-16 of the coordinates: a
+// pixel of widening and a margin of 1e-6 of the distances cover that many times over,
+// and the entry BVH's float padding (~1e-7 of the mesh) too.
+void WalkSource::buildTileExits(const Camera& camera) {
+  m_tileExit.clear();
+  m_tileColumns = 0;
+  const std::vector<EntryBvh::Face>& faces = m_entry->faces();
+  if (faces.empty()) return;  // no visible region: its box is empty, no ray enters it
+  const TetMesh& mesh = m_walk->mesh();
+  const int width = camera.width(), height = camera.height();
+  const int columns = (width + kExitTile - 1) / kExitTile;
+  const int rows = (height + kExitTile - 1) / kExitTile;
+  constexpr double kNone = -std::numeric_limits<double>::infinity();
+  // A face whose footprint spans more tiles than this raises every tile instead.
+  constexpr int64_t kMaxTiles = 1024;
+  const double scale = m_entryBounds->diagonal();
+  const double minDepth = 1e-6 * scale;
+  const bool ortho = camera.orthographic();
+  struct Tiles {
+    std::vector<double> exit;
+    double floor = kNone;  // under every tile
+    bool unbounded = false;
+  };
+  tbb::enumerable_thread_specific<Tiles> perThread([&] {
+    Tiles t;
+    t.exit.assign(size_t(columns) * size_t(rows), kNone);
+    return t;
+  });
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, faces.size(), 1 << 12), [&](auto r) {
+    Tiles& tiles = perThread.local();
+    for (size_t i = r.begin(); i != r.end() && !tiles.unbounded; ++i) {
+      const EntryBvh::Face& f = faces[i];
+      const Tet& v = mesh.tets()[f.tet];
+      double xLo = std::numeric_limits<double>::infinity(), yLo = xLo, xHi = -xLo, yHi = -xLo;
+      double far = 0.0;
+      for (uint32_t k = 0; k < 4; ++k) {
+        if (k == f.face) continue;
+        const glm::dvec3& p = mesh.positions()[v[k]];
+        const ScreenPoint q = camera.project(p);
+        if (!(q.depth > minDepth) || !std::isfinite(q.px) || !std::isfinite(q.py)) {
+          tiles.unbounded = true;
+          break;
+        }
+        xLo = std::min(xLo, q.px), xHi = std::max(xHi, q.px);
+        yLo = std::min(yLo, q.py), yHi = std::max(yHi, q.py);
+        far = std::max(far, ortho ? q.depth : glm::length(p - camera.eye()));
+      }
+      if (tiles.unbounded) break;
+      // Pixels whose centre x + 0.5 lies in [xLo − 1, xHi + 1], clamped to the image.
+      const double x0 = std::max(0.0, std::ceil(xLo - 1.5));
+      const double x1 = std::min(double(width - 1), std::floor(xHi + 0.5));
+      const double y0 = std::max(0.0, std::ceil(yLo - 1.5));
+      const double y1 = std::min(double(height - 1), std::floor(yHi + 0.5));
+      if (!(x0 <= x1) || !(y0 <= y1)) continue;  // off the image
+      const double exit = far + 1e-6 * (far + scale);
+      const int c0 = int(x0) / kExitTile, c1 = int(x1) / kExitTile;
+      const int r0 = int(y0) / kExitTile, r1 = int(y1) / kExitTile;
+      if (int64_t(c1 - c0 + 1) * (r1 - r0 + 1) > kMaxTiles) {
+        tiles.floor = std::max(tiles.floor, exit);
+        continue;
+      }
+      for (int row = r0; row <= r1; ++row)
+        for (int c = c0; c <= c1; ++c) {
+          double& e = tiles.exit[size_t(row) * size_t(columns) + size_t(c)];
+          e = std::max(e, exit);
+        }
+    }
+  });
+  std::vector<double> exits(size_t(columns) * size_t(rows), kNone);
+  double floor = kNone;
+  for (const Tiles& tiles : perThread) {
+    if (tiles.unbounded) return;  // +∞ everywhere
+    floor = std::max(floor, tiles.floor);
+    for (size_t k = 0; k < exits.size(); ++k) exits[k] = std::max(exits[k], tiles.exit[k]);
+  }
+  for (double& e : exits) e = std::max(e, floor);
+  m_tileExit = std::move(exits);
+  m_tileColumns = columns;
+}
+
+double WalkSource::pixelExit(int x, int y) const {
+  if (m_tileExit.empty()) return std::numeric_limits<double>::infinity();
+  return m_tileExit[size_t(y / kExitTile) * size_t(m_tileColumns) + size_t(x / kExitTile)];
 }
 
 WalkSource::~WalkSource() = default;
@@ -1021,7 +1117,7 @@ void WalkSource::traceTile(const TileRect& tile, const Integrator& integrator, d
             Compositor compositor(integ, termination);
             // A ray that misses the visible region's box crosses nothing visible: no walker
             // (its frame and bounds cost more than the rest of such a pixel).
-            const double exitOfRegion = boxExit(ray, *m_entryBounds);
+            const double exitOfRegion = std::min(boxExit(ray, *m_entryBounds), pixelExit(x, y));
             if (exitOfRegion == -std::numeric_limits<double>::infinity()) {
               compositor.store(image.pixel(x, y));
               continue;
@@ -1185,7 +1281,8 @@ void WalkSource::tracePackets(const TileRect& tile, const Integ& integ, double t
       if (++nextX == tile.x1) nextX = tile.x0, ++nextY;
       lane.ray = camera().pixelRay(lane.x, lane.y);
       lane.compositor.emplace(integ, termination);
-      const double exitOfRegion = boxExit(lane.ray, *m_entryBounds);
+      const double exitOfRegion =
+          std::min(boxExit(lane.ray, *m_entryBounds), pixelExit(lane.x, lane.y));
       if (exitOfRegion == -std::numeric_limits<double>::infinity()) {
         lane.compositor->store(image.pixel(lane.x, lane.y));
         continue;

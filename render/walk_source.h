@@ -40,7 +40,9 @@ namespace tet {
 /// transfer function, with the one-word-per-tet visibility flags — finds where it comes back
 /// in: first the region's boundary faces as float triangles (the face met first, taken when
 /// the double planes of the tet behind it confirm a clean entry through it), else the boxes
-/// of the visible tets that touch the boundary, each candidate clipped in double.
+/// of the visible tets that touch the boundary, each candidate clipped in double. A traced
+/// pixel's ray ends at pixelExit(), past which it can cross no boundary face: the last
+/// query of most rays, which would find nothing, is never asked.
 class WalkSource final : public RaySegmentSource {
  public:
   /// `walk` may be shared between views; the mesh and transfer function must outlive it.
@@ -69,6 +71,15 @@ class WalkSource final : public RaySegmentSource {
   /// Most tets one ray may step through before the walk gives up on it.
   uint64_t stepBound() const { return m_stepBound; }
 
+  /// Beyond this ray parameter the ray through the centre of pixel (x, y) enters no visible
+  /// tet: the largest distance (along the ray) of a vertex of any boundary face of the
+  /// visible region whose screen footprint, widened by a pixel, meets the pixel's tile of
+  /// kExitTile² pixels, plus a margin; −∞ where no face does, +∞ for every pixel when the
+  /// view cannot bound it (a face at or behind the eye's plane: the eye in or near the
+  /// region). Per view; the walk ends a ray there instead of asking the entry BVH.
+  double pixelExit(int x, int y) const;
+  static constexpr int kExitTile = 8;
+
  private:
   struct Walker;
   /// What depends on the mesh and the transfer function only.
@@ -78,6 +89,7 @@ class WalkSource final : public RaySegmentSource {
     Bounds entryBounds;  // the box of the entry tets' vertices: the visible region's box
   };
   void startView(const Camera& camera);
+  void buildTileExits(const Camera& camera);
   /// traceTile() with rays in flight eight to a packet (the AVX-512 packet kernel), for
   /// each alternative of Integrator.
   template <class Integ>
@@ -91,6 +103,8 @@ class WalkSource final : public RaySegmentSource {
   const EntryBvh* m_entry = nullptr;  // m_visibility->entry
   const Bounds* m_entryBounds = nullptr;  // m_visibility->entryBounds
   bool m_sharedOrigin = false;        // perspective: every ray starts at the eye
+  std::vector<double> m_tileExit;     // pixelExit() per tile, row-major; empty: +∞
+  int m_tileColumns = 0;
   std::vector<uint32_t> m_eyeTets;    // ... and these (local) tets may hold it
   uint64_t m_stepBound = 0;
   bool m_packets = false;  // traceTile() runs the packet kernel

@@ -161,7 +161,9 @@ TEST(WalkSource, NoRayAbandonedAndFallbacksAreRare) {
 // the contract), and so is the image. The bands are a few tets thick where the field's
 // zero set is steep and tens of tets where it is flat, so both ways are taken (checked
 // below on the projection backend's crossings of every tet).
-TEST(WalkSource, WalksThroughGapsInTheVisibleRegion) {
+// A 26³ grid with a wavy field: under kBands (opacity 0 below 0) its visible region is
+// bands and blobs with gaps of every length between them.
+TetMesh wavyGrid() {
   const GridDims d{26, 26, 26};
   auto points = regularGridPoints(d, glm::dvec3(0), {1, 1, 1});
   std::vector<double> scalars(points.size());
@@ -169,10 +171,15 @@ TEST(WalkSource, WalksThroughGapsInTheVisibleRegion) {
     const glm::dvec3 p = points[i];
     scalars[i] = std::sin(0.45 * p.x + 0.2 * p.z) * std::cos(0.3 * p.y) + 0.02 * p.z - 0.25;
   }
-  const TetMesh mesh = gridToTetMesh(d, std::move(points), std::move(scalars), GridSplit::kAlt5);
+  return gridToTetMesh(d, std::move(points), std::move(scalars), GridSplit::kAlt5);
+}
+const TransferFunction kBands({{-1.0, {0.1, 0.2, 0.9}}, {1.0, {0.9, 0.3, 0.1}}},
+                              {{-1.0, 0.0}, {0.0, 0.0}, {0.01, 0.4}, {1.0, 0.4}});
+
+TEST(WalkSource, WalksThroughGapsInTheVisibleRegion) {
+  const TetMesh mesh = wavyGrid();
   // Opacity 0 below the knot at 0: those tets are culled, the rest are visible.
-  const TransferFunction bands({{-1.0, {0.1, 0.2, 0.9}}, {1.0, {0.9, 0.3, 0.1}}},
-                               {{-1.0, 0.0}, {0.0, 0.0}, {0.01, 0.4}, {1.0, 0.4}});
+  const TransferFunction& bands = kBands;
   const Camera camera = perspective({-14.0, 40.0, 33.0}, {12.5, 12.5, 12.5}, 48, 40.0);
   // The gaps: runs of tets with no vertex above 0 between visible ones, along every ray.
   size_t shortest = SIZE_MAX, longest = 0;
@@ -214,6 +221,65 @@ TEST(WalkSource, WalksThroughGapsInTheVisibleRegion) {
   EXPECT_EQ(walkStats.abandoned, 0u);
   // Invisible tets were stepped through: steps beyond the crossings integrated.
   EXPECT_GT(walkStats.steps, walkStats.integrated + walkStats.integrated / 10);
+}
+
+// pixelExit(), the per-tile bound the traced pixels end their rays at instead of asking the
+// entry BVH, against the crossings the entry BVH finds (raySegments(), which does not read
+// it): no crossing of a pixel's ray ends beyond it, and where it is −∞ there is none. It
+// must also be of use: finite wherever the eye is outside the region, and −∞ on tiles whose
+// rays cross the mesh but miss the visible region (the wavy grid's holes: 10 and 93 pixels
+// here); +∞ only where the view cannot bound it (the eye in the region).
+TEST(WalkSource, PixelExitBoundsEveryCrossingOfItsPixel) {
+  const TetMesh blocks = twoBlocks(), wavy = wavyGrid();
+  CameraSpec ortho = perspective({-20.0, 40.0, 33.0}, {12.5, 12.5, 12.5}, 96, 40.0).spec();
+  ortho.orthographic = true;
+  ortho.heightWorld = 40.0;
+  struct Case {
+    const char* name;
+    const TetMesh& mesh;
+    const TransferFunction& tf;
+    Camera camera;
+    bool gaps;  // whole tiles of rays through the mesh miss the visible region
+  };
+  const Case cases[] = {
+      {"two blocks", blocks, kVisible, perspective({-6.0, 1.3, 1.7}, {10.0, 1.6, 1.4}, 32, 20.0), false},
+      {"two blocks from above", blocks, kVisible, perspective({3.5, 1.5, 9.0}, {3.5, 1.5, 1.5}, 96, 70.0), false},
+      {"two blocks, eye a hair off a face", blocks, kVisible,
+       perspective({-1e-4, 1.5, 1.5}, {3.0, 1.5, 1.5}, 32, 90.0), false},
+      {"wavy", wavy, kBands, perspective({-14.0, 40.0, 33.0}, {12.5, 12.5, 12.5}, 96, 40.0), true},
+      {"wavy, orthographic", wavy, kBands, Camera(ortho), true},
+  };
+  for (const Case& c : cases) {
+    const WalkSource walk(std::make_shared<const WalkMesh>(c.mesh), c.camera, c.tf, SourceOptions{});
+    std::vector<Segment> segs;
+    int crossed = 0, skipped = 0;
+    for (int y = 0; y < c.camera.height(); ++y) {
+      for (int x = 0; x < c.camera.width(); ++x) {
+        const Ray ray = c.camera.pixelRay(x, y);
+        const double bound = walk.pixelExit(x, y);
+        segs.clear();  // (raySegments() appends)
+        walk.raySegments(ray, segs);
+        ASSERT_FALSE(std::isinf(bound) && bound > 0) << c.name << ": the eye is outside";
+        if (segs.empty()) {
+          skipped += testing::boxChord(ray, c.mesh.bounds()) > 0.0 &&
+                     bound == -std::numeric_limits<double>::infinity();
+          continue;
+        }
+        ++crossed;
+        for (const Segment& seg : segs) {
+          ASSERT_LE(seg.tExit, bound) << c.name << ", pixel " << x << "," << y;
+        }
+      }
+    }
+    EXPECT_GT(crossed, 50) << c.name;
+    if (c.gaps) EXPECT_GT(skipped, 5) << c.name;
+  }
+  // The eye inside a block: no bound.
+  const Camera inside = perspective({1.4, 1.6, 1.3}, {9.0, 1.5, 1.5}, 16, 60.0);
+  const WalkSource walk(std::make_shared<const WalkMesh>(blocks), inside, kVisible, SourceOptions{});
+  for (int y = 0; y < inside.height(); ++y)
+    for (int x = 0; x < inside.width(); ++x)
+      ASSERT_EQ(walk.pixelExit(x, y), std::numeric_limits<double>::infinity());
 }
 
 // A mesh in random order (tets and vertices shuffled) is walked in a Morton order of its
