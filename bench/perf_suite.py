@@ -5,7 +5,7 @@ on the same mesh, view and transfer function, in the same run.
 
 usage: perf_suite.py [--tetrender BIN] [--baseline BIN] [--work DIR] [--runs K] [--quick]
                      [--csv FILE] [--svg FILE] [--backends a,b,c] [--meshes a,b]
-                     [--integrators exact,samples1] [--no-vtk]
+                     [--integrators exact,samples1] [--no-vtk] [--cold SECONDS]
 
 Meshes: the default scene (no MESH), Blunt Fin, the TetGen bunny and wave_16/32/64/128:
 VTK's wavelet (vtkRTAnalyticSource, scalar RTData) on N^3 points spanning [-10, 10]^3,
@@ -23,6 +23,11 @@ it (VTK's of wave_128) left behind: its files out of the page cache, the memory 
 (the first run after it loaded wave_128 in 1.0-1.2 s, the next in 0.4-0.5 s). Its rows
 say "baseline" in the "binary" column and "new_over_baseline" gives the trace-time ratio
 of this binary's row.
+--cold SECONDS: sleep that long before every timed tetrender run (and skip the untimed
+one), so that each run starts as a user's first run after a pause does: on a virtual machine
+that hands freed memory back to its host (free page reporting, a few seconds after it is
+freed), a process's fresh pages then cost a fault at the host too, and huge pages far more
+than small ones; back to back, the runs reuse what the last one freed.
 --integrators: exact (the default), samples1 (`samples --samples 1`), samplesN, preintegrated.
 process_s: the wall time of the whole `tetrender render` command (start, load, prepare, trace
 and the image file), the first frame as a user waits for it.
@@ -412,6 +417,8 @@ def main():
     p.add_argument("--integrators", default="exact",
                    help="exact, samples1 (samples --samples 1), samplesN, preintegrated")
     p.add_argument("--no-vtk", action="store_true", help="skip VTK's ray cast mapper")
+    p.add_argument("--cold", type=float, default=0.0,
+                   help="idle this many seconds before every timed tetrender run")
     p.add_argument("--check", action="store_true",
                    help="read the CSV back and fail unless every mesh has a projection row "
                         "with times and segments and (without --no-vtk) VTK's render times")
@@ -435,7 +442,7 @@ def main():
     for k in range(args.runs):
         for name, scene_args, vtk_mesh, tf in plan:
             warm_files(scene_args)
-            if args.baseline:
+            if args.baseline and not args.cold:
                 run_tetrender(args.tetrender, args, scene_args, backends[0], integrators[0], stats)
             for b in backends:
                 for integ in integrators:
@@ -443,6 +450,8 @@ def main():
                         key = (name, label, b, integ)
                         if k > 0 and not results.get(key):
                             continue  # failed on the first pass: n/a
+                        if args.cold:
+                            time.sleep(args.cold)
                         s, err = run_tetrender(binary, args, scene_args, b, integ, stats)
                         results.setdefault(key, [])
                         if s:

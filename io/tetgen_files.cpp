@@ -15,7 +15,7 @@
 #include <stdexcept>
 
 #include "io/atomic_file.h"
-#include "io/huge_pages.h"
+#include "mesh/fresh_memory.h"
 
 namespace tet {
 namespace {
@@ -184,7 +184,7 @@ void readEle(TextReader& r, TetGenFiles& out) {
   const int64_t attributes = r.tokenCount() > 2 ? r.integer(2, "attribute count", 0, 1000) : 0;
   const size_t tokens = size_t(1 + corners + attributes);
   r.checkCountFits(uint64_t(count), 2 * tokens, "tetrahedra");
-  resizeHuge(out.tets, size_t(count));
+  resizePrefaulted(out.tets, size_t(count));
   const uint64_t nodes = out.points.size();
   r.parseRecords(
       0, uint64_t(count), "tetrahedron",
@@ -225,12 +225,12 @@ void readNodeSection(TextReader& r, TetGenFiles& out) {
   if (count == 0) return;
   const size_t tokens = size_t(4 + attributes + markers);
   r.checkCountFits(uint64_t(count), 2 * tokens, "points");
-  resizeHuge(out.points, size_t(count));
+  resizePrefaulted(out.points, size_t(count));
   std::vector<PointField> fields(size_t(attributes + markers));
   for (int64_t a = 0; a < attributes; ++a) fields[a].name = fieldName(int(a));
   if (markers) fields.back().name = "boundary_marker";
   for (auto& f : fields) {
-    resizeHuge(f.values, size_t(count));
+    resizePrefaulted(f.values, size_t(count));
   }
   const auto point = [&](const TextReader& line, uint64_t i) {
     line.requireTokens(tokens, "a point");

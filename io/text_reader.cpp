@@ -22,7 +22,6 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "mesh/huge_pages.h"
 
 namespace tet {
 
@@ -110,7 +109,6 @@ void TextReader::fillBytes(size_t bytes) {
     const size_t size =
         std::max(bytes, std::min(m_size - m_pos, m_tuning.blockBytes + kWindow));
     std::unique_ptr<char[]> grown(new char[size]);
-    adviseHugePages(grown.get(), size);
     if (kept > 0) std::memcpy(grown.get(), m_text.data() + local, kept);
     m_buffer = std::move(grown);
     m_bufferSize = size;

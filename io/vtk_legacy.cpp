@@ -16,7 +16,7 @@
 #include <string_view>
 #include <type_traits>
 
-#include "io/huge_pages.h"
+#include "mesh/fresh_memory.h"
 
 namespace tet {
 namespace {
@@ -205,7 +205,7 @@ class IntArray {
 
   // Room for `total` values in the 32-bit storage (address space only until written).
   void reserve(uint64_t total) {
-    if (m_form != Form::kWide) reserveHuge(m_narrow, (total + 3) / 4);
+    if (m_form != Form::kWide) m_narrow.reserve((total + 3) / 4);
   }
 
   // `n` big-endian values of T from `p`: push() for each, with a fast loop for 32-bit
@@ -218,9 +218,15 @@ class IntArray {
     while (k < n && (m_form != Form::kNarrow || m_count % 4 != 0))
       push(int64_t(decodeValue<T>(p + sizeof(T) * k++)));
     if (k == n) return;
-    // Then whole groups of four straight into the storage while the values fit.
+    // Then whole groups of four straight into the storage while the values fit. The first
+    // time, the page faults of the room reserved for the rest are taken on all threads
+    // (a list that stays a progression never touches its room).
     if (const uint64_t groups = (n - k) / 4; groups > 0) {
       const size_t at = m_narrow.size();
+      if (!m_prefaulted) {
+        faultInParallel(m_narrow.data() + at, (m_narrow.capacity() - at) * sizeof(Tet));
+        m_prefaulted = true;
+      }
       m_narrow.resize(at + groups);
       uint32_t* out = m_narrow[at].data();
       uint64_t good = 0;
@@ -272,6 +278,7 @@ class IntArray {
   int64_t m_first = 0;
   uint64_t m_step = 0;
   std::vector<Tet> m_narrow;
+  bool m_prefaulted = false;  // the room beyond m_narrow's size, by pushDecoded()
   std::vector<int64_t> m_wide;
 };
 
@@ -427,7 +434,8 @@ class Cursor {
   // `count` values appended to `out` as doubles (after startData).
   void values(uint64_t count, const ValueType& type, std::vector<double>& out, const char* what) {
     const size_t start = out.size();
-    reserveHuge(out, start + count);
+    out.reserve(start + count);
+    faultInParallel(out.data() + start, count * sizeof(double));
     out.resize(start + count);
     values(count, type, out.data() + start, what);
   }
@@ -606,7 +614,8 @@ struct Reader {
       in.startData(3 * n, type, "POINTS");
       const size_t start = in.position();
       const size_t first = points.size();
-      reserveHuge(points, first + n);
+      points.reserve(first + n);
+      faultInParallel(points.data() + first, n * sizeof(glm::dvec3));
       points.resize(first + n);
       in.values(3 * n, type, reinterpret_cast<double*>(points.data() + first), "POINTS");
       for (uint64_t i = 0; i < n; ++i) {

@@ -3,7 +3,7 @@
 add_library(tet_mesh
   tet_mesh.cpp
   grid.cpp
-  huge_pages.cpp
+  fresh_memory.cpp
   neighbours.cpp
   mesh_check.cpp
   # The two translation units of the project that include CGAL (compile cost: one each).

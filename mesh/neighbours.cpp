@@ -12,7 +12,7 @@
 #include <stdexcept>
 #include <utility>
 
-#include "mesh/huge_pages.h"
+#include "mesh/fresh_memory.h"
 
 namespace tet {
 namespace {
@@ -110,9 +110,6 @@ FaceNeighbours::FaceNeighbours(const std::vector<Tet>& tets, size_t vertexCount)
   };
   const size_t n = tets.size();
   if (n == 0) return;
-  // Huge pages for the large arrays: on a virtual machine their page faults are a good
-  // part of the build.
-  reserveHuge(m_codes, n);
   m_codes.resize(n);  // not zeroed: every face is written by the pairing below, in parallel
 
   // Counting sort by smallest vertex, two entries per tet: `2·t` in the bucket of its
@@ -152,7 +149,6 @@ FaceNeighbours::FaceNeighbours(const std::vector<Tet>& tets, size_t vertexCount)
   }
   // Not zero-filled: every slot is written once below (pages are touched in parallel).
   const std::unique_ptr<uint32_t[]> bucket(new uint32_t[2 * n]);
-  adviseHugePages(bucket.get(), 2 * n * sizeof(uint32_t));
   tbb::parallel_for(tetBlocks, [&](const tbb::blocked_range<size_t>& r) {
     BlockScratch& b = blockScratch.local();
     uint32_t first = 0;

@@ -6,7 +6,7 @@
 #include <utility>
 #include <vector>
 
-#include "mesh/huge_pages.h"
+#include "mesh/fresh_memory.h"
 #include "mesh/tet_mesh.h"
 
 namespace tet {

@@ -17,7 +17,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "mesh/huge_pages.h"
+#include "mesh/fresh_memory.h"
 #include "render/entry_bvh.h"
 
 namespace tet {

@@ -12,7 +12,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "mesh/huge_pages.h"
+#include "mesh/fresh_memory.h"
 #include "render/cull_mask.h"
 #include "render/ray_tet.h"
 
@@ -154,7 +154,6 @@ WalkMesh::WalkMesh(const TetMesh& mesh)
   // The very test clipTet() starts with: a face of zero (or NaN) height means the tet never
   // yields a crossing. Such tets occupy no space and are left out of the walk's topology.
   // The volume test of every backend's culling is per mesh too: done here, once.
-  reserveHuge(m_shape, n);
   m_shape.resize(n);
   const auto& rankIndex = rankTables().index;
   m_flatCount = tbb::parallel_reduce(

@@ -17,7 +17,7 @@
 #include <optional>
 #include <type_traits>
 
-#include "mesh/huge_pages.h"
+#include "mesh/fresh_memory.h"
 #include "render/compositor.h"
 #include "render/cull_mask.h"
 #include "render/entry_bvh.h"
@@ -796,7 +796,6 @@ WalkSource::WalkSource(std::shared_ptr<const WalkMesh> walk, const Camera& camer
       options.cull && !mesh.cellData() ? opacityClasses(tf, wm.scalars(), mesh.vertexCount())
                                        : UninitVector<uint32_t>();
   // Two more than the tets: the packet kernel reads each flag as 32 bits.
-  reserveHuge(flags, size_t(n) + 2);
   flags.resize(size_t(n) + 2);  // not zeroed: the pass below writes every tet's flag
   flags[n] = flags[n + 1] = 0;
   const Counts counts = tbb::parallel_reduce(

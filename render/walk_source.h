@@ -6,7 +6,7 @@
 #include <memory>
 #include <vector>
 
-#include "mesh/huge_pages.h"
+#include "mesh/fresh_memory.h"
 #include "render/entry_bvh.h"
 #include "render/exact_integrator.h"
 #include "render/segment_source.h"

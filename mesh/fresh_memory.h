@@ -10,12 +10,14 @@
 
 namespace tet {
 
-/// Asks the kernel to back the whole 2 MiB pages inside [data, data + bytes) with
-/// transparent huge pages (Debian's default THP mode is `madvise`, which needs this): a
-/// builder writing a large array it has just reserved then takes one page fault per 2 MiB
-/// instead of one per 4 KiB, which on a virtual machine is most of the cost of filling it.
-/// Small ranges and failures are ignored: it is a hint.
-void adviseHugePages(const void* data, size_t bytes);
+// Fresh memory: arrays a builder writes whole, whose cost is mostly the kernel's first touch
+// of their pages. No transparent huge pages are asked for (madvise): on this project's
+// virtual machines a fresh process's huge pages cost 0.3 GB/s to fault in (the host backs
+// and the guest initialises them, after free page reporting has handed them back),
+// against 1.7–2.2 GB/s for 4 KiB pages, and wave_128's first frame took 2.6–3.5 s with them
+// against 2.0–2.3 s without (README, "Huge pages, measured cold"). Only right after a
+// process freed them are they faster (18–23 GB/s), which repeated runs of a benchmark see
+// and a user's first render does not.
 
 /// std::allocator, except that a value-less construction (`resize(n)`, `vector(n)`) leaves
 /// the elements uninitialised (default-initialised) instead of zeroing them: for a large
@@ -57,25 +59,18 @@ bool operator!=(const UninitAllocator<T>&, const UninitAllocator<U>&) noexcept {
 template <typename T>
 using UninitVector = std::vector<T, UninitAllocator<T>>;
 
-/// Reserves room for `count` elements of `v` and advises huge pages for it.
-template <typename T, typename Allocator>
-void reserveHuge(std::vector<T, Allocator>& v, size_t count) {
-  v.reserve(count);
-  adviseHugePages(v.data(), v.capacity() * sizeof(T));
-}
-
 /// Takes the page faults of [data, data + bytes) on all threads, writing a zero byte into
 /// each 4 KiB page (fresh memory reads as zero, so the bytes do not change): the kernel's
 /// zeroing of fresh pages, the larger part of filling a new array on a VM, is then shared
 /// instead of falling on the one thread that fills it.
 void faultInParallel(void* data, size_t bytes);
 
-/// reserveHuge() and resize() for a `count` of zero-initialised elements, the page faults
-/// taken on all threads first (faultInParallel()).
+/// resize() to a `count` of zero-initialised elements, the page faults taken on all threads
+/// first (faultInParallel()).
 template <typename T>
-void resizeHuge(std::vector<T>& v, size_t count) {
+void resizePrefaulted(std::vector<T>& v, size_t count) {
   static_assert(std::is_trivially_copyable_v<T>, "written as bytes before construction");
-  reserveHuge(v, count);
+  v.reserve(count);
   if (v.empty()) faultInParallel(v.data(), count * sizeof(T));
   v.resize(count);
 }

@@ -1,7 +1,5 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
-#include "mesh/huge_pages.h"
-
-#include <sys/mman.h>
+#include "mesh/fresh_memory.h"
 
 #include <oneapi/tbb/parallel_for.h>
 
@@ -9,13 +7,6 @@
 #include <cstdint>
 
 namespace tet {
-
-void adviseHugePages(const void* data, size_t bytes) {
-  constexpr uintptr_t kHuge = uintptr_t(2) << 20;
-  const uintptr_t begin = (reinterpret_cast<uintptr_t>(data) + kHuge - 1) & ~(kHuge - 1);
-  const uintptr_t end = (reinterpret_cast<uintptr_t>(data) + bytes) & ~(kHuge - 1);
-  if (end > begin) ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
-}
 
 void faultInParallel(void* data, size_t bytes) {
   constexpr size_t kPage = 4096, kChunk = size_t(2) << 20;
