@@ -314,6 +314,7 @@ void frontFacesOnly(const RTCFilterFunctionNArguments* args) {
 struct EntryBvh::Triangles : EmbreeScene {
   std::vector<Face> faces;
   TriangleData data;
+  std::vector<uint32_t> meshVertex;  // per vertex of data.vertices: the mesh's
   Triangles() : EmbreeScene("walk entry triangles") {}
 };
 
@@ -532,11 +533,13 @@ EntryBvh::EntryBvh(const TetMesh& mesh, std::vector<uint32_t> tets, std::vector<
   const uint32_t vertexCount = blockFirst[vertexBlocks];
   UninitVector<uint32_t> local(mesh.vertexCount());  // read only where `used`
   vertices.resize(3 * size_t(vertexCount) + 1, 0.0f);  // + 1: Embree loads 16 bytes
+  t.meshVertex.resize(vertexCount);
   tbb::parallel_for(size_t(0), vertexBlocks, [&](size_t b) {
     uint32_t next = blockFirst[b];
     for (size_t v = b * kVertexBlock, end = std::min(used.size(), v + kVertexBlock); v < end; ++v) {
       if (!used[v]) continue;
       local[v] = next;
+      t.meshVertex[next] = uint32_t(v);
       const glm::dvec3 p = positions[v] - m_centre;
       float* out = &vertices[3 * size_t(next++)];
       out[0] = float(p.x), out[1] = float(p.y), out[2] = float(p.z);
@@ -577,6 +580,16 @@ const std::vector<EntryBvh::Face>& EntryBvh::faces() const {
   return m_triangles ? m_triangles->faces : none;
 }
 
+const std::vector<uint32_t>& EntryBvh::faceCorners() const {
+  static const std::vector<uint32_t> none;
+  return m_triangles ? m_triangles->data.indices : none;
+}
+
+const std::vector<uint32_t>& EntryBvh::cornerVertices() const {
+  static const std::vector<uint32_t> none;
+  return m_triangles ? m_triangles->meshVertex : none;
+}
+
 uint64_t EntryBvh::memoryBytes() const {
   uint64_t bytes = uint64_t(std::max<int64_t>(0, m_embree->bytes.load())) +
                    (m_tets.capacity() + m_groups.capacity()) * sizeof(uint32_t) +
@@ -585,7 +598,7 @@ uint64_t EntryBvh::memoryBytes() const {
     const Triangles& t = *m_triangles;
     bytes += uint64_t(std::max<int64_t>(0, t.bytes.load())) + t.faces.capacity() * sizeof(Face) +
              t.data.vertices.capacity() * sizeof(float) +
-             t.data.indices.capacity() * sizeof(uint32_t);
+             (t.data.indices.capacity() + t.meshVertex.capacity()) * sizeof(uint32_t);
   }
   return bytes;
 }

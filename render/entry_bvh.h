@@ -62,6 +62,10 @@ class EntryBvh {
   size_t faceCount() const;
   /// The faces it holds as triangles (empty without faces).
   const std::vector<Face>& faces() const;
+  /// Their corners, three per face in faces()'s order, as indices into cornerVertices():
+  /// the mesh vertices the faces use, each once.
+  const std::vector<uint32_t>& faceCorners() const;
+  const std::vector<uint32_t>& cornerVertices() const;
   uint64_t memoryBytes() const;
 
  private:

@@ -952,6 +952,31 @@ void WalkSource::buildTileExits(const Camera& camera) {
   const double scale = m_entryBounds->diagonal();
   const double minDepth = 1e-6 * scale;
   const bool ortho = camera.orthographic();
+  // Camera::project() with its constant factors taken out (the bound has a pixel of slack).
+  const glm::dvec3 eye = camera.eye(), forward = camera.forward();
+  const glm::dvec3 right = camera.right() / glm::dot(camera.right(), camera.right());
+  const glm::dvec3 up = camera.up() / glm::dot(camera.up(), camera.up());
+  const double halfWidth = 0.5 * width, halfHeight = 0.5 * height;
+  // Each corner once: its pixel coordinates and distance (NaN: at or behind the eye's plane).
+  const std::vector<uint32_t>& vertex = m_entry->cornerVertices();
+  const std::vector<uint32_t>& corners = m_entry->faceCorners();
+  struct Corner {
+    double px, py, far;
+  };
+  std::vector<Corner> corner(vertex.size());
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, vertex.size(), 1 << 12), [&](auto r) {
+    for (size_t i = r.begin(); i != r.end(); ++i) {
+      const glm::dvec3 d = mesh.positions()[vertex[i]] - eye;
+      const double depth = glm::dot(d, forward);
+      const double scaleBy = ortho ? 1.0 : 1.0 / depth;
+      const double px = (glm::dot(d, right) * scaleBy + 1.0) * halfWidth;
+      const double py = (1.0 - glm::dot(d, up) * scaleBy) * halfHeight;
+      const bool usable = depth > minDepth && std::isfinite(px) && std::isfinite(py);
+      const double nan = std::numeric_limits<double>::quiet_NaN();
+      corner[i] = usable ? Corner{px, py, ortho ? depth : std::sqrt(glm::dot(d, d))}
+                         : Corner{nan, nan, nan};
+    }
+  });
   struct Tiles {
     std::vector<double> exit;
     double floor = kNone;  // under every tile
@@ -965,23 +990,16 @@ void WalkSource::buildTileExits(const Camera& camera) {
   tbb::parallel_for(tbb::blocked_range<size_t>(0, faces.size(), 1 << 12), [&](auto r) {
     Tiles& tiles = perThread.local();
     for (size_t i = r.begin(); i != r.end() && !tiles.unbounded; ++i) {
-      const EntryBvh::Face& f = faces[i];
-      const Tet& v = mesh.tets()[f.tet];
-      double xLo = std::numeric_limits<double>::infinity(), yLo = xLo, xHi = -xLo, yHi = -xLo;
-      double far = 0.0;
-      for (uint32_t k = 0; k < 4; ++k) {
-        if (k == f.face) continue;
-        const glm::dvec3& p = mesh.positions()[v[k]];
-        const ScreenPoint q = camera.project(p);
-        if (!(q.depth > minDepth) || !std::isfinite(q.px) || !std::isfinite(q.py)) {
-          tiles.unbounded = true;
-          break;
-        }
-        xLo = std::min(xLo, q.px), xHi = std::max(xHi, q.px);
-        yLo = std::min(yLo, q.py), yHi = std::max(yHi, q.py);
-        far = std::max(far, ortho ? q.depth : glm::length(p - camera.eye()));
+      const Corner& a = corner[corners[3 * i]];
+      const Corner& b = corner[corners[3 * i + 1]];
+      const Corner& c = corner[corners[3 * i + 2]];
+      if (std::isnan(a.far) || std::isnan(b.far) || std::isnan(c.far)) {
+        tiles.unbounded = true;
+        break;
       }
-      if (tiles.unbounded) break;
+      const double xLo = std::min({a.px, b.px, c.px}), xHi = std::max({a.px, b.px, c.px});
+      const double yLo = std::min({a.py, b.py, c.py}), yHi = std::max({a.py, b.py, c.py});
+      const double far = std::max({a.far, b.far, c.far});
       // Pixels whose centre x + 0.5 lies in [xLo − 1, xHi + 1], clamped to the image.
       const double x0 = std::max(0.0, std::ceil(xLo - 1.5));
       const double x1 = std::min(double(width - 1), std::floor(xHi + 0.5));
