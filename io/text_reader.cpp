@@ -22,7 +22,6 @@
 #include <sstream>
 #include <stdexcept>
 
-
 namespace tet {
 
 namespace {

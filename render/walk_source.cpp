@@ -1030,6 +1030,11 @@ void WalkSource::buildTileExits(const Camera& camera) {
   for (double& e : exits) e = std::max(e, floor);
   m_tileExit = std::move(exits);
   m_tileColumns = columns;
+  auto& memory = m_stats.memory;
+  memory.erase(std::remove_if(memory.begin(), memory.end(),
+                              [](const auto& a) { return a.first == "walk_tile_exits"; }),
+               memory.end());
+  memory.emplace_back("walk_tile_exits", m_tileExit.capacity() * sizeof(double));
 }
 
 double WalkSource::pixelExit(int x, int y) const {
