@@ -434,9 +434,7 @@ class Cursor {
   // `count` values appended to `out` as doubles (after startData).
   void values(uint64_t count, const ValueType& type, std::vector<double>& out, const char* what) {
     const size_t start = out.size();
-    out.reserve(start + count);
-    faultInParallel(out.data() + start, count * sizeof(double));
-    out.resize(start + count);
+    resizePrefaulted(out, start + count);
     values(count, type, out.data() + start, what);
   }
 
@@ -614,9 +612,7 @@ struct Reader {
       in.startData(3 * n, type, "POINTS");
       const size_t start = in.position();
       const size_t first = points.size();
-      points.reserve(first + n);
-      faultInParallel(points.data() + first, n * sizeof(glm::dvec3));
-      points.resize(first + n);
+      resizePrefaulted(points, first + n);
       in.values(3 * n, type, reinterpret_cast<double*>(points.data() + first), "POINTS");
       for (uint64_t i = 0; i < n; ++i) {
         for (int c = 0; c < 3; ++c) {

@@ -65,13 +65,16 @@ using UninitVector = std::vector<T, UninitAllocator<T>>;
 /// instead of falling on the one thread that fills it.
 void faultInParallel(void* data, size_t bytes);
 
-/// resize() to a `count` of zero-initialised elements, the page faults taken on all threads
-/// first (faultInParallel()).
+/// resize() to `count` zero-initialised elements, the page faults of the part beyond the
+/// old size taken on all threads first (faultInParallel()).
 template <typename T>
 void resizePrefaulted(std::vector<T>& v, size_t count) {
   static_assert(std::is_trivially_copyable_v<T>, "written as bytes before construction");
-  v.reserve(count);
-  if (v.empty()) faultInParallel(v.data(), count * sizeof(T));
+  const size_t old = v.size();
+  if (count > old) {
+    v.reserve(count);
+    faultInParallel(v.data() + old, (count - old) * sizeof(T));
+  }
   v.resize(count);
 }
 

@@ -952,11 +952,6 @@ void WalkSource::buildTileExits(const Camera& camera) {
   const double scale = m_entryBounds->diagonal();
   const double minDepth = 1e-6 * scale;
   const bool ortho = camera.orthographic();
-  // Camera::project() with its constant factors taken out (the bound has a pixel of slack).
-  const glm::dvec3 eye = camera.eye(), forward = camera.forward();
-  const glm::dvec3 right = camera.right() / glm::dot(camera.right(), camera.right());
-  const glm::dvec3 up = camera.up() / glm::dot(camera.up(), camera.up());
-  const double halfWidth = 0.5 * width, halfHeight = 0.5 * height;
   // Each corner once: its pixel coordinates and distance (NaN: at or behind the eye's plane).
   const std::vector<uint32_t>& vertex = m_entry->cornerVertices();
   const std::vector<uint32_t>& corners = m_entry->faceCorners();
@@ -966,14 +961,11 @@ void WalkSource::buildTileExits(const Camera& camera) {
   std::vector<Corner> corner(vertex.size());
   tbb::parallel_for(tbb::blocked_range<size_t>(0, vertex.size(), 1 << 12), [&](auto r) {
     for (size_t i = r.begin(); i != r.end(); ++i) {
-      const glm::dvec3 d = mesh.positions()[vertex[i]] - eye;
-      const double depth = glm::dot(d, forward);
-      const double scaleBy = ortho ? 1.0 : 1.0 / depth;
-      const double px = (glm::dot(d, right) * scaleBy + 1.0) * halfWidth;
-      const double py = (1.0 - glm::dot(d, up) * scaleBy) * halfHeight;
-      const bool usable = depth > minDepth && std::isfinite(px) && std::isfinite(py);
+      const glm::dvec3& p = mesh.positions()[vertex[i]];
+      const ScreenPoint q = camera.project(p);
+      const bool usable = q.depth > minDepth && std::isfinite(q.px) && std::isfinite(q.py);
       const double nan = std::numeric_limits<double>::quiet_NaN();
-      corner[i] = usable ? Corner{px, py, ortho ? depth : std::sqrt(glm::dot(d, d))}
+      corner[i] = usable ? Corner{q.px, q.py, ortho ? q.depth : glm::length(p - camera.eye())}
                          : Corner{nan, nan, nan};
     }
   });

@@ -155,12 +155,6 @@ TEST(WalkSource, NoRayAbandonedAndFallbacksAreRare) {
   }
 }
 
-// Under a transfer function that hides bands of the volume, the walk goes through the short
-// gaps between visible tets tet by tet (nothing integrated there) and asks the entry
-// structure only past longer ones: the crossings are still the projection backend's (by
-// the contract), and so is the image. The bands are a few tets thick where the field's
-// zero set is steep and tens of tets where it is flat, so both ways are taken (checked
-// below on the projection backend's crossings of every tet).
 // A 26³ grid with a wavy field: under kBands (opacity 0 below 0) its visible region is
 // bands and blobs with gaps of every length between them.
 TetMesh wavyGrid() {
@@ -173,12 +167,18 @@ TetMesh wavyGrid() {
   }
   return gridToTetMesh(d, std::move(points), std::move(scalars), GridSplit::kAlt5);
 }
+// Opacity 0 below the knot at 0: those tets are culled, the rest are visible.
 const TransferFunction kBands({{-1.0, {0.1, 0.2, 0.9}}, {1.0, {0.9, 0.3, 0.1}}},
                               {{-1.0, 0.0}, {0.0, 0.0}, {0.01, 0.4}, {1.0, 0.4}});
 
+// Under a transfer function that hides bands of the volume, the walk goes through the short
+// gaps between visible tets tet by tet (nothing integrated there) and asks the entry
+// structure only past longer ones: the crossings are still the projection backend's (by
+// the contract), and so is the image. The bands are a few tets thick where the field's
+// zero set is steep and tens of tets where it is flat, so both ways are taken (checked
+// below on the projection backend's crossings of every tet).
 TEST(WalkSource, WalksThroughGapsInTheVisibleRegion) {
   const TetMesh mesh = wavyGrid();
-  // Opacity 0 below the knot at 0: those tets are culled, the rest are visible.
   const TransferFunction& bands = kBands;
   const Camera camera = perspective({-14.0, 40.0, 33.0}, {12.5, 12.5, 12.5}, 48, 40.0);
   // The gaps: runs of tets with no vertex above 0 between visible ones, along every ray.
