@@ -50,6 +50,25 @@ std::optional<ValueType> parseValueType(std::string_view name) {
 
 bool isSpace(unsigned char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; }
 
+// The line breaks in [p, p + n), for the line numbers of errors. Byte counters over rounds of
+// at most 255 blocks of 32 bytes (they cannot wrap), summed after each round: the compiler
+// turns the block loop into compares and subtractions of whole vector registers, where
+// std::count widens every byte to a 64-bit sum (that was 22% of the CPU time of loading
+// wave_128, whose 484 MB of BINARY data the streamed window counts as it slides on).
+size_t countLineBreaks(const unsigned char* p, size_t n) {
+  constexpr size_t kBlock = 32;
+  size_t total = 0, i = 0;
+  while (n - i >= kBlock) {
+    uint8_t counts[kBlock] = {};
+    const size_t rounds = std::min<size_t>((n - i) / kBlock, 255);
+    for (size_t r = 0; r < rounds; ++r, i += kBlock)
+      for (size_t j = 0; j < kBlock; ++j) counts[j] += uint8_t(p[i + j] == '\n');
+    for (size_t j = 0; j < kBlock; ++j) total += counts[j];
+  }
+  for (; i < n; ++i) total += p[i] == '\n';
+  return total;
+}
+
 bool equalsNoCase(std::string_view a, std::string_view b) {
   return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
            return ::tolower(static_cast<unsigned char>(x)) ==
@@ -391,7 +410,7 @@ class Cursor {
       line();
       if (m_file) {  // remember this line for errors about the data once streamed past
         m_markPos = m_pos;
-        m_markLines = m_linesBefore + size_t(std::count(m_win, m_win + (m_pos - m_base), '\n'));
+        m_markLines = m_linesBefore + countLineBreaks(m_win, m_pos - m_base);
       }
       if (count > remaining() / type.size) {
         std::ostringstream msg;
@@ -500,7 +519,7 @@ class Cursor {
     if (!m_file) return false;
     const size_t keep = std::min({m_pos, m_tokenStart, m_hold});
     const size_t drop = keep - m_base;
-    m_linesBefore += size_t(std::count(m_win, m_win + drop, '\n'));
+    m_linesBefore += countLineBreaks(m_win, drop);
     // (Nothing to move before the first read: the buffer may still be empty, and memmove
     // with its null data() would be undefined even for zero bytes.)
     if (m_len > drop) std::memmove(m_buffer.data(), m_buffer.data() + drop, m_len - drop);

@@ -3,6 +3,7 @@
 // read exactly what the in-memory parsers read, and name the same line and byte in errors.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <functional>
@@ -87,6 +88,31 @@ TEST(StreamingReaders, LargeBinaryVtkErrorsAsInMemory) {
     EXPECT_FALSE(streamed.empty());
     EXPECT_EQ(streamed, inMemory);
   }
+}
+
+// BINARY data may hold any bytes, line breaks too, and the line numbers of errors after it
+// count them as the in-memory parser does. Here 24 MB of points are nothing but '\n' bytes
+// (runs far longer than the reader's byte counters could hold without wrapping), streamed
+// past window by window, and a keyword after them is wrong: its line is 1 + every break
+// before it, counted here from the bytes themselves.
+TEST(StreamingReaders, LineBreaksInsideBinaryDataCountForLaterLines) {
+  const uint32_t points = 1000000;
+  std::string bytes = "# vtk DataFile Version 5.1\nbreaks\nBINARY\nDATASET UNSTRUCTURED_GRID\n";
+  bytes += "POINTS " + std::to_string(points) + " double\n";
+  bytes += std::string(size_t(points) * 24, '\n');
+  bytes += "\nBOGUS 1\n";
+  const size_t at = bytes.rfind("BOGUS");
+  const size_t line = 1 + size_t(std::count(bytes.begin(), bytes.begin() + at, '\n'));
+  const fs::path path =
+      testing::writeFileIn(testing::scratchDir("tet_stream_"), "breaks.vtk", bytes);
+  const std::string streamed = errorOf([&] { readVtkLegacy(path.string(), "", GridSplit::kAlt5); });
+  const std::string inMemory = errorOf([&] {
+    parseVtkLegacy(reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size(),
+                   path.string());
+  });
+  EXPECT_NE(streamed.find(": line " + std::to_string(line) + ", "), std::string::npos) << streamed;
+  EXPECT_NE(streamed.find("unknown keyword 'BOGUS'"), std::string::npos) << streamed;
+  EXPECT_EQ(streamed, inMemory);
 }
 
 TEST(StreamingReaders, LargeTetGenFilesReadAsInMemory) {
