@@ -6,7 +6,7 @@
 
 namespace tet::exact_batch {
 
-uint32_t avx2(const ExactIntegrator::Tables& t, const Segment* seg, const ExactCursor* cursor,
+uint32_t avx2(const ExactIntegrator::Tables& t, const Segment* seg, ExactCursor* cursor,
               SegmentRadiance* out) {
   return batchBody(t, seg, cursor, out);
 }

@@ -23,33 +23,38 @@ static_assert(sizeof(ExactCursor) == 4, "eight cursors are one 256-bit load");
 
 namespace {
 
-// The batch from the lanes' entry and exit, in registers: the cursors' intervals, the hit
-// and empty lanes, the inputs of the shared lane loops. Returns the lanes for the scalar path.
-template <class Out>
-[[gnu::always_inline]] inline uint32_t lanesFrom(const ExactIntegrator::Tables& t, __m512d tEnter, __m512d tExit, __m512d sa,
-                   __m512d sb, const ExactCursor* cursor, Out&& compute) {
+// The batch from the lanes' entry and exit, in registers: the cursors' intervals, the hit,
+// two-piece and empty lanes (as gatherLanes() in exact_kernel.h decides them), the inputs
+// of the shared lane loops, their colours and transmittances into the four arrays. Moves
+// the two-piece lanes' cursors; returns the lanes for the scalar path.
+[[gnu::always_inline]] inline uint32_t lanesFrom(const ExactIntegrator::Tables& t,
+                                                 __m512d tEnter, __m512d tExit, __m512d sa,
+                                                 __m512d sb, ExactCursor* cursor, double* red,
+                                                 double* green, double* blue,
+                                                 double* transmittance) {
   const __m512d zero = _mm512_setzero_pd();
+  const __mmask8 all = 0xff;
   auto gather = [&](__m256i index, const double* base) {
-    return _mm512_mask_i32gather_pd(zero, __mmask8(0xff), index, base, 8);
+    return _mm512_mask_i32gather_pd(zero, all, index, base, 8);
   };
   const __m256i k = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(cursor));
-  const __mmask8 known = _mm256_cmplt_epu32_mask(k, _mm256_set1_epi32(int(t.count)));
+  const __m256i count = _mm256_set1_epi32(int(t.count));
+  const __mmask8 known = _mm256_cmplt_epu32_mask(k, count);
   const __m256i k0 = _mm256_maskz_mov_epi32(known, k);  // unknown lanes read interval 0
-  // Field f of each lane's interval.
+  // Field f of each lane's interval `index`.
   const bool fewIntervals = t.count <= 16;
-  const __m512i k64 = _mm512_maskz_cvtepu32_epi64(__mmask8(0xff), k0);
-  auto field = [&](int f) {
+  auto field = [&](int f, __m256i index) {
     const double* row = t.fields + size_t(f) * t.stride;
     if (fewIntervals) {
       // Rows are zero padded to a multiple of 8: with at most 8 intervals the upper half is
       // never selected, but it must be readable.
       const __m512d low = _mm512_loadu_pd(row);
       const __m512d high = t.stride > 8 ? _mm512_loadu_pd(row + 8) : low;
-      return _mm512_permutex2var_pd(low, k64, high);
+      return _mm512_permutex2var_pd(low, _mm512_maskz_cvtepu32_epi64(all, index), high);
     }
-    return gather(k0, row);
+    return gather(index, row);
   };
-  const __m512d lo = field(0), hi = field(1), s0 = field(2);
+  const __m512d lo = field(0, k0), hi = field(1, k0), s0 = field(2, k0);
 
   const __m512d length = _mm512_sub_pd(tExit, tEnter);
   const __mmask8 positive = _mm512_cmp_pd_mask(length, zero, _CMP_GT_OQ);
@@ -57,29 +62,60 @@ template <class Out>
   const __mmask8 finite = _mm512_cmp_pd_mask(_mm512_sub_pd(sa, sa), zero, _CMP_EQ_OQ) &
                           _mm512_cmp_pd_mask(_mm512_sub_pd(sb, sb), zero, _CMP_EQ_OQ);
   const __mmask8 empty = __mmask8(~(positive & finite));
-  const __mmask8 hit = known & positive & _mm512_cmp_pd_mask(lo, sa, _CMP_LT_OQ) &
-                       _mm512_cmp_pd_mask(sa, hi, _CMP_LT_OQ) &
-                       _mm512_cmp_pd_mask(lo, sb, _CMP_LE_OQ) &
+  const __mmask8 inside = known & positive & _mm512_cmp_pd_mask(lo, sa, _CMP_LT_OQ) &
+                          _mm512_cmp_pd_mask(sa, hi, _CMP_LT_OQ);
+  const __mmask8 hit = inside & _mm512_cmp_pd_mask(lo, sb, _CMP_LE_OQ) &
                        _mm512_cmp_pd_mask(sb, hi, _CMP_LE_OQ);
-  const uint32_t scalar = uint32_t(__mmask8(~(hit | empty)));
+  __mmask8 scalar = __mmask8(~(hit | empty));
 
-  LaneInputs lanes;
-  _mm512_store_pd(lanes.da, _mm512_maskz_sub_pd(hit, sa, s0));
-  _mm512_store_pd(lanes.db, _mm512_maskz_sub_pd(hit, sb, s0));
-  _mm512_store_pd(lanes.len, _mm512_maskz_mov_pd(hit, length));
-  _mm512_store_pd(lanes.sigma0, field(3));
-  _mm512_store_pd(lanes.sigmaSlope, field(4));
-  for (int c = 0; c < 3; ++c) {
-    _mm512_store_pd(lanes.color0[c], field(5 + c));
-    _mm512_store_pd(lanes.slope[c], field(8 + c));
+  LaneInputs first, second;
+  auto interval = [&](LaneInputs& lanes, __m256i index) {
+    _mm512_store_pd(lanes.sigma0, field(3, index));
+    _mm512_store_pd(lanes.sigmaSlope, field(4, index));
+    for (int c = 0; c < 3; ++c) {
+      _mm512_store_pd(lanes.color0[c], field(5 + c, index));
+      _mm512_store_pd(lanes.slope[c], field(8 + c, index));
+    }
+  };
+  interval(first, k0);
+  __m512d db = _mm512_maskz_sub_pd(hit, sb, s0);
+  __m512d len = _mm512_maskz_mov_pd(hit, length);
+  __mmask8 two = 0;
+  if (scalar & inside & finite) {
+    // Lanes whose exit lies in the next interval the way the scalar goes: two pieces, cut
+    // at the knot between them (forEachPiece's cut, its operations).
+    const __mmask8 up = _mm512_cmp_pd_mask(sb, hi, _CMP_GT_OQ);
+    const __m256i one = _mm256_set1_epi32(1);
+    const __m256i k2 = _mm256_mask_add_epi32(_mm256_sub_epi32(k0, one), up, k0, one);
+    const __mmask8 nextKnown = (up & _mm256_cmplt_epu32_mask(_mm256_add_epi32(k0, one), count)) |
+                               (__mmask8(~up) & _mm256_cmpge_epu32_mask(k0, one));
+    const __mmask8 maybeTwo = scalar & inside & finite & nextKnown;
+    const __m256i next = _mm256_maskz_mov_epi32(maybeTwo, k2);
+    const __m512d lo2 = field(0, next), hi2 = field(1, next), s02 = field(2, next);
+    two = maybeTwo & ((up & _mm512_cmp_pd_mask(sb, hi2, _CMP_LE_OQ)) |
+                      (__mmask8(~up) & _mm512_cmp_pd_mask(sb, lo2, _CMP_GE_OQ)));
+    scalar &= __mmask8(~two);
+    _mm256_mask_storeu_epi32(cursor, two, k2);
+    const __m512d knot = _mm512_mask_blend_pd(up, lo, hi);
+    const __m512d tKnot = _mm512_mul_pd(_mm512_sub_pd(knot, sa),
+                                        _mm512_div_pd(length, _mm512_sub_pd(sb, sa)));
+    db = _mm512_mask_sub_pd(db, two, knot, s0);
+    len = _mm512_mask_mov_pd(len, two, tKnot);
+    _mm512_store_pd(second.da, _mm512_maskz_sub_pd(two, knot, s02));
+    _mm512_store_pd(second.db, _mm512_maskz_sub_pd(two, sb, s02));
+    _mm512_store_pd(second.len, _mm512_maskz_sub_pd(two, length, tKnot));
+    interval(second, next);
   }
-  return scalar | compute(lanes);
+  _mm512_store_pd(first.da, _mm512_maskz_sub_pd(hit | two, sa, s0));
+  _mm512_store_pd(first.db, db);
+  _mm512_store_pd(first.len, len);
+  return uint32_t(scalar) |
+         computePieces(first, second, two, red, green, blue, transmittance);
 }
-
 
 }  // namespace
 
-uint32_t avx512(const ExactIntegrator::Tables& t, const Segment* seg, const ExactCursor* cursor,
+uint32_t avx512(const ExactIntegrator::Tables& t, const Segment* seg, ExactCursor* cursor,
                 SegmentRadiance* out) {
   // A segment's tEnter, tExit, sEnter, sExit are four consecutive doubles: one 256-bit load
   // each, then a 4×8 transpose in registers. (Four 8-lane gathers did the same and cost
@@ -106,17 +142,22 @@ uint32_t avx512(const ExactIntegrator::Tables& t, const Segment* seg, const Exac
   const __m512d tExit = _mm512_permutex2var_pd(exit01, tPart, exit23);
   const __m512d sb = _mm512_permutex2var_pd(exit01, sPart, exit23);
 
-  return lanesFrom(t, tEnter, tExit, sa, sb, cursor,
-                   [&](const LaneInputs& lanes) { return computeLanes(lanes, out); });
+  alignas(64) double red[8], green[8], blue[8], transmittance[8];
+  const uint32_t scalar = lanesFrom(t, tEnter, tExit, sa, sb, cursor, red, green, blue, transmittance);
+  for (int i = 0; i < 8; ++i) {
+    out[i].color.r = red[i];
+    out[i].color.g = green[i];
+    out[i].color.b = blue[i];
+    out[i].transmittance = transmittance[i];
+  }
+  return scalar;
 }
 
 uint32_t avx512(const ExactIntegrator::Tables& t, const ExactIntegrator::BatchLanes& in,
-                const ExactCursor* cursor, ExactIntegrator::BatchResult& out) {
+                ExactCursor* cursor, ExactIntegrator::BatchResult& out) {
   return lanesFrom(t, _mm512_load_pd(in.tEnter), _mm512_load_pd(in.tExit),
-                   _mm512_load_pd(in.sEnter), _mm512_load_pd(in.sExit), cursor,
-                   [&](const LaneInputs& lanes) {
-                     return computeLanes(lanes, out.red, out.green, out.blue, out.transmittance);
-                   });
+                   _mm512_load_pd(in.sEnter), _mm512_load_pd(in.sExit), cursor, out.red,
+                   out.green, out.blue, out.transmittance);
 }
 
 }  // namespace tet::exact_batch

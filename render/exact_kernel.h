@@ -136,11 +136,32 @@ struct LaneInputs {
   alignas(64) double color0[3][n], slope[3][n];
 };
 
-// The gather, portable: each lane's cursor interval, whether the crossing is empty or one
-// piece in it (a hit), and its inputs. Returns the lanes that are neither (for the scalar path).
+// A lane's piece inputs from interval `in`: the offsets of the piece's ends from its base
+// s0, its length, the interval's extinction and colour.
+inline void setLane(LaneInputs& lanes, int i, const ExactIntegrator::Interval& in, double da,
+                    double db, double length) {
+  lanes.da[i] = da;
+  lanes.db[i] = db;
+  lanes.len[i] = length;
+  lanes.sigma0[i] = in.sigma0;
+  lanes.sigmaSlope[i] = in.sigmaSlope;
+  for (int c = 0; c < 3; ++c) {
+    lanes.color0[c][i] = in.color0[c];
+    lanes.slope[c][i] = in.colorSlope[c];
+  }
+}
+
+// The gather, portable: each lane's cursor interval, and whether the crossing is empty, one
+// piece in it (a hit), or two pieces, its exit in the next interval the way the scalar goes
+// (one knot crossed: ExactIntegrator::forEachPiece's two pieces, cut where it cuts them).
+// `first` gets a hit's piece or the first of two, `second` the second of two (zero inputs
+// elsewhere), `twoPieces` those lanes, whose cursors move to their exit interval. Returns
+// the lanes that are none of these (for the scalar path).
 inline uint32_t gatherLanes(const ExactIntegrator::Tables& t, const Segment* seg,
-                            const ExactCursor* cursor, LaneInputs& lanes) {
+                            ExactCursor* cursor, LaneInputs& first, LaneInputs& second,
+                            uint32_t& twoPieces) {
   uint32_t scalar = 0;
+  twoPieces = 0;
   for (int i = 0; i < LaneInputs::n; ++i) {
     const Segment& s = seg[i];
     const uint32_t k = cursor[i].interval;
@@ -149,18 +170,27 @@ inline uint32_t gatherLanes(const ExactIntegrator::Tables& t, const Segment* seg
     const double length = s.tExit - s.tEnter;
     const bool finite = (s.sEnter - s.sEnter == 0.0) & (s.sExit - s.sExit == 0.0);
     const bool empty = !(length > 0.0) | !finite;
-    const bool hit = known & (in.lo < s.sEnter) & (s.sEnter < in.hi) & (in.lo <= s.sExit) &
-                     (s.sExit <= in.hi) & (length > 0.0);
-    scalar |= uint32_t(!(hit | empty)) << i;
-    lanes.da[i] = hit ? s.sEnter - in.s0 : 0.0;
-    lanes.db[i] = hit ? s.sExit - in.s0 : 0.0;
-    lanes.len[i] = hit ? length : 0.0;
-    lanes.sigma0[i] = in.sigma0;
-    lanes.sigmaSlope[i] = in.sigmaSlope;
-    for (int c = 0; c < 3; ++c) {
-      lanes.color0[c][i] = in.color0[c];
-      lanes.slope[c][i] = in.colorSlope[c];
-    }
+    const bool inside = known & (in.lo < s.sEnter) & (s.sEnter < in.hi) & (length > 0.0);
+    const bool exitIn = (in.lo <= s.sExit) & (s.sExit <= in.hi);
+    const bool hit = inside & exitIn;
+    // Up when the exit is above the interval, else down; the next interval exists when the
+    // exit is finite (the outer intervals reach ±DBL_MAX), checked all the same.
+    const bool up = s.sExit > in.hi;
+    const bool nextKnown = up ? k + 1 < t.count : k >= 1;
+    const uint32_t k2 = up ? k + 1 : k - 1;
+    const bool maybeTwo = inside & !exitIn & finite & nextKnown;
+    const ExactIntegrator::Interval& next = t.intervals[maybeTwo ? k2 : 0];
+    const bool two = maybeTwo & (up ? s.sExit <= next.hi : s.sExit >= next.lo);
+    scalar |= uint32_t(!(hit | two | empty)) << i;
+    twoPieces |= uint32_t(two) << i;
+    if (two) cursor[i].interval = k2;
+    // forEachPiece's cut: t is linear in s, the knot at (knot − sEnter)·(length / Δs).
+    const double knot = up ? in.hi : in.lo;
+    const double tKnot = (knot - s.sEnter) * (length / (s.sExit - s.sEnter));
+    setLane(first, i, in, hit | two ? s.sEnter - in.s0 : 0.0,
+            hit ? s.sExit - in.s0 : two ? knot - in.s0 : 0.0, hit ? length : two ? tKnot : 0.0);
+    setLane(second, i, next, two ? knot - next.s0 : 0.0, two ? s.sExit - next.s0 : 0.0,
+            two ? length - tKnot : 0.0);
   }
   return scalar;
 }
@@ -225,11 +255,36 @@ inline uint32_t gatherLanes(const ExactIntegrator::Tables& t, const Segment* seg
   return deep;
 }
 
+// Both pieces of the `twoPieces` lanes composited as the scalar path composites a
+// crossing's pieces (ExactIntegrator::integrateSearching: from {0, 1}, C += T·c, T *= t, in
+// that order), the other lanes' one piece as computeLanes() gives it. Returns the lanes with
+// a piece too deep for the series.
+[[gnu::always_inline]] inline uint32_t computePieces(const LaneInputs& first,
+                                                     const LaneInputs& second, uint32_t twoPieces,
+                                                     double* red, double* green, double* blue,
+                                                     double* transmittance) {
+  constexpr int n = LaneInputs::n;
+  uint32_t deep = computeLanes(first, red, green, blue, transmittance);
+  if (twoPieces == 0) return deep;
+  alignas(64) double red2[n], green2[n], blue2[n], transmittance2[n];
+  deep |= computeLanes(second, red2, green2, blue2, transmittance2) & twoPieces;
+  for (int i = 0; i < n; ++i) {
+    const bool two = (twoPieces >> i) & 1u;
+    const double t1 = 1.0 * transmittance[i];
+    red[i] = two ? (0.0 + 1.0 * red[i]) + t1 * red2[i] : red[i];
+    green[i] = two ? (0.0 + 1.0 * green[i]) + t1 * green2[i] : green[i];
+    blue[i] = two ? (0.0 + 1.0 * blue[i]) + t1 * blue2[i] : blue[i];
+    transmittance[i] = two ? t1 * transmittance2[i] : transmittance[i];
+  }
+  return deep;
+}
+
 // The same into radiance records.
-inline uint32_t computeLanes(const LaneInputs& lanes, SegmentRadiance* out) {
+inline uint32_t computePieces(const LaneInputs& first, const LaneInputs& second,
+                              uint32_t twoPieces, SegmentRadiance* out) {
   constexpr int n = LaneInputs::n;
   alignas(64) double red[n], green[n], blue[n], transmittance[n];
-  const uint32_t deep = computeLanes(lanes, red, green, blue, transmittance);
+  const uint32_t deep = computePieces(first, second, twoPieces, red, green, blue, transmittance);
   for (int i = 0; i < n; ++i) {
     out[i].color.r = red[i];
     out[i].color.g = green[i];
@@ -240,12 +295,13 @@ inline uint32_t computeLanes(const LaneInputs& lanes, SegmentRadiance* out) {
 }
 
 // The portable batch body. Returns the lanes left to the scalar path: neither empty nor one
-// piece in their cursor's interval, or too deep for the series.
+// or two pieces from their cursor's interval, or too deep for the series.
 inline uint32_t batchBody(const ExactIntegrator::Tables& t, const Segment* seg,
-                          const ExactCursor* cursor, SegmentRadiance* out) {
-  LaneInputs lanes;
-  const uint32_t scalar = gatherLanes(t, seg, cursor, lanes);
-  return scalar | computeLanes(lanes, out);
+                          ExactCursor* cursor, SegmentRadiance* out) {
+  LaneInputs first, second;
+  uint32_t twoPieces = 0;
+  const uint32_t scalar = gatherLanes(t, seg, cursor, first, second, twoPieces);
+  return scalar | computePieces(first, second, twoPieces, out);
 }
 
 }  // namespace
@@ -253,11 +309,11 @@ inline uint32_t batchBody(const ExactIntegrator::Tables& t, const Segment* seg,
 /// The batch kernels for AVX2 and for AVX-512 (exact_integrator_avx2.cpp,
 /// exact_integrator_avx512.cpp; only where CMake builds them: TET_EXACT_AVX2, TET_EXACT_AVX512).
 namespace exact_batch {
-uint32_t avx2(const ExactIntegrator::Tables& t, const Segment* seg, const ExactCursor* cursor,
+uint32_t avx2(const ExactIntegrator::Tables& t, const Segment* seg, ExactCursor* cursor,
               SegmentRadiance* out);
-uint32_t avx512(const ExactIntegrator::Tables& t, const Segment* seg, const ExactCursor* cursor,
+uint32_t avx512(const ExactIntegrator::Tables& t, const Segment* seg, ExactCursor* cursor,
                 SegmentRadiance* out);
 uint32_t avx512(const ExactIntegrator::Tables& t, const ExactIntegrator::BatchLanes& in,
-                const ExactCursor* cursor, ExactIntegrator::BatchResult& out);
+                ExactCursor* cursor, ExactIntegrator::BatchResult& out);
 }  // namespace exact_batch
 }  // namespace tet

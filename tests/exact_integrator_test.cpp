@@ -412,7 +412,7 @@ TEST(ExactIntegrator, BatchEqualsScalarBitForBitInEveryKernel) {
   const std::vector<BatchIsa> isas = supportedBatchIsas();
   ASSERT_EQ(isas.front(), BatchIsa::kBaseline);
   std::mt19937_64 rng(88);
-  int lanesInKernel = 0, lanesScalar = 0;
+  int lanesInKernel = 0, lanesScalar = 0, lanesOneKnot = 0;
   for (int trial = 0; trial < 60; ++trial) {
     // Eight rays (lanes), each with its chain and cursor, stepped together, through the first
     // ray's transfer function or one with few (<= 8 intervals: one register) or many (> 16:
@@ -425,7 +425,7 @@ TEST(ExactIntegrator, BatchEqualsScalarBitForBitInEveryKernel) {
     const ExactIntegrator exact(tf, trial % 2 == 0 ? 0.4 : 0.05);
     const size_t kinds = isas.size();
     std::vector<std::array<ExactCursor, ExactIntegrator::kBatch>> batchCursor(kinds);
-    std::array<ExactCursor, ExactIntegrator::kBatch> scalarCursor;
+    std::array<ExactCursor, ExactIntegrator::kBatch> scalarCursor, laneCursor;
     for (size_t step = 0; step < rays[0].segs.size(); ++step) {
       Segment segs[ExactIntegrator::kBatch];
       for (int i = 0; i < ExactIntegrator::kBatch; ++i) segs[i] = rays[i].segs[step];
@@ -437,8 +437,27 @@ TEST(ExactIntegrator, BatchEqualsScalarBitForBitInEveryKernel) {
       for (int i = 0; i < ExactIntegrator::kBatch; ++i) {
         const ExactCursor before = scalarCursor[i];
         want[i] = exact.integrate(segs[i], scalarCursor[i]);
-        // The cursor kept (mostly one piece in its interval: the kernels' own lanes) or moved.
+        // The cursor kept (mostly one piece in its interval: the kernels' own lanes) or moved;
+        // moved by one from a known interval (mostly one knot crossed: two pieces, also the
+        // kernels' own).
         (before.interval == scalarCursor[i].interval ? lanesInKernel : lanesScalar) += 1;
+        lanesOneKnot += before.interval < 1000 &&
+                        (scalarCursor[i].interval == before.interval + 1 ||
+                         scalarCursor[i].interval + 1 == before.interval);
+      }
+      // The form by field (the walk's packets), with the widest kernel.
+      ExactIntegrator::BatchLanes lanes;
+      for (int i = 0; i < ExactIntegrator::kBatch; ++i) {
+        lanes.tEnter[i] = segs[i].tEnter, lanes.tExit[i] = segs[i].tExit;
+        lanes.sEnter[i] = segs[i].sEnter, lanes.sExit[i] = segs[i].sExit;
+      }
+      ExactIntegrator::BatchResult byField;
+      exact.integrateBatch(lanes, laneCursor.data(), byField);
+      for (int i = 0; i < ExactIntegrator::kBatch; ++i) {
+        const SegmentRadiance got{{byField.red[i], byField.green[i], byField.blue[i]},
+                                  byField.transmittance[i]};
+        ASSERT_TRUE(sameBits(got, want[i])) << "by field, trial " << trial << " step " << step
+                                            << " lane " << i;
       }
       for (size_t v = 0; v < kinds; ++v) {
         SegmentRadiance out[ExactIntegrator::kBatch];
@@ -456,9 +475,10 @@ TEST(ExactIntegrator, BatchEqualsScalarBitForBitInEveryKernel) {
       }
     }
   }
-  // Both kinds of lane, many times.
+  // Every kind of lane, many times.
   EXPECT_GT(lanesInKernel, 10000);
   EXPECT_GT(lanesScalar, 10000);
+  EXPECT_GT(lanesOneKnot, 5000);
 }
 
 TEST(ExactIntegrator, BatchUsesTheWidestSupportedKernel) {
