@@ -47,6 +47,7 @@ TetMesh::TetMesh(std::vector<glm::dvec3> positions, std::vector<Tet> tets,
   struct Block {
     std::vector<uint32_t> reoriented;
     size_t zeroVolume = 0;
+    size_t notPositive = 0;
     size_t badTet = SIZE_MAX;
   };
   std::vector<Block> blocks((m_tets.size() + kBlock - 1) / kBlock);
@@ -64,8 +65,14 @@ TetMesh::TetMesh(std::vector<glm::dvec3> positions, std::vector<Tet> tets,
       if (o < 0.0) {
         std::swap(t[2], t[3]);
         block.reoriented.push_back(uint32_t(i));
-      } else if (o == 0.0) {
-        ++block.zeroVolume;
+        // Swapped, orient3d rounds differently: a near-flat tet may come out zero or
+        // negative again.
+        const double swapped =
+            orient3d(m_positions[t[0]], m_positions[t[1]], m_positions[t[2]], m_positions[t[3]]);
+        block.notPositive += !(swapped > 0.0);
+      } else {
+        block.zeroVolume += o == 0.0;
+        block.notPositive += !(o > 0.0);  // zero, or NaN from an overflow
       }
     }
   });
@@ -81,6 +88,7 @@ TetMesh::TetMesh(std::vector<glm::dvec3> positions, std::vector<Tet> tets,
     }
     reoriented += block.reoriented.size();
     m_zeroVolumeCount += block.zeroVolume;
+    m_notPositiveCount += block.notPositive;
   }
   m_reorientedTets.reserve(reoriented);
   for (const Block& block : blocks)

@@ -81,6 +81,10 @@ class TetMesh {
 
   /// Tets whose orient3d evaluated to exactly zero in double.
   size_t zeroVolumeCount() const { return m_zeroVolumeCount; }
+  /// Tets whose orient3d, in their stored (normalised) vertex order, is not positive: the
+  /// zero ones, those it overflows to NaN, and reoriented ones whose swapped order rounds to
+  /// zero or below again. When none, every tet occupies space by that test.
+  size_t notPositiveCount() const { return m_notPositiveCount; }
   /// Tets that arrived with negative orientation and were reoriented.
   size_t reorientedCount() const { return m_reorientedCount; }
   /// Indices of the tets the constructor reoriented (their last two vertices were swapped),
@@ -110,6 +114,7 @@ class TetMesh {
   double m_scalarMax = 0.0;
   size_t m_zeroVolumeCount = 0;
   size_t m_reorientedCount = 0;
+  size_t m_notPositiveCount = 0;
   size_t m_nonFiniteScalarCount = 0;
   std::vector<uint32_t> m_reorientedTets;
 };

@@ -156,6 +156,7 @@ WalkMesh::WalkMesh(const TetMesh& mesh)
   // The volume test of every backend's culling is per mesh too: done here, once.
   m_shape.resize(n);
   const auto& rankIndex = rankTables().index;
+  const bool allOccupy = mesh.notPositiveCount() == 0;
   m_flatCount = tbb::parallel_reduce(
       blocks(n), size_t(0),
       [&](auto r, size_t count) {
@@ -182,7 +183,8 @@ WalkMesh::WalkMesh(const TetMesh& mesh)
           bool flat = !(h0 != 0.0);
           if (!(L >= 1e-90 && L <= 1e90 && std::abs(h0) > 1e-9 * (L * L * L)))
             for (int i = 1; i < 4; ++i) flat |= !(height(i) != 0.0);
-          const bool volume = tet::occupiesSpace(mesh, meshTet(uint32_t(t)));
+          // (Every tet does when the mesh found none whose orient3d is not positive.)
+          const bool volume = allOccupy || tet::occupiesSpace(mesh, meshTet(uint32_t(t)));
           m_shape[t] = uint8_t(rankIndex[rankCodeOf(v)] | (flat ? kFlatShape : 0) |
                                (volume ? 0 : kNoVolume));
           count += flat;

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <map>
+#include <random>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -82,6 +83,7 @@ TEST(TetMeshConstruction, ReorientsInTetOrderOverManyBlocks) {
   EXPECT_EQ(mesh.reorientedTets(), inverted);
   EXPECT_EQ(mesh.reorientedCount(), inverted.size());
   EXPECT_EQ(mesh.zeroVolumeCount(), flat);
+  EXPECT_EQ(mesh.notPositiveCount(), flat);
   for (size_t i = 0; i < tets.size(); ++i)
     if (i % 11 != 5) {
       ASSERT_EQ(mesh.tets()[i], grid[i]) << "tet " << i;
@@ -99,6 +101,50 @@ TEST(TetMeshConstruction, ReorientsInTetOrderOverManyBlocks) {
     EXPECT_EQ(std::string(e.what()), "tet 190003 refers to vertex " + std::to_string(n + 1) +
                                          ", but the mesh has " + std::to_string(n) + " vertices");
   }
+}
+
+// Near-flat tets far from the origin, half of them inverted: orient3d rounds differently
+// once a tet's last two vertices are swapped, so some reoriented tets come out zero or
+// negative again, and notPositiveCount() must count exactly the tets whose orient3d in
+// their stored order is not positive (what occupiesSpace() tests), zeros and overflows too.
+TEST(TetMeshConstruction, CountsTheTetsWhoseStoredOrientationIsNotPositive) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::vector<glm::dvec3> points;
+  std::vector<Tet> tets;
+  for (uint32_t i = 0; i < 40000; ++i) {
+    for (int k = 0; k < 3; ++k) {
+      const double x = unit(rng), y = unit(rng);
+      points.push_back(glm::dvec3(x, y, 0.3 * x + 0.7 * y) * 1000.0 + glm::dvec3(1e6));
+    }
+    const glm::dvec3* p = &points[points.size() - 3];
+    points.push_back(p[0] + unit(rng) * (p[1] - p[0]) + unit(rng) * (p[2] - p[0]));
+    const uint32_t b = 4 * i;
+    tets.push_back({b, b + 1, b + 2, b + 3});
+  }
+  // One tet whose orient3d overflows to NaN, one exactly flat.
+  const uint32_t b = uint32_t(points.size());
+  for (const glm::dvec3& q : {glm::dvec3(-1e300, 0, 0), glm::dvec3(1e300, 1e300, 0),
+                              glm::dvec3(0, -1e300, 1e300), glm::dvec3(1e300, 0, -1e300),
+                              glm::dvec3(0, 0, 0), glm::dvec3(1, 0, 0), glm::dvec3(0, 1, 0),
+                              glm::dvec3(1, 1, 0)})
+    points.push_back(q);
+  tets.push_back({b, b + 1, b + 2, b + 3});
+  tets.push_back({b + 4, b + 5, b + 6, b + 7});
+  const TetMesh mesh(points, tets, std::vector<double>(points.size(), 0.0), "s");
+  size_t notPositive = 0, reorientedNotPositive = 0;
+  for (size_t t = 0; t < mesh.tetCount(); ++t) {
+    const auto q = mesh.tetPoints(t);
+    const bool positive = orient3d(q[0], q[1], q[2], q[3]) > 0.0;
+    notPositive += !positive;
+    reorientedNotPositive +=
+        !positive && std::binary_search(mesh.reorientedTets().begin(),
+                                        mesh.reorientedTets().end(), uint32_t(t));
+  }
+  EXPECT_GT(mesh.reorientedCount(), 10000u);
+  EXPECT_GT(reorientedNotPositive, 0u);  // the case the count must not miss
+  EXPECT_GT(notPositive, mesh.zeroVolumeCount());
+  EXPECT_EQ(mesh.notPositiveCount(), notPositive);
 }
 
 INSTANTIATE_TEST_SUITE_P(AllSplits, GridSplitTest,
