@@ -1127,11 +1127,17 @@ void WalkSource::traceTile(const TileRect& tile, const Integrator& integrator, d
       [&](const auto& integ) {
         for (int y = tile.y0; y < tile.y1; ++y) {
           for (int x = tile.x0; x < tile.x1; ++x) {
-            const Ray ray = camera().pixelRay(x, y);
             Compositor compositor(integ, termination);
-            // A ray that misses the visible region's box crosses nothing visible: no walker
+            // A pixel of a tile that no boundary face covers is background, without its ray;
+            // a ray that misses the visible region's box crosses nothing visible: no walker
             // (its frame and bounds cost more than the rest of such a pixel).
-            const double exitOfRegion = std::min(boxExit(ray, *m_entryBounds), pixelExit(x, y));
+            const double tileExit = pixelExit(x, y);
+            if (tileExit == -std::numeric_limits<double>::infinity()) {
+              compositor.store(image.pixel(x, y));
+              continue;
+            }
+            const Ray ray = camera().pixelRay(x, y);
+            const double exitOfRegion = std::min(boxExit(ray, *m_entryBounds), tileExit);
             if (exitOfRegion == -std::numeric_limits<double>::infinity()) {
               compositor.store(image.pixel(x, y));
               continue;
@@ -1293,10 +1299,15 @@ void WalkSource::tracePackets(const TileRect& tile, const Integ& integ, double t
     while (nextY < tile.y1) {
       lane.x = nextX, lane.y = nextY;
       if (++nextX == tile.x1) nextX = tile.x0, ++nextY;
-      lane.ray = camera().pixelRay(lane.x, lane.y);
       lane.compositor.emplace(integ, termination);
-      const double exitOfRegion =
-          std::min(boxExit(lane.ray, *m_entryBounds), pixelExit(lane.x, lane.y));
+      // A pixel of a tile that no boundary face covers is background: no ray (see below).
+      const double tileExit = pixelExit(lane.x, lane.y);
+      if (tileExit == -std::numeric_limits<double>::infinity()) {
+        lane.compositor->store(image.pixel(lane.x, lane.y));
+        continue;
+      }
+      lane.ray = camera().pixelRay(lane.x, lane.y);
+      const double exitOfRegion = std::min(boxExit(lane.ray, *m_entryBounds), tileExit);
       if (exitOfRegion == -std::numeric_limits<double>::infinity()) {
         lane.compositor->store(image.pixel(lane.x, lane.y));
         continue;
