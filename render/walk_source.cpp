@@ -1034,6 +1034,13 @@ double WalkSource::pixelExit(int x, int y) const {
   return m_tileExit[size_t(y / kExitTile) * size_t(m_tileColumns) + size_t(x / kExitTile)];
 }
 
+double WalkSource::pixelRayExit(int x, int y, Ray& ray) const {
+  const double tileExit = pixelExit(x, y);
+  if (tileExit == -std::numeric_limits<double>::infinity()) return tileExit;
+  ray = camera().pixelRay(x, y);
+  return std::min(boxExit(ray, *m_entryBounds), tileExit);
+}
+
 WalkSource::~WalkSource() = default;
 
 std::vector<uint32_t> WalkSource::locate(const glm::dvec3& q) const {
@@ -1128,16 +1135,10 @@ void WalkSource::traceTile(const TileRect& tile, const Integrator& integrator, d
         for (int y = tile.y0; y < tile.y1; ++y) {
           for (int x = tile.x0; x < tile.x1; ++x) {
             Compositor compositor(integ, termination);
-            // A pixel of a tile that no boundary face covers is background, without its ray;
-            // a ray that misses the visible region's box crosses nothing visible: no walker
-            // (its frame and bounds cost more than the rest of such a pixel).
-            const double tileExit = pixelExit(x, y);
-            if (tileExit == -std::numeric_limits<double>::infinity()) {
-              compositor.store(image.pixel(x, y));
-              continue;
-            }
-            const Ray ray = camera().pixelRay(x, y);
-            const double exitOfRegion = std::min(boxExit(ray, *m_entryBounds), tileExit);
+            // A ray that crosses nothing visible needs no walker (its frame and bounds cost
+            // more than the rest of such a pixel).
+            Ray ray;
+            const double exitOfRegion = pixelRayExit(x, y, ray);
             if (exitOfRegion == -std::numeric_limits<double>::infinity()) {
               compositor.store(image.pixel(x, y));
               continue;
@@ -1300,14 +1301,7 @@ void WalkSource::tracePackets(const TileRect& tile, const Integ& integ, double t
       lane.x = nextX, lane.y = nextY;
       if (++nextX == tile.x1) nextX = tile.x0, ++nextY;
       lane.compositor.emplace(integ, termination);
-      // A pixel of a tile that no boundary face covers is background: no ray (see below).
-      const double tileExit = pixelExit(lane.x, lane.y);
-      if (tileExit == -std::numeric_limits<double>::infinity()) {
-        lane.compositor->store(image.pixel(lane.x, lane.y));
-        continue;
-      }
-      lane.ray = camera().pixelRay(lane.x, lane.y);
-      const double exitOfRegion = std::min(boxExit(lane.ray, *m_entryBounds), tileExit);
+      const double exitOfRegion = pixelRayExit(lane.x, lane.y, lane.ray);
       if (exitOfRegion == -std::numeric_limits<double>::infinity()) {
         lane.compositor->store(image.pixel(lane.x, lane.y));
         continue;

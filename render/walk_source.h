@@ -90,6 +90,10 @@ class WalkSource final : public RaySegmentSource {
   };
   void startView(const Camera& camera);
   void buildTileExits(const Camera& camera);
+  /// Where the ray through pixel (x, y) is done with the visible region: the lesser of its
+  /// exit from the region's box and pixelExit(); −∞ when it crosses nothing visible. Makes
+  /// `ray` only when the pixel's tile has a boundary face (else it is background at once).
+  double pixelRayExit(int x, int y, Ray& ray) const;
   /// traceTile() with rays in flight eight to a packet (the AVX-512 packet kernel), for
   /// each alternative of Integrator.
   template <class Integ>

@@ -272,7 +272,9 @@ TEST(WalkSource, PixelExitBoundsEveryCrossingOfItsPixel) {
       }
     }
     EXPECT_GT(crossed, 50) << c.name;
-    if (c.gaps) EXPECT_GT(skipped, 5) << c.name;
+    if (c.gaps) {
+      EXPECT_GT(skipped, 5) << c.name;
+    }
   }
   // The eye inside a block: no bound.
   const Camera inside = perspective({1.4, 1.6, 1.3}, {9.0, 1.5, 1.5}, 16, 60.0);
