@@ -5,9 +5,9 @@
 // of the rest). The frame is the perf suite's wave view (bench/perf_suite.py: WAVE_VIEW,
 // 512², unit distance 1, the default early termination, `exact` unless told).
 //   trace_bench MESH.vtk TF.json [PASSES] [THREADS] [INTEGRATOR]
-// Traces with the scalar walk (--simd sse2) and with the default kernel (the AVX-512
-// packets where the CPU has them) in turn, and prints one line per pass, the fastest of
-// each, in ns per crossing per core, and their ratio.
+// Traces with the scalar walk (--simd sse2) and with each packet kernel the CPU runs (AVX2,
+// AVX-512) in turn, and prints one line per pass, the fastest of each, in ns per crossing
+// per core, and its ratio to the scalar walk's.
 #include <oneapi/tbb/global_control.h>
 
 #include <algorithm>
@@ -54,17 +54,24 @@ int main(int argc, char** argv) {
     const tet::Integrator integrator = tet::makeIntegrator(scene.integrator, scene.tf);
     tet::RenderSettings settings;
     settings.termination = scene.render.termination;
-    // Both kernels, their passes interleaved (the load of other work hits both alike).
+    // Every kernel this CPU runs, their passes interleaved (the load of other work hits
+    // them alike).
     tet::SourceOptions options = scene.source;
     options.walkMesh = std::make_shared<const tet::WalkMesh>(scene.mesh);
     std::vector<std::pair<const char*, std::unique_ptr<tet::SegmentSource>>> kernels;
-    for (const tet::SimdChoice choice : {tet::SimdChoice::kSse2, tet::SimdChoice::kAuto}) {
+    const std::pair<tet::SimdChoice, const char*> choices[] = {
+        {tet::SimdChoice::kSse2, "scalar (sse2)"},
+        {tet::SimdChoice::kAvx2, "packets (avx2)"},
+        {tet::SimdChoice::kAvx512, "packets (avx512)"}};
+    for (const auto& [choice, name] : choices) {
       options.simd = choice;
-      kernels.emplace_back(choice == tet::SimdChoice::kSse2 ? "scalar (sse2)" : "auto",
-                           tet::makeSegmentSource(tet::BackendKind::kWalk, scene.mesh, camera,
-                                                  scene.tf, options));
+      try {
+        kernels.emplace_back(name, tet::makeSegmentSource(tet::BackendKind::kWalk, scene.mesh,
+                                                          camera, scene.tf, options));
+      } catch (const std::invalid_argument& e) {
+        std::printf("%-26s not measured: %s\n", name, e.what());
+      }
     }
-    if (!kernels[1].second->stats().packets) kernels[1].first = "auto (scalar: no AVX-512)";
     std::vector<double> best(kernels.size(), 1e300);
     for (int pass = 0; pass < passes; ++pass) {
       for (size_t k = 0; k < kernels.size(); ++k) {
@@ -78,8 +85,8 @@ int main(int argc, char** argv) {
       }
     }
     for (size_t k = 0; k < kernels.size(); ++k)
-      std::printf("fastest %-26s %.2f ns per crossing per core\n", kernels[k].first, best[k]);
-    std::printf("auto / scalar: %.3f\n", best[1] / best[0]);
+      std::printf("fastest %-26s %.2f ns per crossing per core, %.3f of scalar\n",
+                  kernels[k].first, best[k], best[k] / best[0]);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "trace_bench: %s\n", e.what());
     return 1;

@@ -296,6 +296,11 @@ void ExactIntegrator::integrateBatch(BatchIsa isa, const Segment* seg, ExactCurs
 
 void ExactIntegrator::integrateBatch(const BatchLanes& in, ExactCursor* cursor,
                                      BatchResult& out) const {
+  integrateBatch(m_batchIsa, in, cursor, out);
+}
+
+void ExactIntegrator::integrateBatch(BatchIsa isa, const BatchLanes& in, ExactCursor* cursor,
+                                     BatchResult& out) const {
   const auto crossing = [&](int i) {
     return Segment{0, in.tEnter[i], in.tExit[i], in.sEnter[i], in.sExit[i]};
   };
@@ -304,18 +309,24 @@ void ExactIntegrator::integrateBatch(const BatchLanes& in, ExactCursor* cursor,
     out.transmittance[i] = r.transmittance;
   };
   uint32_t scalar = 0;
+  const uint32_t stride = uint32_t(m_fields.size() / Tables::kFields);
+  [[maybe_unused]] const Tables tables{m_intervals.data(), m_intervalCount, m_fields.data(),
+                                       stride};
 #ifdef TET_EXACT_AVX512
-  if (m_batchIsa == BatchIsa::kAvx512) {
-    const uint32_t stride = uint32_t(m_fields.size() / Tables::kFields);
-    const Tables tables{m_intervals.data(), m_intervalCount, m_fields.data(), stride};
+  if (isa == BatchIsa::kAvx512) {
     scalar = exact_batch::avx512(tables, in, cursor, out);
+  } else
+#endif
+#ifdef TET_EXACT_AVX2
+  if (isa == BatchIsa::kAvx2) {
+    scalar = exact_batch::avx2(tables, in, cursor, out);
   } else
 #endif
   {
     Segment seg[kBatch];
     SegmentRadiance radiance[kBatch];
     for (int i = 0; i < kBatch; ++i) seg[i] = crossing(i);
-    integrateBatch(seg, cursor, radiance);
+    integrateBatch(isa, seg, cursor, radiance);
     for (int i = 0; i < kBatch; ++i) put(i, radiance[i]);
   }
   for (; scalar != 0; scalar &= scalar - 1) {

@@ -120,9 +120,12 @@ class ExactIntegrator {
   /// integrateBatch() on lanes by field: out's lane i is bit for bit integrate(crossing i,
   /// cursor[i]) (colour and transmittance).
   void integrateBatch(const BatchLanes& in, ExactCursor* cursor, BatchResult& out) const;
-  /// The same with a given kernel (tests, benchmarks); it must be batchIsaSupported().
+  /// The same with a given kernel (tests, benchmarks, the walk's AVX2 packets on an AVX-512
+  /// CPU); it must be batchIsaSupported().
   void integrateBatch(BatchIsa isa, const Segment* seg, ExactCursor* cursor,
                       SegmentRadiance* out) const;
+  void integrateBatch(BatchIsa isa, const BatchLanes& in, ExactCursor* cursor,
+                      BatchResult& out) const;
   /// The kernel integrateBatch() uses: the widest supported one.
   BatchIsa batchIsa() const { return m_batchIsa; }
   /// Whether this build has the kernel and this CPU (and OS) can run it.

@@ -313,6 +313,8 @@ uint32_t avx2(const ExactIntegrator::Tables& t, const Segment* seg, ExactCursor*
               SegmentRadiance* out);
 uint32_t avx512(const ExactIntegrator::Tables& t, const Segment* seg, ExactCursor* cursor,
                 SegmentRadiance* out);
+uint32_t avx2(const ExactIntegrator::Tables& t, const ExactIntegrator::BatchLanes& in,
+              ExactCursor* cursor, ExactIntegrator::BatchResult& out);
 uint32_t avx512(const ExactIntegrator::Tables& t, const ExactIntegrator::BatchLanes& in,
                 ExactCursor* cursor, ExactIntegrator::BatchResult& out);
 }  // namespace exact_batch

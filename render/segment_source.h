@@ -102,9 +102,9 @@ inline const char* backendName(BackendKind kind) {
   return enumName<BackendKind>(kBackendNames, kind);
 }
 
-/// Which kernel the walk traces with (`--simd`): the widest this CPU runs (auto),
-/// eight-ray AVX-512 packets, or one ray at a time in scalar double code (avx2 and sse2: the
-/// walk has no AVX2 packet kernel). Every choice gives the same image, bit for bit.
+/// Which kernel the walk traces with (`--simd`): the widest this CPU runs (auto), eight-ray
+/// packets by AVX-512 or by AVX2 (refused where the CPU lacks it), or one ray at a time in
+/// scalar double code (sse2). Every choice gives the same image, bit for bit.
 enum class SimdChoice { kAuto, kAvx512, kAvx2, kSse2 };
 inline constexpr EnumName<SimdChoice> kSimdNames[] = {{SimdChoice::kAuto, "auto"},
                                                      {SimdChoice::kAvx512, "avx512"},
@@ -120,7 +120,7 @@ struct SourceOptions {
   bool cull = true;
   /// The walk's per-mesh structure, to share between views; built when empty.
   std::shared_ptr<const WalkMesh> walkMesh;
-  /// The walk's kernel (SimdChoice); avx512 on a CPU without it is refused.
+  /// The walk's kernel (SimdChoice); avx512 or avx2 on a CPU without it is refused.
   SimdChoice simd = SimdChoice::kAuto;
 };
 

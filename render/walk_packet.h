@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
-// The walk's fast step for eight rays at once (AVX-512), internal to render/walk_source.cpp
-// and render/walk_packet_avx512.cpp. Plain data only: the kernel's unit is compiled for
-// AVX-512, so it must not share an inline function with the rest of the build (the linker
-// could keep its AVX-512 copy for everyone; see render/exact_kernel.h).
+// The walk's fast step for eight rays at once (AVX-512 or AVX2), internal to
+// render/walk_source.cpp and the kernels' units, render/walk_packet_avx512.cpp and
+// render/walk_packet_avx2.cpp. Plain data only: each kernel's unit is compiled for its
+// instruction set, so it must not share an inline function with the rest of the build (the
+// linker could keep its AVX-512 copy for everyone; see render/exact_kernel.h).
 //
 // The kernel takes exactly the scalar step of WalkSource::Walker::stepFast(), lane by lane,
 // with the same operations in the same order (no contraction: the build's -ffp-contract=off),
@@ -99,8 +100,12 @@ struct Results {
 /// packets[0 … kPackets − 1], the packets in turn, until a lane of any leaves its packet.
 /// Needs an AVX-512 CPU (supported()).
 Results run(const Mesh& mesh, Packet* packets, uint32_t active);
+/// The same steps, bit for bit, by AVX2 (render/walk_packet_avx2.cpp): for CPUs without
+/// AVX-512. Needs an AVX2 CPU (supportedAvx2()).
+Results runAvx2(const Mesh& mesh, Packet* packets, uint32_t active);
 
-/// Whether this build has the kernel and this CPU (and OS) can run it.
+/// Whether this build has the kernel and this CPU (and OS) can run it: AVX-512, AVX2.
 bool supported();
+bool supportedAvx2();
 
 }  // namespace tet::walk_packet

@@ -26,6 +26,11 @@
 #include "render/sampling_batch.h"
 #include "render/walk_packet.h"
 
+// A packet kernel is built (render/CMakeLists.txt): AVX-512, AVX2, or both.
+#if defined(TET_WALK_AVX512) || defined(TET_WALK_AVX2)
+#define TET_WALK_PACKETS
+#endif
+
 namespace tet {
 namespace {
 
@@ -765,6 +770,14 @@ bool supported() {
   return false;
 #endif
 }
+bool supportedAvx2() {
+#ifdef TET_WALK_AVX2
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2");
+#else
+  return false;
+#endif
+}
 }  // namespace walk_packet
 
 WalkSource::WalkSource(std::shared_ptr<const WalkMesh> walk, const Camera& camera,
@@ -884,16 +897,24 @@ WalkSource::WalkSource(std::shared_ptr<const WalkMesh> walk, const Camera& camer
   m_entry = m_visibility->entry.get();
   m_entryBounds = &m_visibility->entryBounds;
   m_stepBound = uint64_t(mesh.tetCount()) * 2 + 1024;
-  // The packet kernel where the CPU has it and `simd` lets it (it indexes tets and vertex
-  // coordinates by 32-bit lanes: meshes below 500 M tets and 700 M vertices). Cell data
-  // goes through the scalar walk, which puts each tet's value on its crossings.
+  // The packet kernel where the CPU has it and `simd` lets it: AVX-512, else AVX2 (it
+  // indexes tets and vertex coordinates by 32-bit lanes: meshes below 500 M tets and 700 M
+  // vertices). Cell data goes through the scalar walk, which puts each tet's value on its
+  // crossings.
   if (options.simd == SimdChoice::kAvx512 && !walk_packet::supported())
     throw std::invalid_argument(
         "simd avx512: this CPU cannot run AVX-512 (avx512f, avx512dq and avx512vl)");
-  m_packets = (options.simd == SimdChoice::kAuto || options.simd == SimdChoice::kAvx512) &&
-              walk_packet::supported() && n > 0 && uint64_t(n) * 4 < (1ull << 31) &&
-              uint64_t(mesh.vertexCount()) * 3 < (1ull << 31) && !mesh.cellData();
+  if (options.simd == SimdChoice::kAvx2 && !walk_packet::supportedAvx2())
+    throw std::invalid_argument("simd avx2: this CPU cannot run AVX2");
+  const bool fits = n > 0 && uint64_t(n) * 4 < (1ull << 31) &&
+                    uint64_t(mesh.vertexCount()) * 3 < (1ull << 31) && !mesh.cellData();
+  const bool auto_ = options.simd == SimdChoice::kAuto;
+  m_wide = (auto_ || options.simd == SimdChoice::kAvx512) && walk_packet::supported();
+  m_packets = fits && (m_wide || ((auto_ || options.simd == SimdChoice::kAvx2) &&
+                                  walk_packet::supportedAvx2()));
+  m_wide = m_wide && m_packets;
   m_stats.packets = m_packets;
+  m_stats.simd = m_wide ? "avx512" : m_packets ? "avx2" : "sse2";
   auto arrays = m_walk->memory();
   arrays.emplace_back("walk_flags", m_visibility->flags.capacity() * sizeof(uint16_t));
   arrays.emplace_back("walk_entry_bvh", m_entry->memoryBytes());
@@ -912,6 +933,7 @@ WalkSource::WalkSource(const WalkSource& sameTf, const Camera& camera)
       m_entryBounds(sameTf.m_entryBounds),
       m_stepBound(sameTf.m_stepBound),
       m_packets(sameTf.m_packets),
+      m_wide(sameTf.m_wide),
       m_stats(sameTf.m_stats) {
   const auto start = std::chrono::steady_clock::now();
   startView(camera);
@@ -1121,7 +1143,7 @@ void WalkSource::raySegments(const Ray& ray, std::vector<Segment>& out) const {
 
 void WalkSource::traceTile(const TileRect& tile, const Integrator& integrator, double termination,
                            Image& image, TraceScratch& /*scratch*/, TraceCounts& counts) const {
-#ifdef TET_WALK_AVX512
+#ifdef TET_WALK_PACKETS
   if (m_packets) {
     std::visit([&](const auto& integ) { tracePackets(tile, integ, termination, image, counts); },
                integrator);
@@ -1165,18 +1187,21 @@ void WalkSource::traceTile(const TileRect& tile, const Integrator& integrator, d
       integrator);
 }
 
-#ifdef TET_WALK_AVX512
+#ifdef TET_WALK_PACKETS
 namespace {
-// What the packets' integrate call reads: the integrator, and for `samples` with N = 1 its
-// knots as the batch kernel wants them (rows null otherwise).
+// What the packets' integrate call reads: the integrator, whether the kernel is AVX-512's
+// (`wide`: then the integrators' AVX-512 batches may run; with AVX2 packets, `exact` takes
+// at most its AVX2 batch and `samples` goes lane by lane), and for `samples` with N = 1 on
+// AVX-512 its knots as the batch kernel wants them (rows null otherwise).
 template <class Integ>
 struct PacketIntegrator {
   const Integ* integ;
+  bool wide;
   sampling_batch::Knots knots;
   std::vector<double> rows;
-  explicit PacketIntegrator(const Integ& i) : integ(&i) {
+  PacketIntegrator(const Integ& i, bool isWide) : integ(&i), wide(isWide) {
     if constexpr (std::is_same_v<Integ, SamplingIntegrator>) {
-      if (i.samples() != 1) return;
+      if (i.samples() != 1 || !wide) return;
       using R = sampling_batch::Knots::Row;
       const TransferFunction& tf = i.transferFunction();
       const auto& opacity = tf.opacityKnots();
@@ -1211,15 +1236,20 @@ void integrateLanes(const void* context, const ExactIntegrator::BatchLanes& in, 
   Cursor* cursor = static_cast<Cursor*>(cursors);
   if constexpr (std::is_same_v<Integ, ExactIntegrator>) {
     // The kernel takes every lane; the ones not in `lanes` are empty crossings there.
-    integ.integrateBatch(in, cursor, out);
+    // AVX2 packets take at most the AVX2 batch, as on a CPU without AVX-512.
+    const BatchIsa isa = packet.wide || integ.batchIsa() != BatchIsa::kAvx512 ? integ.batchIsa()
+                                                                              : BatchIsa::kAvx2;
+    integ.integrateBatch(isa, in, cursor, out);
   } else {
     if constexpr (std::is_same_v<Integ, SamplingIntegrator>) {
       static_assert(sizeof(Cursor) == 8 && offsetof(Cursor, color) == 0 &&
                         offsetof(Cursor, opacity) == 4,
                     "the batch reads a lane's cursor as (colour, opacity)");
+#ifdef TET_WALK_AVX512
       if (packet.knots.rows)
         lanes = sampling_batch::avx512(packet.knots, in, lanes,
                                        reinterpret_cast<const uint32_t*>(cursor), out);
+#endif
     }
     for (; lanes != 0; lanes &= lanes - 1) {
       const int i = __builtin_ctz(lanes);
@@ -1275,10 +1305,20 @@ void WalkSource::tracePackets(const TileRect& tile, const Integ& integ, double t
   mesh.flatBit = kFlat;
   mesh.darkSteps = kDarkSteps;
   mesh.stepBound = m_stepBound;
-  const PacketIntegrator<Integ> packetIntegrator(integ);
+  const PacketIntegrator<Integ> packetIntegrator(integ, m_wide);
   mesh.integrate = &integrateLanes<Integ>;
   mesh.context = &packetIntegrator;
   mesh.termination = termination;
+  // The AVX-512 kernel or the AVX2 one (m_packets says one of them is built and runs here).
+  walk_packet::Results (*kernel)(const walk_packet::Mesh&, walk_packet::Packet*, uint32_t) =
+#ifdef TET_WALK_AVX512
+      m_wide ? &walk_packet::run :
+#endif
+#ifdef TET_WALK_AVX2
+             &walk_packet::runAvx2;
+#else
+             nullptr;
+#endif
   constexpr int kPerPacket = walk_packet::kLanes;
   walk_packet::Packet packets[walk_packet::kPackets];
   for (auto& p : packets) p.row = 0;
@@ -1391,7 +1431,7 @@ void WalkSource::tracePackets(const TileRect& tile, const Integ& integ, double t
   };
   for (int i = 0; i < int(lanes.size()); ++i) settle(i, false);
   while (active != 0) {
-    const walk_packet::Results r = walk_packet::run(mesh, packets, active);
+    const walk_packet::Results r = kernel(mesh, packets, active);
     uint32_t done = 0, redo = 0;
     for (int k = 0; k < walk_packet::kPackets; ++k) {
       done |= r.packet[k].done << (kPerPacket * k);

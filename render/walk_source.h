@@ -94,8 +94,8 @@ class WalkSource final : public RaySegmentSource {
   /// exit from the region's box and pixelExit(); −∞ when it crosses nothing visible. Makes
   /// `ray` only when the pixel's tile has a boundary face (else it is background at once).
   double pixelRayExit(int x, int y, Ray& ray) const;
-  /// traceTile() with rays in flight eight to a packet (the AVX-512 packet kernel), for
-  /// each alternative of Integrator.
+  /// traceTile() with rays in flight eight to a packet (the AVX-512 or AVX2 packet
+  /// kernel), for each alternative of Integrator.
   template <class Integ>
   void tracePackets(const TileRect& tile, const Integ& integ, double termination, Image& image,
                     TraceCounts& counts) const;
@@ -111,7 +111,8 @@ class WalkSource final : public RaySegmentSource {
   int m_tileColumns = 0;
   std::vector<uint32_t> m_eyeTets;    // ... and these (local) tets may hold it
   uint64_t m_stepBound = 0;
-  bool m_packets = false;  // traceTile() runs the packet kernel
+  bool m_packets = false;  // traceTile() runs a packet kernel ...
+  bool m_wide = false;     // ... AVX-512's (else AVX2's)
   SourceStats m_stats;
 };
 

@@ -425,7 +425,8 @@ TEST(ExactIntegrator, BatchEqualsScalarBitForBitInEveryKernel) {
     const ExactIntegrator exact(tf, trial % 2 == 0 ? 0.4 : 0.05);
     const size_t kinds = isas.size();
     std::vector<std::array<ExactCursor, ExactIntegrator::kBatch>> batchCursor(kinds);
-    std::array<ExactCursor, ExactIntegrator::kBatch> scalarCursor, laneCursor;
+    std::vector<std::array<ExactCursor, ExactIntegrator::kBatch>> laneCursor(kinds + 1);
+    std::array<ExactCursor, ExactIntegrator::kBatch> scalarCursor;
     for (size_t step = 0; step < rays[0].segs.size(); ++step) {
       Segment segs[ExactIntegrator::kBatch];
       for (int i = 0; i < ExactIntegrator::kBatch; ++i) segs[i] = rays[i].segs[step];
@@ -445,19 +446,29 @@ TEST(ExactIntegrator, BatchEqualsScalarBitForBitInEveryKernel) {
                         (scalarCursor[i].interval == before.interval + 1 ||
                          scalarCursor[i].interval + 1 == before.interval);
       }
-      // The form by field (the walk's packets), with the widest kernel.
+      // The form by field (the walk's packets), with every kernel and with the widest
+      // (v = kinds: the call without one).
       ExactIntegrator::BatchLanes lanes;
       for (int i = 0; i < ExactIntegrator::kBatch; ++i) {
         lanes.tEnter[i] = segs[i].tEnter, lanes.tExit[i] = segs[i].tExit;
         lanes.sEnter[i] = segs[i].sEnter, lanes.sExit[i] = segs[i].sExit;
       }
-      ExactIntegrator::BatchResult byField;
-      exact.integrateBatch(lanes, laneCursor.data(), byField);
-      for (int i = 0; i < ExactIntegrator::kBatch; ++i) {
-        const SegmentRadiance got{{byField.red[i], byField.green[i], byField.blue[i]},
-                                  byField.transmittance[i]};
-        ASSERT_TRUE(sameBits(got, want[i])) << "by field, trial " << trial << " step " << step
-                                            << " lane " << i;
+      for (size_t v = 0; v <= kinds; ++v) {
+        ExactIntegrator::BatchResult byField;
+        if (v < kinds)
+          exact.integrateBatch(isas[v], lanes, laneCursor[v].data(), byField);
+        else
+          exact.integrateBatch(lanes, laneCursor[v].data(), byField);
+        for (int i = 0; i < ExactIntegrator::kBatch; ++i) {
+          const SegmentRadiance got{{byField.red[i], byField.green[i], byField.blue[i]},
+                                    byField.transmittance[i]};
+          ASSERT_TRUE(sameBits(got, want[i])) << "by field, kernel " << v << " trial " << trial
+                                              << " step " << step << " lane " << i;
+          if (std::isfinite(segs[i].sEnter) && std::isfinite(segs[i].sExit) &&
+              segs[i].length() > 0.0) {
+            ASSERT_EQ(laneCursor[v][i].interval, scalarCursor[i].interval);
+          }
+        }
       }
       for (size_t v = 0; v < kinds; ++v) {
         SegmentRadiance out[ExactIntegrator::kBatch];

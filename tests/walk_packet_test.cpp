@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
-// The walk's AVX-512 packet kernel (render/walk_packet.h) against the scalar walk it stands
-// in for: the same image bit for bit, and the same counts (crossings, steps, entry queries,
+// The walk's packet kernels (render/walk_packet.h: AVX-512 and AVX2) against the scalar walk
+// they stand in for: the same image bit for bit, and the same counts (crossings, steps, entry queries,
 // fallbacks), on the scenes where the two could part — rays leaving and re-entering a
 // non-convex mesh, an orthographic view along a grid axis (vertices projecting onto each
 // other: the kernel sends those steps back), a camera inside the mesh, a mesh walked in a
@@ -128,19 +128,18 @@ std::vector<Case> cases() {
   return out;
 }
 
-TEST(WalkPacket, SameImageAndCountsAsTheScalarWalk) {
-  if (!walk_packet::supported())
-    GTEST_SKIP() << "this CPU cannot run AVX-512 (avx512f, avx512dq, avx512vl): the packet "
-                    "kernel is never used here";
+void sameImageAndCounts(SimdChoice kernel) {
   for (const Case& c : cases()) {
     SCOPED_TRACE(c.name);
     const auto walkMesh = std::make_shared<const WalkMesh>(c.mesh);
     SourceOptions packets, scalar;
     packets.walkMesh = scalar.walkMesh = walkMesh;
+    packets.simd = kernel;
     scalar.simd = SimdChoice::kSse2;
     const WalkSource vector(walkMesh, c.camera, *c.tf, packets);
     const WalkSource plain(walkMesh, c.camera, *c.tf, scalar);
     ASSERT_TRUE(vector.stats().packets);
+    ASSERT_STREQ(vector.stats().simd, enumName<SimdChoice>(kSimdNames, kernel));
     ASSERT_FALSE(plain.stats().packets);
     // Every integrator: `exact` by its batch kernel, the others lane by lane, each with its
     // own cursor (or none) carried in and out of the packet.
@@ -174,8 +173,24 @@ TEST(WalkPacket, SameImageAndCountsAsTheScalarWalk) {
   }
 }
 
-// Only `auto` and `avx512` take the packets; the other kernels' names choose the scalar
-// walk, and the image does not change with them.
+TEST(WalkPacket, SameImageAndCountsAsTheScalarWalk) {
+  if (!walk_packet::supported())
+    GTEST_SKIP() << "this CPU cannot run AVX-512 (avx512f, avx512dq, avx512vl): the packet "
+                    "kernel is never used here";
+  sameImageAndCounts(SimdChoice::kAvx512);
+}
+
+// The AVX2 kernel, the same way (on an AVX-512 CPU too: it runs wherever AVX2 does). Its
+// `exact` lanes take ExactIntegrator's AVX2 batch and `samples` N = 1 goes lane by lane,
+// as on a CPU without AVX-512.
+TEST(WalkPacket, Avx2KernelGivesTheScalarWalksImageAndCounts) {
+  if (!walk_packet::supportedAvx2())
+    GTEST_SKIP() << "this CPU cannot run AVX2: the AVX2 packet kernel is never used here";
+  sameImageAndCounts(SimdChoice::kAvx2);
+}
+
+// `avx512` and `avx2` take their packets (refused where the CPU lacks them), `auto` the
+// widest, `sse2` the scalar walk; the image does not change with them.
 TEST(WalkPacket, SimdChoiceSelectsTheKernel) {
   const TetMesh mesh = gridMesh({6, 6, 6}, {0, 0, 0});
   const Camera camera = perspective({-8, 2.3, 9}, {2.5, 2.5, 2.5}, 24, 40.0);
@@ -187,13 +202,19 @@ TEST(WalkPacket, SimdChoiceSelectsTheKernel) {
     SourceOptions options;
     options.walkMesh = walkMesh;
     options.simd = choice;
-    if (choice == SimdChoice::kAvx512 && !walk_packet::supported()) {
+    if ((choice == SimdChoice::kAvx512 && !walk_packet::supported()) ||
+        (choice == SimdChoice::kAvx2 && !walk_packet::supportedAvx2())) {
       EXPECT_THROW(WalkSource(walkMesh, camera, kPatchy, options), std::invalid_argument);
       continue;
     }
     const WalkSource source(walkMesh, camera, kPatchy, options);
-    const bool wide = choice == SimdChoice::kAuto || choice == SimdChoice::kAvx512;
-    EXPECT_EQ(source.stats().packets, wide && walk_packet::supported())
+    const char* expected = "sse2";
+    if (choice == SimdChoice::kAvx512 || choice == SimdChoice::kAvx2)
+      expected = enumName<SimdChoice>(kSimdNames, choice);
+    else if (choice == SimdChoice::kAuto)
+      expected = walk_packet::supported() ? "avx512" : walk_packet::supportedAvx2() ? "avx2" : "sse2";
+    EXPECT_STREQ(source.stats().simd, expected) << enumName<SimdChoice>(kSimdNames, choice);
+    EXPECT_EQ(source.stats().packets, std::string(expected) != "sse2")
         << enumName<SimdChoice>(kSimdNames, choice);
     const Image image = render(camera, source, integ, RenderSettings{});
     if (reference.rgba.empty())

@@ -357,10 +357,10 @@ nlohmann::json renderStatsJson(const Scene& scene, const RenderResult& r,
       {"walk_face_entries", t.faceEntries},
       {"walk_fallbacks", t.fallbacks},
       {"walk_abandoned", t.abandoned},
-      // The walk's kernel: AVX-512 packets where the CPU has them and --simd lets it (point
-      // data), else (and for every other backend) scalar double code built for the
-      // baseline x86-64 target (SSE2).
-      {"simd", s.packets ? "avx512" : "sse2"},
+      // The walk's kernel: AVX-512 packets, else AVX2 packets, where the CPU has them and
+      // --simd lets it (point data), else (and for every other backend) scalar double code
+      // built for the baseline x86-64 target (SSE2).
+      {"simd", s.simd},
       {"rays_per_s", t.traceSeconds > 0 ? t.rays / t.traceSeconds : 0.0},
       {"segments_per_s", t.traceSeconds > 0 ? t.segments / t.traceSeconds : 0.0},
       {"unit_distance", scene.integrator.unitDistance},

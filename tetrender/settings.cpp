@@ -141,8 +141,8 @@ std::vector<Setting> makeSettings() {
          p.integrator = choice<IntegratorKind>(kIntegratorNames, v);
        }});
   add({.key = "simd", .kind = SettingKind::kChoice, .places = files, .valueName = "NAME",
-       .help = "the walk's kernel: auto (the widest this CPU runs), avx512 (eight-ray "
-               "packets), avx2 or sse2 (one ray at a time); the image is the same",
+       .help = "the walk's kernel: auto (the widest this CPU runs), avx512 or avx2 "
+               "(eight-ray packets), sse2 (one ray at a time); the image is the same",
        .defaultText = "auto", .choices = names<SimdChoice>(kSimdNames),
        .store = [](SceneSpec& p, const SettingValue& v) {
          p.simd = choice<SimdChoice>(kSimdNames, v);
