@@ -34,9 +34,10 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
   check_cxx_compiler_flag("-mavx512f -mavx512dq -mavx512vl -mprefer-vector-width=512"
                           TET_HAVE_MAVX512)
   if(TET_HAVE_MAVX2)
-    target_sources(tet_render PRIVATE exact_integrator_avx2.cpp walk_packet_avx2.cpp)
-    set_source_files_properties(exact_integrator_avx2.cpp walk_packet_avx2.cpp PROPERTIES
-      COMPILE_OPTIONS "-mavx2")
+    target_sources(tet_render PRIVATE exact_integrator_avx2.cpp walk_packet_avx2.cpp
+                                      sampling_batch_avx2.cpp)
+    set_source_files_properties(exact_integrator_avx2.cpp walk_packet_avx2.cpp
+                                sampling_batch_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2")
     # TET_WALK_AVX2: the walk's packet kernel for AVX2 (render/walk_packet.h).
     target_compile_definitions(tet_render PRIVATE TET_EXACT_AVX2 TET_WALK_AVX2)
   endif()

@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 // `samples` with one sample per crossing (SamplingIntegrator, N = 1) for eight crossings in
-// AVX-512 lanes: what the walk's packets (render/walk_packet.h) integrate that setting with.
-// Internal to render/walk_source.cpp and render/sampling_batch_avx512.cpp; plain data only,
-// for the reason walk_packet.h gives.
+// AVX-512 or AVX2 lanes: what the walk's packets (render/walk_packet.h) integrate that
+// setting with. Internal to render/walk_source.cpp and render/sampling_batch_avx512.cpp,
+// render/sampling_batch_avx2.cpp; plain data only, for the reason walk_packet.h gives.
 #pragma once
 
 #include <cstddef>
@@ -32,5 +32,9 @@ struct Knots {
 /// not finite). Needs an AVX-512 CPU (walk_packet::supported()).
 uint32_t avx512(const Knots& knots, const ExactIntegrator::BatchLanes& in, uint32_t lanes,
                 const uint32_t* cursors, ExactIntegrator::BatchResult& out);
+/// The same, bit for bit, by AVX2 (walk_packet::supportedAvx2()); the lanes not in `lanes`
+/// give {0, 0, 0, 1} here too.
+uint32_t avx2(const Knots& knots, const ExactIntegrator::BatchLanes& in, uint32_t lanes,
+              const uint32_t* cursors, ExactIntegrator::BatchResult& out);
 
 }  // namespace tet::sampling_batch

@@ -1190,9 +1190,9 @@ void WalkSource::traceTile(const TileRect& tile, const Integrator& integrator, d
 #ifdef TET_WALK_PACKETS
 namespace {
 // What the packets' integrate call reads: the integrator, whether the kernel is AVX-512's
-// (`wide`: then the integrators' AVX-512 batches may run; with AVX2 packets, `exact` takes
-// at most its AVX2 batch and `samples` goes lane by lane), and for `samples` with N = 1 on
-// AVX-512 its knots as the batch kernel wants them (rows null otherwise).
+// (`wide`: then the integrators' AVX-512 batches run; with AVX2 packets, their AVX2 ones, as
+// on a CPU without AVX-512), and for `samples` with N = 1 its knots as the batch kernels
+// want them (rows null otherwise).
 template <class Integ>
 struct PacketIntegrator {
   const Integ* integ;
@@ -1201,7 +1201,7 @@ struct PacketIntegrator {
   std::vector<double> rows;
   PacketIntegrator(const Integ& i, bool isWide) : integ(&i), wide(isWide) {
     if constexpr (std::is_same_v<Integ, SamplingIntegrator>) {
-      if (i.samples() != 1 || !wide) return;
+      if (i.samples() != 1) return;
       using R = sampling_batch::Knots::Row;
       const TransferFunction& tf = i.transferFunction();
       const auto& opacity = tf.opacityKnots();
@@ -1245,11 +1245,15 @@ void integrateLanes(const void* context, const ExactIntegrator::BatchLanes& in, 
       static_assert(sizeof(Cursor) == 8 && offsetof(Cursor, color) == 0 &&
                         offsetof(Cursor, opacity) == 4,
                     "the batch reads a lane's cursor as (colour, opacity)");
+      const auto* pairs = reinterpret_cast<const uint32_t*>(cursor);
+      if (packet.knots.rows) {
 #ifdef TET_WALK_AVX512
-      if (packet.knots.rows)
-        lanes = sampling_batch::avx512(packet.knots, in, lanes,
-                                       reinterpret_cast<const uint32_t*>(cursor), out);
+        if (packet.wide) lanes = sampling_batch::avx512(packet.knots, in, lanes, pairs, out);
 #endif
+#ifdef TET_WALK_AVX2
+        if (!packet.wide) lanes = sampling_batch::avx2(packet.knots, in, lanes, pairs, out);
+#endif
+      }
     }
     for (; lanes != 0; lanes &= lanes - 1) {
       const int i = __builtin_ctz(lanes);

@@ -181,8 +181,8 @@ TEST(WalkPacket, SameImageAndCountsAsTheScalarWalk) {
 }
 
 // The AVX2 kernel, the same way (on an AVX-512 CPU too: it runs wherever AVX2 does). Its
-// `exact` lanes take ExactIntegrator's AVX2 batch and `samples` N = 1 goes lane by lane,
-// as on a CPU without AVX-512.
+// `exact` and `samples` N = 1 lanes take those integrators' AVX2 batches, as on a CPU
+// without AVX-512 (render/exact_integrator_avx2.cpp, render/sampling_batch_avx2.cpp).
 TEST(WalkPacket, Avx2KernelGivesTheScalarWalksImageAndCounts) {
   if (!walk_packet::supportedAvx2())
     GTEST_SKIP() << "this CPU cannot run AVX2: the AVX2 packet kernel is never used here";
