@@ -7,6 +7,9 @@ usage: perf_suite.py [--tetrender BIN] [--baseline BIN] [--work DIR] [--runs K] 
                      [--csv FILE] [--svg FILE] [--backends a,b,c] [--meshes a,b]
                      [--integrators exact,samples1] [--no-vtk] [--cold SECONDS]
 
+A --backends entry is a backend (projection, bvh, walk) or walk:KERNEL, the walk with
+--simd KERNEL (avx512, avx2, sse2: e.g. walk,walk:avx2,walk:sse2 to compare its kernels).
+
 Meshes: the default scene (no MESH), Blunt Fin, the TetGen bunny and wave_16/32/64/128:
 VTK's wavelet (vtkRTAnalyticSource, scalar RTData) on N^3 points spanning [-10, 10]^3,
 tetrahedralized by vtkDataSetTriangleFilter (5 tets per voxel) and written as binary
@@ -218,9 +221,15 @@ def integrator_args(name):
     return ["--integrator", name]
 
 
+def backend_args(name):
+    """tetrender flags for a --backends entry: a backend, or walk:KERNEL (--simd KERNEL)."""
+    backend, _, simd = name.partition(":")
+    return ["--backend", backend] + (["--simd", simd] if simd else [])
+
+
 def run_tetrender(binary, args, scene_args, backend, integrator, stats):
-    cmd = [binary, "render"] + scene_args + [
-        "--backend", backend] + integrator_args(integrator) + ["--size", "%dx%d" % (SIZE, SIZE),
+    cmd = [binary, "render"] + scene_args + backend_args(backend) + integrator_args(integrator) + [
+        "--size", "%dx%d" % (SIZE, SIZE),
         "--threads", str(THREADS), "--stats", stats, "--quiet",
         "--out", os.path.join(args.work, "perf_suite.png")]
     t0 = time.perf_counter()
@@ -412,7 +421,8 @@ def main():
     p.add_argument("--csv", default=os.path.join(ROOT, "docs", "perf_suite.csv"))
     p.add_argument("--svg", default=os.path.join(ROOT, "docs", "perf_suite.svg"))
     p.add_argument("--baseline", help="a second tetrender binary, run interleaved with this one")
-    p.add_argument("--backends", default=",".join(BACKENDS))
+    p.add_argument("--backends", default=",".join(BACKENDS),
+                   help="backends, or walk:KERNEL for the walk with --simd KERNEL")
     p.add_argument("--meshes", help="only these scenes (default, bluntfin, bunny, wave_N)")
     p.add_argument("--integrators", default="exact",
                    help="exact, samples1 (samples --samples 1), samplesN, preintegrated")
