@@ -194,7 +194,8 @@ inline tet::Segment asSegment(const tet::bench::RecordedSegment& c) {
 // AVX2 kernel (3 uses the widest the CPU has, ExactIntegrator::batchIsa()), 8 the packets read
 // and composited without integrating (the batch's floor, as 5 is the scalar one), 9 the batch
 // in the form the walk's packets call (ExactIntegrator::BatchLanes: the eight crossings'
-// fields as four aligned rows, the results likewise; the widest kernel). Arg 1: the
+// fields as four aligned rows, the results likewise; the widest kernel), 10 the lane form
+// with the AVX2 kernel (what the walk's AVX2 packets call). Arg 1: the
 // crossings in memory as 40-byte Segments (0; the 13 M crossings of wave_64 stream 0.5 GB from
 // memory per pass, which is most of the floor) or as 24-byte records (1; the batch builds its
 // eight Segments on the stack). Counter: ns per real crossing.
@@ -204,19 +205,20 @@ void integrateRealSegments(benchmark::State& state, const tet::bench::SegmentsFi
   static const char* const kLabels[] = {
       "legacy exact",      "exact",        "exact + cursor",   "exact batch (widest)",
       "samples N=1",       "reading only", "exact batch SSE2", "exact batch AVX2",
-      "batch reading only", "exact batch, packets' lane form"};
+      "batch reading only", "exact batch, packets' lane form",
+      "exact batch, packets' lane form, AVX2"};
   const char* layout = sizeof(Crossing) == sizeof(tet::Segment) ? ", 40 B" : ", 24 B";
   state.SetLabel(std::string(kLabels[mode]) + layout);
   const bool batch = mode == 3 || mode >= 6;
-  const bool laneForm = mode == 9;
+  const bool laneForm = mode == 9 || mode == 10;
   const bool batchFloor = mode == 8;
   const tet::TransferFunction tf(file.colour, file.opacity);
   const tet::legacy::ExactIntegrator legacy(tf, file.unitDistance);
   const tet::ExactIntegrator exact(tf, file.unitDistance);
   const tet::SamplingIntegrator samples(tf, file.unitDistance, 1);
-  const tet::BatchIsa isa = mode == 6   ? tet::BatchIsa::kBaseline
-                            : mode == 7 ? tet::BatchIsa::kAvx2
-                                        : exact.batchIsa();
+  const tet::BatchIsa isa = mode == 6                ? tet::BatchIsa::kBaseline
+                            : mode == 7 || mode == 10 ? tet::BatchIsa::kAvx2
+                                                      : exact.batchIsa();
   if (!tet::ExactIntegrator::batchIsaSupported(isa)) {
     state.SkipWithError("this CPU or build has no such batch kernel");
     return;
@@ -278,7 +280,7 @@ void integrateRealSegments(benchmark::State& state, const tet::bench::SegmentsFi
         alignas(64) double trans[kLanes] = {1, 1, 1, 1, 1, 1, 1, 1};
         tet::ExactIntegrator::BatchResult out;
         for (uint32_t k = 0; k < steps; ++k, ++step) {
-          exact.integrateBatch(*step, cursor, out);
+          exact.integrateBatch(isa, *step, cursor, out);
           for (int i = 0; i < kLanes; ++i) {
             red[i] += trans[i] * out.red[i];
             green[i] += trans[i] * out.green[i];
@@ -356,7 +358,7 @@ void BM_IntegrateRealSegments(benchmark::State& state) {
     integrateRealSegments<tet::bench::RecordedSegment>(state, *file);
 }
 BENCHMARK(BM_IntegrateRealSegments)
-    ->ArgsProduct({benchmark::CreateDenseRange(0, 9, 1), {0, 1}})
+    ->ArgsProduct({benchmark::CreateDenseRange(0, 10, 1), {0, 1}})
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -4,8 +4,9 @@
 // (ExactIntegrator::batchIsaSupported). The segment form is the shared body of
 // exact_kernel.h; the lane form (what the walk's AVX2 packets call) decides its lanes'
 // intervals and pieces in registers, as the AVX-512 kernel's lanesFrom() does
-// (exact_integrator_avx512.cpp), half a batch at a time, with gathers for the interval
-// fields; the series are the shared lane loops.
+// (exact_integrator_avx512.cpp), half a batch at a time, the interval fields by permutes
+// of their rows in registers (gathers past 16 intervals); the series are the shared lane
+// loops.
 #include <immintrin.h>
 
 #include "render/exact_kernel.h"
@@ -49,10 +50,37 @@ inline Half half(const ExactIntegrator::Tables& t, const ExactIntegrator::BatchL
   const I knownI = ltu(k, count);
   const D known = widen(knownI);
   const I k0 = _mm_and_si128(knownI, k);  // unknown lanes read interval 0
-  auto field = [&](int f, I index) {
-    return _mm256_mask_i32gather_pd(zero, t.fields + size_t(f) * t.stride, index, ones, 8);
+  // Field f of each lane's interval `index`: for a transfer function of at most 16
+  // intervals (the usual case), one to four in-register permutes of the field's row (four
+  // doubles a register, the row zero padded to a multiple of 8), else a gather.
+  const uint32_t tables = t.count <= 4 ? 1 : t.count <= 8 ? 2 : t.count <= 16 ? 4 : 0;
+  struct Lookup {
+    __m256i words;  // the 32-bit words of entry (index mod 4) of a four-double register
+    D upper4, upper8;  // lanes whose index has bit 2, bit 3 set
   };
-  const D lo = field(0, k0), hi = field(1, k0), s0 = field(2, k0);
+  auto lookup = [&](I index) {
+    const __m256i k = _mm256_cvtepi32_epi64(_mm_and_si128(index, _mm_set1_epi32(3)));
+    const __m256i low = _mm256_slli_epi64(k, 1);  // word 2k, then 2k + 1 above it
+    const __m256i words = _mm256_add_epi64(_mm256_add_epi64(low, _mm256_slli_epi64(low, 32)),
+                                           _mm256_set1_epi64x(int64_t(1) << 32));
+    auto bit = [&](int b) {
+      return widen(_mm_cmpeq_epi32(_mm_and_si128(index, _mm_set1_epi32(b)), _mm_set1_epi32(b)));
+    };
+    return Lookup{words, bit(4), bit(8)};
+  };
+  auto field = [&](int f, I index, const Lookup& at) {
+    const double* row = t.fields + size_t(f) * t.stride;
+    if (tables == 0) return _mm256_mask_i32gather_pd(zero, row, index, ones, 8);
+    auto table = [&](int q) {
+      return _mm256_castsi256_pd(_mm256_permutevar8x32_epi32(
+          _mm256_castpd_si256(_mm256_loadu_pd(row + 4 * q)), at.words));
+    };
+    const D first = tables == 1 ? table(0) : _mm256_blendv_pd(table(0), table(1), at.upper4);
+    if (tables <= 2) return first;
+    return _mm256_blendv_pd(first, _mm256_blendv_pd(table(2), table(3), at.upper4), at.upper8);
+  };
+  const Lookup atK0 = lookup(k0);
+  const D lo = field(0, k0, atK0), hi = field(1, k0, atK0), s0 = field(2, k0, atK0);
 
   const D length = _mm256_sub_pd(tExit, tEnter);
   const D positive = _mm256_cmp_pd(length, zero, _CMP_GT_OQ);
@@ -67,15 +95,15 @@ inline Half half(const ExactIntegrator::Tables& t, const ExactIntegrator::BatchL
                                                     _mm256_cmp_pd(sb, hi, _CMP_LE_OQ)));
   D scalar = _mm256_andnot_pd(_mm256_or_pd(hit, empty), ones);
 
-  auto interval = [&](LaneInputs& lanes, I index) {
-    _mm256_store_pd(lanes.sigma0 + o, field(3, index));
-    _mm256_store_pd(lanes.sigmaSlope + o, field(4, index));
+  auto interval = [&](LaneInputs& lanes, I index, const Lookup& at) {
+    _mm256_store_pd(lanes.sigma0 + o, field(3, index, at));
+    _mm256_store_pd(lanes.sigmaSlope + o, field(4, index, at));
     for (int c = 0; c < 3; ++c) {
-      _mm256_store_pd(lanes.color0[c] + o, field(5 + c, index));
-      _mm256_store_pd(lanes.slope[c] + o, field(8 + c, index));
+      _mm256_store_pd(lanes.color0[c] + o, field(5 + c, index, at));
+      _mm256_store_pd(lanes.slope[c] + o, field(8 + c, index, at));
     }
   };
-  interval(first, k0);
+  interval(first, k0, atK0);
   D db = maskzSub(hit, sb, s0);
   D len = _mm256_and_pd(hit, length);
   D two = zero;
@@ -95,7 +123,9 @@ inline Half half(const ExactIntegrator::Tables& t, const ExactIntegrator::BatchL
   uint32_t twoBits = 0;
   if (bits(maybeTwo) != 0) {
     const I next = _mm_and_si128(maybeTwoI, k2);
-    const D lo2 = field(0, next), hi2 = field(1, next), s02 = field(2, next);
+    const Lookup atNext = lookup(next);
+    const D lo2 = field(0, next, atNext), hi2 = field(1, next, atNext),
+            s02 = field(2, next, atNext);
     two = _mm256_and_pd(maybeTwo,
                         _mm256_or_pd(_mm256_and_pd(up, _mm256_cmp_pd(sb, hi2, _CMP_LE_OQ)),
                                      _mm256_andnot_pd(up, _mm256_cmp_pd(sb, lo2, _CMP_GE_OQ))));
@@ -115,7 +145,7 @@ inline Half half(const ExactIntegrator::Tables& t, const ExactIntegrator::BatchL
     _mm256_store_pd(second.da + o, maskzSub(two, knot, s02));
     _mm256_store_pd(second.db + o, maskzSub(two, sb, s02));
     _mm256_store_pd(second.len + o, maskzSub(two, length, tKnot));
-    interval(second, next);
+    interval(second, next, atNext);
   } else {
     // No second piece in this half: empty lanes (read only if the other half has one).
     double* const rows[] = {second.da,        second.db,        second.len,
