@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstring>
 #include <random>
+#include <set>
 #include <vector>
 
 #include "render/compositor.h"
@@ -413,15 +414,17 @@ TEST(ExactIntegrator, BatchEqualsScalarBitForBitInEveryKernel) {
   ASSERT_EQ(isas.front(), BatchIsa::kBaseline);
   std::mt19937_64 rng(88);
   int lanesInKernel = 0, lanesScalar = 0, lanesOneKnot = 0;
-  for (int trial = 0; trial < 60; ++trial) {
+  std::set<uint32_t> intervalCounts;
+  for (int trial = 0; trial < 75; ++trial) {
     // Eight rays (lanes), each with its chain and cursor, stepped together, through the first
-    // ray's transfer function or one with few (<= 8 intervals: one register) or many (> 16:
-    // the AVX-512 kernel's memory gathers) knots.
+    // ray's transfer function or one with 3 intervals (the AVX2 kernel's one register), 7
+    // (two; the AVX-512 kernel's one), 15 (four; two) or 25 (both kernels' memory gathers).
     std::vector<RayChain> rays;
     for (int i = 0; i < ExactIntegrator::kBatch; ++i) rays.push_back(randomChain(rng));
-    const TransferFunction tf = trial % 3 == 0   ? rays[0].tf
-                                : trial % 3 == 1 ? manyKnotTf(rng, 3)
-                                                 : manyKnotTf(rng, 12);
+    const int knots[] = {0, 1, 3, 7, 12};
+    const TransferFunction tf =
+        trial % 5 == 0 ? rays[0].tf : manyKnotTf(rng, knots[trial % 5]);
+    intervalCounts.insert(uint32_t(tf.breakpoints().size() + 1));
     const ExactIntegrator exact(tf, trial % 2 == 0 ? 0.4 : 0.05);
     const size_t kinds = isas.size();
     std::vector<std::array<ExactCursor, ExactIntegrator::kBatch>> batchCursor(kinds);
@@ -486,7 +489,8 @@ TEST(ExactIntegrator, BatchEqualsScalarBitForBitInEveryKernel) {
       }
     }
   }
-  // Every kind of lane, many times.
+  // Every table size, and every kind of lane, many times.
+  for (const uint32_t n : {3u, 7u, 15u, 25u}) EXPECT_EQ(intervalCounts.count(n), 1u) << n;
   EXPECT_GT(lanesInKernel, 10000);
   EXPECT_GT(lanesScalar, 10000);
   EXPECT_GT(lanesOneKnot, 5000);
