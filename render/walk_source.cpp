@@ -908,9 +908,9 @@ WalkSource::WalkSource(std::shared_ptr<const WalkMesh> walk, const Camera& camer
     throw std::invalid_argument("simd avx2: this CPU cannot run AVX2");
   const bool fits = n > 0 && uint64_t(n) * 4 < (1ull << 31) &&
                     uint64_t(mesh.vertexCount()) * 3 < (1ull << 31) && !mesh.cellData();
-  const bool auto_ = options.simd == SimdChoice::kAuto;
-  m_wide = (auto_ || options.simd == SimdChoice::kAvx512) && walk_packet::supported();
-  m_packets = fits && (m_wide || ((auto_ || options.simd == SimdChoice::kAvx2) &&
+  const bool widest = options.simd == SimdChoice::kAuto;
+  m_wide = (widest || options.simd == SimdChoice::kAvx512) && walk_packet::supported();
+  m_packets = fits && (m_wide || ((widest || options.simd == SimdChoice::kAvx2) &&
                                   walk_packet::supportedAvx2()));
   m_wide = m_wide && m_packets;
   m_stats.packets = m_packets;
@@ -1237,9 +1237,10 @@ void integrateLanes(const void* context, const ExactIntegrator::BatchLanes& in, 
   if constexpr (std::is_same_v<Integ, ExactIntegrator>) {
     // The kernel takes every lane; the ones not in `lanes` are empty crossings there.
     // AVX2 packets take at most the AVX2 batch, as on a CPU without AVX-512.
-    const BatchIsa isa = packet.wide || integ.batchIsa() != BatchIsa::kAvx512 ? integ.batchIsa()
-                                                                              : BatchIsa::kAvx2;
-    integ.integrateBatch(isa, in, cursor, out);
+    if (packet.wide || integ.batchIsa() != BatchIsa::kAvx512)
+      integ.integrateBatch(in, cursor, out);
+    else
+      integ.integrateBatch(BatchIsa::kAvx2, in, cursor, out);
   } else {
     if constexpr (std::is_same_v<Integ, SamplingIntegrator>) {
       static_assert(sizeof(Cursor) == 8 && offsetof(Cursor, color) == 0 &&
