@@ -715,8 +715,9 @@ struct WalkSource::Walker {
         fromGather = false;
         continue;
       }
-      const WalkTet from = queue[size_t(frontier)];
-      const RunEnd end = startFast(from);
+      // (By reference: startFast() reads `from` and leaves the queue alone; a copy of the
+      // 296-byte record was 5% of the per-lane refill's samples, perf on the default scene.)
+      const RunEnd end = startFast(queue[size_t(frontier)]);
       if (end == RunEnd::kContinue) {
         queue.clear();
         return true;
