@@ -3,11 +3,13 @@
 // (sampling_batch_avx512.cpp), operation for operation, four lanes a register, half a batch
 // at a time, the knots' fields by gathers. Built with -mavx2 (render/CMakeLists.txt), called
 // only where the CPU has it. Each operation is the scalar one's, in its order, on doubles (no
-// contraction: the build's -ffp-contract=off), written out here rather than called (see
+// contraction: the build's -ffp-contract=off), written out here or in
+// render/sampling_batch_math.h (shared with the AVX-512 batch) rather than called (see
 // render/exact_kernel.h on inline functions in a unit of another instruction set).
 #include <immintrin.h>
 
 #include "render/sampling_batch.h"
+#include "render/sampling_batch_math.h"
 
 namespace tet::sampling_batch {
 namespace {
@@ -31,39 +33,27 @@ inline I ltu(I a, I b) {
   return _mm_cmpgt_epi32(_mm_xor_si128(b, top), _mm_xor_si128(a, top));
 }
 
-// expm1(r)/r, Estrin's scheme term for term as expm1OverR().
-inline V expm1OverR(V r) {
-  double c[13];
-  double factorial = 1.0;
-  for (int k = 0; k < 13; ++k) c[k] = 1.0 / (factorial *= k + 1);
-  auto k = [&](int i) { return splat(c[i]); };
-  const V r2 = mul(r, r), r4 = mul(r2, r2), r8 = mul(r4, r4);
-  const V a0 = add(k(0), mul(k(1), r)), a1 = add(k(2), mul(k(3), r)), a2 = add(k(4), mul(k(5), r));
-  const V a3 = add(k(6), mul(k(7), r)), a4 = add(k(8), mul(k(9), r)), a5 = add(k(10), mul(k(11), r));
-  const V b0 = add(a0, mul(a1, r2)), b1 = add(a2, mul(a3, r2)), b2 = add(a4, mul(a5, r2));
-  return add(add(b0, mul(b1, r4)), mul(add(b2, mul(k(12), r4)), r8));
-}
-
-// expDecay(τ).opacity, as there.
-inline V opacityOf(V tau) {
-  const V kHalfLn2 = splat(0.34657359027997264);
-  const V kInvLn2 = splat(1.4426950408889634);
-  const V kLn2Hi = splat(6.93147180369123816490e-01);
-  const V kLn2Lo = splat(1.90821492927058770002e-10);
-  const V kShift = splat(6755399441055744.0);
-  const V cap = splat(708.0);
-  const V capped = pick(less(cap, tau), tau, cap);  // std::min(τ, 708)
-  const V x = _mm256_xor_pd(capped, splat(-0.0));
-  const V rounded = sub(add(mul(x, kInvLn2), kShift), kShift);
-  const V n = butNot(rounded, _mm256_cmp_pd(tau, kHalfLn2, _CMP_LE_OQ));
-  const V r = sub(sub(x, mul(n, kLn2Hi)), mul(n, kLn2Lo));
+// The primitives of sampling_batch_math.h.
+struct Ops {
+  using V = __m256d;
+  static V splat(double x) { return _mm256_set1_pd(x); }
+  static V add(V a, V b) { return _mm256_add_pd(a, b); }
+  static V sub(V a, V b) { return _mm256_sub_pd(a, b); }
+  static V mul(V a, V b) { return _mm256_mul_pd(a, b); }
+  static V negate(V a) { return _mm256_xor_pd(a, _mm256_set1_pd(-0.0)); }
+  static V less(V a, V b) { return _mm256_cmp_pd(a, b, _CMP_LT_OQ); }
+  static V pick(V m, V a, V b) { return _mm256_blendv_pd(a, b, m); }
+  static V aboveHalfLn2(V tau, V x) {
+    return _mm256_andnot_pd(_mm256_cmp_pd(tau, _mm256_set1_pd(0.34657359027997264), _CMP_LE_OQ), x);
+  }
   // n is a whole number in −1022 … 0 here: through 32 bits, exactly.
-  const __m256i exponent =
-      _mm256_add_epi64(_mm256_cvtepi32_epi64(_mm256_cvttpd_epi32(n)), _mm256_set1_epi64x(1023));
-  const V scale = _mm256_castsi256_pd(_mm256_slli_epi64(exponent, 52));
-  const V scaledP = mul(mul(scale, r), expm1OverR(r));
-  return sub(sub(splat(1.0), scale), scaledP);
-}
+  static V powerOfTwo(V n) {
+    const __m256i exponent = _mm256_add_epi64(_mm256_cvtepi32_epi64(_mm256_cvttpd_epi32(n)),
+                                              _mm256_set1_epi64x(1023));
+    return _mm256_castsi256_pd(_mm256_slli_epi64(exponent, 52));
+  }
+};
+inline V opacityOf(V tau) { return tet::sampling_batch::opacityOf<Ops>(tau); }
 
 // Lanes 4h … 4h + 3 of the batch; returns the scalar lanes' bits (0–3).
 uint32_t half(const Knots& knots, const ExactIntegrator::BatchLanes& in, uint32_t lanes, int h,

@@ -2,12 +2,14 @@
 // The `samples` N = 1 batch for AVX-512 (render/sampling_batch.h). Built with -mavx512f
 // -mavx512dq -mavx512vl (render/CMakeLists.txt), called only where the CPU has them. Each
 // operation is the scalar one's, in its order, on doubles (no contraction: the build's
-// -ffp-contract=off): SamplingIntegrator::addSample, TransferFunction's inline hinted
-// lookups, expDecay and expm1OverR (render/special_functions.h), written out here rather than
-// called (see render/exact_kernel.h on inline functions in a unit of another instruction set).
+// -ffp-contract=off): SamplingIntegrator::addSample and TransferFunction's inline hinted
+// lookups written out here, expDecay's opacity shared with the AVX2 batch
+// (render/sampling_batch_math.h), rather than called (see render/exact_kernel.h on inline
+// functions in a unit of another instruction set).
 #include <immintrin.h>
 
 #include "render/sampling_batch.h"
+#include "render/sampling_batch_math.h"
 
 namespace tet::sampling_batch {
 namespace {
@@ -24,38 +26,27 @@ inline V add(V a, V b) { return _mm512_add_pd(a, b); }
 inline V sub(V a, V b) { return _mm512_sub_pd(a, b); }
 inline M less(V a, V b) { return _mm512_cmp_pd_mask(a, b, _CMP_LT_OQ); }
 
-// expm1(r)/r, Estrin's scheme term for term as expm1OverR().
-inline V expm1OverR(V r) {
-  double c[13];
-  double factorial = 1.0;
-  for (int k = 0; k < 13; ++k) c[k] = 1.0 / (factorial *= k + 1);
-  auto k = [&](int i) { return _mm512_set1_pd(c[i]); };
-  const V r2 = mul(r, r), r4 = mul(r2, r2), r8 = mul(r4, r4);
-  const V a0 = add(k(0), mul(k(1), r)), a1 = add(k(2), mul(k(3), r)), a2 = add(k(4), mul(k(5), r));
-  const V a3 = add(k(6), mul(k(7), r)), a4 = add(k(8), mul(k(9), r)), a5 = add(k(10), mul(k(11), r));
-  const V b0 = add(a0, mul(a1, r2)), b1 = add(a2, mul(a3, r2)), b2 = add(a4, mul(a5, r2));
-  return add(add(b0, mul(b1, r4)), mul(add(b2, mul(k(12), r4)), r8));
-}
-
-// expDecay(τ).opacity, as there.
-inline V opacityOf(V tau) {
-  const V kHalfLn2 = _mm512_set1_pd(0.34657359027997264);
-  const V kInvLn2 = _mm512_set1_pd(1.4426950408889634);
-  const V kLn2Hi = _mm512_set1_pd(6.93147180369123816490e-01);
-  const V kLn2Lo = _mm512_set1_pd(1.90821492927058770002e-10);
-  const V kShift = _mm512_set1_pd(6755399441055744.0);
-  const V cap = _mm512_set1_pd(708.0);
-  const V capped = pick(less(cap, tau), tau, cap);  // std::min(τ, 708)
-  const V x = _mm512_xor_pd(capped, _mm512_set1_pd(-0.0));
-  const V rounded = sub(add(mul(x, kInvLn2), kShift), kShift);
-  const V n = _mm512_maskz_mov_pd(M(~_mm512_cmp_pd_mask(tau, kHalfLn2, _CMP_LE_OQ)), rounded);
-  const V r = sub(sub(x, mul(n, kLn2Hi)), mul(n, kLn2Lo));
-  const __m512i exponent =
-      _mm512_add_epi64(_mm512_maskz_cvttpd_epi64(kAll, n), _mm512_set1_epi64(1023));
-  const V scale = _mm512_castsi512_pd(_mm512_maskz_slli_epi64(kAll, exponent, 52));
-  const V scaledP = mul(mul(scale, r), expm1OverR(r));
-  return sub(sub(_mm512_set1_pd(1.0), scale), scaledP);
-}
+// The primitives of sampling_batch_math.h.
+struct Ops {
+  using V = __m512d;
+  static V splat(double x) { return _mm512_set1_pd(x); }
+  static V add(V a, V b) { return _mm512_add_pd(a, b); }
+  static V sub(V a, V b) { return _mm512_sub_pd(a, b); }
+  static V mul(V a, V b) { return _mm512_mul_pd(a, b); }
+  static V negate(V a) { return _mm512_xor_pd(a, _mm512_set1_pd(-0.0)); }
+  static M less(V a, V b) { return _mm512_cmp_pd_mask(a, b, _CMP_LT_OQ); }
+  static V pick(M m, V a, V b) { return _mm512_mask_blend_pd(m, a, b); }
+  static V aboveHalfLn2(V tau, V x) {
+    return _mm512_maskz_mov_pd(
+        M(~_mm512_cmp_pd_mask(tau, _mm512_set1_pd(0.34657359027997264), _CMP_LE_OQ)), x);
+  }
+  static V powerOfTwo(V n) {
+    const __m512i exponent =
+        _mm512_add_epi64(_mm512_maskz_cvttpd_epi64(kAll, n), _mm512_set1_epi64(1023));
+    return _mm512_castsi512_pd(_mm512_maskz_slli_epi64(kAll, exponent, 52));
+  }
+};
+inline V opacityOf(V tau) { return tet::sampling_batch::opacityOf<Ops>(tau); }
 
 }  // namespace
 
