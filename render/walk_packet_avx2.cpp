@@ -100,6 +100,8 @@ struct Avx2 {
     _mm256_storeu_si256(reinterpret_cast<I*>(p), picki(m, ldi(p), v));
   }
   static I picki(IM m, I a, I b) { return _mm256_blendv_epi8(a, b, m); }
+  static I keepWhere(IM m, I v) { return _mm256_and_si256(m, v); }
+  static I zeroWhere(IM m, I v) { return _mm256_andnot_si256(m, v); }
   static IM eqi(I a, I b) { return _mm256_cmpeq_epi32(a, b); }
   // Unsigned a < b, lane by lane (signed compare of both with the top bit flipped).
   static IM ltu(I a, I b) {
@@ -136,10 +138,10 @@ struct Avx2 {
 
   // The tet's four ids: each live lane's 16-byte record loaded whole (the others read tet
   // 0), the eight transposed into one register per slot.
-  static void tetIds(const Mesh& m, I base, DM live, I& id0, I& id1, I& id2, I& id3) {
+  static void tetIds(const Mesh& m, I base, IM live, I& id0, I& id1, I& id2, I& id3) {
     const auto* tets = reinterpret_cast<const int*>(m.tets);
     alignas(32) uint32_t at[kLanes];
-    _mm256_store_si256(reinterpret_cast<I*>(at), _mm256_and_si256(narrow(live), base));
+    _mm256_store_si256(reinterpret_cast<I*>(at), _mm256_and_si256(live, base));
     auto record = [&](int l) {
       return _mm_loadu_si128(reinterpret_cast<const __m128i*>(tets + at[l]));
     };
@@ -153,9 +155,10 @@ struct Avx2 {
   // Vertex d's coordinates along the lanes' frame axes (kx, ky, kz), and its scalar: each
   // live lane's x, y, z loaded whole (the fourth double masked off) and transposed, then
   // the lane's axes picked.
-  static void vertex(const Mesh& m, const Packet& p, I d, DM live, V& x, V& y, V& z, V& s) {
+  static void vertex(const Mesh& m, const Packet& p, I d, DM /*same*/, IM live, V& x, V& y,
+                     V& z, V& s) {
     alignas(32) uint32_t at[kLanes];
-    const I dLive = _mm256_and_si256(narrow(live), d);
+    const I dLive = _mm256_and_si256(live, d);
     _mm256_store_si256(reinterpret_cast<I*>(at),
                        _mm256_add_epi32(_mm256_slli_epi32(dLive, 1), dLive));
     const I xyz = _mm256_setr_epi64x(-1, -1, -1, 0);

@@ -53,6 +53,8 @@ struct Avx512 {
   static I ldi(const int32_t* p) { return _mm256_loadu_si256(reinterpret_cast<const I*>(p)); }
   static void sti(uint32_t* p, IM m, I v) { _mm256_mask_storeu_epi32(p, m, v); }
   static I picki(IM m, I a, I b) { return _mm256_mask_blend_epi32(m, a, b); }
+  static I keepWhere(IM m, I v) { return _mm256_maskz_mov_epi32(m, v); }
+  static I zeroWhere(IM m, I v) { return _mm256_maskz_mov_epi32(IM(~m), v); }
   static IM eqi(I a, I b) { return _mm256_cmpeq_epi32_mask(a, b); }
   static IM ltu(I a, I b) { return _mm256_cmplt_epu32_mask(a, b); }
   static IM nonzero(I a) { return _mm256_test_epi32_mask(a, a); }
@@ -67,7 +69,7 @@ struct Avx512 {
   // The tet's four ids in two 64-bit gathers (ids 0 and 1, ids 2 and 3 of each lane).
   // (Masked forms: the unmasked ones start from an undefined register, which GCC 12 reports
   // as used uninitialised, its bug 105593.)
-  static void tetIds(const Mesh& m, I base, DM live, I& id0, I& id1, I& id2, I& id3) {
+  static void tetIds(const Mesh& m, I base, IM live, I& id0, I& id1, I& id2, I& id3) {
     const auto* tets = reinterpret_cast<const long long*>(m.tets);
     const I pair = _mm256_srli_epi32(base, 1);
     const __m512i zero64 = _mm512_setzero_si512();
@@ -79,7 +81,8 @@ struct Avx512 {
     id0 = lower(low), id1 = upper(low), id2 = lower(high), id3 = upper(high);
   }
   // Vertex d's coordinates along the lanes' frame axes (kx, ky, kz), and its scalar.
-  static void vertex(const Mesh& m, const Packet& p, I d, DM live, V& x, V& y, V& z, V& s) {
+  static void vertex(const Mesh& m, const Packet& p, I d, DM live, IM /*same*/, V& x, V& y,
+                     V& z, V& s) {
     const V zero = _mm512_setzero_pd();
     const I at = _mm256_add_epi32(_mm256_slli_epi32(d, 1), d);
     auto coord = [&](const int32_t* axis) {

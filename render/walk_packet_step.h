@@ -14,7 +14,8 @@
 // What `O` provides: V (eight doubles), DM (a lane set over them), I (eight 32-bit lanes,
 // __m256i), IM (a lane set over those); ld, splat, add, sub, mul, div, bitXor, abs, cmp<op>,
 // pick, maskz, st on V; both, either, butNot, bits, fromBits, widen (IM → DM), narrow
-// (DM → IM) on lane sets; ldi, sti, picki, eqi, ltu, nonzero on I; Counts with ld64,
+// (DM → IM) on lane sets; ldi, sti, picki, keepWhere, zeroWhere, eqi, ltu, nonzero on I;
+// Counts with ld64,
 // plusOne, above, st64 for the 64-bit counters; and the step's loads: tetIds (a tet's four
 // ids), vertex (the new vertex in the frame's axes, unshifted, and its scalar), code (a
 // face code), flag (a tet's flag word).
@@ -65,12 +66,12 @@ template <class O>
   const I u = O::ldi(p.u), g = O::ldi(p.g);
   const I base = _mm256_slli_epi32(u, 2);
   I id0, id1, id2, id3;
-  O::tetIds(m, base, live, id0, id1, id2, id3);
+  O::tetIds(m, base, liveI, id0, id1, id2, id3);
   const I d = O::picki(O::eqi(g, three),
                        O::picki(O::eqi(g, two), O::picki(O::eqi(g, one), id0, id1), id2), id3);
   // project(d): the new vertex in the frame, and its scalar.
   V px, py, pz, ds;
-  O::vertex(m, p, d, live, px, py, pz, ds);
+  O::vertex(m, p, d, live, liveI, px, py, pz, ds);
   const V qx = O::sub(px, O::ld(p.ox));
   const V qy = O::sub(py, O::ld(p.oy));
   const V qz = O::sub(pz, O::ld(p.oz));
@@ -142,7 +143,7 @@ template <class O>
   ok = O::butNot(ok, O::widen(O::nonzero(_mm256_and_si256(flag, _mm256_set1_epi32(m.flatBit)))));
   const IM visible = O::nonzero(_mm256_and_si256(flag, _mm256_set1_epi32(m.visibleBit)));
   const IM shown = O::nonzero(O::ldi(p.shown));
-  const I dark = O::picki(shown, _mm256_add_epi32(O::ldi(p.dark), one), zeroI);
+  const I dark = O::zeroWhere(shown, _mm256_add_epi32(O::ldi(p.dark), one));
   const DM walkOn = O::both(O::widen(O::ltu(dark, _mm256_set1_epi32(int(m.darkSteps)))),
                             O::template cmp<_CMP_LT_OQ>(tOut, O::ld(p.regionExit)));
   ok = O::both(ok, O::either(O::widen(visible), walkOn));
@@ -184,7 +185,7 @@ template <class O>
   O::st(p.tIn, ok, tOut), O::st(p.sIn, ok, sOut);
   O::sti(p.u, okI, nextTet);
   O::sti(p.g, okI, _mm256_and_si256(code, three));
-  O::sti(p.shown, okI, O::picki(visible, zeroI, one));
+  O::sti(p.shown, okI, O::keepWhere(visible, one));
   O::sti(p.dark, okI, dark);
   return {liveBits & ~O::bits(ok), done};
 }
