@@ -5,7 +5,8 @@
 // instruction set, so it must not share an inline function with the rest of the build (the
 // linker could keep its AVX-512 copy for everyone; see render/exact_kernel.h).
 //
-// The kernel takes exactly the scalar step of WalkSource::Walker::stepFast(), lane by lane,
+// Both kernels take one step, written once (render/walk_packet_step.h) over each unit's
+// primitives: exactly the scalar step of WalkSource::Walker::stepFast(), lane by lane,
 // with the same operations in the same order (no contraction: the build's -ffp-contract=off),
 // so that a lane's crossings, and its pixel, are bit for bit those of the scalar walk. A
 // lane leaves the packet, its state as before the step, whenever that step is anything but
