@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <sstream>
+#include <unistd.h>
 
 #include "io/image_io.h"
 #include "io/pvtu.h"
@@ -31,8 +32,11 @@ namespace {
 
 using nlohmann::json;
 
+// A fresh directory of this process's own: ctest runs each test in a process of its own, two
+// at a time, and a name shared between processes let one remove the other's mesh mid-run.
 fs::path tempDir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("tetrender_animation_" + name);
+  const fs::path dir = fs::temp_directory_path() /
+                       ("tetrender_animation_" + name + "_" + std::to_string(getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
