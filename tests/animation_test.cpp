@@ -17,7 +17,9 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <sstream>
+#include <system_error>
 #include <unistd.h>
+#include <vector>
 
 #include "io/image_io.h"
 #include "io/pvtu.h"
@@ -32,13 +34,23 @@ namespace {
 
 using nlohmann::json;
 
-// A fresh directory of this process's own: ctest runs each test in a process of its own, two
-// at a time, and a name shared between processes let one remove the other's mesh mid-run.
+// A fresh directory of this process's own, removed when the process ends: ctest runs each
+// test in a process of its own, two at a time, and a name shared between processes let one
+// remove the other's mesh mid-run.
 fs::path tempDir(const std::string& name) {
+  struct Made {
+    std::vector<fs::path> dirs;
+    ~Made() {
+      std::error_code ignored;
+      for (const fs::path& d : dirs) fs::remove_all(d, ignored);
+    }
+  };
+  static Made made;
   const fs::path dir = fs::temp_directory_path() /
                        ("tetrender_animation_" + name + "_" + std::to_string(getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
+  made.dirs.push_back(dir);
   return dir;
 }
 
