@@ -20,9 +20,8 @@ struct SourceStats {
   uint64_t tetsCulledView = 0;        ///< behind the camera or off-screen
   uint64_t tetsKept = 0;              ///< entered the backend's structure
   double buildSeconds = 0.0;          ///< time to build the structure (included in "prepare")
-  bool packets = false;  ///< the walk traces by a packet kernel (AVX-512 or AVX2)
-  /// The walk's kernel: "avx512" or "avx2" (packets), "sse2" (the scalar walk, and every
-  /// other backend).
+  /// The walk's kernel: "avx512" or "avx2" (its ray packets), "sse2" (the scalar walk, and
+  /// every other backend).
   const char* simd = "sse2";
   /// The structure's arrays by name and their bytes (beside the mesh's own).
   std::vector<std::pair<std::string, uint64_t>> memory;

@@ -910,11 +910,9 @@ WalkSource::WalkSource(std::shared_ptr<const WalkMesh> walk, const Camera& camer
   const bool fits = n > 0 && uint64_t(n) * 4 < (1ull << 31) &&
                     uint64_t(mesh.vertexCount()) * 3 < (1ull << 31) && !mesh.cellData();
   const bool widest = options.simd == SimdChoice::kAuto;
-  m_wide = (widest || options.simd == SimdChoice::kAvx512) && walk_packet::supported();
-  m_packets = fits && (m_wide || ((widest || options.simd == SimdChoice::kAvx2) &&
-                                  walk_packet::supportedAvx2()));
-  m_wide = m_wide && m_packets;
-  m_stats.packets = m_packets;
+  m_wide = fits && (widest || options.simd == SimdChoice::kAvx512) && walk_packet::supported();
+  m_packets = m_wide || (fits && (widest || options.simd == SimdChoice::kAvx2) &&
+                         walk_packet::supportedAvx2());
   m_stats.simd = m_wide ? "avx512" : m_packets ? "avx2" : "sse2";
   auto arrays = m_walk->memory();
   arrays.emplace_back("walk_flags", m_visibility->flags.capacity() * sizeof(uint16_t));

@@ -138,9 +138,8 @@ void sameImageAndCounts(SimdChoice kernel) {
     scalar.simd = SimdChoice::kSse2;
     const WalkSource vector(walkMesh, c.camera, *c.tf, packets);
     const WalkSource plain(walkMesh, c.camera, *c.tf, scalar);
-    ASSERT_TRUE(vector.stats().packets);
     ASSERT_STREQ(vector.stats().simd, enumName<SimdChoice>(kSimdNames, kernel));
-    ASSERT_FALSE(plain.stats().packets);
+    ASSERT_STREQ(plain.stats().simd, "sse2");
     // Every integrator: `exact` by its batch kernel, the others lane by lane, each with its
     // own cursor (or none) carried in and out of the packet.
     for (const IntegratorSettings& settings :
@@ -214,8 +213,6 @@ TEST(WalkPacket, SimdChoiceSelectsTheKernel) {
     else if (choice == SimdChoice::kAuto)
       expected = walk_packet::supported() ? "avx512" : walk_packet::supportedAvx2() ? "avx2" : "sse2";
     EXPECT_STREQ(source.stats().simd, expected) << enumName<SimdChoice>(kSimdNames, choice);
-    EXPECT_EQ(source.stats().packets, std::string(expected) != "sse2")
-        << enumName<SimdChoice>(kSimdNames, choice);
     const Image image = render(camera, source, integ, RenderSettings{});
     if (reference.rgba.empty())
       reference = image;
