@@ -32,10 +32,11 @@ struct Mesh {
   const uint32_t* next = nullptr;       ///< 4 face codes per tet (neighbour << 2 | its face)
   const double* positions = nullptr;    ///< 3 per vertex
   const double* scalars = nullptr;      ///< 1 per vertex
-  const uint16_t* flags = nullptr;      ///< per tet; readable two bytes past the last
+  /// Per tet, what lies behind each face f: bit f, a visible tet; bit 4 + f, no tet to
+  /// step into (a boundary or non-manifold face; or a flat tet, as the scalar step has it,
+  /// though the walk's mesh pairs no face of one). Readable three bytes past the last.
+  const uint8_t* faceAhead = nullptr;
   const uint32_t* meshTet = nullptr;    ///< local → mesh tet; null: the same
-  uint32_t noNeighbour = 0;             ///< codes at or above it have no tet behind
-  uint16_t visibleBit = 0, flatBit = 0;
   uint32_t darkSteps = 0;               ///< invisible tets walked through before a query
   uint64_t stepBound = 0;
   /// Integrates one step's crossings, for any integrator, in ExactIntegrator's batch form by

@@ -136,10 +136,11 @@ struct Avx2 {
     _mm256_storeu_si256(reinterpret_cast<I*>(p + 4), merge(old.hi, c.hi, m.hi));
   }
 
-  // The tet's four ids: each live lane's 16-byte record loaded whole (the others read tet
-  // 0), the eight transposed into one register per slot.
-  static void tetIds(const Mesh& m, I base, IM live, I& id0, I& id1, I& id2, I& id3) {
-    const auto* tets = reinterpret_cast<const int*>(m.tets);
+  // Four 32-bit words at records + base (a tet's vertex ids, or its face codes): each live
+  // lane's 16-byte record loaded whole (the others read record 0), the eight transposed into
+  // one register per word.
+  static void quad(const uint32_t* records, I base, IM live, I& id0, I& id1, I& id2, I& id3) {
+    const auto* tets = reinterpret_cast<const int*>(records);
     alignas(32) uint32_t at[kLanes];
     _mm256_store_si256(reinterpret_cast<I*>(at), _mm256_and_si256(live, base));
     auto record = [&](int l) {
@@ -193,16 +194,13 @@ struct Avx2 {
     s = {_mm256_mask_i32gather_pd(zero, m.scalars, _mm256_castsi256_si128(dLive), ones, 8),
          _mm256_mask_i32gather_pd(zero, m.scalars, _mm256_extracti128_si256(dLive, 1), ones, 8)};
   }
-  static I code(const Mesh& m, I index, IM live) {
-    return _mm256_mask_i32gather_epi32(_mm256_setzero_si256(),
-                                       reinterpret_cast<const int*>(m.next), index, live, 4);
-  }
-  // The flag word of each lane's tet (read as 32 bits: the array has room past its end).
-  static I flag(const Mesh& m, I tet, IM live) {
+  // Each lane's tet's byte of Mesh::faceAhead (read as 32 bits: the array has room past
+  // its end).
+  static I faceAhead(const Mesh& m, I tet, IM live) {
     return _mm256_and_si256(
-        _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), reinterpret_cast<const int*>(m.flags),
-                                    tet, live, 2),
-        _mm256_set1_epi32(0xffff));
+        _mm256_mask_i32gather_epi32(_mm256_setzero_si256(),
+                                    reinterpret_cast<const int*>(m.faceAhead), tet, live, 1),
+        _mm256_set1_epi32(0xff));
   }
 };
 

@@ -66,19 +66,20 @@ struct Avx512 {
   }
   static void st64(uint64_t* p, DM m, Counts c) { _mm512_mask_storeu_epi64(p, m, c); }
 
-  // The tet's four ids in two 64-bit gathers (ids 0 and 1, ids 2 and 3 of each lane).
+  // Four 32-bit words at records + base (a tet's vertex ids, or its face codes) in two
+  // 64-bit gathers (words 0 and 1, words 2 and 3 of each lane).
   // (Masked forms: the unmasked ones start from an undefined register, which GCC 12 reports
   // as used uninitialised, its bug 105593.)
-  static void tetIds(const Mesh& m, I base, IM live, I& id0, I& id1, I& id2, I& id3) {
-    const auto* tets = reinterpret_cast<const long long*>(m.tets);
+  static void quad(const uint32_t* records, I base, IM live, I& w0, I& w1, I& w2, I& w3) {
+    const auto* words = reinterpret_cast<const long long*>(records);
     const I pair = _mm256_srli_epi32(base, 1);
     const __m512i zero64 = _mm512_setzero_si512();
-    const __m512i low = _mm512_mask_i32gather_epi64(zero64, live, pair, tets, 8);
+    const __m512i low = _mm512_mask_i32gather_epi64(zero64, live, pair, words, 8);
     const __m512i high = _mm512_mask_i32gather_epi64(
-        zero64, live, _mm256_add_epi32(pair, _mm256_set1_epi32(1)), tets, 8);
+        zero64, live, _mm256_add_epi32(pair, _mm256_set1_epi32(1)), words, 8);
     auto lower = [&](__m512i v) { return _mm512_maskz_cvtepi64_epi32(all(), v); };
     auto upper = [&](__m512i v) { return lower(_mm512_maskz_srli_epi64(all(), v, 32)); };
-    id0 = lower(low), id1 = upper(low), id2 = lower(high), id3 = upper(high);
+    w0 = lower(low), w1 = upper(low), w2 = lower(high), w3 = upper(high);
   }
   // Vertex d's coordinates along the lanes' frame axes (kx, ky, kz), and its scalar.
   static void vertex(const Mesh& m, const Packet& p, I d, DM live, IM /*same*/, V& x, V& y,
@@ -91,15 +92,12 @@ struct Avx512 {
     x = coord(p.kx), y = coord(p.ky), z = coord(p.kz);
     s = _mm512_mask_i32gather_pd(zero, live, d, m.scalars, 8);
   }
-  static I code(const Mesh& m, I index, IM live) {
-    return _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), live, index,
-                                        reinterpret_cast<const int*>(m.next), 4);
-  }
-  // The flag word of each lane's tet (read as 32 bits: the array has room past its end).
-  static I flag(const Mesh& m, I tet, IM live) {
+  // Each lane's tet's byte of Mesh::faceAhead (read as 32 bits: the array has room past
+  // its end).
+  static I faceAhead(const Mesh& m, I tet, IM live) {
     return _mm256_and_si256(_mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), live, tet,
-                                                         reinterpret_cast<const int*>(m.flags), 2),
-                            _mm256_set1_epi32(0xffff));
+                                                         reinterpret_cast<const int*>(m.faceAhead), 1),
+                            _mm256_set1_epi32(0xff));
   }
 };
 

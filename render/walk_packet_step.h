@@ -16,9 +16,9 @@
 // pick, maskz, st on V; both, either, butNot, bits, fromBits, widen (IM → DM), narrow
 // (DM → IM) on lane sets; ldi, sti, picki, keepWhere, zeroWhere, eqi, ltu, nonzero on I;
 // Counts with ld64,
-// plusOne, above, st64 for the 64-bit counters; and the step's loads: tetIds (a tet's four
-// ids), vertex (the new vertex in the frame's axes, unshifted, and its scalar), code (a
-// face code), flag (a tet's flag word).
+// plusOne, above, st64 for the 64-bit counters; and the step's loads: quad (a tet's four
+// vertex ids, or its four face codes), vertex (the new vertex in the frame's axes, unshifted,
+// and its scalar), faceAhead (a tet's byte of Mesh::faceAhead).
 #pragma once
 
 #include <immintrin.h>
@@ -66,7 +66,12 @@ template <class O>
   const I u = O::ldi(p.u), g = O::ldi(p.g);
   const I base = _mm256_slli_epi32(u, 2);
   I id0, id1, id2, id3;
-  O::tetIds(m, base, liveI, id0, id1, id2, id3);
+  O::quad(m.tets, base, liveI, id0, id1, id2, id3);
+  // What lies behind each face, loaded now so that the exit face, once known, only picks
+  // (these loads would wait for it otherwise, on the step's longest chain).
+  I code0, code1, code2, code3;
+  O::quad(m.next, base, liveI, code0, code1, code2, code3);
+  const I behind = O::faceAhead(m, u, liveI);
   const I d = O::picki(O::eqi(g, three),
                        O::picki(O::eqi(g, two), O::picki(O::eqi(g, one), id0, id1), id2), id3);
   // project(d): the new vertex in the frame, and its scalar.
@@ -124,24 +129,30 @@ template <class O>
   ok = O::butNot(ok, O::both(before, O::template cmp<_CMP_GT_OQ>(O::sub(tIn, tOut), reach)));
   tOut = O::pick(before, tOut, tIn);
   // The exit face opposite the dropped vertex, and what lies behind it.
-  I j = O::picki(O::eqi(id1, dropped), zeroI, one);
-  j = O::picki(O::eqi(id2, dropped), j, two);
-  j = O::picki(O::eqi(id3, dropped), j, three);
-  const I code = O::code(m, _mm256_add_epi32(base, j), liveI);
-  ok = O::both(ok, O::widen(O::ltu(code, _mm256_set1_epi32(int(m.noNeighbour)))));
+  const IM exit1 = O::eqi(id1, dropped), exit2 = O::eqi(id2, dropped);
+  const IM exit3 = O::eqi(id3, dropped);
+  I j = O::picki(exit1, zeroI, one);
+  j = O::picki(exit2, j, two);
+  j = O::picki(exit3, j, three);
+  const I code = O::picki(exit3, O::picki(exit2, O::picki(exit1, code0, code1), code2), code3);
+  const I behindJ = _mm256_srlv_epi32(behind, j);
+  ok = O::butNot(ok, O::widen(O::nonzero(_mm256_and_si256(behindJ, _mm256_set1_epi32(16)))));
   const I nextTet = _mm256_srli_epi32(code, 2);
   // The next tets' records, fetched while this step integrates (its loads would wait for
-  // them otherwise: each step's loads depend on the last one's).
-  alignas(32) uint32_t ahead[kLanes];
-  _mm256_store_si256(reinterpret_cast<I*>(ahead), nextTet);
-  for (uint32_t b = O::bits(ok); b != 0; b &= b - 1) {
-    const uint32_t t = ahead[__builtin_ctz(b)];
+  // them otherwise: each step's loads depend on the last one's). Every lane's, tet 0 for
+  // the lanes that do not step: no loop over the lanes, whose branch mispredicts.
+  const I aheadTet = O::keepWhere(O::narrow(ok), nextTet);
+  const __m128i lowHalf = _mm256_castsi256_si128(aheadTet);
+  const __m128i highHalf = _mm256_extracti128_si256(aheadTet, 1);
+  auto fetch = [&](uint32_t t) {
     __builtin_prefetch(m.tets + 4 * size_t(t));
     __builtin_prefetch(m.next + 4 * size_t(t));
-  }
-  const I flag = O::flag(m, nextTet, O::narrow(ok));
-  ok = O::butNot(ok, O::widen(O::nonzero(_mm256_and_si256(flag, _mm256_set1_epi32(m.flatBit)))));
-  const IM visible = O::nonzero(_mm256_and_si256(flag, _mm256_set1_epi32(m.visibleBit)));
+  };
+  fetch(uint32_t(_mm_cvtsi128_si32(lowHalf))), fetch(uint32_t(_mm_extract_epi32(lowHalf, 1)));
+  fetch(uint32_t(_mm_extract_epi32(lowHalf, 2))), fetch(uint32_t(_mm_extract_epi32(lowHalf, 3)));
+  fetch(uint32_t(_mm_cvtsi128_si32(highHalf))), fetch(uint32_t(_mm_extract_epi32(highHalf, 1)));
+  fetch(uint32_t(_mm_extract_epi32(highHalf, 2))), fetch(uint32_t(_mm_extract_epi32(highHalf, 3)));
+  const IM visible = O::nonzero(_mm256_and_si256(behindJ, one));
   const IM shown = O::nonzero(O::ldi(p.shown));
   const I dark = O::zeroWhere(shown, _mm256_add_epi32(O::ldi(p.dark), one));
   const DM walkOn = O::both(O::widen(O::ltu(dark, _mm256_set1_epi32(int(m.darkSteps)))),

@@ -809,9 +809,7 @@ WalkSource::WalkSource(std::shared_ptr<const WalkMesh> walk, const Camera& camer
   const UninitVector<uint32_t> classes =
       options.cull && !mesh.cellData() ? opacityClasses(tf, wm.scalars(), mesh.vertexCount())
                                        : UninitVector<uint32_t>();
-  // Two more than the tets: the packet kernel reads each flag as 32 bits.
-  flags.resize(size_t(n) + 2);  // not zeroed: the pass below writes every tet's flag
-  flags[n] = flags[n + 1] = 0;
+  flags.resize(n);  // not zeroed: the pass below writes every tet's flag
   const Counts counts = tbb::parallel_reduce(
       blocks(n), Counts{},
       [&](auto r, Counts c) {
@@ -849,13 +847,24 @@ WalkSource::WalkSource(std::shared_ptr<const WalkMesh> walk, const Camera& camer
   std::vector<std::vector<uint32_t>> perBlock((n + kBlock - 1) / kBlock);
   std::vector<std::vector<EntryBvh::Face>> facesPerBlock(perBlock.size());
   std::vector<Bounds> boundsPerBlock(perBlock.size());  // of the block's entry tets
+  // The same pass notes, for the packet kernels, what lies behind each tet's faces
+  // (walk_packet::Mesh::faceAhead; three bytes more: they read each as 32 bits).
+  UninitVector<uint8_t>& faceAhead = visibility->faceAhead;
+  faceAhead.resize(size_t(n) + 3);
+  faceAhead[n] = faceAhead[n + 1] = faceAhead[n + 2] = 0;
   tbb::parallel_for(uint32_t(0), uint32_t(perBlock.size()), [&](uint32_t b) {
     for (uint32_t t = b * kBlock, end = std::min(n, t + kBlock); t < end; ++t) {
+      const WalkMesh::Codes& next = wm.next(t);
+      uint8_t behind = 0;
+      for (uint32_t f = 0; f < 4; ++f) {
+        const uint16_t across = next[f] < WalkMesh::kNoNeighbour ? flags[next[f] >> 2] : kFlat;
+        behind |= uint8_t((across & kFlat) ? 16u << f : (across & kVisible) ? 1u << f : 0u);
+      }
+      faceAhead[t] = behind;
       if (!inRegion(t)) continue;
       const Tet& v = wm.tet(t);
-      const WalkMesh::Codes& next = wm.next(t);
       for (uint32_t f = 0; f < 4; ++f) {
-        if (next[f] < WalkMesh::kNoNeighbour && inRegion(next[f] >> 2)) continue;
+        if (behind & (1u << f)) continue;  // a visible tet across
         facesPerBlock[b].push_back({wm.meshTet(t), f});
         for (uint32_t k = 0; k < 4; ++k)
           if (k != f) std::atomic_ref<uint8_t>(separating[v[k]]).store(1, std::memory_order_relaxed);
@@ -915,7 +924,8 @@ WalkSource::WalkSource(std::shared_ptr<const WalkMesh> walk, const Camera& camer
                          walk_packet::supportedAvx2());
   m_stats.simd = m_wide ? "avx512" : m_packets ? "avx2" : "sse2";
   auto arrays = m_walk->memory();
-  arrays.emplace_back("walk_flags", m_visibility->flags.capacity() * sizeof(uint16_t));
+  arrays.emplace_back("walk_flags", m_visibility->flags.capacity() * sizeof(uint16_t) +
+                                        m_visibility->faceAhead.capacity());
   arrays.emplace_back("walk_entry_bvh", m_entry->memoryBytes());
   m_stats.memory = std::move(arrays);
   startView(camera);
@@ -1303,10 +1313,7 @@ void WalkSource::tracePackets(const TileRect& tile, const Integ& integ, double t
   mesh.next = wm.next(0).data();
   mesh.positions = &wm.position(0).x;
   mesh.scalars = wm.scalars();
-  mesh.flags = m_flags;
-  mesh.noNeighbour = WalkMesh::kNoNeighbour;
-  mesh.visibleBit = kVisible;
-  mesh.flatBit = kFlat;
+  mesh.faceAhead = m_visibility->faceAhead.data();
   mesh.darkSteps = kDarkSteps;
   mesh.stepBound = m_stepBound;
   const PacketIntegrator<Integ> packetIntegrator(integ, m_wide);

@@ -85,6 +85,8 @@ class WalkSource final : public RaySegmentSource {
   /// What depends on the mesh and the transfer function only.
   struct Visibility {
     UninitVector<uint16_t> flags;  // per tet: face-order code, visible, flat
+    // Per tet, for the packet kernels: what lies behind each face (walk_packet::Mesh).
+    UninitVector<uint8_t> faceAhead;
     std::unique_ptr<EntryBvh> entry;
     Bounds entryBounds;  // the box of the entry tets' vertices: the visible region's box
   };
