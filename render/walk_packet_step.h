@@ -168,22 +168,14 @@ template <class O>
   p.row = (p.row + 1) % kRecent;
   const DM emitV = O::both(O::both(ok, O::widen(shown)), O::template cmp<_CMP_GT_OQ>(tOut, tIn));
   const uint32_t emit = O::bits(emitV);
-  uint32_t done = 0;
+  // The crossings' ends, then the lanes' new state, stored before the integrator's call:
+  // what the call does not need is not kept in registers across it (it may read the
+  // packet, so nothing moves across it).
   if (emit) {
     O::put(in.tEnter, O::maskz(emitV, tIn));
     O::put(in.tExit, O::maskz(emitV, tOut));
     O::put(in.sEnter, O::maskz(emitV, O::ld(p.sIn)));
     O::put(in.sExit, O::maskz(emitV, sOut));
-    m.integrate(m.context, in, emit, p.cursors, out);
-    const V t = O::ld(p.transmittance);
-    O::st(p.red, emitV, O::add(O::ld(p.red), O::mul(t, O::ld(out.red))));
-    O::st(p.green, emitV, O::add(O::ld(p.green), O::mul(t, O::ld(out.green))));
-    O::st(p.blue, emitV, O::add(O::ld(p.blue), O::mul(t, O::ld(out.blue))));
-    const V tAfter = O::mul(t, O::ld(out.transmittance));
-    O::st(p.transmittance, emitV, tAfter);
-    O::st64(p.integrated, emitV, O::plusOne(O::ld64(p.integrated)));
-    O::st(p.emitted, emitV, tOut);
-    done = O::bits(O::both(emitV, O::template cmp<_CMP_LT_OQ>(tAfter, O::splat(m.termination))));
   }
   O::st64(p.steps, ok, steps);
   O::st(p.ax, ok, nax), O::st(p.ay, ok, nay), O::st(p.az, ok, naz), O::st(p.as, ok, nas);
@@ -198,6 +190,19 @@ template <class O>
   O::sti(p.g, okI, _mm256_and_si256(code, three));
   O::sti(p.shown, okI, O::keepWhere(visible, one));
   O::sti(p.dark, okI, dark);
+  uint32_t done = 0;
+  if (emit) {
+    m.integrate(m.context, in, emit, p.cursors, out);
+    const V t = O::ld(p.transmittance);
+    O::st(p.red, emitV, O::add(O::ld(p.red), O::mul(t, O::ld(out.red))));
+    O::st(p.green, emitV, O::add(O::ld(p.green), O::mul(t, O::ld(out.green))));
+    O::st(p.blue, emitV, O::add(O::ld(p.blue), O::mul(t, O::ld(out.blue))));
+    const V tAfter = O::mul(t, O::ld(out.transmittance));
+    O::st(p.transmittance, emitV, tAfter);
+    O::st64(p.integrated, emitV, O::plusOne(O::ld64(p.integrated)));
+    O::st(p.emitted, emitV, O::ld(in.tExit));
+    done = O::bits(O::both(emitV, O::template cmp<_CMP_LT_OQ>(tAfter, O::splat(m.termination))));
+  }
   return {liveBits & ~O::bits(ok), done};
 }
 
