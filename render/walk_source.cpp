@@ -924,8 +924,8 @@ WalkSource::WalkSource(std::shared_ptr<const WalkMesh> walk, const Camera& camer
                          walk_packet::supportedAvx2());
   m_stats.simd = m_wide ? "avx512" : m_packets ? "avx2" : "sse2";
   auto arrays = m_walk->memory();
-  arrays.emplace_back("walk_flags", m_visibility->flags.capacity() * sizeof(uint16_t) +
-                                        m_visibility->faceAhead.capacity());
+  arrays.emplace_back("walk_flags", m_visibility->flags.capacity() * sizeof(uint16_t));
+  arrays.emplace_back("walk_face_ahead", m_visibility->faceAhead.capacity());
   arrays.emplace_back("walk_entry_bvh", m_entry->memoryBytes());
   m_stats.memory = std::move(arrays);
   startView(camera);
