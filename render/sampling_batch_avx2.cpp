@@ -17,14 +17,8 @@ namespace {
 using V = __m256d;  // four lanes; masks are the same type (all ones or zeros per lane)
 using I = __m128i;  // four 32-bit lanes
 
-inline V splat(double x) { return _mm256_set1_pd(x); }
-inline V pick(V m, V a, V b) { return _mm256_blendv_pd(a, b, m); }  // b where m
-inline V mul(V a, V b) { return _mm256_mul_pd(a, b); }
-inline V add(V a, V b) { return _mm256_add_pd(a, b); }
-inline V sub(V a, V b) { return _mm256_sub_pd(a, b); }
 inline V both(V a, V b) { return _mm256_and_pd(a, b); }
 inline V butNot(V a, V b) { return _mm256_andnot_pd(b, a); }  // a & ~b
-inline V less(V a, V b) { return _mm256_cmp_pd(a, b, _CMP_LT_OQ); }
 inline uint32_t bits(V m) { return uint32_t(_mm256_movemask_pd(m)); }
 inline V widen(I m) { return _mm256_castsi256_pd(_mm256_cvtepi32_epi64(m)); }
 // Unsigned a < b.
@@ -33,7 +27,7 @@ inline I ltu(I a, I b) {
   return _mm_cmpgt_epi32(_mm_xor_si128(b, top), _mm_xor_si128(a, top));
 }
 
-// The primitives of sampling_batch_math.h.
+// The primitives of sampling_batch_math.h, which the batch below uses too.
 struct Ops {
   using V = __m256d;
   static V splat(double x) { return _mm256_set1_pd(x); }
@@ -59,15 +53,15 @@ inline V opacityOf(V tau) { return tet::sampling_batch::opacityOf<Ops>(tau); }
 uint32_t half(const Knots& knots, const ExactIntegrator::BatchLanes& in, uint32_t lanes, int h,
               const uint32_t* cursors, ExactIntegrator::BatchResult& out) {
   const int o = 4 * h;
-  const V zero = _mm256_setzero_pd(), one = splat(1.0);
+  const V zero = _mm256_setzero_pd(), one = Ops::splat(1.0);
   const __m256i bit = _mm256_setr_epi64x(1, 2, 4, 8);
   const V live = _mm256_castsi256_pd(_mm256_cmpeq_epi64(
       _mm256_and_si256(_mm256_set1_epi64x((lanes >> o) & 15u), bit), bit));
   const V sa = _mm256_load_pd(in.sEnter + o), sb = _mm256_load_pd(in.sExit + o);
-  const V piece = sub(_mm256_load_pd(in.tExit + o), _mm256_load_pd(in.tEnter + o));
+  const V piece = Ops::sub(_mm256_load_pd(in.tExit + o), _mm256_load_pd(in.tEnter + o));
   const V positive = both(live, _mm256_cmp_pd(piece, zero, _CMP_GT_OQ));
-  const V diff = sub(sb, sa);
-  const V finite = _mm256_cmp_pd(sub(diff, diff), zero, _CMP_EQ_OQ);
+  const V diff = Ops::sub(sb, sa);
+  const V finite = _mm256_cmp_pd(Ops::sub(diff, diff), zero, _CMP_EQ_OQ);
   uint32_t scalar = bits(butNot(positive, finite));
   V work = both(positive, finite);
   // The cursors: (colour, opacity) pairs, one 64-bit pair per lane.
@@ -92,13 +86,13 @@ uint32_t half(const Knots& knots, const ExactIntegrator::BatchLanes& in, uint32_
                                                    ltu(hint, _mm_set1_epi32(int(count))))));
     const I hi = hint, lo = _mm_sub_epi32(hint, _mm_set1_epi32(1));
     const V loS = fetch(s, lo, valid), upS = fetch(s, hi, valid);
-    const V inside = both(both(valid, less(loS, sa)), less(sa, upS));
-    const V w = _mm256_div_pd(sub(sa, loS), sub(upS, loS));
+    const V inside = both(both(valid, Ops::less(loS, sa)), Ops::less(sa, upS));
+    const V w = _mm256_div_pd(Ops::sub(sa, loS), Ops::sub(upS, loS));
     return Segment{inside, w, lo, hi};
   };
   auto lerp = [&](const Segment& g, const double* row) {
     const V lo = fetch(row, g.lo, g.inside), up = fetch(row, g.hi, g.inside);
-    return add(lo, mul(g.w, sub(up, lo)));
+    return Ops::add(lo, Ops::mul(g.w, Ops::sub(up, lo)));
   };
   using R = Knots::Row;
   const uint32_t nO = knots.opacityCount, nC = knots.colorCount;
@@ -111,13 +105,13 @@ uint32_t half(const Knots& knots, const ExactIntegrator::BatchLanes& in, uint32_
   const Segment c = segment(colorHint, nC, knots.row(R::kColorS), shown);
   scalar |= bits(butNot(shown, c.inside));
   const V lit = both(shown, c.inside);
-  const V opacity = opacityOf(mul(mul(alpha, splat(knots.invUnit)), piece));
-  const V weight = mul(one, opacity);  // T·opacity with T = 1, as the scalar has it
-  auto channel = [&](R r) { return both(lit, add(zero, mul(weight, lerp(c, knots.row(r))))); };
+  const V opacity = opacityOf(Ops::mul(Ops::mul(alpha, Ops::splat(knots.invUnit)), piece));
+  const V weight = Ops::mul(one, opacity);  // T·opacity with T = 1, as the scalar has it
+  auto channel = [&](R r) { return both(lit, Ops::add(zero, Ops::mul(weight, lerp(c, knots.row(r))))); };
   _mm256_store_pd(out.red + o, channel(R::kRed));
   _mm256_store_pd(out.green + o, channel(R::kGreen));
   _mm256_store_pd(out.blue + o, channel(R::kBlue));
-  _mm256_store_pd(out.transmittance + o, pick(lit, one, mul(one, sub(one, opacity))));
+  _mm256_store_pd(out.transmittance + o, Ops::pick(lit, one, Ops::mul(one, Ops::sub(one, opacity))));
   return scalar;
 }
 

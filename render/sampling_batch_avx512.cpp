@@ -20,13 +20,8 @@ using M = __mmask8;
 constexpr M kAll = 0xff;
 
 inline V ld(const double* p) { return _mm512_loadu_pd(p); }
-inline V pick(M m, V a, V b) { return _mm512_mask_blend_pd(m, a, b); }  // b where m
-inline V mul(V a, V b) { return _mm512_mul_pd(a, b); }
-inline V add(V a, V b) { return _mm512_add_pd(a, b); }
-inline V sub(V a, V b) { return _mm512_sub_pd(a, b); }
-inline M less(V a, V b) { return _mm512_cmp_pd_mask(a, b, _CMP_LT_OQ); }
 
-// The primitives of sampling_batch_math.h.
+// The primitives of sampling_batch_math.h, which the batch below uses too.
 struct Ops {
   using V = __m512d;
   static V splat(double x) { return _mm512_set1_pd(x); }
@@ -55,10 +50,10 @@ uint32_t avx512(const Knots& knots, const ExactIntegrator::BatchLanes& in, uint3
   const V zero = _mm512_setzero_pd(), one = _mm512_set1_pd(1.0);
   const M live = M(lanes);
   const V sa = ld(in.sEnter), sb = ld(in.sExit);
-  const V piece = sub(ld(in.tExit), ld(in.tEnter));
+  const V piece = Ops::sub(ld(in.tExit), ld(in.tEnter));
   const M positive = live & _mm512_cmp_pd_mask(piece, zero, _CMP_GT_OQ);
-  const V diff = sub(sb, sa);
-  const M finite = _mm512_cmp_pd_mask(sub(diff, diff), zero, _CMP_EQ_OQ);
+  const V diff = Ops::sub(sb, sa);
+  const M finite = _mm512_cmp_pd_mask(Ops::sub(diff, diff), zero, _CMP_EQ_OQ);
   uint32_t scalar = uint32_t(positive & M(~finite));
   M work = positive & finite;
   // The cursors: (colour, opacity) pairs, one 64-bit pair per lane.
@@ -90,13 +85,13 @@ uint32_t avx512(const Knots& knots, const ExactIntegrator::BatchLanes& in, uint3
                     _mm256_cmplt_epu32_mask(hint, _mm256_set1_epi32(int(count)));
     const Index hi = indexOf(hint), lo = indexOf(_mm256_sub_epi32(hint, _mm256_set1_epi32(1)));
     const V loS = fetch(s, count, lo, valid), upS = fetch(s, count, hi, valid);
-    const M inside = valid & less(loS, sa) & less(sa, upS);
-    const V w = _mm512_div_pd(sub(sa, loS), sub(upS, loS));
+    const M inside = valid & Ops::less(loS, sa) & Ops::less(sa, upS);
+    const V w = _mm512_div_pd(Ops::sub(sa, loS), Ops::sub(upS, loS));
     return Segment{inside, w, lo, hi};
   };
   auto lerp = [&](const Segment& g, const double* row, uint32_t count) {
     const V lo = fetch(row, count, g.lo, g.inside), up = fetch(row, count, g.hi, g.inside);
-    return add(lo, mul(g.w, sub(up, lo)));
+    return Ops::add(lo, Ops::mul(g.w, Ops::sub(up, lo)));
   };
   using R = Knots::Row;
   const uint32_t nO = knots.opacityCount, nC = knots.colorCount;
@@ -109,13 +104,13 @@ uint32_t avx512(const Knots& knots, const ExactIntegrator::BatchLanes& in, uint3
   const Segment c = segment(colorHint, nC, knots.row(R::kColorS), shown);
   scalar |= uint32_t(shown & M(~c.inside));
   const M lit = shown & c.inside;
-  const V opacity = opacityOf(mul(mul(alpha, _mm512_set1_pd(knots.invUnit)), piece));
-  const V weight = mul(one, opacity);  // T·opacity with T = 1, as the scalar has it
-  auto channel = [&](R r) { return add(zero, mul(weight, lerp(c, knots.row(r), nC))); };
+  const V opacity = opacityOf(Ops::mul(Ops::mul(alpha, _mm512_set1_pd(knots.invUnit)), piece));
+  const V weight = Ops::mul(one, opacity);  // T·opacity with T = 1, as the scalar has it
+  auto channel = [&](R r) { return Ops::add(zero, Ops::mul(weight, lerp(c, knots.row(r), nC))); };
   _mm512_store_pd(out.red, _mm512_maskz_mov_pd(lit, channel(R::kRed)));
   _mm512_store_pd(out.green, _mm512_maskz_mov_pd(lit, channel(R::kGreen)));
   _mm512_store_pd(out.blue, _mm512_maskz_mov_pd(lit, channel(R::kBlue)));
-  _mm512_store_pd(out.transmittance, pick(lit, one, mul(one, sub(one, opacity))));
+  _mm512_store_pd(out.transmittance, Ops::pick(lit, one, Ops::mul(one, Ops::sub(one, opacity))));
   return scalar;
 }
 
