@@ -9,6 +9,8 @@
 // loops.
 #include <immintrin.h>
 
+#include "render/avx2_lanes.h"
+
 #include "render/exact_kernel.h"
 
 namespace tet::exact_batch {
@@ -23,14 +25,7 @@ namespace {
 using D = __m256d;
 using I = __m128i;  // four 32-bit lanes
 
-// Four 32-bit lane masks as four 64-bit ones.
-inline D widen(I m) { return _mm256_castsi256_pd(_mm256_cvtepi32_epi64(m)); }
-inline uint32_t bits(D m) { return uint32_t(_mm256_movemask_pd(m)); }
-// Unsigned a < b.
-inline I ltu(I a, I b) {
-  const I top = _mm_set1_epi32(int(0x80000000u));
-  return _mm_cmpgt_epi32(_mm_xor_si128(b, top), _mm_xor_si128(a, top));
-}
+using avx2_lanes::bits, avx2_lanes::ltu, avx2_lanes::widen;
 inline D maskzSub(D m, D a, D b) { return _mm256_and_pd(m, _mm256_sub_pd(a, b)); }
 
 // Lanes h·4 … h·4 + 3 of the batch: what lanesFrom() decides for them, into `first` and

@@ -8,6 +8,8 @@
 // render/exact_kernel.h on inline functions in a unit of another instruction set).
 #include <immintrin.h>
 
+#include "render/avx2_lanes.h"
+
 #include "render/sampling_batch.h"
 #include "render/sampling_batch_math.h"
 
@@ -19,13 +21,7 @@ using I = __m128i;  // four 32-bit lanes
 
 inline V both(V a, V b) { return _mm256_and_pd(a, b); }
 inline V butNot(V a, V b) { return _mm256_andnot_pd(b, a); }  // a & ~b
-inline uint32_t bits(V m) { return uint32_t(_mm256_movemask_pd(m)); }
-inline V widen(I m) { return _mm256_castsi256_pd(_mm256_cvtepi32_epi64(m)); }
-// Unsigned a < b.
-inline I ltu(I a, I b) {
-  const I top = _mm_set1_epi32(int(0x80000000u));
-  return _mm_cmpgt_epi32(_mm_xor_si128(b, top), _mm_xor_si128(a, top));
-}
+using avx2_lanes::bits, avx2_lanes::ltu, avx2_lanes::widen;
 
 // The primitives of sampling_batch_math.h, which the batch below uses too.
 struct Ops {
