@@ -788,6 +788,22 @@ WalkSource::WalkSource(std::shared_ptr<const WalkMesh> walk, const Camera& camer
   const TetMesh& mesh = m_walk->mesh();
   const WalkMesh& wm = *m_walk;
   const uint32_t n = uint32_t(mesh.tetCount());
+  // The packet kernel where the CPU has it and `simd` lets it: AVX-512, else AVX2 (it
+  // indexes tets and vertex coordinates by 32-bit lanes: meshes below 500 M tets and 700 M
+  // vertices). Cell data goes through the scalar walk, which puts each tet's value on its
+  // crossings.
+  if (options.simd == SimdChoice::kAvx512 && !walk_packet::supported())
+    throw std::invalid_argument(
+        "simd avx512: this CPU cannot run AVX-512 (avx512f, avx512dq and avx512vl)");
+  if (options.simd == SimdChoice::kAvx2 && !walk_packet::supportedAvx2())
+    throw std::invalid_argument("simd avx2: this CPU cannot run AVX2");
+  const bool fits = n > 0 && uint64_t(n) * 4 < (1ull << 31) &&
+                    uint64_t(mesh.vertexCount()) * 3 < (1ull << 31) && !mesh.cellData();
+  const bool widest = options.simd == SimdChoice::kAuto;
+  m_wide = fits && (widest || options.simd == SimdChoice::kAvx512) && walk_packet::supported();
+  m_packets = m_wide || (fits && (widest || options.simd == SimdChoice::kAvx2) &&
+                         walk_packet::supportedAvx2());
+  m_stats.simd = m_wide ? "avx512" : m_packets ? "avx2" : "sse2";
   const auto blocks = [](uint32_t count) { return tbb::blocked_range<uint32_t>(0, count, 1 << 14); };
   auto visibility = std::make_shared<Visibility>();
   UninitVector<uint16_t>& flags = visibility->flags;
@@ -848,10 +864,13 @@ WalkSource::WalkSource(std::shared_ptr<const WalkMesh> walk, const Camera& camer
   std::vector<std::vector<EntryBvh::Face>> facesPerBlock(perBlock.size());
   std::vector<Bounds> boundsPerBlock(perBlock.size());  // of the block's entry tets
   // The same pass notes, for the packet kernels, what lies behind each tet's faces
-  // (walk_packet::Mesh::faceAhead; three bytes more: they read each as 32 bits).
+  // (walk_packet::Mesh::faceAhead; three bytes more: they read each as 32 bits). The scalar
+  // walk reads the flags instead.
   UninitVector<uint8_t>& faceAhead = visibility->faceAhead;
-  faceAhead.resize(size_t(n) + 3);
-  faceAhead[n] = faceAhead[n + 1] = faceAhead[n + 2] = 0;
+  if (m_packets) {
+    faceAhead.resize(size_t(n) + 3);
+    faceAhead[n] = faceAhead[n + 1] = faceAhead[n + 2] = 0;
+  }
   tbb::parallel_for(uint32_t(0), uint32_t(perBlock.size()), [&](uint32_t b) {
     for (uint32_t t = b * kBlock, end = std::min(n, t + kBlock); t < end; ++t) {
       const WalkMesh::Codes& next = wm.next(t);
@@ -860,7 +879,7 @@ WalkSource::WalkSource(std::shared_ptr<const WalkMesh> walk, const Camera& camer
         const uint16_t across = next[f] < WalkMesh::kNoNeighbour ? flags[next[f] >> 2] : kFlat;
         behind |= uint8_t((across & kFlat) ? 16u << f : (across & kVisible) ? 1u << f : 0u);
       }
-      faceAhead[t] = behind;
+      if (m_packets) faceAhead[t] = behind;
       if (!inRegion(t)) continue;
       const Tet& v = wm.tet(t);
       for (uint32_t f = 0; f < 4; ++f) {
@@ -907,22 +926,6 @@ WalkSource::WalkSource(std::shared_ptr<const WalkMesh> walk, const Camera& camer
   m_entry = m_visibility->entry.get();
   m_entryBounds = &m_visibility->entryBounds;
   m_stepBound = uint64_t(mesh.tetCount()) * 2 + 1024;
-  // The packet kernel where the CPU has it and `simd` lets it: AVX-512, else AVX2 (it
-  // indexes tets and vertex coordinates by 32-bit lanes: meshes below 500 M tets and 700 M
-  // vertices). Cell data goes through the scalar walk, which puts each tet's value on its
-  // crossings.
-  if (options.simd == SimdChoice::kAvx512 && !walk_packet::supported())
-    throw std::invalid_argument(
-        "simd avx512: this CPU cannot run AVX-512 (avx512f, avx512dq and avx512vl)");
-  if (options.simd == SimdChoice::kAvx2 && !walk_packet::supportedAvx2())
-    throw std::invalid_argument("simd avx2: this CPU cannot run AVX2");
-  const bool fits = n > 0 && uint64_t(n) * 4 < (1ull << 31) &&
-                    uint64_t(mesh.vertexCount()) * 3 < (1ull << 31) && !mesh.cellData();
-  const bool widest = options.simd == SimdChoice::kAuto;
-  m_wide = fits && (widest || options.simd == SimdChoice::kAvx512) && walk_packet::supported();
-  m_packets = m_wide || (fits && (widest || options.simd == SimdChoice::kAvx2) &&
-                         walk_packet::supportedAvx2());
-  m_stats.simd = m_wide ? "avx512" : m_packets ? "avx2" : "sse2";
   auto arrays = m_walk->memory();
   arrays.emplace_back("walk_flags", m_visibility->flags.capacity() * sizeof(uint16_t));
   arrays.emplace_back("walk_face_ahead", m_visibility->faceAhead.capacity());

@@ -86,7 +86,7 @@ class WalkSource final : public RaySegmentSource {
   struct Visibility {
     UninitVector<uint16_t> flags;  // per tet: face-order code, visible, flat
     // Per tet, for the packet kernels: what lies behind each face (walk_packet::Mesh).
-    UninitVector<uint8_t> faceAhead;
+    UninitVector<uint8_t> faceAhead;  // empty when no packet kernel runs
     std::unique_ptr<EntryBvh> entry;
     Bounds entryBounds;  // the box of the entry tets' vertices: the visible region's box
   };
