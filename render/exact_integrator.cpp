@@ -294,7 +294,6 @@ void ExactIntegrator::integrateBatch(BatchIsa isa, const Segment* seg, ExactCurs
   }
 }
 
-
 void ExactIntegrator::integrateBatch(const BatchLanes& in, ExactCursor* cursor,
                                      BatchResult& out) const {
   integrateBatch(m_batchIsa, in, cursor, out);

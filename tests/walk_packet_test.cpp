@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
 // The walk's packet kernels (render/walk_packet.h: AVX-512 and AVX2) against the scalar walk
-// they stand in for: the same image bit for bit, and the same counts (crossings, steps, entry queries,
-// fallbacks), on the scenes where the two could part — rays leaving and re-entering a
+// they stand in for: the same image bit for bit, and the same counts (crossings, steps, entry
+// queries, fallbacks), on the scenes where the two could part — rays leaving and re-entering a
 // non-convex mesh, an orthographic view along a grid axis (vertices projecting onto each
 // other: the kernel sends those steps back), a camera inside the mesh, a mesh walked in a
 // reordered numbering, gaps of invisible tets, knots crossed inside tets, and rays turned
